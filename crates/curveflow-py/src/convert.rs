@@ -1,0 +1,92 @@
+//! NumPy ↔ core conversions.
+
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+
+use curveflow::{
+    ConstantForce, Curve, DrivingForce, GridField, ScalarFieldForce, Solution, VectorFieldForce,
+};
+
+use crate::callbacks::{PyForce, PyForceSlot};
+use crate::errors::to_py;
+
+/// A validated core curve from two coordinate arrays.
+pub fn curve_from(
+    py: Python<'_>,
+    x: &PyReadonlyArray1<'_, f64>,
+    y: &PyReadonlyArray1<'_, f64>,
+) -> PyResult<Curve> {
+    Curve::new(x.as_array().to_vec(), y.as_array().to_vec()).map_err(|e| to_py(py, e))
+}
+
+fn grid(py: Python<'_>, xs: &Bound<'_, PyAny>, ys: &Bound<'_, PyAny>, values: &Bound<'_, PyAny>) -> PyResult<GridField> {
+    let xs: PyReadonlyArray1<'_, f64> = xs.extract()?;
+    let ys: PyReadonlyArray1<'_, f64> = ys.extract()?;
+    let values: numpy::PyReadonlyArray2<'_, f64> = values.extract()?;
+    GridField::new(
+        xs.as_slice()?,
+        ys.as_slice()?,
+        values.as_array().iter().copied().collect(),
+    )
+    .map_err(|e| to_py(py, e))
+}
+
+/// The driving force: a number, a callable `f(x, y)`, or a field tuple built by the
+/// Python layer — `("scalar", xs, ys, values)` or `("vector", xs, ys, u, v)`.
+pub fn force_from(
+    py: Python<'_>,
+    force: &Bound<'_, PyAny>,
+    slot: &PyForceSlot,
+) -> PyResult<Box<dyn DrivingForce>> {
+    if let Ok(tuple) = force.cast::<PyTuple>() {
+        let kind: String = tuple.get_item(0)?.extract()?;
+        let item = |i| tuple.get_item(i);
+        return Ok(match kind.as_str() {
+            "scalar" => Box::new(ScalarFieldForce(grid(py, &item(1)?, &item(2)?, &item(3)?)?)),
+            "vector" => Box::new(
+                VectorFieldForce::new(
+                    grid(py, &item(1)?, &item(2)?, &item(3)?)?,
+                    grid(py, &item(1)?, &item(2)?, &item(4)?)?,
+                )
+                .map_err(|e| to_py(py, e))?,
+            ),
+            other => {
+                return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                    "unknown field kind {other:?}"
+                )))
+            }
+        });
+    }
+    if force.is_callable() {
+        return Ok(Box::new(PyForce::new(force.clone().unbind(), slot.clone())));
+    }
+    Ok(Box::new(ConstantForce(force.extract::<f64>()?)))
+}
+
+fn stack<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> PyResult<Bound<'py, PyAny>> {
+    let n = rows.first().map_or(0, Vec::len);
+    let flat: Vec<f64> = rows.iter().flatten().copied().collect();
+    Ok(PyArray1::from_vec(py, flat).reshape([rows.len(), n])?.into_any())
+}
+
+/// The solution as a dict of NumPy arrays and counters.
+pub fn solution_dict<'py>(py: Python<'py>, sol: &Solution, reoriented: bool) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("times", PyArray1::from_slice(py, &sol.times))?;
+    d.set_item("x", stack(py, &sol.x)?)?;
+    d.set_item("y", stack(py, &sol.y)?)?;
+    d.set_item("area", PyArray1::from_slice(py, &sol.area))?;
+    d.set_item("polygon_area", PyArray1::from_slice(py, &sol.polygon_area))?;
+    d.set_item("length", PyArray1::from_slice(py, &sol.length))?;
+    d.set_item("spacing_ratio", PyArray1::from_slice(py, &sol.spacing_ratio))?;
+    d.set_item("solves", PyArray1::from_slice(py, &sol.solves))?;
+    d.set_item("step_solves", PyArray1::from_slice(py, &sol.stats.step_solves))?;
+    d.set_item("steps", sol.stats.steps)?;
+    d.set_item("total_solves", sol.stats.solves)?;
+    d.set_item("condition_violations", sol.stats.condition_violations)?;
+    d.set_item("halvings", sol.stats.halvings)?;
+    d.set_item("reoriented", reoriented)?;
+    d.set_item("stop", sol.stop.map(|s| s.name()))?;
+    Ok(d)
+}

@@ -1,0 +1,199 @@
+//! `curveflow._core`: NumPy conversion and error mapping around the `curveflow` crate.
+//! Every function hands off to the core; nothing numerical happens here.
+
+mod callbacks;
+mod convert;
+mod errors;
+
+use numpy::{PyArray1, PyReadonlyArray1};
+use pyo3::prelude::*;
+
+use curveflow::diagnostics::{self, NodalErrorNorm, ScalarErrorNorm};
+use curveflow::{
+    evolve, geometry, shapes, ConditionPolicy, CurvatureFlow, CurvatureStepper, InitialGuess, Iteration,
+    Redistribution, RunOptions, Scheme, TangentialVelocity,
+};
+
+use callbacks::{PyObserver, PyForceSlot};
+use convert::{curve_from, solution_dict};
+use errors::to_py;
+
+/// Raises the typed error of the first problem that makes the nodes unusable as a curve.
+#[pyfunction]
+fn validate_curve(py: Python<'_>, x: PyReadonlyArray1<'_, f64>, y: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+    curve_from(py, &x, &y).map(drop)
+}
+
+/// Nodes of a built-in shape.
+#[pyfunction]
+fn shape<'py>(
+    py: Python<'py>,
+    name: &str,
+    n: usize,
+    params: Vec<f64>,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    let curve = shapes::by_name(name, n, &params).map_err(|e| to_py(py, e))?;
+    let (x, y) = curve.into_xy();
+    Ok((PyArray1::from_vec(py, x), PyArray1::from_vec(py, y)))
+}
+
+/// Every built-in shape: (name, ([(parameter, default)], description)).
+#[pyfunction]
+fn shape_catalog() -> ShapeCatalog {
+    shapes::CATALOG
+        .iter()
+        .map(|s| (s.name, (s.params.to_vec(), s.about)))
+        .collect()
+}
+
+type ShapeCatalog = Vec<(&'static str, (Vec<(&'static str, f64)>, &'static str))>;
+
+/// (4.5)/(4.12)/(4.13): nodal errors and segment lengths of shape (levels, n).
+#[pyfunction]
+fn nodal_error_norm(
+    errors: numpy::PyReadonlyArray2<'_, f64>,
+    lengths: numpy::PyReadonlyArray2<'_, f64>,
+    dt: f64,
+) -> PyResult<f64> {
+    let (e, h) = (errors.as_array(), lengths.as_array());
+    if e.shape() != h.shape() {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "errors have shape {:?} but lengths {:?}; they must match",
+            e.shape(),
+            h.shape()
+        )));
+    }
+    let mut norm = NodalErrorNorm::default();
+    for (er, hr) in e.rows().into_iter().zip(h.rows()) {
+        norm.add(dt, &er.to_vec(), &hr.to_vec());
+    }
+    Ok(norm.value())
+}
+
+/// (4.6): one scalar error per time level.
+#[pyfunction]
+fn scalar_error_norm(errors: PyReadonlyArray1<'_, f64>, dt: f64) -> PyResult<f64> {
+    let mut norm = ScalarErrorNorm::default();
+    for &e in errors.as_slice()? {
+        norm.add(dt, e);
+    }
+    Ok(norm.value())
+}
+
+/// (4.9): experimental order of convergence.
+#[pyfunction]
+fn eoc(coarse: f64, fine: f64) -> f64 {
+    diagnostics::eoc(coarse, fine)
+}
+
+/// Geometry of a polygon: (length, polygon area, fourth-order area).
+#[pyfunction]
+fn measures(x: PyReadonlyArray1<'_, f64>, y: PyReadonlyArray1<'_, f64>) -> PyResult<(f64, f64, f64)> {
+    let (x, y) = (x.as_slice()?, y.as_slice()?);
+    Ok((
+        geometry::length(x, y),
+        geometry::polygon_area(x, y),
+        geometry::fourth_order_area(x, y),
+    ))
+}
+
+/// Segment lengths and curvatures (2.3); segment `i` joins node `i-1` to node `i`.
+#[pyfunction]
+fn segment_curvatures<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArray1<'py, f64>,
+    y: PyReadonlyArray1<'py, f64>,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    let curve = curve_from(py, &x, &y)?;
+    let n = curve.len();
+    let (mut dx, mut dy, mut h, mut k) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    geometry::segments(curve.x(), curve.y(), &mut dx, &mut dy, &mut h);
+    geometry::segment_curvatures(&dx, &dy, &h, &mut k);
+    Ok((PyArray1::from_vec(py, h), PyArray1::from_vec(py, k)))
+}
+
+/// Runs the curvature–force flow; returns the solution as a dict of arrays.
+#[pyfunction]
+#[pyo3(signature = (x, y, *, eps, force, alpha, weights, scheme, dt, t_end, save_every, tol,
+                    max_iter, initial_guess, condition, callback))]
+#[allow(clippy::too_many_arguments)]
+fn evolve_curvature<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArray1<'py, f64>,
+    y: PyReadonlyArray1<'py, f64>,
+    eps: f64,
+    force: Bound<'py, PyAny>,
+    alpha: Option<PyReadonlyArray1<'py, f64>>,
+    weights: Option<(f64, f64, f64, f64)>,
+    scheme: &str,
+    dt: f64,
+    t_end: f64,
+    save_every: usize,
+    tol: f64,
+    max_iter: usize,
+    initial_guess: &str,
+    condition: &str,
+    callback: Option<Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    let scheme = Scheme::from_name(scheme).map_err(|e| to_py(py, e))?;
+    let initial_guess = InitialGuess::from_name(initial_guess).map_err(|e| to_py(py, e))?;
+    let condition = ConditionPolicy::from_name(condition).map_err(|e| to_py(py, e))?;
+    let (curve, reoriented) = curve_from(py, &x, &y)?.into_counter_clockwise();
+    let tangential = match (alpha, weights) {
+        (Some(values), _) => TangentialVelocity::Prescribed(values.as_slice()?.to_vec()),
+        (None, Some((eps1, kappa1, kappa2, eps2))) => TangentialVelocity::Redistribution(Redistribution {
+            eps1,
+            kappa1,
+            kappa2,
+            eps2,
+        }),
+        (None, None) => TangentialVelocity::None,
+    };
+    let tangential = if reoriented { tangential.reversed() } else { tangential };
+    let slot = PyForceSlot::default();
+    let flow = CurvatureFlow {
+        eps,
+        force: convert::force_from(py, &force, &slot)?,
+    };
+    let iteration = Iteration {
+        tol,
+        max_iter,
+        initial_guess,
+    };
+    let mut stepper = CurvatureStepper::new(&curve, flow, tangential, scheme, iteration)
+        .map_err(|e| slot.take_or(py, e))?;
+    let options = RunOptions {
+        save_every,
+        condition,
+        ..RunOptions::new(dt, t_end)
+    };
+    let mut observer = PyObserver::new(callback);
+    let result = evolve(&mut stepper, &options, &mut observer);
+    observer.raise_if_failed()?;
+    match result {
+        Ok(sol) => solution_dict(py, &sol, reoriented),
+        Err(e) => Err(slot.take_or(py, e)),
+    }
+}
+
+/// The scheme names, in the paper's order.
+#[pyfunction]
+fn scheme_names() -> Vec<&'static str> {
+    Scheme::ALL.iter().map(|s| s.name()).collect()
+}
+
+/// The extension module.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(validate_curve, m)?)?;
+    m.add_function(wrap_pyfunction!(shape, m)?)?;
+    m.add_function(wrap_pyfunction!(shape_catalog, m)?)?;
+    m.add_function(wrap_pyfunction!(nodal_error_norm, m)?)?;
+    m.add_function(wrap_pyfunction!(scalar_error_norm, m)?)?;
+    m.add_function(wrap_pyfunction!(eoc, m)?)?;
+    m.add_function(wrap_pyfunction!(measures, m)?)?;
+    m.add_function(wrap_pyfunction!(segment_curvatures, m)?)?;
+    m.add_function(wrap_pyfunction!(evolve_curvature, m)?)?;
+    m.add_function(wrap_pyfunction!(scheme_names, m)?)?;
+    Ok(())
+}

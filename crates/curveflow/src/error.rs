@@ -1,0 +1,195 @@
+//! Every way a run can fail, as data.
+//!
+//! Two families: input that cannot describe a run ([`Error`] variants other than
+//! [`Error::Breakdown`]) is rejected before any step is taken; a run that breaks down
+//! numerically returns [`Error::Breakdown`], which keeps the [`Solution`] computed up to
+//! the last good step so that nothing already paid for is lost.
+
+use crate::solution::Solution;
+
+/// Result alias of the crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Why curveflow refused the input or stopped a run.
+#[derive(Debug, Clone, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The curve has fewer nodes than the discretisation needs.
+    #[error("a closed curve needs at least {min} nodes, got {n}: sample the curve more finely")]
+    TooFewNodes {
+        /// Nodes given.
+        n: usize,
+        /// Nodes needed.
+        min: usize,
+    },
+    /// The x and y coordinate arrays differ in length.
+    #[error("x has {nx} values but y has {ny}: give one (x, y) pair per node")]
+    LengthMismatch {
+        /// Length of x.
+        nx: usize,
+        /// Length of y.
+        ny: usize,
+    },
+    /// A coordinate is NaN or infinite.
+    #[error("node {node} has a non-finite coordinate ({x}, {y}): every coordinate must be a finite number")]
+    NonFiniteNode {
+        /// Index of the node.
+        node: usize,
+        /// Its x.
+        x: f64,
+        /// Its y.
+        y: f64,
+    },
+    /// Two consecutive nodes coincide, so the segment between them has no direction.
+    #[error(
+        "nodes {node} and {next} coincide at ({x}, {y}): remove the repeated node \
+         (a closed curve must not repeat its first node at the end either)"
+    )]
+    DuplicateNode {
+        /// Index of the first node of the zero-length segment.
+        node: usize,
+        /// Index of the second one.
+        next: usize,
+        /// Shared x.
+        x: f64,
+        /// Shared y.
+        y: f64,
+    },
+    /// A numeric parameter is outside its allowed range.
+    #[error("{name} = {value} is not allowed: {allowed}")]
+    InvalidParameter {
+        /// Parameter name as the user spells it.
+        name: &'static str,
+        /// Value given.
+        value: f64,
+        /// What is allowed.
+        allowed: &'static str,
+    },
+    /// Per-node data of the wrong length.
+    #[error("{name} has {got} values for a curve of {n} nodes: give one value per node")]
+    WrongNodeCount {
+        /// What the data is.
+        name: &'static str,
+        /// Values given.
+        got: usize,
+        /// Nodes of the curve.
+        n: usize,
+    },
+    /// A flow, scheme or option combination that does not exist.
+    #[error("{0}")]
+    Unsupported(String),
+    /// The grid of a sampled field is unusable.
+    #[error("field grid: {0}")]
+    FieldGrid(String),
+    /// A node of the initial curve lies outside a sampled field.
+    #[error(
+        "node {node} at ({x}, {y}) lies outside the field grid [{x_min}, {x_max}] x [{y_min}, {y_max}]: \
+         extend the grid so that it covers the curve"
+    )]
+    OutsideField {
+        /// Index of the node.
+        node: usize,
+        /// Its x.
+        x: f64,
+        /// Its y.
+        y: f64,
+        /// Grid extent.
+        x_min: f64,
+        /// Grid extent.
+        x_max: f64,
+        /// Grid extent.
+        y_min: f64,
+        /// Grid extent.
+        y_max: f64,
+    },
+    /// The driving force could not be evaluated on the initial curve.
+    #[error("driving force: {0}")]
+    Force(String),
+    /// The run broke down; the solution up to the last good step is attached.
+    #[error("{}", .0)]
+    Breakdown(Box<Breakdown>),
+}
+
+/// A numerical breakdown: what happened, when, and everything computed before it.
+#[derive(Debug, Clone)]
+pub struct Breakdown {
+    /// What went wrong.
+    pub cause: Cause,
+    /// Time of the last good state (the failing step started there).
+    pub time: f64,
+    /// Number of the step that failed (1-based: step 1 leaves the initial state).
+    pub step: usize,
+    /// States and diagnostics up to the last good step.
+    pub solution: Solution,
+}
+
+impl std::fmt::Display for Breakdown {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} in step {} starting at t = {} ({} states saved up to then)",
+            self.cause,
+            self.step,
+            self.time,
+            self.solution.times.len()
+        )
+    }
+}
+
+/// What made a step fail.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Cause {
+    /// A coordinate or an intermediate quantity became NaN or infinite.
+    #[error("the solution became non-finite (NaN or infinite): reduce dt or enable redistribution")]
+    NonFinite,
+    /// Two neighbouring nodes swapped order or merged.
+    #[error("nodes {node} and {next} crossed or merged: reduce dt or enable redistribution")]
+    NodesCrossed {
+        /// First node of the segment that reversed or vanished.
+        node: usize,
+        /// Second node.
+        next: usize,
+    },
+    /// The nonlinear iterations of an implicit scheme did not settle.
+    #[error(
+        "the iterations did not converge in {iterations} solves (last length change {change:e} > tol): \
+         reduce dt, raise max_iter or loosen tol"
+    )]
+    NotConverged {
+        /// Solves made.
+        iterations: usize,
+        /// Last change of the iterated quantity.
+        change: f64,
+    },
+    /// A linear system had a zero or non-finite pivot.
+    #[error("the linear system is singular at row {row}: reduce dt")]
+    SingularSystem {
+        /// Row of the failing pivot.
+        row: usize,
+    },
+    /// The diagonal-dominance condition (3.6)/(3.15) failed and the policy says to stop.
+    #[error("the diagonal-dominance condition (3.6)/(3.15) fails at node {node} for dt = {dt:e}: reduce dt")]
+    ConditionViolated {
+        /// First failing node.
+        node: usize,
+        /// Step size of the failing solve.
+        dt: f64,
+    },
+    /// A node left the grid of a sampled field.
+    #[error("node {node} at ({x}, {y}) left the field grid: extend the grid")]
+    OutsideField {
+        /// Index of the node.
+        node: usize,
+        /// Its x.
+        x: f64,
+        /// Its y.
+        y: f64,
+    },
+    /// The driving force failed to evaluate.
+    #[error("driving force: {0}")]
+    Force(String),
+    /// The grid degenerated (a flow-specific quality measure fell below its threshold).
+    #[error("the grid degenerated: {0}")]
+    Degenerate(String),
+}

@@ -1,0 +1,333 @@
+//! The one time loop: stepping, saving, observing and stopping, for every flow.
+
+use crate::error::{Breakdown, Cause, Error, Result};
+use crate::geometry;
+use crate::solution::{Solution, StopReason};
+
+/// Counters of one step.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct StepReport {
+    /// Linear solves made.
+    pub solves: u32,
+    /// Solves whose matrix failed the diagonal-dominance condition.
+    pub condition_violations: u32,
+}
+
+impl StepReport {
+    fn absorb(&mut self, other: StepReport) {
+        self.solves += other.solves;
+        self.condition_violations += other.condition_violations;
+    }
+}
+
+/// What to do when a system fails the diagonal-dominance condition (3.6)/(3.15).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ConditionPolicy {
+    /// Solve anyway and count it (the paper notes the solver is more robust than the
+    /// sufficient condition suggests).
+    Count,
+    /// Stop the run with a breakdown.
+    Raise,
+    /// Redo the step as two steps of half the size (recursively).
+    Halve,
+}
+
+impl ConditionPolicy {
+    /// The name used in the Python API.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Count => "count",
+            Self::Raise => "raise",
+            Self::Halve => "halve",
+        }
+    }
+
+    /// Parses a name; the error lists the valid ones.
+    pub fn from_name(name: &str) -> Result<Self> {
+        match name {
+            "count" => Ok(Self::Count),
+            "raise" => Ok(Self::Raise),
+            "halve" => Ok(Self::Halve),
+            _ => Err(Error::Unsupported(format!(
+                "unknown condition policy \"{name}\": choose \"count\", \"raise\" or \"halve\""
+            ))),
+        }
+    }
+}
+
+/// Passed to every step so that a scheme can apply the condition policy at each solve.
+#[derive(Debug, Clone, Copy)]
+pub struct StepControl {
+    policy: ConditionPolicy,
+}
+
+impl StepControl {
+    /// Records a violation (`Some(first failing row)`) and aborts the step unless the
+    /// policy is to count.
+    pub fn check_condition(
+        &self,
+        violation: Option<usize>,
+        dt: f64,
+        report: &mut StepReport,
+    ) -> std::result::Result<(), Cause> {
+        match violation {
+            None => Ok(()),
+            Some(node) => {
+                report.condition_violations += 1;
+                if self.policy == ConditionPolicy::Count {
+                    Ok(())
+                } else {
+                    Err(Cause::ConditionViolated { node, dt })
+                }
+            }
+        }
+    }
+}
+
+/// A flow discretised in space and time: the state and one step of it.
+///
+/// `step` must leave the state untouched when it fails, so that the loop can keep the
+/// last good state and retry with a smaller step.
+pub trait Stepper {
+    /// x coordinates of the current nodes.
+    fn x(&self) -> &[f64];
+    /// y coordinates of the current nodes.
+    fn y(&self) -> &[f64];
+    /// Advances the state by `dt`.
+    fn step(&mut self, dt: f64, control: &StepControl) -> std::result::Result<StepReport, Cause>;
+    /// Shortest over longest local length, as this discretisation defines it.
+    fn spacing_ratio(&self) -> f64;
+    /// Whether the curve will shrink to a point within `dt`.
+    fn is_collapsing(&self, dt: f64) -> bool;
+    /// Segment lengths of the last linear system (the weights of the papers' norms).
+    fn system_lengths(&self) -> &[f64];
+}
+
+/// What an observer sees after each step.
+#[derive(Debug)]
+pub struct StepView<'a> {
+    /// Number of the step just completed (1-based).
+    pub step: usize,
+    /// Time reached.
+    pub time: f64,
+    /// Current nodes.
+    pub x: &'a [f64],
+    /// Current nodes.
+    pub y: &'a [f64],
+    /// Segment lengths of the last linear system of the step.
+    pub system_lengths: &'a [f64],
+    /// Linear solves of the step.
+    pub solves: u32,
+}
+
+/// Whether to go on after an observation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Control {
+    /// Keep stepping.
+    Continue,
+    /// End the run with [`StopReason::Callback`].
+    Stop,
+}
+
+/// Called after every step.
+pub trait Observer {
+    /// Looks at the state after a step.
+    fn observe(&mut self, view: &StepView<'_>) -> Control;
+}
+
+/// An observer that never stops the run.
+pub struct NoObserver;
+
+impl Observer for NoObserver {
+    fn observe(&mut self, _view: &StepView<'_>) -> Control {
+        Control::Continue
+    }
+}
+
+/// When to step and what to keep.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunOptions {
+    /// Time step.
+    pub dt: f64,
+    /// Final time; the last step is shortened to land on it.
+    pub t_end: f64,
+    /// Save every k-th step (the initial and the last state are always saved).
+    pub save_every: usize,
+    /// Reaction to a failed diagonal-dominance condition.
+    pub condition: ConditionPolicy,
+    /// Deepest recursion of [`ConditionPolicy::Halve`] (Δt / 2^depth).
+    pub max_halvings: u32,
+}
+
+impl RunOptions {
+    /// Fixed steps of `dt` to `t_end`, saving every step, counting condition violations.
+    pub fn new(dt: f64, t_end: f64) -> Self {
+        Self {
+            dt,
+            t_end,
+            save_every: 1,
+            condition: ConditionPolicy::Count,
+            max_halvings: 20,
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "dt",
+                value: self.dt,
+                allowed: "dt must be finite and > 0",
+            });
+        }
+        if !(self.t_end.is_finite() && self.t_end >= 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "t_end",
+                value: self.t_end,
+                allowed: "t_end must be finite and >= 0",
+            });
+        }
+        if self.save_every == 0 {
+            return Err(Error::InvalidParameter {
+                name: "save_every",
+                value: 0.0,
+                allowed: "save_every must be at least 1",
+            });
+        }
+        Ok(())
+    }
+
+    /// Number of steps: `t_end/dt` rounded up, ignoring a round-off excess.
+    fn steps(&self) -> usize {
+        let exact = self.t_end / self.dt;
+        let rounded = exact.round();
+        if (exact - rounded).abs() <= 1e-9 * rounded.max(1.0) {
+            rounded as usize
+        } else {
+            exact.ceil() as usize
+        }
+    }
+}
+
+/// Runs `stepper` from its current state to `options.t_end`.
+///
+/// Expected endings (final time, collapse to a point, an observer's stop) return the
+/// [`Solution`]; a numerical breakdown returns [`Error::Breakdown`] carrying the solution
+/// up to the last good state.
+pub fn evolve(
+    stepper: &mut dyn Stepper,
+    options: &RunOptions,
+    observer: &mut dyn Observer,
+) -> Result<Solution> {
+    options.validate()?;
+    let control = StepControl {
+        policy: options.condition,
+    };
+    let steps = options.steps();
+    let mut sol = Solution::default();
+    record(&mut sol, stepper, 0.0, 0);
+    let mut time = 0.0;
+    let mut saved_step = 0;
+    for step in 1..=steps {
+        let next_time = if step == steps {
+            options.t_end
+        } else {
+            step as f64 * options.dt
+        };
+        let dt = next_time - time;
+        if stepper.is_collapsing(dt) {
+            return Ok(finish(sol, stepper, time, step - 1, saved_step, StopReason::Collapsed));
+        }
+        let report = match advance(stepper, dt, &control, options, 0, &mut sol) {
+            Ok(report) => report,
+            // A breakdown within two steps of extinction is the extinction itself.
+            Err(_) if stepper.is_collapsing(2.0 * dt) => {
+                return Ok(finish(sol, stepper, time, step - 1, saved_step, StopReason::Collapsed));
+            }
+            Err(cause) => {
+                let solution = finish(sol, stepper, time, step - 1, saved_step, StopReason::TEnd);
+                return Err(Error::Breakdown(Box::new(Breakdown {
+                    cause,
+                    time,
+                    step,
+                    solution: Solution {
+                        stop: None,
+                        ..solution
+                    },
+                })));
+            }
+        };
+        time = next_time;
+        sol.stats.steps += 1;
+        sol.stats.solves += report.solves as usize;
+        sol.stats.condition_violations += report.condition_violations as usize;
+        sol.stats.step_solves.push(report.solves);
+        if step % options.save_every == 0 || step == steps {
+            record(&mut sol, stepper, time, report.solves);
+            saved_step = step;
+        }
+        let view = StepView {
+            step,
+            time,
+            x: stepper.x(),
+            y: stepper.y(),
+            system_lengths: stepper.system_lengths(),
+            solves: report.solves,
+        };
+        if observer.observe(&view) == Control::Stop {
+            return Ok(finish(sol, stepper, time, step, saved_step, StopReason::Callback));
+        }
+    }
+    sol.stop = Some(StopReason::TEnd);
+    Ok(sol)
+}
+
+/// One step of `dt`, split in halves while the condition fails and the policy says so.
+fn advance(
+    stepper: &mut dyn Stepper,
+    dt: f64,
+    control: &StepControl,
+    options: &RunOptions,
+    depth: u32,
+    sol: &mut Solution,
+) -> std::result::Result<StepReport, Cause> {
+    match stepper.step(dt, control) {
+        Err(Cause::ConditionViolated { .. })
+            if options.condition == ConditionPolicy::Halve && depth < options.max_halvings =>
+        {
+            sol.stats.halvings += 1;
+            let mut report = advance(stepper, 0.5 * dt, control, options, depth + 1, sol)?;
+            report.absorb(advance(stepper, 0.5 * dt, control, options, depth + 1, sol)?);
+            Ok(report)
+        }
+        other => other,
+    }
+}
+
+/// Saves the current state unless it is already the last saved one, and sets the reason.
+fn finish(
+    mut sol: Solution,
+    stepper: &dyn Stepper,
+    time: f64,
+    step: usize,
+    saved_step: usize,
+    reason: StopReason,
+) -> Solution {
+    if step != saved_step {
+        let solves = sol.stats.step_solves.last().copied().unwrap_or(0);
+        record(&mut sol, stepper, time, solves);
+    }
+    sol.stop = Some(reason);
+    sol
+}
+
+fn record(sol: &mut Solution, stepper: &dyn Stepper, time: f64, solves: u32) {
+    let (x, y) = (stepper.x(), stepper.y());
+    sol.times.push(time);
+    sol.area.push(geometry::fourth_order_area(x, y));
+    sol.polygon_area.push(geometry::polygon_area(x, y));
+    sol.length.push(geometry::length(x, y));
+    sol.spacing_ratio.push(stepper.spacing_ratio());
+    sol.solves.push(solves);
+    sol.x.push(x.to_vec());
+    sol.y.push(y.to_vec());
+}

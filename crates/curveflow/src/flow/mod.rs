@@ -1,0 +1,3 @@
+//! Flows: what normal velocity β moves the curve, in its spatial discretisation.
+
+pub mod curvature_force;

@@ -1,0 +1,277 @@
+//! Driving force f: the part of the normal velocity that does not come from curvature.
+
+use crate::error::{Cause, Error, Result};
+
+/// Why a force could not be evaluated mid-run; becomes a [`Cause`] of the breakdown.
+pub type ForceFailure = Cause;
+
+/// A scalar driving force evaluated at all nodes at once.
+///
+/// Implementations outside the crate (the Python binding's callable force) only need
+/// [`DrivingForce::evaluate`]; the normals are passed because a vector field acts
+/// through its normal component.
+pub trait DrivingForce {
+    /// Writes `f` at every node. `nx, ny` are the outer unit normals at the nodes.
+    fn evaluate(
+        &mut self,
+        x: &[f64],
+        y: &[f64],
+        nx: &[f64],
+        ny: &[f64],
+        out: &mut [f64],
+    ) -> std::result::Result<(), ForceFailure>;
+
+    /// `Some(c)` when the force is the constant `c` everywhere, which lets the schemes skip
+    /// the evaluation (and the normalisation of the normals) entirely.
+    fn constant(&self) -> Option<f64> {
+        None
+    }
+
+    /// Checks that the force can be evaluated on the initial curve.
+    fn check_domain(&self, _x: &[f64], _y: &[f64]) -> Result<()> {
+        Ok(())
+    }
+}
+
+/// The same force everywhere.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConstantForce(pub f64);
+
+impl DrivingForce for ConstantForce {
+    fn evaluate(
+        &mut self,
+        _x: &[f64],
+        _y: &[f64],
+        _nx: &[f64],
+        _ny: &[f64],
+        out: &mut [f64],
+    ) -> std::result::Result<(), ForceFailure> {
+        out.fill(self.0);
+        Ok(())
+    }
+
+    fn constant(&self) -> Option<f64> {
+        Some(self.0)
+    }
+}
+
+/// Values on a regular grid, `values[j * nx + i]` at `(x0 + i dx, y0 + j dy)`, read by
+/// bilinear interpolation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridField {
+    x0: f64,
+    dx: f64,
+    y0: f64,
+    dy: f64,
+    nx: usize,
+    ny: usize,
+    values: Vec<f64>,
+}
+
+impl GridField {
+    /// Builds a field from its grid lines (strictly increasing, equally spaced to 1e-9
+    /// relative) and row-major values of shape `(ys.len(), xs.len())`.
+    pub fn new(xs: &[f64], ys: &[f64], values: Vec<f64>) -> Result<Self> {
+        let (x0, dx) = regular_axis("x", xs)?;
+        let (y0, dy) = regular_axis("y", ys)?;
+        if values.len() != xs.len() * ys.len() {
+            return Err(Error::FieldGrid(format!(
+                "values have {} entries but the grid has {} x {} points: give an array of shape (len(y), len(x))",
+                values.len(),
+                ys.len(),
+                xs.len()
+            )));
+        }
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            return Err(Error::FieldGrid(format!(
+                "value {i} (row {}, column {}) is not finite",
+                i / xs.len(),
+                i % xs.len()
+            )));
+        }
+        Ok(Self {
+            x0,
+            dx,
+            y0,
+            dy,
+            nx: xs.len(),
+            ny: ys.len(),
+            values,
+        })
+    }
+
+    fn extent(&self) -> (f64, f64, f64, f64) {
+        (
+            self.x0,
+            self.x0 + self.dx * (self.nx - 1) as f64,
+            self.y0,
+            self.y0 + self.dy * (self.ny - 1) as f64,
+        )
+    }
+
+    /// Bilinear value at `(x, y)`, or `None` outside the grid.
+    pub fn sample(&self, x: f64, y: f64) -> Option<f64> {
+        let fx = (x - self.x0) / self.dx;
+        let fy = (y - self.y0) / self.dy;
+        let (mx, my) = ((self.nx - 1) as f64, (self.ny - 1) as f64);
+        if !(fx >= 0.0 && fx <= mx && fy >= 0.0 && fy <= my) {
+            return None;
+        }
+        let i = (fx.floor() as usize).min(self.nx - 2);
+        let j = (fy.floor() as usize).min(self.ny - 2);
+        let (tx, ty) = (fx - i as f64, fy - j as f64);
+        let at = |ii: usize, jj: usize| self.values[jj * self.nx + ii];
+        let bottom = at(i, j) + tx * (at(i + 1, j) - at(i, j));
+        let top = at(i, j + 1) + tx * (at(i + 1, j + 1) - at(i, j + 1));
+        Some(bottom + ty * (top - bottom))
+    }
+
+    /// Error for the first node outside the grid.
+    fn check_covers(&self, x: &[f64], y: &[f64]) -> Result<()> {
+        match (0..x.len()).find(|&i| self.sample(x[i], y[i]).is_none()) {
+            None => Ok(()),
+            Some(node) => {
+                let (x_min, x_max, y_min, y_max) = self.extent();
+                Err(Error::OutsideField {
+                    node,
+                    x: x[node],
+                    y: y[node],
+                    x_min,
+                    x_max,
+                    y_min,
+                    y_max,
+                })
+            }
+        }
+    }
+
+    fn fill(&self, x: &[f64], y: &[f64], out: &mut [f64]) -> std::result::Result<(), ForceFailure> {
+        for i in 0..x.len() {
+            out[i] = self.sample(x[i], y[i]).ok_or(Cause::OutsideField {
+                node: i,
+                x: x[i],
+                y: y[i],
+            })?;
+        }
+        Ok(())
+    }
+}
+
+fn regular_axis(name: &str, v: &[f64]) -> Result<(f64, f64)> {
+    if v.len() < 2 {
+        return Err(Error::FieldGrid(format!(
+            "the {name} axis has {} grid lines; at least 2 are needed",
+            v.len()
+        )));
+    }
+    let step = (v[v.len() - 1] - v[0]) / (v.len() - 1) as f64;
+    if !(step.is_finite() && step > 0.0) {
+        return Err(Error::FieldGrid(format!(
+            "the {name} grid lines must be finite and strictly increasing"
+        )));
+    }
+    let tol = 1e-9 * step.abs().max(v[0].abs()).max(v[v.len() - 1].abs());
+    if let Some(i) = (0..v.len()).find(|&i| (v[i] - (v[0] + step * i as f64)).abs() > tol) {
+        return Err(Error::FieldGrid(format!(
+            "the {name} grid is not regular: line {i} is at {} but equal spacing puts it at {}",
+            v[i],
+            v[0] + step * i as f64
+        )));
+    }
+    Ok((v[0], step))
+}
+
+/// A scalar field sampled on a grid: `f(r)` read at each node.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScalarFieldForce(pub GridField);
+
+impl DrivingForce for ScalarFieldForce {
+    fn evaluate(
+        &mut self,
+        x: &[f64],
+        y: &[f64],
+        _nx: &[f64],
+        _ny: &[f64],
+        out: &mut [f64],
+    ) -> std::result::Result<(), ForceFailure> {
+        self.0.fill(x, y, out)
+    }
+
+    fn check_domain(&self, x: &[f64], y: &[f64]) -> Result<()> {
+        self.0.check_covers(x, y)
+    }
+}
+
+/// A vector field `(u, v)` sampled on one grid, acting through its outer normal component
+/// `f = (u, v) · n`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VectorFieldForce {
+    u: GridField,
+    v: GridField,
+}
+
+impl VectorFieldForce {
+    /// Both components must live on the same grid.
+    pub fn new(u: GridField, v: GridField) -> Result<Self> {
+        if u.extent() != v.extent() || (u.nx, u.ny) != (v.nx, v.ny) {
+            return Err(Error::FieldGrid(
+                "the two components of a vector field must share one grid".into(),
+            ));
+        }
+        Ok(Self { u, v })
+    }
+}
+
+impl DrivingForce for VectorFieldForce {
+    fn evaluate(
+        &mut self,
+        x: &[f64],
+        y: &[f64],
+        nx: &[f64],
+        ny: &[f64],
+        out: &mut [f64],
+    ) -> std::result::Result<(), ForceFailure> {
+        for i in 0..x.len() {
+            let outside = Cause::OutsideField {
+                node: i,
+                x: x[i],
+                y: y[i],
+            };
+            let u = self.u.sample(x[i], y[i]).ok_or(outside.clone())?;
+            let v = self.v.sample(x[i], y[i]).ok_or(outside)?;
+            out[i] = u * nx[i] + v * ny[i];
+        }
+        Ok(())
+    }
+
+    fn check_domain(&self, x: &[f64], y: &[f64]) -> Result<()> {
+        self.u.check_covers(x, y)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bilinear_interpolation_is_exact_for_bilinear_data() {
+        let xs: Vec<f64> = (0..5).map(|i| i as f64 * 0.5).collect();
+        let ys: Vec<f64> = (0..4).map(|j| -1.0 + j as f64).collect();
+        let f = |x: f64, y: f64| 1.0 + 2.0 * x - 3.0 * y + 0.5 * x * y;
+        let values = ys
+            .iter()
+            .flat_map(|&y| xs.iter().map(move |&x| f(x, y)))
+            .collect();
+        let g = GridField::new(&xs, &ys, values).unwrap();
+        for (x, y) in [(0.3, -0.2), (2.0, 2.0), (0.0, -1.0), (1.7, 0.9)] {
+            assert!((g.sample(x, y).unwrap() - f(x, y)).abs() < 1e-13);
+        }
+        assert_eq!(g.sample(2.1, 0.0), None);
+    }
+
+    #[test]
+    fn rejects_irregular_grids() {
+        let err = GridField::new(&[0.0, 1.0, 3.0], &[0.0, 1.0], vec![0.0; 6]).unwrap_err();
+        assert!(err.to_string().contains("not regular"), "{err}");
+    }
+}

@@ -1,0 +1,234 @@
+//! Discrete geometry of a closed polygon: the quantities every scheme and diagnostic is
+//! built from. Index convention: segment `i` joins node `i - 1` to node `i` (cyclically),
+//! so `h[i] = |r_i - r_{i-1}|` as in the papers.
+
+use std::f64::consts::PI;
+
+/// Writes the segment vectors `(dx[i], dy[i]) = r_i - r_{i-1}` and their lengths `h[i]`.
+pub fn segments(x: &[f64], y: &[f64], dx: &mut [f64], dy: &mut [f64], h: &mut [f64]) {
+    let n = x.len();
+    dx[0] = x[0] - x[n - 1];
+    dy[0] = y[0] - y[n - 1];
+    for i in 1..n {
+        dx[i] = x[i] - x[i - 1];
+        dy[i] = y[i] - y[i - 1];
+    }
+    for i in 0..n {
+        h[i] = (dx[i] * dx[i] + dy[i] * dy[i]).sqrt();
+    }
+}
+
+/// Length of the polygon.
+pub fn length(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len();
+    (0..n)
+        .map(|i| {
+            let j = (i + n - 1) % n;
+            (x[i] - x[j]).hypot(y[i] - y[j])
+        })
+        .sum()
+}
+
+/// Signed area of the polygon (4.8): positive for counter-clockwise nodes.
+pub fn polygon_area(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len();
+    let mut twice = 0.0;
+    for i in 0..n {
+        let j = (i + 1) % n;
+        twice += x[i] * y[j] - x[j] * y[i];
+    }
+    0.5 * twice
+}
+
+/// `W[j][k] = ∫_{-2}^{2} (l_j l_k' - l_k l_j') ds` for the quartic Lagrange basis `l_j` on the
+/// nodes -2..2, exact rationals; used by [`fourth_order_area`].
+const QUARTIC_AREA_WEIGHTS: [[f64; 5]; 5] = [
+    [0.0, 1472.0 / 945.0, -268.0 / 315.0, 128.0 / 315.0, -107.0 / 945.0],
+    [-1472.0 / 945.0, 0.0, 704.0 / 315.0, -1024.0 / 945.0, 128.0 / 315.0],
+    [268.0 / 315.0, -704.0 / 315.0, 0.0, 704.0 / 315.0, -268.0 / 315.0],
+    [-128.0 / 315.0, 1024.0 / 945.0, -704.0 / 315.0, 0.0, 1472.0 / 945.0],
+    [107.0 / 945.0, -128.0 / 315.0, 268.0 / 315.0, -1472.0 / 945.0, 0.0],
+];
+
+/// Area (4.7) by fourth-order Lagrange interpolation, as the paper reports it.
+///
+/// For each node the quartic through its four neighbours (parametrised by node index) is
+/// integrated exactly over its whole span; every segment lies in four such windows, so the
+/// sum is divided by four. This is the construction that reproduces Tables 4.2/4.4/4.6/4.7
+/// (NOTES item 10); the polygon area (4.8) hides the fourth order of the higher-order scheme.
+pub fn fourth_order_area(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len();
+    let mut total = 0.0;
+    for i in 0..n {
+        let idx = |o: usize| (i + n + o - 2) % n;
+        for (j, row) in QUARTIC_AREA_WEIGHTS.iter().enumerate() {
+            let xj = x[idx(j)];
+            let mut acc = 0.0;
+            for (k, w) in row.iter().enumerate() {
+                acc += w * y[idx(k)];
+            }
+            total += xj * acc;
+        }
+    }
+    total / 8.0
+}
+
+/// Curvature (2.3) of every segment, `k[i] = angle(h_{i-1}, h_{i+1}) / (2 h_i)`: the turn
+/// between the two neighbouring segments spread over the segment and its two half
+/// neighbours, positive where a counter-clockwise curve turns left. Takes the output of
+/// [`segments`].
+pub fn segment_curvatures(dx: &[f64], dy: &[f64], h: &[f64], k: &mut [f64]) {
+    let n = dx.len();
+    let mut prev = n - 1;
+    for i in 0..n {
+        let next = if i + 1 == n { 0 } else { i + 1 };
+        let turn = turning_angle(dx[prev], dy[prev], dx[next], dy[next], h[prev] * h[next]);
+        k[i] = turn / (2.0 * h[i]);
+        prev = i;
+    }
+}
+
+/// `atan(√s)/√s` on `s ∈ [0, tan²(π/8)]`: a Chebyshev interpolant of degree 11 in `s`,
+/// computed in 50-digit arithmetic and rounded; max relative error 1.6e-16 (the
+/// `turning_angle_matches_atan2` test checks it against `atan2`).
+const ATAN_OVER_T: [f64; 12] = [
+    1.0,
+    -0.3333333333333312,
+    0.19999999999940893,
+    -0.14285714279250245,
+    0.11111110744919658,
+    -0.09090896809064027,
+    0.07692045330902225,
+    -0.06662951813629191,
+    0.05846878297330872,
+    -0.05035102456601552,
+    0.03796525745386593,
+    -0.017805397205419446,
+];
+
+/// Signed angle from vector `a` to vector `b`, `atan2(a × b, a · b)`, given `|a||b|`.
+///
+/// This is the hot spot of every redistributed step, and libm's `atan2` costs more than
+/// the rest of an iteration. With `t = tan(θ/2) = (a × b) / (|a||b| + a · b)` the angle is
+/// `2 atan t`, and for `|θ| ≤ π/4` (every smooth curve) a polynomial gives `atan t` to
+/// round-off; sharper turns fall back to `atan2`.
+#[inline]
+pub fn turning_angle(ax: f64, ay: f64, bx: f64, by: f64, norms: f64) -> f64 {
+    let cross = ax * by - ay * bx;
+    let dot = ax * bx + ay * by;
+    let denom = norms + dot;
+    let t = cross / denom;
+    let s = t * t;
+    if denom > 0.0 && s <= 0.171_572_875_253_809_9 {
+        let mut p = ATAN_OVER_T[11];
+        for &c in ATAN_OVER_T[..11].iter().rev() {
+            p = p * s + c;
+        }
+        2.0 * t * p
+    } else {
+        cross.atan2(dot)
+    }
+}
+
+/// Outer node normals of length about the dual-segment length,
+/// `n_i = ((y_{i+1} - y_{i-1}) / 2, (x_{i-1} - x_{i+1}) / 2)` for counter-clockwise nodes
+/// (NOTES item 1: the printed formula has the opposite sign and points inward).
+pub fn node_normals(x: &[f64], y: &[f64], nx: &mut [f64], ny: &mut [f64]) {
+    let n = x.len();
+    nx[0] = 0.5 * (y[1] - y[n - 1]);
+    ny[0] = 0.5 * (x[n - 1] - x[1]);
+    for i in 1..n - 1 {
+        nx[i] = 0.5 * (y[i + 1] - y[i - 1]);
+        ny[i] = 0.5 * (x[i - 1] - x[i + 1]);
+    }
+    nx[n - 1] = 0.5 * (y[0] - y[n - 2]);
+    ny[n - 1] = 0.5 * (x[n - 2] - x[0]);
+}
+
+/// Ratio of the shortest to the longest segment: 1 for uniform spacing.
+pub fn spacing_ratio(h: &[f64]) -> f64 {
+    let (lo, hi) = h
+        .iter()
+        .fold((f64::INFINITY, 0.0_f64), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+    lo / hi
+}
+
+/// Isoperimetric ratio `L² / (4π A)`: 1 for a circle, larger for every other simple curve.
+pub fn isoperimetric_ratio(length: f64, area: f64) -> f64 {
+    length * length / (4.0 * PI * area)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shapes;
+
+    #[test]
+    fn quartic_weights_are_antisymmetric_and_annihilate_constants() {
+        for j in 0..5 {
+            let row_sum: f64 = QUARTIC_AREA_WEIGHTS[j].iter().sum();
+            assert!(row_sum.abs() < 1e-14);
+            for k in 0..5 {
+                assert_eq!(QUARTIC_AREA_WEIGHTS[j][k], -QUARTIC_AREA_WEIGHTS[k][j]);
+            }
+        }
+    }
+
+    #[test]
+    fn fourth_order_area_of_regular_polygons_matches_notes_item_10() {
+        // NOTES item 10: c_10 - 1 = 1.0687e-3, c_20 - 1 = 1.9377e-5 (ratio to the circle area).
+        for (n, excess) in [(10, 1.0687e-3), (20, 1.9377e-5)] {
+            let c = shapes::circle(n, 1.0);
+            let ratio = fourth_order_area(c.x(), c.y()) / PI;
+            assert!(((ratio - 1.0) / excess - 1.0).abs() < 1e-3, "n = {n}: {ratio}");
+        }
+    }
+
+    #[test]
+    fn fourth_order_area_converges_at_fourth_order_on_an_ellipse() {
+        let err = |n| {
+            let c = shapes::ellipse(n, 2.0, 1.0);
+            (fourth_order_area(c.x(), c.y()) - 2.0 * PI).abs()
+        };
+        let order = (err(40) / err(80)).log2();
+        assert!(order > 3.8, "order {order}");
+    }
+
+    #[test]
+    fn curvature_of_a_counter_clockwise_circle_is_the_inverse_radius() {
+        let c = shapes::circle(64, 2.0);
+        let (mut dx, mut dy, mut h, mut k) = (vec![0.0; 64], vec![0.0; 64], vec![0.0; 64], vec![0.0; 64]);
+        segments(c.x(), c.y(), &mut dx, &mut dy, &mut h);
+        segment_curvatures(&dx, &dy, &h, &mut k);
+        // The turn over two segments is 2φ and the segment is 2R sin(φ/2), φ = 2π/n.
+        let phi = 2.0 * PI / 64.0;
+        let exact = phi / (2.0 * 2.0 * (phi / 2.0).sin());
+        assert!(k.iter().all(|&v| (v - exact).abs() < 1e-13));
+        assert!((exact - 0.5).abs() < 1e-3);
+    }
+
+    #[test]
+    fn turning_angle_matches_atan2() {
+        let mut worst = 0.0_f64;
+        for k in 1..20000 {
+            let theta = -3.1 + 6.2 * k as f64 / 20000.0;
+            let (la, lb) = (0.3, 1.7);
+            let (ax, ay) = (la * 0.4_f64.cos(), la * 0.4_f64.sin());
+            let (bx, by) = (lb * (0.4 + theta).cos(), lb * (0.4 + theta).sin());
+            let fast = turning_angle(ax, ay, bx, by, la * lb);
+            let exact = (ax * by - ay * bx).atan2(ax * bx + ay * by);
+            worst = worst.max((fast - exact).abs() / exact.abs());
+        }
+        assert!(worst < 1e-15, "worst relative error {worst:e}");
+    }
+
+    #[test]
+    fn normals_point_outward_for_counter_clockwise_nodes() {
+        let c = shapes::circle(16, 1.0);
+        let (mut nx, mut ny) = (vec![0.0; 16], vec![0.0; 16]);
+        node_normals(c.x(), c.y(), &mut nx, &mut ny);
+        for i in 0..16 {
+            assert!(nx[i] * c.x()[i] + ny[i] * c.y()[i] > 0.0);
+        }
+    }
+}

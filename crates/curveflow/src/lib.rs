@@ -1,0 +1,49 @@
+//! # curveflow
+//!
+//! Evolution of closed plane curves by geometric flows with the Lagrangian
+//! (flowing-finite-volume) method and tangential redistribution of grid points.
+//!
+//! A run combines orthogonal choices: the *flow* (normal velocity β), the *tangential
+//! velocity* α that keeps the nodes well spread, the *scheme* (time discretisation), and
+//! the [`RunOptions`] (Δt, final time, what to save). [`evolve`] is the one time loop.
+//!
+//! ```
+//! use curveflow::{evolve, shapes, ConstantForce, CurvatureFlow, CurvatureStepper, Iteration,
+//!                 NoObserver, Redistribution, RunOptions, Scheme, TangentialVelocity};
+//!
+//! // A unit circle shrinking by curvature: the area decreases at exactly 2π.
+//! let flow = CurvatureFlow { eps: 1.0, force: Box::new(ConstantForce(0.0)) };
+//! let alpha = TangentialVelocity::Redistribution(Redistribution::with_relaxation(1.0));
+//! let mut stepper = CurvatureStepper::new(
+//!     &shapes::circle(200, 1.0), flow, alpha, Scheme::HigherOrder, Iteration::default(),
+//! )?;
+//! let sol = evolve(&mut stepper, &RunOptions::new(1e-3, 0.1), &mut NoObserver)?;
+//! let lost = sol.area[0] - sol.area.last().unwrap();
+//! assert!((lost - 0.2 * std::f64::consts::PI).abs() < 1e-6);
+//! # Ok::<(), curveflow::Error>(())
+//! ```
+
+pub mod banded;
+mod curve;
+pub mod diagnostics;
+mod error;
+mod evolve;
+pub mod flow;
+mod force;
+pub mod geometry;
+mod redistribution;
+mod scheme;
+pub mod shapes;
+mod solution;
+
+pub use curve::Curve;
+pub use error::{Breakdown, Cause, Error, Result};
+pub use evolve::{
+    evolve, ConditionPolicy, Control, NoObserver, Observer, RunOptions, StepControl, StepReport,
+    StepView, Stepper,
+};
+pub use flow::curvature_force::CurvatureFlow;
+pub use force::{ConstantForce, DrivingForce, GridField, ScalarFieldForce, VectorFieldForce};
+pub use redistribution::{tangential_velocity, Redistribution, SegmentData, TangentialVelocity};
+pub use scheme::{CurvatureStepper, InitialGuess, Iteration, Scheme};
+pub use solution::{Solution, Stats, StopReason};

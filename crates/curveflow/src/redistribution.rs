@@ -1,0 +1,209 @@
+//! Tangential velocity α: how nodes slide along the curve without changing its shape.
+
+use crate::error::{Error, Result};
+
+/// Weights of the Mikula–Ševčovič tangential velocity, paper 2 (4.1):
+/// `∂s α = ε1 (kβ − ⟨kβ⟩) + ω (L/g − 1) + ε2 ∂s² ln g`, `ω = κ1 + κ2 ⟨kβ⟩`,
+/// with β the *inner* normal velocity of that paper.
+///
+/// Paper 1's α (1.3) with relaxation ω is `ε1 = 1, κ1 = ω, κ2 = 0, ε2 = 0`, and with
+/// its outer-normal β the sign of the kβ terms flips (NOTES item 2); [`tangential_velocity`]
+/// takes the inner-normal velocity so that one formula serves both flows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Redistribution {
+    /// Weight of the relative-local-length term (1 keeps g/L constant when ω = 0).
+    pub eps1: f64,
+    /// Constant part of the asymptotically uniform relaxation ω.
+    pub kappa1: f64,
+    /// Part of ω proportional to ⟨kβ⟩.
+    pub kappa2: f64,
+    /// Weight of the locally diffusive term.
+    pub eps2: f64,
+}
+
+impl Redistribution {
+    /// Paper 1's tangential velocity (1.3) with relaxation `omega` (0 preserves relative local length).
+    pub fn with_relaxation(omega: f64) -> Self {
+        Self {
+            eps1: 1.0,
+            kappa1: omega,
+            kappa2: 0.0,
+            eps2: 0.0,
+        }
+    }
+
+    /// Rejects negative or non-finite weights.
+    pub fn validate(&self) -> Result<()> {
+        for (name, value) in [
+            ("eps1", self.eps1),
+            ("kappa1", self.kappa1),
+            ("kappa2", self.kappa2),
+            ("eps2", self.eps2),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(Error::InvalidParameter {
+                    name,
+                    value,
+                    allowed: "redistribution weights must be finite and >= 0",
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The tangential velocity of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TangentialVelocity {
+    /// α = 0: nodes move along the normal only.
+    None,
+    /// Fixed per-node values (a constant is a vector of equal values).
+    Prescribed(Vec<f64>),
+    /// Computed every evaluation from the curve (Mikula–Ševčovič).
+    Redistribution(Redistribution),
+}
+
+impl TangentialVelocity {
+    /// Rejects prescribed values that are not one finite number per node and invalid weights.
+    pub fn validate(&self, n: usize) -> Result<()> {
+        match self {
+            Self::None => Ok(()),
+            Self::Prescribed(alpha) => {
+                if alpha.len() != n {
+                    return Err(Error::WrongNodeCount {
+                        name: "prescribed tangential velocity",
+                        got: alpha.len(),
+                        n,
+                    });
+                }
+                match alpha.iter().find(|a| !a.is_finite()) {
+                    Some(&value) => Err(Error::InvalidParameter {
+                        name: "alpha",
+                        value,
+                        allowed: "prescribed tangential velocities must be finite",
+                    }),
+                    None => Ok(()),
+                }
+            }
+            Self::Redistribution(w) => w.validate(),
+        }
+    }
+}
+
+impl TangentialVelocity {
+    /// The same tangential velocity for the curve traversed backwards (see
+    /// `Curve::reversed`): per-node values follow their nodes and change sign, because the
+    /// unit tangent reverses.
+    pub fn reversed(self) -> Self {
+        match self {
+            Self::Prescribed(alpha) => {
+                let n = alpha.len();
+                Self::Prescribed((0..n).map(|i| -alpha[(n - i) % n]).collect())
+            }
+            other => other,
+        }
+    }
+}
+
+/// Per-segment inputs of [`tangential_velocity`]; segment `i` joins node `i-1` to node `i`.
+pub struct SegmentData<'a> {
+    /// Segment (finite-volume) lengths `r_i`.
+    pub len: &'a [f64],
+    /// Segment curvatures `k_i`.
+    pub curvature: &'a [f64],
+    /// Inner-normal velocity `β_i` of the segment.
+    pub beta_inner: &'a [f64],
+    /// `η_i = ln r_i` for the locally diffusive term; only read when `eps2 > 0`.
+    pub eta: &'a [f64],
+}
+
+/// Discrete (4.1) of paper 2 (and (2.2) of paper 1 with the sign of NOTES item 2):
+/// `α_0 = 0`, `α_i = α_{i-1} + ε1 (r_i k_i β_i − r_i ⟨kβ⟩) + ω (L/n − r_i)
+/// + ε2 ((η_{i+1} − η_i)/q_i − (η_i − η_{i-1})/q_{i-1})`, `q_i = (r_i + r_{i+1})/2`.
+///
+/// The increments sum to zero over the curve, so the cumulative sum closes up at node n.
+pub fn tangential_velocity(w: &Redistribution, s: &SegmentData<'_>, alpha: &mut [f64]) {
+    let n = s.len.len();
+    let total: f64 = s.len.iter().sum();
+    let mean_kb = s
+        .len
+        .iter()
+        .zip(s.curvature)
+        .zip(s.beta_inner)
+        .map(|((r, k), b)| r * k * b)
+        .sum::<f64>()
+        / total;
+    let omega = w.kappa1 + w.kappa2 * mean_kb;
+    let mean_len = total / n as f64;
+    alpha[0] = 0.0;
+    let mut acc = 0.0;
+    for i in 1..n {
+        let r = s.len[i];
+        let mut inc = w.eps1 * r * (s.curvature[i] * s.beta_inner[i] - mean_kb) + omega * (mean_len - r);
+        if w.eps2 != 0.0 {
+            let ip1 = (i + 1) % n;
+            let q_right = 0.5 * (r + s.len[ip1]);
+            let q_left = 0.5 * (s.len[i - 1] + r);
+            inc += w.eps2 * ((s.eta[ip1] - s.eta[i]) / q_right - (s.eta[i] - s.eta[i - 1]) / q_left);
+        }
+        acc += inc;
+        alpha[i] = acc;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uniform_spacing_with_constant_curvature_gives_no_tangential_motion() {
+        let n = 8;
+        let (len, k, b) = (vec![0.5; n], vec![2.0; n], vec![-3.0; n]);
+        let eta: Vec<f64> = len.iter().map(|r: &f64| r.ln()).collect();
+        let mut alpha = vec![1.0; n];
+        let w = Redistribution {
+            eps1: 1.0,
+            kappa1: 3.0,
+            kappa2: 1.0,
+            eps2: 1.0,
+        };
+        let s = SegmentData {
+            len: &len,
+            curvature: &k,
+            beta_inner: &b,
+            eta: &eta,
+        };
+        tangential_velocity(&w, &s, &mut alpha);
+        assert!(alpha.iter().all(|a| a.abs() < 1e-15));
+    }
+
+    #[test]
+    fn relaxation_pulls_nodes_towards_long_segments() {
+        // Segment 1 is long: node 1 must move backwards (α_1 < 0) to shorten it.
+        let len = [1.0, 3.0, 1.0, 1.0];
+        let zeros = [0.0; 4];
+        let mut alpha = [0.0; 4];
+        let s = SegmentData {
+            len: &len,
+            curvature: &zeros,
+            beta_inner: &zeros,
+            eta: &zeros,
+        };
+        tangential_velocity(&Redistribution::with_relaxation(1.0), &s, &mut alpha);
+        assert_eq!(alpha, [0.0, -1.5, -1.0, -0.5]);
+    }
+
+    #[test]
+    fn rejects_negative_weights() {
+        let w = Redistribution {
+            eps1: 1.0,
+            kappa1: -1.0,
+            kappa2: 0.0,
+            eps2: 0.0,
+        };
+        assert!(matches!(
+            w.validate(),
+            Err(Error::InvalidParameter { name: "kappa1", .. })
+        ));
+    }
+}

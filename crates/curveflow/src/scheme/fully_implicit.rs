@@ -1,0 +1,23 @@
+//! Backward Euler (3.7)–(3.12): every coefficient at the new time level, found by the
+//! semi-implicit iterations (3.9) with coefficients from the last iterate.
+
+use super::{iteration, CurvatureStepper};
+use crate::error::Cause;
+use crate::evolve::{StepControl, StepReport};
+
+pub(super) fn step(
+    s: &mut CurvatureStepper,
+    dt: f64,
+    control: &StepControl,
+) -> Result<StepReport, Cause> {
+    iteration::iterate(s, dt, control, |system, eps, _old, it, x, y| {
+        system.assemble(
+            eps,
+            it,
+            |i, next| 0.5 * it.dual(i, next) / dt,
+            x,
+            y,
+            |i| (it.fnx[i], it.fny[i]),
+        )
+    })
+}

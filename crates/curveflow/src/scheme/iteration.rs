@@ -1,0 +1,57 @@
+//! The semi-implicit iterations shared by the fully implicit and the higher-order scheme.
+
+use super::{CurvatureStepper, InitialGuess, System};
+use crate::error::Cause;
+use crate::evolve::{StepControl, StepReport};
+use crate::flow::curvature_force::Frame;
+
+/// Iterates `assemble` → solve with coefficients from the latest iterate until the
+/// length test of (3.9) holds, then solves once more and leaves that solution in the
+/// system's right-hand-side buffers (NOTES item 7: this lagged acceptance, what a
+/// do-while loop computing L with the coefficients does, is what reproduces the tables).
+pub(super) fn iterate(
+    s: &mut CurvatureStepper,
+    dt: f64,
+    control: &StepControl,
+    assemble: impl Fn(&mut System, f64, &Frame, &Frame, &[f64], &[f64]) -> Option<usize>,
+) -> Result<StepReport, Cause> {
+    let extrapolate = s.iteration.initial_guess == InitialGuess::Extrapolate && s.last_dt == Some(dt);
+    if extrapolate {
+        for i in 0..s.x.len() {
+            s.ix[i] = 2.0 * s.x[i] - s.px[i];
+            s.iy[i] = 2.0 * s.y[i] - s.py[i];
+        }
+        s.iterate
+            .evaluate(&mut s.flow, &s.tangential, &s.ix, &s.iy)?;
+    } else {
+        s.ix.copy_from_slice(&s.x);
+        s.iy.copy_from_slice(&s.y);
+        s.iterate.clone_from(&s.old);
+    }
+    let mut report = StepReport::default();
+    let mut previous_length = s.iterate.length;
+    let mut converged = false;
+    loop {
+        let violation = assemble(&mut s.system, s.flow.eps, &s.old, &s.iterate, &s.x, &s.y);
+        control.check_condition(violation, dt, &mut report)?;
+        s.system.solve()?;
+        report.solves += 1;
+        if converged {
+            s.system_h.copy_from_slice(&s.iterate.h);
+            return Ok(report);
+        }
+        s.ix.copy_from_slice(&s.system.bx);
+        s.iy.copy_from_slice(&s.system.by);
+        s.iterate
+            .evaluate(&mut s.flow, &s.tangential, &s.ix, &s.iy)?;
+        let change = (s.iterate.length - previous_length).abs();
+        previous_length = s.iterate.length;
+        converged = change <= s.iteration.tol;
+        if !converged && report.solves as usize >= s.iteration.max_iter {
+            return Err(Cause::NotConverged {
+                iterations: report.solves as usize,
+                change,
+            });
+        }
+    }
+}

@@ -1,0 +1,28 @@
+//! Linearly implicit backward Euler (3.4)–(3.5): coefficients, α and f from r^m, the
+//! operator acting on r^{m+1}; one cyclic tridiagonal solve a step.
+
+use super::CurvatureStepper;
+use crate::error::Cause;
+use crate::evolve::{StepControl, StepReport};
+
+pub(super) fn step(
+    s: &mut CurvatureStepper,
+    dt: f64,
+    control: &StepControl,
+) -> Result<StepReport, Cause> {
+    let old = &s.old;
+    let violation = s.system.assemble(
+        s.flow.eps,
+        old,
+        |i, next| 0.5 * old.dual(i, next) / dt,
+        &s.x,
+        &s.y,
+        |i| (old.fnx[i], old.fny[i]),
+    );
+    let mut report = StepReport::default();
+    control.check_condition(violation, dt, &mut report)?;
+    s.system.solve()?;
+    report.solves = 1;
+    s.system_h.copy_from_slice(&s.old.h);
+    Ok(report)
+}

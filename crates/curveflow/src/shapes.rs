@@ -1,0 +1,146 @@
+//! The papers' test curves, shared by tests, benchmarks, examples and the Python API.
+//!
+//! Node `j` (0-based) sits at parameter `z = 2πj/n`; the papers number nodes `1..n` with
+//! node `n` equal to node `0`, so the sets coincide and node 0 is the papers' node `n`,
+//! where the tangential velocity is pinned to zero.
+
+use std::f64::consts::PI;
+
+use crate::curve::Curve;
+
+fn sample(n: usize, point: impl Fn(f64) -> (f64, f64)) -> Curve {
+    let (x, y) = (0..n)
+        .map(|j| point(2.0 * PI * j as f64 / n as f64))
+        .unzip();
+    Curve::new(x, y).expect("built-in shapes are valid for n >= 4")
+}
+
+/// Uniformly discretised circle (4.1) of the given radius.
+pub fn circle(n: usize, radius: f64) -> Curve {
+    sample(n, |z| (radius * z.cos(), radius * z.sin()))
+}
+
+/// Circle with nodes at angles `z + amplitude · sin 2z` (4.2). The paper prints 0.125; its
+/// radius, angle and coordinate tables use 0.2 (NOTES item 9).
+pub fn nonuniform_circle(n: usize, radius: f64, amplitude: f64) -> Curve {
+    sample(n, |z| {
+        let phi = z + amplitude * (2.0 * z).sin();
+        (radius * phi.cos(), radius * phi.sin())
+    })
+}
+
+/// Ellipse `(a cos z, b sin z)` (4.14).
+pub fn ellipse(n: usize, a: f64, b: f64) -> Curve {
+    sample(n, |z| (a * z.cos(), b * z.sin()))
+}
+
+/// The nonconvex curve (4.15) of Balažovjech & Mikula:
+/// `x = cos z, y = 0.5 sin z + sin x + sin z (0.2 + sin z sin² 3z)`.
+pub fn nonconvex(n: usize) -> Curve {
+    sample(n, |z| {
+        let x = z.cos();
+        let s3 = (3.0 * z).sin();
+        (x, 0.5 * z.sin() + x.sin() + z.sin() * (0.2 + z.sin() * s3 * s3))
+    })
+}
+
+/// A built-in shape as the Python API and run files name it.
+#[derive(Debug, Clone, Copy)]
+pub struct ShapeSpec {
+    /// Name.
+    pub name: &'static str,
+    /// Parameters with their defaults, in call order.
+    pub params: &'static [(&'static str, f64)],
+    /// One line on what it is and where it comes from.
+    pub about: &'static str,
+}
+
+/// Every built-in shape; [`by_name`] builds them.
+pub const CATALOG: &[ShapeSpec] = &[
+    ShapeSpec {
+        name: "circle",
+        params: &[("radius", 1.0)],
+        about: "uniformly discretised circle, Balažovjech & Mikula (4.1)",
+    },
+    ShapeSpec {
+        name: "nonuniform_circle",
+        params: &[("radius", 1.0), ("amplitude", 0.125)],
+        about: "circle with nodes at z + amplitude·sin 2z, Balažovjech & Mikula (4.2)",
+    },
+    ShapeSpec {
+        name: "ellipse",
+        params: &[("a", 2.0), ("b", 1.0)],
+        about: "ellipse (a cos z, b sin z), Balažovjech & Mikula (4.14)",
+    },
+    ShapeSpec {
+        name: "nonconvex",
+        params: &[],
+        about: "the nonconvex curve of Balažovjech & Mikula (4.15)",
+    },
+];
+
+/// Builds a shape of the [`CATALOG`]; `params` fills the parameters in order, defaults
+/// complete the rest.
+pub fn by_name(name: &str, n: usize, params: &[f64]) -> crate::Result<Curve> {
+    let spec = CATALOG.iter().find(|s| s.name == name).ok_or_else(|| {
+        let names: Vec<_> = CATALOG.iter().map(|s| s.name).collect();
+        crate::Error::Unsupported(format!(
+            "unknown shape \"{name}\": choose one of {}",
+            names.join(", ")
+        ))
+    })?;
+    if params.len() > spec.params.len() {
+        return Err(crate::Error::Unsupported(format!(
+            "shape \"{name}\" takes {} parameters, got {}",
+            spec.params.len(),
+            params.len()
+        )));
+    }
+    if n < Curve::MIN_NODES {
+        return Err(crate::Error::TooFewNodes {
+            n,
+            min: Curve::MIN_NODES,
+        });
+    }
+    let p = |i: usize| params.get(i).copied().unwrap_or(spec.params[i].1);
+    for (i, (pname, _)) in spec.params.iter().enumerate() {
+        if !p(i).is_finite() {
+            return Err(crate::Error::InvalidParameter {
+                name: pname,
+                value: p(i),
+                allowed: "shape parameters must be finite",
+            });
+        }
+    }
+    Ok(match name {
+        "circle" => circle(n, p(0)),
+        "nonuniform_circle" => nonuniform_circle(n, p(0), p(1)),
+        "ellipse" => ellipse(n, p(0), p(1)),
+        _ => nonconvex(n),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::polygon_area;
+
+    #[test]
+    fn every_shape_is_counter_clockwise() {
+        for c in [
+            circle(50, 1.0),
+            nonuniform_circle(50, 1.0, 0.2),
+            ellipse(50, 2.0, 1.0),
+            nonconvex(50),
+        ] {
+            assert!(polygon_area(c.x(), c.y()) > 0.0);
+        }
+    }
+
+    #[test]
+    fn nonconvex_area_is_close_to_0_7_pi() {
+        // Table 4.14's run starts from area 0.7π (the y-perturbation integrates to zero).
+        let c = nonconvex(3200);
+        assert!((polygon_area(c.x(), c.y()) - 0.7 * PI).abs() < 1e-5);
+    }
+}

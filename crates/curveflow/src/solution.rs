@@ -1,0 +1,71 @@
+//! What a run returns: saved states, their diagnostics, counters and why it ended.
+
+/// Why a run ended without an error.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    /// The final time was reached.
+    TEnd,
+    /// The curve shrank to a point (it would vanish within the next step).
+    Collapsed,
+    /// The observer asked to stop.
+    Callback,
+}
+
+impl StopReason {
+    /// The name used in the Python API and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::TEnd => "t_end",
+            Self::Collapsed => "collapsed",
+            Self::Callback => "callback",
+        }
+    }
+}
+
+impl std::fmt::Display for StopReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Counters over the whole run (all steps, saved or not).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Stats {
+    /// Completed time steps (a halved step counts once).
+    pub steps: usize,
+    /// Linear solves (explicit steps count zero).
+    pub solves: usize,
+    /// Solves whose matrix failed the diagonal-dominance condition (3.6)/(3.15).
+    pub condition_violations: usize,
+    /// Times a step was split in two because of that condition.
+    pub halvings: usize,
+    /// Linear solves of every step, in order.
+    pub step_solves: Vec<u32>,
+}
+
+/// Saved states of a run and their diagnostics; all per-state vectors are aligned.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Solution {
+    /// Times of the saved states.
+    pub times: Vec<f64>,
+    /// x coordinates of each saved state.
+    pub x: Vec<Vec<f64>>,
+    /// y coordinates of each saved state.
+    pub y: Vec<Vec<f64>>,
+    /// Fourth-order area (4.7), the area the papers report for paper 1.
+    pub area: Vec<f64>,
+    /// Polygon area (4.8).
+    pub polygon_area: Vec<f64>,
+    /// Polygon length.
+    pub length: Vec<f64>,
+    /// Shortest over longest local length of the scheme (segment lengths, or `r = exp η`).
+    pub spacing_ratio: Vec<f64>,
+    /// Linear solves of the step that produced each saved state (0 for the initial one).
+    pub solves: Vec<u32>,
+    /// Run counters.
+    pub stats: Stats,
+    /// Whether the input curve was clockwise and was reversed before the run.
+    pub reoriented: bool,
+    /// Why the run ended; `None` only inside a breakdown.
+    pub stop: Option<StopReason>,
+}

@@ -1,0 +1,67 @@
+"""curveflow: evolve closed plane curves by geometric flows.
+
+Lagrangian (flowing-finite-volume) schemes with tangential redistribution of grid points,
+a Rust core and a NumPy front end.
+
+>>> import curveflow as cf
+>>> sol = cf.evolve(cf.shapes.circle(64), cf.CurvatureFlow(eps=1.0, force=1.0), dt=1e-3, t_end=0.01)
+>>> sol.stop_reason
+<StopReason.T_END: 't_end'>
+"""
+
+from __future__ import annotations
+
+from importlib.metadata import PackageNotFoundError, version
+
+from curveflow import diagnostics, shapes
+from curveflow.curve import Curve
+from curveflow.errors import (
+    BreakdownError,
+    ConvergenceError,
+    CurveflowError,
+    FieldError,
+    ForceError,
+    InputError,
+    InvalidCurveError,
+    InvalidParameterError,
+    NodesCrossedError,
+    StabilityConditionError,
+)
+from curveflow.evolve import SCHEMES, evolve
+from curveflow.fields import ScalarField, VectorField
+from curveflow.flows import CurvatureFlow
+from curveflow.redistribution import Redistribution, TangentialVelocity
+from curveflow.solution import Solution, Stats, StepInfo, StopReason
+
+try:
+    __version__ = version("curveflow")
+except PackageNotFoundError:  # pragma: no cover - running from a source tree without install
+    __version__ = "0.0.0"
+
+__all__ = [
+    "SCHEMES",
+    "BreakdownError",
+    "ConvergenceError",
+    "Curve",
+    "CurvatureFlow",
+    "CurveflowError",
+    "FieldError",
+    "ForceError",
+    "InputError",
+    "InvalidCurveError",
+    "InvalidParameterError",
+    "NodesCrossedError",
+    "Redistribution",
+    "ScalarField",
+    "Solution",
+    "StabilityConditionError",
+    "Stats",
+    "StepInfo",
+    "StopReason",
+    "TangentialVelocity",
+    "VectorField",
+    "__version__",
+    "diagnostics",
+    "evolve",
+    "shapes",
+]

@@ -1,0 +1,155 @@
+"""Closed plane curves."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from curveflow import _core
+from curveflow.errors import InvalidCurveError
+
+__all__ = ["Curve"]
+
+FloatArray = npt.NDArray[np.float64]
+
+
+class Curve:
+    """A closed polygon of ``n`` nodes; the last node connects back to the first.
+
+    Built from an ``(n, 2)`` array of ``(x, y)`` rows. The nodes are validated once, here:
+    at least 4 nodes, finite coordinates, no two consecutive nodes equal (so a closing
+    point that repeats the first one is refused; :func:`curveflow.io` readers drop it).
+
+    >>> import curveflow as cf
+    >>> c = cf.Curve([[0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> c.n, c.polygon_area, c.length
+    (4, 1.0, 4.0)
+    >>> c.is_counter_clockwise
+    True
+    """
+
+    __slots__ = ("_xy",)
+
+    def __init__(self, xy: npt.ArrayLike) -> None:
+        array = np.array(xy, dtype=np.float64, copy=True)
+        if array.ndim != 2 or array.shape[1] != 2:
+            raise InvalidCurveError(
+                f"a curve is an (n, 2) array of (x, y) rows, got an array of shape {array.shape}"
+            )
+        array = np.ascontiguousarray(array)
+        _core.validate_curve(np.ascontiguousarray(array[:, 0]), np.ascontiguousarray(array[:, 1]))
+        array.setflags(write=False)
+        self._xy = array
+
+    @classmethod
+    def from_xy(cls, x: npt.ArrayLike, y: npt.ArrayLike) -> Curve:
+        """Builds a curve from separate coordinate arrays."""
+        xs = np.asarray(x, dtype=np.float64)
+        ys = np.asarray(y, dtype=np.float64)
+        if xs.shape != ys.shape or xs.ndim != 1:
+            raise InvalidCurveError(
+                f"x and y must be 1-D arrays of equal length, got shapes {xs.shape} and {ys.shape}"
+            )
+        return cls(np.column_stack([xs, ys]))
+
+    @property
+    def xy(self) -> FloatArray:
+        """The nodes as a read-only ``(n, 2)`` array."""
+        return self._xy
+
+    @property
+    def x(self) -> FloatArray:
+        """x coordinates (a contiguous copy)."""
+        return np.ascontiguousarray(self._xy[:, 0])
+
+    @property
+    def y(self) -> FloatArray:
+        """y coordinates (a contiguous copy)."""
+        return np.ascontiguousarray(self._xy[:, 1])
+
+    @property
+    def n(self) -> int:
+        """Number of nodes."""
+        return int(self._xy.shape[0])
+
+    def __len__(self) -> int:
+        return self.n
+
+    def _measures(self) -> tuple[float, float, float]:
+        return _core.measures(self.x, self.y)
+
+    @property
+    def length(self) -> float:
+        """Length of the polygon."""
+        return self._measures()[0]
+
+    @property
+    def polygon_area(self) -> float:
+        """Signed polygon area (4.8), positive for counter-clockwise nodes."""
+        return self._measures()[1]
+
+    @property
+    def area(self) -> float:
+        """Signed area by fourth-order Lagrange interpolation (4.7), as paper 1 reports it."""
+        return self._measures()[2]
+
+    @property
+    def isoperimetric_ratio(self) -> float:
+        """``L² / (4π A)`` with the polygon area: 1 for a circle."""
+        length, area, _ = self._measures()
+        return float(length**2 / (4.0 * np.pi * area))
+
+    @property
+    def is_counter_clockwise(self) -> bool:
+        """Whether the nodes run counter-clockwise (curveflow's convention)."""
+        return self.polygon_area >= 0.0
+
+    @property
+    def segment_lengths(self) -> FloatArray:
+        """``h[i] = |r_i − r_{i−1}|`` (segment ``i`` ends at node ``i``)."""
+        return _core.segment_curvatures(self.x, self.y)[0]
+
+    @property
+    def curvature(self) -> FloatArray:
+        """Discrete curvature (2.3) of each segment, positive on a counter-clockwise circle."""
+        return _core.segment_curvatures(self.x, self.y)[1]
+
+    def reversed(self) -> Curve:
+        """The same polygon traversed the other way, node 0 kept in place."""
+        return Curve(np.roll(self._xy[::-1], 1, axis=0))
+
+    def resample(self, n: int) -> Curve:
+        """``n`` nodes equally spaced in arc length along this polygon, starting at node 0.
+
+        >>> import curveflow as cf
+        >>> sq = cf.Curve([[0, 0], [2, 0], [2, 2], [0, 2]]).resample(8)
+        >>> sq.xy[:3].tolist()
+        [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]
+        """
+        if n < 4:
+            raise InvalidCurveError(f"resample needs n >= 4 nodes, got {n}")
+        closed = np.vstack([self._xy, self._xy[:1]])
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(closed, axis=0).T))])
+        targets = np.linspace(0.0, arc[-1], n, endpoint=False)
+        return Curve(
+            np.column_stack([np.interp(targets, arc, closed[:, 0]), np.interp(targets, arc, closed[:, 1])])
+        )
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Curve) and np.array_equal(self._xy, other._xy)
+
+    def __hash__(self) -> int:
+        return hash(self._xy.tobytes())
+
+    def __repr__(self) -> str:
+        lo, hi = self._xy.min(axis=0), self._xy.max(axis=0)
+        turn = "ccw" if self.is_counter_clockwise else "cw"
+        return (
+            f"Curve(n={self.n}, length={self.length:.6g}, area={self.polygon_area:.6g}, {turn}, "
+            f"bbox=[{lo[0]:.3g}, {hi[0]:.3g}]x[{lo[1]:.3g}, {hi[1]:.3g}])"
+        )
+
+    def __array__(self, dtype: Any = None, copy: bool | None = None) -> FloatArray:
+        return np.array(self._xy, dtype=dtype, copy=True)

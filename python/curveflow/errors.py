@@ -1,0 +1,88 @@
+"""The exception hierarchy of curveflow.
+
+Every error the library raises is a :class:`CurveflowError`. Bad input also inherits from
+:class:`ValueError`, numerical breakdown from :class:`ArithmeticError`, so code that already
+catches those keeps working. A breakdown carries the time and step at which it happened and
+the :class:`~curveflow.Solution` computed up to the last good step.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from curveflow.solution import Solution
+
+__all__ = [
+    "BreakdownError",
+    "ConvergenceError",
+    "CurveflowError",
+    "FieldError",
+    "ForceError",
+    "InputError",
+    "InvalidCurveError",
+    "InvalidParameterError",
+    "NodesCrossedError",
+    "StabilityConditionError",
+]
+
+
+class CurveflowError(Exception):
+    """Base class of every curveflow error.
+
+    Errors raised during a run have ``time`` (of the last good state), ``step`` (the step
+    that failed), ``cause`` (a short reason) and ``solution`` (everything saved up to then,
+    including the last good state); errors raised before the run have them set to ``None``.
+    """
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        time: float | None = None,
+        step: int | None = None,
+        cause: str | None = None,
+        raw_solution: dict[str, Any] | None = None,
+    ) -> None:
+        super().__init__(message)
+        self.time = time
+        self.step = step
+        self.cause = cause
+        self.raw_solution = raw_solution
+        self.solution: Solution | None = None
+
+
+class InputError(CurveflowError, ValueError):
+    """The input cannot describe a run; nothing was computed."""
+
+
+class InvalidCurveError(InputError):
+    """The nodes do not form a usable closed curve (too few, non-finite, repeated, wrong shape)."""
+
+
+class InvalidParameterError(InputError):
+    """A parameter is out of range or a name (scheme, policy, shape) is unknown."""
+
+
+class FieldError(InputError):
+    """A sampled field has an irregular grid or does not cover the curve."""
+
+
+class ForceError(InputError):
+    """The driving force returned the wrong shape, a non-finite value, or raised."""
+
+
+class BreakdownError(CurveflowError, ArithmeticError):
+    """The run broke down numerically; ``solution`` holds the states up to the last good step."""
+
+
+class ConvergenceError(BreakdownError):
+    """The semi-implicit iterations did not converge within ``max_iter`` solves."""
+
+
+class NodesCrossedError(BreakdownError):
+    """Two neighbouring nodes crossed or merged (try redistribution or a smaller dt)."""
+
+
+class StabilityConditionError(BreakdownError):
+    """The diagonal-dominance condition (3.6)/(3.15) failed with ``condition="raise"``."""

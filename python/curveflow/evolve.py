@@ -1,0 +1,148 @@
+"""The one entry point that runs a flow."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from curveflow import _core
+from curveflow.curve import Curve
+from curveflow.errors import CurveflowError, InvalidParameterError
+from curveflow.flows import CurvatureFlow
+from curveflow.redistribution import Redistribution, TangentialVelocity
+from curveflow.solution import Solution, StepInfo
+
+__all__ = ["SCHEMES", "evolve"]
+
+SCHEMES: tuple[str, ...] = tuple(_core.scheme_names())
+"""Time discretisations of the curvature–force flow, in paper 1's order."""
+
+
+def _positive(name: str, value: float, *, allow_zero: bool = False) -> float:
+    v = float(value)
+    ok = math.isfinite(v) and (v >= 0.0 if allow_zero else v > 0.0)
+    if not ok:
+        bound = ">= 0" if allow_zero else "> 0"
+        raise InvalidParameterError(f"{name} = {value!r} is not allowed: {name} must be finite and {bound}")
+    return v
+
+
+def evolve(
+    curve: Curve,
+    flow: CurvatureFlow,
+    *,
+    scheme: str = "higher-order",
+    redistribution: Redistribution | TangentialVelocity | None = None,
+    dt: float,
+    t_end: float,
+    save_every: int = 1,
+    tol: float = 1e-8,
+    max_iter: int = 100,
+    initial_guess: str = "previous",
+    condition: str = "count",
+    callback: Callable[[StepInfo], object] | None = None,
+) -> Solution:
+    """Evolves ``curve`` by ``flow`` from t = 0 to ``t_end`` with fixed steps ``dt``.
+
+    Parameters
+    ----------
+    curve
+        The initial curve; a clockwise one is reversed (``Solution.reoriented`` says so).
+    flow
+        What moves the curve (the normal velocity).
+    scheme
+        ``"explicit"``, ``"semi-implicit"``, ``"fully-implicit"`` or ``"higher-order"``.
+    redistribution
+        The tangential velocity: ``None`` (α = 0), a :class:`Redistribution`, or a prescribed
+        :class:`TangentialVelocity`.
+    dt, t_end
+        Time step and final time; the last step is shortened to land on ``t_end``.
+    save_every
+        Keep every k-th step (the initial and the last state are always kept).
+    tol, max_iter
+        Stopping rule of the semi-implicit iterations of the two iterated schemes:
+        ``|L^{m(l)} − L^{m(l+1)}| ≤ tol``, then one more solve; at most ``max_iter`` solves.
+    initial_guess
+        First iterate of those iterations: ``"previous"`` (r^m, as in the paper) or
+        ``"extrapolate"`` (2r^m − r^{m−1}, fewer solves per step).
+    condition
+        When a system fails the diagonal-dominance condition (3.6)/(3.15): ``"count"`` it,
+        ``"raise"`` a :class:`~curveflow.StabilityConditionError`, or ``"halve"`` the step.
+    callback
+        Called after every step with a :class:`StepInfo`; a truthy return value stops the
+        run (``stop_reason`` ``"callback"``).
+
+    Returns
+    -------
+    Solution
+        Always, for the expected endings ``"t_end"``, ``"collapsed"`` and ``"callback"``.
+
+    Raises
+    ------
+    InputError
+        For bad input, before any step.
+    BreakdownError
+        For a numerical breakdown; its ``solution`` keeps the states up to the last good step.
+
+    >>> import curveflow as cf
+    >>> sol = cf.evolve(cf.shapes.circle(100), cf.CurvatureFlow(eps=1.0), dt=0.01, t_end=0.1)
+    >>> str(sol.stop_reason), round(float(sol.area[0] - sol.area[-1]), 6) == round(0.2 * 3.141592653589793, 6)
+    ('t_end', True)
+    """
+    if not isinstance(curve, Curve):
+        curve = Curve(curve)
+    if not isinstance(flow, CurvatureFlow):
+        raise InvalidParameterError(f"flow must be a curveflow flow such as CurvatureFlow, got {type(flow).__name__}")
+    if scheme not in SCHEMES:
+        raise InvalidParameterError(
+            f"unknown scheme {scheme!r}: choose one of {', '.join(repr(s) for s in SCHEMES)}"
+        )
+    dt = _positive("dt", dt)
+    t_end = _positive("t_end", t_end, allow_zero=True)
+    tol = _positive("tol", tol)
+    if int(save_every) < 1:
+        raise InvalidParameterError(f"save_every = {save_every!r} is not allowed: it must be at least 1")
+    alpha = weights = None
+    if isinstance(redistribution, TangentialVelocity):
+        alpha = redistribution.values(curve.n)
+    elif isinstance(redistribution, Redistribution):
+        weights = redistribution.weights
+    elif redistribution is not None:
+        raise InvalidParameterError(
+            "redistribution must be None, a Redistribution or a TangentialVelocity, "
+            f"got {type(redistribution).__name__}"
+        )
+
+    step_callback = None
+    if callback is not None:
+
+        def step_callback(
+            step: int, time: float, x: np.ndarray, y: np.ndarray, h: np.ndarray, solves: int
+        ) -> object:
+            return callback(StepInfo(step, time, x, y, h, solves))
+
+    try:
+        raw = _core.evolve_curvature(
+            curve.x,
+            curve.y,
+            eps=flow.eps,
+            force=flow._core_force(),
+            alpha=alpha,
+            weights=weights,
+            scheme=scheme,
+            dt=dt,
+            t_end=t_end,
+            save_every=int(save_every),
+            tol=tol,
+            max_iter=int(max_iter),
+            initial_guess=initial_guess,
+            condition=condition,
+            callback=step_callback,
+        )
+    except CurveflowError as err:
+        if err.raw_solution is not None:
+            err.solution = Solution(err.raw_solution, flow=flow, scheme=scheme)
+        raise
+    return Solution(raw, flow=flow, scheme=scheme)

@@ -1,0 +1,52 @@
+"""Flows: the normal velocity β that moves the curve."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from curveflow.errors import InvalidParameterError
+from curveflow.fields import ScalarField, VectorField
+
+__all__ = ["CurvatureFlow", "Force"]
+
+Force = float | Callable[[npt.NDArray[np.float64], npt.NDArray[np.float64]], npt.ArrayLike] | ScalarField | VectorField
+
+
+@dataclass(frozen=True)
+class CurvatureFlow:
+    """Curve shortening with a driving force: ``β = −εk + f`` along the outer normal.
+
+    ``force`` is a number, a callable ``f(x, y)`` called with all node coordinates at once
+    (NumPy arrays in, an array of one value per node out), a :class:`~curveflow.ScalarField`
+    or a :class:`~curveflow.VectorField` (its outer normal component). ``f > 0`` expands.
+
+    >>> CurvatureFlow(eps=1.0, force=10.0)
+    CurvatureFlow(eps=1.0, force=10.0)
+    """
+
+    eps: float = 1.0
+    force: Force = 0.0
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.eps) and self.eps >= 0.0):
+            raise InvalidParameterError(f"eps = {self.eps!r} is not allowed: eps must be finite and >= 0")
+        if isinstance(self.force, (int, float)) and not math.isfinite(self.force):
+            raise InvalidParameterError(f"force = {self.force!r} is not allowed: a constant force must be finite")
+
+    def _core_force(self) -> object:
+        f = self.force
+        if isinstance(f, (ScalarField, VectorField)):
+            return f._core_spec()
+        if callable(f):
+            return f
+        return float(f)
+
+    def __repr__(self) -> str:
+        f = self.force
+        shown = repr(f) if isinstance(f, (int, float, ScalarField, VectorField)) else getattr(f, "__name__", "callable")
+        return f"CurvatureFlow(eps={self.eps!r}, force={shown})"

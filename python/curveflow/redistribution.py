@@ -1,0 +1,96 @@
+"""Tangential velocity α: how nodes slide along the curve without changing its shape."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from curveflow.errors import InvalidParameterError
+
+__all__ = ["Redistribution", "TangentialVelocity"]
+
+
+@dataclass(frozen=True, init=False)
+class Redistribution:
+    """The Mikula–Ševčovič tangential velocity, one concept for both papers.
+
+    ``∂s α = ε1 (kβ − ⟨kβ⟩) + ω (L/g − 1) + ε2 ∂s² ln g`` with ``ω = κ1 + κ2 ⟨kβ⟩``
+    (paper 2 (4.1)). ``Redistribution(omega=w)`` is paper 1's (1.3) with relaxation ``w``:
+    ``eps1 = 1, kappa1 = w`` (``w = 0`` preserves relative local length, ``w > 0`` makes the
+    spacing asymptotically uniform).
+
+    >>> Redistribution(omega=10.0)
+    Redistribution(eps1=1.0, kappa1=10.0, kappa2=0.0, eps2=0.0)
+    >>> Redistribution(eps1=0.0, eps2=1.0).kappa1
+    0.0
+    """
+
+    eps1: float
+    kappa1: float
+    kappa2: float
+    eps2: float
+
+    def __init__(
+        self,
+        omega: float | None = None,
+        *,
+        eps1: float = 1.0,
+        kappa1: float | None = None,
+        kappa2: float = 0.0,
+        eps2: float = 0.0,
+    ) -> None:
+        if omega is not None and kappa1 is not None:
+            raise InvalidParameterError("give either omega or kappa1 (they are the same weight), not both")
+        k1 = omega if omega is not None else (kappa1 if kappa1 is not None else 0.0)
+        values = {"eps1": eps1, "kappa1": k1, "kappa2": kappa2, "eps2": eps2}
+        for name, value in values.items():
+            v = float(value)
+            if not (math.isfinite(v) and v >= 0.0):
+                label = "omega" if name == "kappa1" and omega is not None else name
+                raise InvalidParameterError(f"{label} = {value!r} is not allowed: weights must be finite and >= 0")
+            object.__setattr__(self, name, v)
+
+    @property
+    def weights(self) -> tuple[float, float, float, float]:
+        """``(eps1, kappa1, kappa2, eps2)``."""
+        return (self.eps1, self.kappa1, self.kappa2, self.eps2)
+
+
+AlphaSpec = float | npt.ArrayLike | Callable[[npt.NDArray[np.float64]], npt.ArrayLike]
+
+
+@dataclass(frozen=True)
+class TangentialVelocity:
+    """A prescribed tangential velocity, fixed per node for the whole run.
+
+    ``alpha`` is a number (the same at every node), an array of one value per node, or a
+    function of each node's parameter angle ``2πi/n`` returning an array — as Tables
+    4.8–4.11 of paper 1 use (``TangentialVelocity(np.sin)``).
+
+    >>> TangentialVelocity(1.0).values(4).tolist()
+    [1.0, 1.0, 1.0, 1.0]
+    """
+
+    alpha: AlphaSpec
+
+    def values(self, n: int) -> npt.NDArray[np.float64]:
+        """α at each of ``n`` nodes."""
+        spec = self.alpha
+        if callable(spec):
+            theta = 2.0 * np.pi * np.arange(n) / n
+            out = np.asarray(spec(theta), dtype=np.float64)
+        elif np.ndim(spec) == 0:
+            out = np.full(n, float(spec))  # type: ignore[arg-type]
+        else:
+            out = np.asarray(spec, dtype=np.float64)
+        if out.shape != (n,):
+            raise InvalidParameterError(
+                f"the tangential velocity has shape {out.shape} for a curve of {n} nodes; give one value per node"
+            )
+        if not np.all(np.isfinite(out)):
+            raise InvalidParameterError("the tangential velocity must be finite at every node")
+        return np.ascontiguousarray(out)

@@ -1,0 +1,118 @@
+"""What a run returns."""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from curveflow.curve import Curve
+
+__all__ = ["Solution", "Stats", "StepInfo", "StopReason"]
+
+FloatArray = npt.NDArray[np.float64]
+
+
+class StopReason(str, enum.Enum):
+    """Why a run ended without an error."""
+
+    T_END = "t_end"
+    """The final time was reached."""
+    COLLAPSED = "collapsed"
+    """The curve shrank to a point."""
+    CALLBACK = "callback"
+    """The callback asked to stop."""
+
+    def __str__(self) -> str:
+        return self.value
+
+
+@dataclass(frozen=True)
+class Stats:
+    """Counters over all steps of a run (saved or not)."""
+
+    steps: int
+    solves: int
+    condition_violations: int
+    halvings: int
+    step_solves: npt.NDArray[np.uint32] = field(repr=False)
+
+    @property
+    def solves_per_step(self) -> float:
+        """Mean number of linear solves per step."""
+        return self.solves / self.steps if self.steps else 0.0
+
+
+@dataclass(frozen=True)
+class StepInfo:
+    """What the per-step ``callback`` of :func:`curveflow.evolve` sees."""
+
+    step: int
+    time: float
+    x: FloatArray
+    y: FloatArray
+    system_lengths: FloatArray
+    """Segment lengths of the step's last linear system (the weights of the papers' norms)."""
+    solves: int
+
+    @property
+    def xy(self) -> FloatArray:
+        """The nodes as an ``(n, 2)`` array."""
+        return np.column_stack([self.x, self.y])
+
+
+class Solution:
+    """Saved states of a run and their diagnostics.
+
+    All per-state arrays are aligned with :attr:`times`; the initial and the last state are
+    always saved. The same names mean the same thing for every flow.
+    """
+
+    def __init__(self, raw: dict[str, Any], *, flow: object = None, scheme: str = "") -> None:
+        self.times: FloatArray = raw["times"]
+        self.curves: list[Curve] = [Curve.from_xy(x, y) for x, y in zip(raw["x"], raw["y"], strict=True)]
+        self.area: FloatArray = raw["area"]
+        """Fourth-order area (4.7), the area paper 1 reports."""
+        self.polygon_area: FloatArray = raw["polygon_area"]
+        """Polygon area (4.8)."""
+        self.length: FloatArray = raw["length"]
+        """Polygon length."""
+        self.spacing_ratio: FloatArray = raw["spacing_ratio"]
+        """Shortest over longest local length (segments, or the scheme's r = exp η)."""
+        self.iterations: npt.NDArray[np.uint32] = raw["solves"]
+        """Linear solves of the step that produced each saved state (0 for the first)."""
+        self.stats = Stats(
+            steps=raw["steps"],
+            solves=raw["total_solves"],
+            condition_violations=raw["condition_violations"],
+            halvings=raw["halvings"],
+            step_solves=raw["step_solves"],
+        )
+        self.reoriented: bool = raw["reoriented"]
+        """Whether the input was clockwise and was reversed before the run."""
+        stop = raw["stop"]
+        self.stop_reason: StopReason | None = StopReason(stop) if stop is not None else None
+        """Why the run ended; ``None`` for the partial solution of a breakdown."""
+        self.flow = flow
+        self.scheme = scheme
+        self._extra: dict[str, FloatArray] = {k: v for k, v in raw.items() if k.startswith("extra_")}
+
+    @property
+    def isoperimetric_ratio(self) -> FloatArray:
+        """``L² / (4π A)`` with the polygon area, per saved state."""
+        return np.asarray(self.length**2 / (4.0 * np.pi * self.polygon_area))
+
+    def __len__(self) -> int:
+        return len(self.times)
+
+    def __repr__(self) -> str:
+        n = self.curves[0].n if self.curves else 0
+        t = self.times[-1] if len(self.times) else 0.0
+        return (
+            f"Solution({len(self.times)} states of {n} nodes, t = {self.times[0]:g}..{t:g}, "
+            f"steps={self.stats.steps}, solves={self.stats.solves}, stop_reason={self.stop_reason!s}"
+            f"{', reoriented' if self.reoriented else ''})"
+        )
