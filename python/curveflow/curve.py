@@ -54,6 +54,19 @@ class Curve:
             )
         return cls(np.column_stack([xs, ys]))
 
+    @classmethod
+    def from_shapely(cls, geometry: Any) -> Curve:
+        """A shapely Polygon, LinearRing or closed LineString as a curve (see ``curveflow.io``)."""
+        from curveflow.io import curve_from_shapely
+
+        return curve_from_shapely(geometry)
+
+    def to_shapely(self, *, kind: str = "polygon") -> Any:
+        """The curve as a shapely Polygon or LinearRing: :func:`curveflow.io.curve_to_shapely`."""
+        from curveflow.io import curve_to_shapely
+
+        return curve_to_shapely(self, kind=kind)
+
     @property
     def xy(self) -> FloatArray:
         """The nodes as a read-only ``(n, 2)`` array."""

@@ -116,3 +116,33 @@ class Solution:
             f"steps={self.stats.steps}, solves={self.stats.solves}, stop_reason={self.stop_reason!s}"
             f"{', reoriented' if self.reoriented else ''})"
         )
+
+    def plot(self, ax: Any = None, **options: Any) -> Any:
+        """Overlaid snapshots coloured by time, nodes marked: :func:`curveflow.plot.plot_solution`."""
+        from curveflow.plot import plot_solution
+
+        return plot_solution(self, ax, **options)
+
+    def plot_diagnostics(self, fig: Any = None) -> Any:
+        """Length, area, isoperimetric and spacing ratio: :func:`curveflow.plot.plot_diagnostics`."""
+        from curveflow.plot import plot_diagnostics
+
+        return plot_diagnostics(self, fig)
+
+    def animate(self, path: Any, **options: Any) -> Any:
+        """Writes a ``.gif`` or ``.mp4`` of the saved states: :func:`curveflow.plot.animate`."""
+        from curveflow.plot import animate
+
+        return animate(self, path, **options)
+
+    def write(self, path: Any, **options: Any) -> Any:
+        """Writes the run to a file: :func:`curveflow.io.write_solution` (.npz, .csv, .geojson, .svg, .nc)."""
+        from curveflow.io import write_solution
+
+        return write_solution(self, path, **options)
+
+    def to_xarray(self) -> Any:
+        """The run as an :class:`xarray.Dataset`: :func:`curveflow.io.solution_to_xarray`."""
+        from curveflow.io import solution_to_xarray
+
+        return solution_to_xarray(self)

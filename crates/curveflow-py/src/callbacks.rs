@@ -46,9 +46,10 @@ impl DrivingForce for PyForce {
     ) -> Result<(), Cause> {
         Python::attach(|py| {
             let mut call = || -> PyResult<Result<(), Cause>> {
-                let result = self
-                    .callable
-                    .call1(py, (PyArray1::from_slice(py, x), PyArray1::from_slice(py, y)))?;
+                let result = self.callable.call1(
+                    py,
+                    (PyArray1::from_slice(py, x), PyArray1::from_slice(py, y)),
+                )?;
                 let numpy = py.import("numpy")?;
                 let array = numpy.call_method1("asarray", (result, "float64"))?;
                 let array = array.cast_into::<PyArray1<f64>>().map_err(|_| {

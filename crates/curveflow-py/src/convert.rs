@@ -20,7 +20,12 @@ pub fn curve_from(
     Curve::new(x.as_array().to_vec(), y.as_array().to_vec()).map_err(|e| to_py(py, e))
 }
 
-fn grid(py: Python<'_>, xs: &Bound<'_, PyAny>, ys: &Bound<'_, PyAny>, values: &Bound<'_, PyAny>) -> PyResult<GridField> {
+fn grid(
+    py: Python<'_>,
+    xs: &Bound<'_, PyAny>,
+    ys: &Bound<'_, PyAny>,
+    values: &Bound<'_, PyAny>,
+) -> PyResult<GridField> {
     let xs: PyReadonlyArray1<'_, f64> = xs.extract()?;
     let ys: PyReadonlyArray1<'_, f64> = ys.extract()?;
     let values: numpy::PyReadonlyArray2<'_, f64> = values.extract()?;
@@ -67,11 +72,17 @@ pub fn force_from(
 fn stack<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> PyResult<Bound<'py, PyAny>> {
     let n = rows.first().map_or(0, Vec::len);
     let flat: Vec<f64> = rows.iter().flatten().copied().collect();
-    Ok(PyArray1::from_vec(py, flat).reshape([rows.len(), n])?.into_any())
+    Ok(PyArray1::from_vec(py, flat)
+        .reshape([rows.len(), n])?
+        .into_any())
 }
 
 /// The solution as a dict of NumPy arrays and counters.
-pub fn solution_dict<'py>(py: Python<'py>, sol: &Solution, reoriented: bool) -> PyResult<Bound<'py, PyDict>> {
+pub fn solution_dict<'py>(
+    py: Python<'py>,
+    sol: &Solution,
+    reoriented: bool,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("times", PyArray1::from_slice(py, &sol.times))?;
     d.set_item("x", stack(py, &sol.x)?)?;
@@ -79,9 +90,15 @@ pub fn solution_dict<'py>(py: Python<'py>, sol: &Solution, reoriented: bool) -> 
     d.set_item("area", PyArray1::from_slice(py, &sol.area))?;
     d.set_item("polygon_area", PyArray1::from_slice(py, &sol.polygon_area))?;
     d.set_item("length", PyArray1::from_slice(py, &sol.length))?;
-    d.set_item("spacing_ratio", PyArray1::from_slice(py, &sol.spacing_ratio))?;
+    d.set_item(
+        "spacing_ratio",
+        PyArray1::from_slice(py, &sol.spacing_ratio),
+    )?;
     d.set_item("solves", PyArray1::from_slice(py, &sol.solves))?;
-    d.set_item("step_solves", PyArray1::from_slice(py, &sol.stats.step_solves))?;
+    d.set_item(
+        "step_solves",
+        PyArray1::from_slice(py, &sol.stats.step_solves),
+    )?;
     d.set_item("steps", sol.stats.steps)?;
     d.set_item("total_solves", sol.stats.solves)?;
     d.set_item("condition_violations", sol.stats.condition_violations)?;

@@ -10,17 +10,21 @@ use pyo3::prelude::*;
 
 use curveflow::diagnostics::{self, NodalErrorNorm, ScalarErrorNorm};
 use curveflow::{
-    evolve, geometry, shapes, ConditionPolicy, CurvatureFlow, CurvatureStepper, InitialGuess, Iteration,
-    Redistribution, RunOptions, Scheme, TangentialVelocity,
+    evolve, geometry, shapes, ConditionPolicy, CurvatureFlow, CurvatureStepper, InitialGuess,
+    Iteration, Redistribution, RunOptions, Scheme, TangentialVelocity,
 };
 
-use callbacks::{PyObserver, PyForceSlot};
+use callbacks::{PyForceSlot, PyObserver};
 use convert::{curve_from, solution_dict};
 use errors::to_py;
 
 /// Raises the typed error of the first problem that makes the nodes unusable as a curve.
 #[pyfunction]
-fn validate_curve(py: Python<'_>, x: PyReadonlyArray1<'_, f64>, y: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+fn validate_curve(
+    py: Python<'_>,
+    x: PyReadonlyArray1<'_, f64>,
+    y: PyReadonlyArray1<'_, f64>,
+) -> PyResult<()> {
     curve_from(py, &x, &y).map(drop)
 }
 
@@ -88,7 +92,10 @@ fn eoc(coarse: f64, fine: f64) -> f64 {
 
 /// Geometry of a polygon: (length, polygon area, fourth-order area).
 #[pyfunction]
-fn measures(x: PyReadonlyArray1<'_, f64>, y: PyReadonlyArray1<'_, f64>) -> PyResult<(f64, f64, f64)> {
+fn measures(
+    x: PyReadonlyArray1<'_, f64>,
+    y: PyReadonlyArray1<'_, f64>,
+) -> PyResult<(f64, f64, f64)> {
     let (x, y) = (x.as_slice()?, y.as_slice()?);
     Ok((
         geometry::length(x, y),
@@ -141,15 +148,21 @@ fn evolve_curvature<'py>(
     let (curve, reoriented) = curve_from(py, &x, &y)?.into_counter_clockwise();
     let tangential = match (alpha, weights) {
         (Some(values), _) => TangentialVelocity::Prescribed(values.as_slice()?.to_vec()),
-        (None, Some((eps1, kappa1, kappa2, eps2))) => TangentialVelocity::Redistribution(Redistribution {
-            eps1,
-            kappa1,
-            kappa2,
-            eps2,
-        }),
+        (None, Some((eps1, kappa1, kappa2, eps2))) => {
+            TangentialVelocity::Redistribution(Redistribution {
+                eps1,
+                kappa1,
+                kappa2,
+                eps2,
+            })
+        }
         (None, None) => TangentialVelocity::None,
     };
-    let tangential = if reoriented { tangential.reversed() } else { tangential };
+    let tangential = if reoriented {
+        tangential.reversed()
+    } else {
+        tangential
+    };
     let slot = PyForceSlot::default();
     let flow = CurvatureFlow {
         eps,

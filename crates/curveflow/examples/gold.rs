@@ -1,7 +1,7 @@
 //! The Table 4.14 gold run from Rust alone: the nonconvex curve (4.15), f = 10, ε = 1, ω = 1.
 use curveflow::{
-    evolve, shapes, ConstantForce, CurvatureFlow, CurvatureStepper, InitialGuess, Iteration, NoObserver,
-    Redistribution, RunOptions, Scheme, TangentialVelocity,
+    evolve, shapes, ConstantForce, CurvatureFlow, CurvatureStepper, InitialGuess, Iteration,
+    NoObserver, Redistribution, RunOptions, Scheme, TangentialVelocity,
 };
 
 fn main() -> Result<(), curveflow::Error> {
@@ -15,8 +15,13 @@ fn main() -> Result<(), curveflow::Error> {
             initial_guess: guess,
             ..Iteration::default()
         };
-        let mut stepper =
-            CurvatureStepper::new(&shapes::nonconvex(3200), flow, alpha, Scheme::HigherOrder, iteration)?;
+        let mut stepper = CurvatureStepper::new(
+            &shapes::nonconvex(3200),
+            flow,
+            alpha,
+            Scheme::HigherOrder,
+            iteration,
+        )?;
         let mut options = RunOptions::new(1.25e-5, 0.02);
         options.save_every = 100;
         let start = std::time::Instant::now();

@@ -124,7 +124,11 @@ mod tests {
         ));
         assert!(matches!(
             Curve::new(vec![0.0, 1.0, 1.0, 0.0, 0.0], vec![0.0, 0.0, 1.0, 1.0, 0.0]),
-            Err(Error::DuplicateNode { node: 4, next: 0, .. })
+            Err(Error::DuplicateNode {
+                node: 4,
+                next: 0,
+                ..
+            })
         ));
     }
 

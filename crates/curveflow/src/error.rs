@@ -141,7 +141,9 @@ impl std::fmt::Display for Breakdown {
 #[non_exhaustive]
 pub enum Cause {
     /// A coordinate or an intermediate quantity became NaN or infinite.
-    #[error("the solution became non-finite (NaN or infinite): reduce dt or enable redistribution")]
+    #[error(
+        "the solution became non-finite (NaN or infinite): reduce dt or enable redistribution"
+    )]
     NonFinite,
     /// Two neighbouring nodes swapped order or merged.
     #[error("nodes {node} and {next} crossed or merged: reduce dt or enable redistribution")]

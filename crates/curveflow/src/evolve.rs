@@ -11,12 +11,15 @@ pub struct StepReport {
     pub solves: u32,
     /// Solves whose matrix failed the diagonal-dominance condition.
     pub condition_violations: u32,
+    /// Sweeps of iterative linear solvers (Gauss–Seidel); 0 for direct solves.
+    pub sweeps: u32,
 }
 
 impl StepReport {
     fn absorb(&mut self, other: StepReport) {
         self.solves += other.solves;
         self.condition_violations += other.condition_violations;
+        self.sweeps += other.sweeps;
     }
 }
 
@@ -62,6 +65,13 @@ pub struct StepControl {
 }
 
 impl StepControl {
+    /// Control that counts violations and never aborts (for driving a stepper by hand).
+    pub fn counting() -> Self {
+        Self {
+            policy: ConditionPolicy::Count,
+        }
+    }
+
     /// Records a violation (`Some(first failing row)`) and aborts the step unless the
     /// policy is to count.
     pub fn check_condition(
@@ -235,13 +245,27 @@ pub fn evolve(
         };
         let dt = next_time - time;
         if stepper.is_collapsing(dt) {
-            return Ok(finish(sol, stepper, time, step - 1, saved_step, StopReason::Collapsed));
+            return Ok(finish(
+                sol,
+                stepper,
+                time,
+                step - 1,
+                saved_step,
+                StopReason::Collapsed,
+            ));
         }
         let report = match advance(stepper, dt, &control, options, 0, &mut sol) {
             Ok(report) => report,
             // A breakdown within two steps of extinction is the extinction itself.
             Err(_) if stepper.is_collapsing(2.0 * dt) => {
-                return Ok(finish(sol, stepper, time, step - 1, saved_step, StopReason::Collapsed));
+                return Ok(finish(
+                    sol,
+                    stepper,
+                    time,
+                    step - 1,
+                    saved_step,
+                    StopReason::Collapsed,
+                ));
             }
             Err(cause) => {
                 let solution = finish(sol, stepper, time, step - 1, saved_step, StopReason::TEnd);
@@ -260,6 +284,7 @@ pub fn evolve(
         sol.stats.steps += 1;
         sol.stats.solves += report.solves as usize;
         sol.stats.condition_violations += report.condition_violations as usize;
+        sol.stats.sweeps += report.sweeps as usize;
         sol.stats.step_solves.push(report.solves);
         if step % options.save_every == 0 || step == steps {
             record(&mut sol, stepper, time, report.solves);
@@ -274,7 +299,14 @@ pub fn evolve(
             solves: report.solves,
         };
         if observer.observe(&view) == Control::Stop {
-            return Ok(finish(sol, stepper, time, step, saved_step, StopReason::Callback));
+            return Ok(finish(
+                sol,
+                stepper,
+                time,
+                step,
+                saved_step,
+                StopReason::Callback,
+            ));
         }
     }
     sol.stop = Some(StopReason::TEnd);
@@ -296,7 +328,14 @@ fn advance(
         {
             sol.stats.halvings += 1;
             let mut report = advance(stepper, 0.5 * dt, control, options, depth + 1, sol)?;
-            report.absorb(advance(stepper, 0.5 * dt, control, options, depth + 1, sol)?);
+            report.absorb(advance(
+                stepper,
+                0.5 * dt,
+                control,
+                options,
+                depth + 1,
+                sol,
+            )?);
             Ok(report)
         }
         other => other,

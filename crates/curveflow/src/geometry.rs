@@ -21,12 +21,11 @@ pub fn segments(x: &[f64], y: &[f64], dx: &mut [f64], dy: &mut [f64], h: &mut [f
 /// Length of the polygon.
 pub fn length(x: &[f64], y: &[f64]) -> f64 {
     let n = x.len();
-    (0..n)
-        .map(|i| {
-            let j = (i + n - 1) % n;
-            (x[i] - x[j]).hypot(y[i] - y[j])
-        })
-        .sum()
+    let close = ((x[0] - x[n - 1]).powi(2) + (y[0] - y[n - 1]).powi(2)).sqrt();
+    close
+        + (1..n)
+            .map(|i| ((x[i] - x[i - 1]).powi(2) + (y[i] - y[i - 1]).powi(2)).sqrt())
+            .sum::<f64>()
 }
 
 /// Signed area of the polygon (4.8): positive for counter-clockwise nodes.
@@ -43,11 +42,41 @@ pub fn polygon_area(x: &[f64], y: &[f64]) -> f64 {
 /// `W[j][k] = ∫_{-2}^{2} (l_j l_k' - l_k l_j') ds` for the quartic Lagrange basis `l_j` on the
 /// nodes -2..2, exact rationals; used by [`fourth_order_area`].
 const QUARTIC_AREA_WEIGHTS: [[f64; 5]; 5] = [
-    [0.0, 1472.0 / 945.0, -268.0 / 315.0, 128.0 / 315.0, -107.0 / 945.0],
-    [-1472.0 / 945.0, 0.0, 704.0 / 315.0, -1024.0 / 945.0, 128.0 / 315.0],
-    [268.0 / 315.0, -704.0 / 315.0, 0.0, 704.0 / 315.0, -268.0 / 315.0],
-    [-128.0 / 315.0, 1024.0 / 945.0, -704.0 / 315.0, 0.0, 1472.0 / 945.0],
-    [107.0 / 945.0, -128.0 / 315.0, 268.0 / 315.0, -1472.0 / 945.0, 0.0],
+    [
+        0.0,
+        1472.0 / 945.0,
+        -268.0 / 315.0,
+        128.0 / 315.0,
+        -107.0 / 945.0,
+    ],
+    [
+        -1472.0 / 945.0,
+        0.0,
+        704.0 / 315.0,
+        -1024.0 / 945.0,
+        128.0 / 315.0,
+    ],
+    [
+        268.0 / 315.0,
+        -704.0 / 315.0,
+        0.0,
+        704.0 / 315.0,
+        -268.0 / 315.0,
+    ],
+    [
+        -128.0 / 315.0,
+        1024.0 / 945.0,
+        -704.0 / 315.0,
+        0.0,
+        1472.0 / 945.0,
+    ],
+    [
+        107.0 / 945.0,
+        -128.0 / 315.0,
+        268.0 / 315.0,
+        -1472.0 / 945.0,
+        0.0,
+    ],
 ];
 
 /// Area (4.7) by fourth-order Lagrange interpolation, as the paper reports it.
@@ -79,12 +108,35 @@ pub fn fourth_order_area(x: &[f64], y: &[f64]) -> f64 {
 /// [`segments`].
 pub fn segment_curvatures(dx: &[f64], dy: &[f64], h: &[f64], k: &mut [f64]) {
     let n = dx.len();
-    let mut prev = n - 1;
-    for i in 0..n {
-        let next = if i + 1 == n { 0 } else { i + 1 };
-        let turn = turning_angle(dx[prev], dy[prev], dx[next], dy[next], h[prev] * h[next]);
-        k[i] = turn / (2.0 * h[i]);
-        prev = i;
+    let (dx, dy, h, k) = (&dx[..n], &dy[..n], &h[..n], &mut k[..n]);
+    let at = |i: usize, prev: usize, next: usize| {
+        turning_angle_or_nan(dx[prev], dy[prev], dx[next], dy[next], h[prev] * h[next])
+            / (2.0 * h[i])
+    };
+    k[0] = at(0, n - 1, 1);
+    k[n - 1] = at(n - 1, n - 2, 0);
+    // The interior loop has no branch and no cyclic index, so that it vectorises.
+    let mut sharp = false;
+    for i in 1..n - 1 {
+        let v = turning_angle_or_nan(
+            dx[i - 1],
+            dy[i - 1],
+            dx[i + 1],
+            dy[i + 1],
+            h[i - 1] * h[i + 1],
+        ) / (2.0 * h[i]);
+        k[i] = v;
+        sharp |= v.is_nan();
+    }
+    sharp |= k[0].is_nan() | k[n - 1].is_nan();
+    if sharp {
+        for i in 0..n {
+            if k[i].is_nan() {
+                let (prev, next) = ((i + n - 1) % n, (i + 1) % n);
+                k[i] = turning_angle(dx[prev], dy[prev], dx[next], dy[next], h[prev] * h[next])
+                    / (2.0 * h[i]);
+            }
+        }
     }
 }
 
@@ -108,25 +160,45 @@ const ATAN_OVER_T: [f64; 12] = [
 
 /// Signed angle from vector `a` to vector `b`, `atan2(a × b, a · b)`, given `|a||b|`.
 ///
-/// This is the hot spot of every redistributed step, and libm's `atan2` costs more than
-/// the rest of an iteration. With `t = tan(θ/2) = (a × b) / (|a||b| + a · b)` the angle is
+/// This is the hot spot of every redistributed step: libm's `atan2` costs more than the
+/// rest of an iteration. With `t = tan(θ/2) = (a × b) / (|a||b| + a · b)` the angle is
 /// `2 atan t`, and for `|θ| ≤ π/4` (every smooth curve) a polynomial gives `atan t` to
 /// round-off; sharper turns fall back to `atan2`.
 #[inline]
 pub fn turning_angle(ax: f64, ay: f64, bx: f64, by: f64, norms: f64) -> f64 {
+    let fast = turning_angle_or_nan(ax, ay, bx, by, norms);
+    if fast.is_nan() {
+        (ax * by - ay * bx).atan2(ax * bx + ay * by)
+    } else {
+        fast
+    }
+}
+
+/// The polygon branch of [`turning_angle`], NaN where it does not apply, without branches
+/// so that loops over it vectorise. The polynomial is evaluated in Estrin's form: its
+/// dependency chain is four multiply-adds deep instead of eleven.
+#[inline(always)]
+fn turning_angle_or_nan(ax: f64, ay: f64, bx: f64, by: f64, norms: f64) -> f64 {
     let cross = ax * by - ay * bx;
     let dot = ax * bx + ay * by;
-    let denom = norms + dot;
-    let t = cross / denom;
+    let t = cross / (norms + dot);
     let s = t * t;
-    if denom > 0.0 && s <= 0.171_572_875_253_809_9 {
-        let mut p = ATAN_OVER_T[11];
-        for &c in ATAN_OVER_T[..11].iter().rev() {
-            p = p * s + c;
-        }
+    let c = &ATAN_OVER_T;
+    let s2 = s * s;
+    let s4 = s2 * s2;
+    let s8 = s4 * s4;
+    let p01 = c[0] + c[1] * s;
+    let p23 = c[2] + c[3] * s;
+    let p45 = c[4] + c[5] * s;
+    let p67 = c[6] + c[7] * s;
+    let p89 = c[8] + c[9] * s;
+    let p1011 = c[10] + c[11] * s;
+    let p = (p01 + p23 * s2) + (p45 + p67 * s2) * s4 + (p89 + p1011 * s2) * s8;
+    // `s <= bound` is false for NaN too (a 180° turn gives 0/0).
+    if s <= 0.171_572_875_253_809_9 {
         2.0 * t * p
     } else {
-        cross.atan2(dot)
+        f64::NAN
     }
 }
 
@@ -147,9 +219,9 @@ pub fn node_normals(x: &[f64], y: &[f64], nx: &mut [f64], ny: &mut [f64]) {
 
 /// Ratio of the shortest to the longest segment: 1 for uniform spacing.
 pub fn spacing_ratio(h: &[f64]) -> f64 {
-    let (lo, hi) = h
-        .iter()
-        .fold((f64::INFINITY, 0.0_f64), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+    let (lo, hi) = h.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), &v| {
+        (lo.min(v), hi.max(v))
+    });
     lo / hi
 }
 
@@ -164,10 +236,12 @@ mod tests {
     use crate::shapes;
 
     #[test]
-    fn quartic_weights_are_antisymmetric_and_annihilate_constants() {
+    fn quartic_weights_are_antisymmetric_with_the_boundary_row_sums() {
+        // Σ_k W_jk = −∫ l_j' = l_j(−2) − l_j(2): +1 for the first node, −1 for the last.
         for j in 0..5 {
             let row_sum: f64 = QUARTIC_AREA_WEIGHTS[j].iter().sum();
-            assert!(row_sum.abs() < 1e-14);
+            let expected = f64::from(u8::from(j == 0)) - f64::from(u8::from(j == 4));
+            assert!((row_sum - expected).abs() < 1e-14, "row {j}: {row_sum}");
             for k in 0..5 {
                 assert_eq!(QUARTIC_AREA_WEIGHTS[j][k], -QUARTIC_AREA_WEIGHTS[k][j]);
             }
@@ -180,7 +254,10 @@ mod tests {
         for (n, excess) in [(10, 1.0687e-3), (20, 1.9377e-5)] {
             let c = shapes::circle(n, 1.0);
             let ratio = fourth_order_area(c.x(), c.y()) / PI;
-            assert!(((ratio - 1.0) / excess - 1.0).abs() < 1e-3, "n = {n}: {ratio}");
+            assert!(
+                ((ratio - 1.0) / excess - 1.0).abs() < 1e-3,
+                "n = {n}: {ratio}"
+            );
         }
     }
 
@@ -197,7 +274,8 @@ mod tests {
     #[test]
     fn curvature_of_a_counter_clockwise_circle_is_the_inverse_radius() {
         let c = shapes::circle(64, 2.0);
-        let (mut dx, mut dy, mut h, mut k) = (vec![0.0; 64], vec![0.0; 64], vec![0.0; 64], vec![0.0; 64]);
+        let (mut dx, mut dy, mut h, mut k) =
+            (vec![0.0; 64], vec![0.0; 64], vec![0.0; 64], vec![0.0; 64]);
         segments(c.x(), c.y(), &mut dx, &mut dy, &mut h);
         segment_curvatures(&dx, &dy, &h, &mut k);
         // The turn over two segments is 2φ and the segment is 2R sin(φ/2), φ = 2π/n.

@@ -139,12 +139,14 @@ pub fn tangential_velocity(w: &Redistribution, s: &SegmentData<'_>, alpha: &mut 
     let mut acc = 0.0;
     for i in 1..n {
         let r = s.len[i];
-        let mut inc = w.eps1 * r * (s.curvature[i] * s.beta_inner[i] - mean_kb) + omega * (mean_len - r);
+        let mut inc =
+            w.eps1 * r * (s.curvature[i] * s.beta_inner[i] - mean_kb) + omega * (mean_len - r);
         if w.eps2 != 0.0 {
             let ip1 = (i + 1) % n;
             let q_right = 0.5 * (r + s.len[ip1]);
             let q_left = 0.5 * (s.len[i - 1] + r);
-            inc += w.eps2 * ((s.eta[ip1] - s.eta[i]) / q_right - (s.eta[i] - s.eta[i - 1]) / q_left);
+            inc +=
+                w.eps2 * ((s.eta[ip1] - s.eta[i]) / q_right - (s.eta[i] - s.eta[i - 1]) / q_left);
         }
         acc += inc;
         alpha[i] = acc;

@@ -40,7 +40,10 @@ pub fn nonconvex(n: usize) -> Curve {
     sample(n, |z| {
         let x = z.cos();
         let s3 = (3.0 * z).sin();
-        (x, 0.5 * z.sin() + x.sin() + z.sin() * (0.2 + z.sin() * s3 * s3))
+        (
+            x,
+            0.5 * z.sin() + x.sin() + z.sin() * (0.2 + z.sin() * s3 * s3),
+        )
     })
 }
 
@@ -118,6 +121,28 @@ pub fn by_name(name: &str, n: usize, params: &[f64]) -> crate::Result<Curve> {
         "ellipse" => ellipse(n, p(0), p(1)),
         _ => nonconvex(n),
     })
+}
+
+/// The quatrefoil of Mikula & Ševčovič's Figure 5.3, `x + iy = (e^{3iz} + e^{−iz}) / 2`:
+/// the four-leaf rose `ρ = cos 2φ` traced with signed radius (NOTES item 11). Its tangent
+/// turns three times (rotation index 3), so surface diffusion takes it to a circle
+/// covered three times. All four leaves meet at the origin (a node lands there when 8
+/// divides n), but consecutive nodes never coincide.
+pub fn quatrefoil(n: usize) -> Curve {
+    sample(n, |z| {
+        (
+            0.5 * ((3.0 * z).cos() + z.cos()),
+            0.5 * ((3.0 * z).sin() - z.sin()),
+        )
+    })
+}
+
+/// The Lissajous figure-eight of Mikula & Ševčovič's Figure 5.4, `scale · (cos z, sin 2z)`:
+/// rotation index 0 and zero signed area (exactly, up to round-off, for even n), so
+/// surface diffusion shrinks it to a point; with `scale = 1.35` that happens near
+/// t ≈ 0.70, matching the paper's time axis (NOTES item 11).
+pub fn figure_eight(n: usize, scale: f64) -> Curve {
+    sample(n, |z| (scale * z.cos(), scale * (2.0 * z).sin()))
 }
 
 #[cfg(test)]

@@ -39,6 +39,8 @@ pub struct Stats {
     pub condition_violations: usize,
     /// Times a step was split in two because of that condition.
     pub halvings: usize,
+    /// Sweeps of iterative linear solvers (Gauss–Seidel), over all steps.
+    pub sweeps: usize,
     /// Linear solves of every step, in order.
     pub step_solves: Vec<u32>,
 }

@@ -1,8 +1,12 @@
 //! Solvers for the cyclic (periodic) banded systems of the schemes. Each owns its
 //! workspace, sized once for `n` unknowns, so that a time step allocates nothing.
 
+mod pentadiagonal;
 mod tridiagonal;
 
+pub use pentadiagonal::{
+    CyclicPentadiagonal, GaussSeidel, GaussSeidelFailure, PentadiagonalMatrix,
+};
 pub use tridiagonal::CyclicTridiagonal;
 
 /// A pivot that vanished or overflowed: the row where elimination broke.

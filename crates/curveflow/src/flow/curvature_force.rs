@@ -108,21 +108,30 @@ impl Frame {
     ) -> std::result::Result<(), Cause> {
         let n = x.len();
         geometry::segments(x, y, &mut self.dx, &mut self.dy, &mut self.h);
-        // A NaN anywhere in the nodes shows up here too, so no separate finiteness pass.
-        if let Some(i) = self.h.iter().position(|&h| !(h > 0.0 && h.is_finite())) {
-            return Err(if self.h[i].is_nan() || self.h[i].is_infinite() {
-                Cause::NonFinite
-            } else {
+        // A NaN anywhere in the nodes shows up in h too, so no separate finiteness pass.
+        let mut length = 0.0;
+        let mut valid = true;
+        for (inv, &h) in self.inv_h.iter_mut().zip(&self.h) {
+            valid &= h > 0.0 && h < f64::INFINITY;
+            length += h;
+            *inv = 1.0 / h;
+        }
+        if !valid {
+            let i = self
+                .h
+                .iter()
+                .position(|&h| !(h > 0.0 && h.is_finite()))
+                .unwrap_or(0);
+            return Err(if self.h[i] == 0.0 {
                 Cause::NodesCrossed {
                     node: (i + n - 1) % n,
                     next: i,
                 }
+            } else {
+                Cause::NonFinite
             });
         }
-        self.length = self.h.iter().sum();
-        for (inv, h) in self.inv_h.iter_mut().zip(&self.h) {
-            *inv = 1.0 / h;
-        }
+        self.length = length;
         geometry::node_normals(x, y, &mut self.nx, &mut self.ny);
         self.evaluate_force(flow, x, y)?;
         match tangential {

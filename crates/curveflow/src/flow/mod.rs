@@ -1,3 +1,4 @@
 //! Flows: what normal velocity β moves the curve, in its spatial discretisation.
 
 pub mod curvature_force;
+pub mod surface_diffusion;

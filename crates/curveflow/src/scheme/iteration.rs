@@ -15,35 +15,47 @@ pub(super) fn iterate(
     control: &StepControl,
     assemble: impl Fn(&mut System, f64, &Frame, &Frame, &[f64], &[f64]) -> Option<usize>,
 ) -> Result<StepReport, Cause> {
-    let extrapolate = s.iteration.initial_guess == InitialGuess::Extrapolate && s.last_dt == Some(dt);
-    if extrapolate {
-        for i in 0..s.x.len() {
-            s.ix[i] = 2.0 * s.x[i] - s.px[i];
-            s.iy[i] = 2.0 * s.y[i] - s.py[i];
+    // With the paper's first iterate r^m the frame of r^m already is that of the iterate.
+    let mut iterate_is_old = true;
+    if s.iteration.initial_guess == InitialGuess::Extrapolate && s.last_dt == Some(dt) {
+        if s.same_dt_steps >= 2 {
+            for i in 0..s.x.len() {
+                s.ix[i] = 3.0 * (s.x[i] - s.px[i]) + s.ppx[i];
+                s.iy[i] = 3.0 * (s.y[i] - s.py[i]) + s.ppy[i];
+            }
+        } else {
+            for i in 0..s.x.len() {
+                s.ix[i] = 2.0 * s.x[i] - s.px[i];
+                s.iy[i] = 2.0 * s.y[i] - s.py[i];
+            }
         }
         s.iterate
             .evaluate(&mut s.flow, &s.tangential, &s.ix, &s.iy)?;
-    } else {
-        s.ix.copy_from_slice(&s.x);
-        s.iy.copy_from_slice(&s.y);
-        s.iterate.clone_from(&s.old);
+        iterate_is_old = false;
     }
     let mut report = StepReport::default();
-    let mut previous_length = s.iterate.length;
+    let mut previous_length = if iterate_is_old {
+        s.old.length
+    } else {
+        s.iterate.length
+    };
     let mut converged = false;
     loop {
-        let violation = assemble(&mut s.system, s.flow.eps, &s.old, &s.iterate, &s.x, &s.y);
+        let it = if iterate_is_old { &s.old } else { &s.iterate };
+        let violation = assemble(&mut s.system, s.flow.eps, &s.old, it, &s.x, &s.y);
         control.check_condition(violation, dt, &mut report)?;
         s.system.solve()?;
         report.solves += 1;
         if converged {
-            s.system_h.copy_from_slice(&s.iterate.h);
+            s.system_h.copy_from_slice(&it.h);
             return Ok(report);
         }
-        s.ix.copy_from_slice(&s.system.bx);
-        s.iy.copy_from_slice(&s.system.by);
+        // The solution becomes the next iterate; the system buffers are rewritten anyway.
+        std::mem::swap(&mut s.ix, &mut s.system.bx);
+        std::mem::swap(&mut s.iy, &mut s.system.by);
         s.iterate
             .evaluate(&mut s.flow, &s.tangential, &s.ix, &s.iy)?;
+        iterate_is_old = false;
         let change = (s.iterate.length - previous_length).abs();
         previous_length = s.iterate.length;
         converged = change <= s.iteration.tol;

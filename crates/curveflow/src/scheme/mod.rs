@@ -22,7 +22,7 @@ mod semi_implicit;
 use crate::banded::CyclicTridiagonal;
 use crate::error::{Cause, Error, Result};
 use crate::evolve::{StepControl, StepReport, Stepper};
-use crate::flow::curvature_force::{cyclic_next, CurvatureFlow, Frame};
+use crate::flow::curvature_force::{CurvatureFlow, Frame};
 use crate::geometry;
 use crate::redistribution::TangentialVelocity;
 
@@ -64,7 +64,10 @@ impl Scheme {
             .into_iter()
             .find(|s| s.name() == name)
             .ok_or_else(|| {
-                let names: Vec<_> = Self::ALL.iter().map(|s| format!("\"{}\"", s.name())).collect();
+                let names: Vec<_> = Self::ALL
+                    .iter()
+                    .map(|s| format!("\"{}\"", s.name()))
+                    .collect();
                 Error::Unsupported(format!(
                     "unknown scheme \"{name}\": choose one of {}",
                     names.join(", ")
@@ -86,8 +89,11 @@ impl Scheme {
 pub enum InitialGuess {
     /// `r^{m(0)} = r^m`, as in the paper (used for the reproductions).
     Previous,
-    /// `r^{m(0)} = 2 r^m − r^{m−1}`: second-order accurate, so the length test is met
-    /// sooner; falls back to `r^m` on the first step and after a change of Δt.
+    /// Polynomial extrapolation of the last accepted states with the same Δt:
+    /// `3 r^m − 3 r^{m−1} + r^{m−2}` (linear after a single such step, `r^m` on the first
+    /// step and after a change of Δt). The iterations start closer to their fixed point, so
+    /// the length test is met after fewer solves; the accepted state differs from the
+    /// paper's only by what the tolerance allows.
     Extrapolate,
 }
 
@@ -188,28 +194,52 @@ impl System {
         y: &[f64],
         extra: impl Fn(usize) -> (f64, f64),
     ) -> Option<usize> {
-        let mut first_violation = None;
         let n = x.len();
-        for i in 0..n {
-            let next = cyclic_next(i, n);
-            let m = mass_over_dt(i, next);
-            let (a, b, c) = implicit.operator_row(eps, i, next);
-            self.lower[i] = -a;
-            self.diag[i] = m - b;
-            self.upper[i] = -c;
-            if first_violation.is_none() && self.diag[i] <= a.abs() + c.abs() {
-                first_violation = Some(i);
-            }
-            let (ex, ey) = extra(i);
-            self.bx[i] = m * x[i] + ex;
-            self.by[i] = m * y[i] + ey;
+        for i in 0..n - 1 {
+            self.row(eps, implicit, &mass_over_dt, x, y, &extra, i, i + 1);
         }
-        first_violation
+        self.row(eps, implicit, &mass_over_dt, x, y, &extra, n - 1, 0);
+        let dominant = |i: usize| self.diag[i] > self.lower[i].abs() + self.upper[i].abs();
+        if (0..n).fold(true, |all, i| all & dominant(i)) {
+            None
+        } else {
+            (0..n).find(|&i| !dominant(i))
+        }
+    }
+
+    /// Row `i` of [`System::assemble`]; forced inline so that the interior loop vectorises.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn row(
+        &mut self,
+        eps: f64,
+        implicit: &Frame,
+        mass_over_dt: &impl Fn(usize, usize) -> f64,
+        x: &[f64],
+        y: &[f64],
+        extra: &impl Fn(usize) -> (f64, f64),
+        i: usize,
+        next: usize,
+    ) {
+        let m = mass_over_dt(i, next);
+        let (a, b, c) = implicit.operator_row(eps, i, next);
+        self.lower[i] = -a;
+        self.diag[i] = m - b;
+        self.upper[i] = -c;
+        let (ex, ey) = extra(i);
+        self.bx[i] = m * x[i] + ex;
+        self.by[i] = m * y[i] + ey;
     }
 
     fn solve(&mut self) -> std::result::Result<(), Cause> {
         self.solver
-            .solve2(&self.lower, &self.diag, &self.upper, &mut self.bx, &mut self.by)
+            .solve2(
+                &self.lower,
+                &self.diag,
+                &self.upper,
+                &mut self.bx,
+                &mut self.by,
+            )
             .map_err(|p| Cause::SingularSystem { row: p.row })
     }
 }
@@ -234,10 +264,14 @@ pub struct CurvatureStepper {
     ex: Vec<f64>,
     ey: Vec<f64>,
     system: System,
-    /// r^{m−1} and the step that led from it, for the extrapolated first iterate.
+    /// r^{m−1}, r^{m−2} and how many accepted steps in a row had the current Δt, for the
+    /// extrapolated first iterate.
     px: Vec<f64>,
     py: Vec<f64>,
+    ppx: Vec<f64>,
+    ppy: Vec<f64>,
     last_dt: Option<f64>,
+    same_dt_steps: usize,
     /// Segment lengths of the last linear system (the weights of the papers' norms).
     system_h: Vec<f64>,
     /// The initial length, for the collapse test.
@@ -276,7 +310,10 @@ impl CurvatureStepper {
             system: System::new(n),
             px: z(),
             py: z(),
+            ppx: z(),
+            ppy: z(),
             last_dt: None,
+            same_dt_steps: 0,
             system_h: z(),
             initial_length: geometry::length(curve.x(), curve.y()),
         };
@@ -300,26 +337,36 @@ impl CurvatureStepper {
     /// reversed or vanished (which is how crossing nodes show in one step).
     fn commit(&mut self, dt: f64, from_system: bool) -> std::result::Result<(), Cause> {
         let (nx, ny) = if from_system {
-            (&self.system.bx, &self.system.by)
+            (&mut self.system.bx, &mut self.system.by)
         } else {
-            (&self.ix, &self.iy)
+            (&mut self.ix, &mut self.iy)
         };
-        if nx.iter().chain(ny.iter()).any(|v| !v.is_finite()) {
-            return Err(Cause::NonFinite);
-        }
         let n = nx.len();
         let mut j = n - 1;
         for i in 0..n {
-            let dot_new_old = (nx[i] - nx[j]) * (self.x[i] - self.x[j]) + (ny[i] - ny[j]) * (self.y[i] - self.y[j]);
-            if !(dot_new_old > 0.0) {
-                return Err(Cause::NodesCrossed { node: j, next: i });
+            let dot_new_old = (nx[i] - nx[j]) * (self.x[i] - self.x[j])
+                + (ny[i] - ny[j]) * (self.y[i] - self.y[j]);
+            // `!(> 0)` also catches NaN, so this one pass checks finiteness too.
+            if !(dot_new_old > 0.0 && dot_new_old.is_finite()) {
+                return Err(if dot_new_old.is_finite() {
+                    Cause::NodesCrossed { node: j, next: i }
+                } else {
+                    Cause::NonFinite
+                });
             }
             j = i;
         }
-        self.px.copy_from_slice(&self.x);
-        self.py.copy_from_slice(&self.y);
-        self.x.copy_from_slice(nx);
-        self.y.copy_from_slice(ny);
+        std::mem::swap(&mut self.ppx, &mut self.px);
+        std::mem::swap(&mut self.ppy, &mut self.py);
+        std::mem::swap(&mut self.px, &mut self.x);
+        std::mem::swap(&mut self.py, &mut self.y);
+        std::mem::swap(&mut self.x, nx);
+        std::mem::swap(&mut self.y, ny);
+        self.same_dt_steps = if self.last_dt == Some(dt) {
+            self.same_dt_steps + 1
+        } else {
+            1
+        };
         self.last_dt = Some(dt);
         self.old_valid = false;
         Ok(())
@@ -353,7 +400,8 @@ impl Stepper for CurvatureStepper {
         let mut hi = 0.0_f64;
         let mut j = n - 1;
         for i in 0..n {
-            let h = (self.x[i] - self.x[j]).hypot(self.y[i] - self.y[j]);
+            let (dx, dy) = (self.x[i] - self.x[j], self.y[i] - self.y[j]);
+            let h = (dx * dx + dy * dy).sqrt();
             lo = lo.min(h);
             hi = hi.max(h);
             j = i;

@@ -1,0 +1,603 @@
+//! Surface diffusion of curves, β = −∂s²k along the inner normal, by the tangentially
+//! stabilised Lagrangian scheme of Mikula & Ševčovič (2005), §4.
+//!
+//! The scheme evolves four quantities side by side, each on its own grid: per flowing
+//! finite volume `i` (segment `i`, from node `i−1` to node `i`) the local length
+//! `r_i = exp η_i`, the curvature `k_i` and the tangent angle `ν_i`; per node the
+//! position `x_i`. Dual volumes around node `i` have length `q_i = (r_i + r_{i+1})/2`.
+//! One step, in the order of NOTES item 1:
+//!
+//! 1. α from the discrete (4.1) with the old `r, k, β, η` ([`tangential_velocity`]; β is
+//!    the scheme's own `β_i = −(1/r_i)((k_{i+1}−k_i)/q_i − (k_i−k_{i−1})/q_{i−1})`);
+//! 2. η from the discrete (4.4): explicit for ε2 = 0, a cyclic tridiagonal system
+//!    otherwise; then `r = exp η` — never reset from the polygon (NOTES item 2);
+//! 3. the pentadiagonal k-system (with the corrected `b_i`, NOTES item 3);
+//! 4. the ν-system, with the period shift 2π·I (NOTES item 5);
+//! 5. the x-system, one pentadiagonal matrix for both coordinates (NOTES item 4 fix).
+//!
+//! Every fourth-order part is [`fourth_order_operator`] with the appropriate weights;
+//! the systems add mass, advection and reaction terms to its five diagonals.
+
+use std::f64::consts::PI;
+
+use crate::banded::{
+    CyclicPentadiagonal, CyclicTridiagonal, GaussSeidel, GaussSeidelFailure, PentadiagonalMatrix,
+    SingularPivot,
+};
+use crate::curve::Curve;
+use crate::error::{Cause, Error, Result};
+use crate::evolve::{StepControl, StepReport, Stepper};
+use crate::geometry;
+use crate::redistribution::{tangential_velocity, Redistribution, SegmentData};
+
+/// Smallest `min r / max r` a step may produce before the run is declared broken down.
+///
+/// The fourth-order coefficients scale like `1/r³`, so at this ratio they already span
+/// nine orders of magnitude along the curve and the local time scales `r⁴` twelve: the
+/// grid no longer resolves the curve. Healthy runs stay far above it (the paper's
+/// unredistributed ellipse bottoms out at 0.21, Table 5.1).
+pub const MIN_SPACING_RATIO: f64 = 1e-3;
+
+/// How the pentadiagonal systems are solved.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum PentadiagonalSolver {
+    /// Banded elimination ([`CyclicPentadiagonal`]): exact to round-off and faster.
+    #[default]
+    Direct,
+    /// The paper's Gauss–Seidel, started from the previous time level and stopped once a
+    /// sweep changes no unknown by more than `tol`.
+    GaussSeidel {
+        /// Max-norm increment of the final sweep (the paper's TOL = 1e-10).
+        tol: f64,
+        /// Most sweeps per system before the step fails.
+        max_sweeps: u32,
+    },
+}
+
+impl PentadiagonalSolver {
+    /// Gauss–Seidel with the paper's TOL = 1e-10 and [`GaussSeidel::default`]'s cap.
+    pub fn paper_gauss_seidel() -> Self {
+        let gs = GaussSeidel::default();
+        Self::GaussSeidel {
+            tol: gs.tol,
+            max_sweeps: gs.max_sweeps,
+        }
+    }
+}
+
+/// Parameters of a surface-diffusion run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SurfaceDiffusionOptions {
+    /// Weights of the tangential velocity (4.1); β in it is the inner-normal `−∂s²k`.
+    pub redistribution: Redistribution,
+    /// Solver of the pentadiagonal systems.
+    pub solver: PentadiagonalSolver,
+}
+
+impl Default for SurfaceDiffusionOptions {
+    /// Asymptotically uniform redistribution ε1 = 1, κ1 = 1 (the paper's Table 5.4 column
+    /// it recommends) and the direct solver.
+    fn default() -> Self {
+        Self {
+            redistribution: Redistribution::with_relaxation(1.0),
+            solver: PentadiagonalSolver::Direct,
+        }
+    }
+}
+
+/// Writes the five diagonals of `Δ diag(mass) Δ`, where
+/// `(Δu)_i = weight_i (u_{i+1} − u_i) − weight_{i−1} (u_i − u_{i−1})` (cyclic): the
+/// fourth-order part of every system of the scheme, multiplied by its control length.
+///
+/// With `weight_i = 1/q_i` and `mass_i = 1/r_i` it is `r_i ∂s⁴` on the finite volumes
+/// (the k- and ν-systems); with `weight_i = 1/r_{i+1}` and `mass_i = 1/q_i` it is
+/// `q_i ∂s⁴` on the dual volumes (the x-system). The operator is symmetric — bit for bit,
+/// by the order of the products — and its rows sum to zero up to round-off. The diagonal
+/// is assembled from its positive terms rather than as minus the off-diagonal sum, which
+/// would cancel.
+pub fn fourth_order_operator(weight: &[f64], mass: &[f64], m: &mut PentadiagonalMatrix) {
+    let n = weight.len();
+    let (mut im2, mut im1) = (n - 2, n - 1);
+    for i in 0..n {
+        let ip1 = if i + 1 == n { 0 } else { i + 1 };
+        let (wmm, wm, w, wp) = (weight[im2], weight[im1], weight[i], weight[ip1]);
+        let (mm, mi, mp) = (mass[im1], mass[i], mass[ip1]);
+        m.a[i] = (wm * wmm) * mm;
+        m.e[i] = (w * wp) * mp;
+        m.b[i] = -wm * (mm * (wm + wmm) + mi * (wm + w));
+        m.d[i] = -w * (mp * (w + wp) + mi * (w + wm));
+        m.c[i] = w * w * mp + mi * (w + wm) * (w + wm) + wm * wm * mm;
+        im2 = im1;
+        im1 = i;
+    }
+}
+
+/// State and workspace of a surface-diffusion run (β = −∂s²k), Mikula & Ševčovič 2005.
+///
+/// # Initial quantities (NOTES item 6; the paper defers to another paper)
+///
+/// From the polygon: `r_i = |x_i − x_{i−1}|`, `η_i = ln r_i`; the signed turning angles
+/// `φ_i = atan2(h_{i−1} × h_i, h_{i−1} · h_i)` between consecutive segments; the tangent
+/// angle `ν_0 = atan2` of segment 0 and `ν_i = ν_{i−1} + φ_i` (unwrapped); the rotation
+/// index `I = Σφ_i / 2π` (rounded; the sum is a multiple of 2π up to round-off); and
+/// `k_i = (ν_{i+1} − ν_{i−1}) / (2 r_i) = (φ_i + φ_{i+1}) / (2 r_i)`, the turn between the
+/// neighbouring volumes over twice the volume, which gives `Σ r_i k_i = 2πI` and matched
+/// the tables best. Nodes may run either way round: the scheme is orientation-free
+/// (a clockwise curve just has I < 0 and k < 0).
+///
+/// # Failure
+///
+/// A step fails, leaving the state untouched, when a value becomes non-finite, a system
+/// is singular, Gauss–Seidel does not converge within its cap ([`Cause::NotConverged`],
+/// `iterations` counting sweeps), or `min r / max r` falls below [`MIN_SPACING_RATIO`]
+/// ([`Cause::Degenerate`]). The diagonal-dominance policy of the loop does not apply:
+/// fourth-order systems are never diagonally dominant.
+pub struct SurfaceDiffusionStepper {
+    redistribution: Redistribution,
+    gauss_seidel: Option<GaussSeidel>,
+    rotation_index: i64,
+    /// The state: nodes, and per volume η, r = exp η, k, ν.
+    x: Vec<f64>,
+    y: Vec<f64>,
+    eta: Vec<f64>,
+    r: Vec<f64>,
+    k: Vec<f64>,
+    nu: Vec<f64>,
+    /// Tangential velocity of the last step (at the nodes).
+    alpha: Vec<f64>,
+    /// Old-level q and β of the step being taken.
+    q_old: Vec<f64>,
+    beta: Vec<f64>,
+    /// The next state, built here and swapped in when the step succeeds.
+    next_x: Vec<f64>,
+    next_y: Vec<f64>,
+    next_eta: Vec<f64>,
+    next_r: Vec<f64>,
+    next_q: Vec<f64>,
+    next_k: Vec<f64>,
+    next_nu: Vec<f64>,
+    /// Operator weights, right-hand sides and the ν-diagonal.
+    weight: Vec<f64>,
+    mass: Vec<f64>,
+    rhs: Vec<f64>,
+    rhs_y: Vec<f64>,
+    diag_nu: Vec<f64>,
+    matrix: PentadiagonalMatrix,
+    penta: CyclicPentadiagonal,
+    /// The η-system (ε2 > 0) and its unused second right-hand side.
+    tri_lower: Vec<f64>,
+    tri_diag: Vec<f64>,
+    tri_upper: Vec<f64>,
+    tri_scratch: Vec<f64>,
+    tri: CyclicTridiagonal,
+    last_sweeps: u32,
+    /// Polygon length⁴ now, and how fast it fell in the last step (for the collapse test).
+    length4: f64,
+    length4_rate: Option<f64>,
+}
+
+impl SurfaceDiffusionStepper {
+    /// Validates the options and builds the initial quantities from the polygon.
+    pub fn new(curve: &Curve, options: SurfaceDiffusionOptions) -> Result<Self> {
+        options.redistribution.validate()?;
+        let gauss_seidel = match options.solver {
+            PentadiagonalSolver::Direct => None,
+            PentadiagonalSolver::GaussSeidel { tol, max_sweeps } => {
+                if !(tol.is_finite() && tol > 0.0) {
+                    return Err(Error::InvalidParameter {
+                        name: "tol",
+                        value: tol,
+                        allowed: "the Gauss-Seidel tolerance must be finite and > 0",
+                    });
+                }
+                if max_sweeps == 0 {
+                    return Err(Error::InvalidParameter {
+                        name: "max_sweeps",
+                        value: 0.0,
+                        allowed: "max_sweeps must be at least 1",
+                    });
+                }
+                Some(GaussSeidel { tol, max_sweeps })
+            }
+        };
+        let (x, y) = (curve.x().to_vec(), curve.y().to_vec());
+        let n = x.len();
+        let z = || vec![0.0; n];
+        let (mut dx, mut dy, mut r) = (z(), z(), z());
+        for i in 0..n {
+            let p = (i + n - 1) % n;
+            dx[i] = x[i] - x[p];
+            dy[i] = y[i] - y[p];
+            r[i] = dx[i].hypot(dy[i]);
+            if r[i] == 0.0 {
+                return Err(Error::DuplicateNode {
+                    node: p,
+                    next: i,
+                    x: x[i],
+                    y: y[i],
+                });
+            }
+            if !r[i].is_finite() {
+                return Err(Error::InvalidParameter {
+                    name: "segment length",
+                    value: r[i],
+                    allowed: "segment lengths must be finite (coordinates too large)",
+                });
+            }
+        }
+        let turn: Vec<f64> = (0..n)
+            .map(|i| {
+                let p = (i + n - 1) % n;
+                geometry::turning_angle(dx[p], dy[p], dx[i], dy[i], r[p] * r[i])
+            })
+            .collect();
+        let rotation_index = (turn.iter().sum::<f64>() / (2.0 * PI)).round() as i64;
+        let mut nu = z();
+        nu[0] = dy[0].atan2(dx[0]);
+        for i in 1..n {
+            nu[i] = nu[i - 1] + turn[i];
+        }
+        let k: Vec<f64> = (0..n)
+            .map(|i| (turn[i] + turn[(i + 1) % n]) / (2.0 * r[i]))
+            .collect();
+        let eta: Vec<f64> = r.iter().map(|v| v.ln()).collect();
+        let length4 = geometry::length(&x, &y).powi(4);
+        Ok(Self {
+            redistribution: options.redistribution,
+            gauss_seidel,
+            rotation_index,
+            x,
+            y,
+            eta,
+            r,
+            k,
+            nu,
+            alpha: z(),
+            q_old: z(),
+            beta: z(),
+            next_x: z(),
+            next_y: z(),
+            next_eta: z(),
+            next_r: z(),
+            next_q: z(),
+            next_k: z(),
+            next_nu: z(),
+            weight: z(),
+            mass: z(),
+            rhs: z(),
+            rhs_y: z(),
+            diag_nu: z(),
+            matrix: PentadiagonalMatrix::zeros(n),
+            penta: CyclicPentadiagonal::new(n),
+            tri_lower: z(),
+            tri_diag: z(),
+            tri_upper: z(),
+            tri_scratch: z(),
+            tri: CyclicTridiagonal::new(n),
+            last_sweeps: 0,
+            length4,
+            length4_rate: None,
+        })
+    }
+
+    /// Local lengths `r_i = exp η_i` of the finite volumes (segment `i` joins node `i−1`
+    /// to node `i`); they approximate, but are not, the polygon's segment lengths.
+    pub fn lengths(&self) -> &[f64] {
+        &self.r
+    }
+
+    /// `η_i = ln r_i`, the quantity the scheme evolves.
+    pub fn log_lengths(&self) -> &[f64] {
+        &self.eta
+    }
+
+    /// Curvature `k_i` of each finite volume (positive where a counter-clockwise curve
+    /// turns left).
+    pub fn curvature(&self) -> &[f64] {
+        &self.k
+    }
+
+    /// Tangent angle `ν_i` of each finite volume, unwrapped: `ν_{i+n} = ν_i + 2π I`.
+    pub fn tangent_angle(&self) -> &[f64] {
+        &self.nu
+    }
+
+    /// Rotation index I of the initial polygon (the period shift of ν; it is invariant).
+    pub fn rotation_index(&self) -> i64 {
+        self.rotation_index
+    }
+
+    /// Tangential velocity α at the nodes used by the last step (zero before the first).
+    pub fn tangential_velocity(&self) -> &[f64] {
+        &self.alpha
+    }
+
+    /// Gauss–Seidel sweeps of the last step, over all its systems (0 for the direct solver).
+    pub fn last_sweeps(&self) -> u32 {
+        self.last_sweeps
+    }
+
+    /// Solves `matrix · u = rhs` into `u` (which holds the previous level, the
+    /// Gauss–Seidel start), returning the sweeps made.
+    fn solve(
+        gauss_seidel: Option<GaussSeidel>,
+        penta: &mut CyclicPentadiagonal,
+        matrix: &PentadiagonalMatrix,
+        rhs: &mut [f64],
+        u: &mut [f64],
+    ) -> std::result::Result<u32, Cause> {
+        match gauss_seidel {
+            None => {
+                penta.solve(matrix, rhs).map_err(singular)?;
+                u.copy_from_slice(rhs);
+                Ok(0)
+            }
+            Some(gs) => gs.solve(matrix, rhs, u).map_err(|failure| match failure {
+                GaussSeidelFailure::ZeroDiagonal(p) => singular(p),
+                GaussSeidelFailure::NotConverged { sweeps, change } => Cause::NotConverged {
+                    iterations: sweeps as usize,
+                    change,
+                },
+            }),
+        }
+    }
+
+    /// Steps 1–2: α and the new η, r, q.
+    fn lengths_step(&mut self, dt: f64) -> std::result::Result<(), Cause> {
+        let n = self.r.len();
+        let (r, k) = (&self.r, &self.k);
+        for i in 0..n {
+            self.q_old[i] = 0.5 * (r[i] + r[(i + 1) % n]);
+        }
+        let q = &self.q_old;
+        let mut im1 = n - 1;
+        for i in 0..n {
+            let ip1 = if i + 1 == n { 0 } else { i + 1 };
+            self.beta[i] = -((k[ip1] - k[i]) / q[i] - (k[i] - k[im1]) / q[im1]) / r[i];
+            im1 = i;
+        }
+        let w = self.redistribution;
+        let segments = SegmentData {
+            len: r,
+            curvature: k,
+            beta_inner: &self.beta,
+            eta: &self.eta,
+        };
+        tangential_velocity(&w, &segments, &mut self.alpha);
+
+        // (4.4): r_i (η_i − η_i^old)/τ = (ε1−1) r k β − ε1 r ⟨kβ⟩ + ω (L/n − r) + ε2 Δη.
+        let total: f64 = r.iter().sum();
+        let mean_kb = (0..n).map(|i| r[i] * k[i] * self.beta[i]).sum::<f64>() / total;
+        let omega = w.kappa1 + w.kappa2 * mean_kb;
+        let mean_len = total / n as f64;
+        let source = |i: usize| {
+            (w.eps1 - 1.0) * r[i] * k[i] * self.beta[i] - w.eps1 * r[i] * mean_kb
+                + omega * (mean_len - r[i])
+        };
+        if w.eps2 == 0.0 {
+            for i in 0..n {
+                self.next_eta[i] = self.eta[i] + dt * source(i) / r[i];
+            }
+        } else {
+            let mut im1 = n - 1;
+            for i in 0..n {
+                let (left, right) = (w.eps2 / q[im1], w.eps2 / q[i]);
+                self.tri_lower[i] = -left;
+                self.tri_upper[i] = -right;
+                self.tri_diag[i] = r[i] / dt + left + right;
+                self.next_eta[i] = r[i] / dt * self.eta[i] + source(i);
+                im1 = i;
+            }
+            self.tri_scratch.fill(0.0);
+            self.tri
+                .solve2(
+                    &self.tri_lower,
+                    &self.tri_diag,
+                    &self.tri_upper,
+                    &mut self.next_eta,
+                    &mut self.tri_scratch,
+                )
+                .map_err(singular)?;
+        }
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
+        for (next_r, eta) in self.next_r.iter_mut().zip(&self.next_eta) {
+            *next_r = eta.exp();
+            lo = lo.min(*next_r);
+            hi = hi.max(*next_r);
+        }
+        if !(lo > 0.0 && hi.is_finite()) {
+            return Err(Cause::NonFinite);
+        }
+        if lo < MIN_SPACING_RATIO * hi {
+            return Err(Cause::Degenerate(format!(
+                "min r / max r = {:.3e} fell below {MIN_SPACING_RATIO:e}: enable redistribution or reduce dt",
+                lo / hi
+            )));
+        }
+        for i in 0..n {
+            self.next_q[i] = 0.5 * (self.next_r[i] + self.next_r[(i + 1) % n]);
+        }
+        Ok(())
+    }
+
+    /// Steps 3–4: the k- and ν-systems on the new lengths; returns the sweeps.
+    fn angle_step(&mut self, dt: f64) -> std::result::Result<u32, Cause> {
+        let n = self.r.len();
+        for i in 0..n {
+            self.weight[i] = 1.0 / self.next_q[i];
+            self.mass[i] = 1.0 / self.next_r[i];
+        }
+        fourth_order_operator(&self.weight, &self.mass, &mut self.matrix);
+        let m = &mut self.matrix;
+        let mut im1 = n - 1;
+        for i in 0..n {
+            let (alpha, alpha_m) = (0.5 * self.alpha[i], 0.5 * self.alpha[im1]);
+            let mass = self.next_r[i] / dt;
+            m.b[i] += alpha_m;
+            m.d[i] -= alpha;
+            let c = m.c[i] + mass + alpha - alpha_m;
+            self.diag_nu[i] = c;
+            m.c[i] = c - self.r[i] * self.k[i] * self.beta[i];
+            self.rhs[i] = mass * self.k[i];
+            im1 = i;
+        }
+        self.next_k.copy_from_slice(&self.k);
+        let mut sweeps = Self::solve(
+            self.gauss_seidel,
+            &mut self.penta,
+            m,
+            &mut self.rhs,
+            &mut self.next_k,
+        )?;
+
+        // The ν-system differs only in the diagonal (no reaction term) and in the period
+        // shift ν_{j±n} = ν_j ± 2πI, which moves the wrapped neighbours' shares to the
+        // right-hand side.
+        std::mem::swap(&mut m.c, &mut self.diag_nu);
+        let shift = 2.0 * PI * self.rotation_index as f64;
+        for i in 0..n {
+            self.rhs[i] = self.next_r[i] / dt * self.nu[i];
+        }
+        self.rhs[0] += shift * (m.a[0] + m.b[0]);
+        self.rhs[1] += shift * m.a[1];
+        self.rhs[n - 2] -= shift * m.e[n - 2];
+        self.rhs[n - 1] -= shift * (m.d[n - 1] + m.e[n - 1]);
+        self.next_nu.copy_from_slice(&self.nu);
+        sweeps += Self::solve(
+            self.gauss_seidel,
+            &mut self.penta,
+            m,
+            &mut self.rhs,
+            &mut self.next_nu,
+        )?;
+        std::mem::swap(&mut m.c, &mut self.diag_nu);
+        Ok(sweeps)
+    }
+
+    /// Step 5: the x-system (both coordinates) on the new lengths and curvatures.
+    fn position_step(&mut self, dt: f64) -> std::result::Result<u32, Cause> {
+        let n = self.r.len();
+        for i in 0..n {
+            self.weight[i] = 1.0 / self.next_r[(i + 1) % n];
+            self.mass[i] = 1.0 / self.next_q[i];
+        }
+        fourth_order_operator(&self.weight, &self.mass, &mut self.matrix);
+        let m = &mut self.matrix;
+        for i in 0..n {
+            let ip1 = if i + 1 == n { 0 } else { i + 1 };
+            let (k2, k2p) = (
+                self.next_k[i] * self.next_k[i],
+                self.next_k[ip1] * self.next_k[ip1],
+            );
+            let mean_k2 = 0.5 * (k2 + k2p);
+            let (left, right) = (mean_k2 / self.next_r[i], mean_k2 / self.next_r[ip1]);
+            // −(3/2) ∂s(k²) ∂s x, centred: 3 (k²_{i+1} − k²_i) / (4 q_i) (NOTES item 4).
+            let gradient = 0.75 * (k2p - k2) / self.next_q[i];
+            let alpha = 0.5 * self.alpha[i];
+            m.b[i] += left + alpha - gradient;
+            m.d[i] += right - alpha + gradient;
+            let mass = self.next_q[i] / dt;
+            // 𝒞 = q/τ − (𝒜 + 𝓑 + 𝒟 + 𝓔), without cancelling the fourth-order part.
+            m.c[i] += mass - (left + right);
+            self.rhs[i] = mass * self.x[i];
+            self.rhs_y[i] = mass * self.y[i];
+        }
+        match self.gauss_seidel {
+            None => {
+                self.penta
+                    .solve2(m, &mut self.rhs, &mut self.rhs_y)
+                    .map_err(singular)?;
+                self.next_x.copy_from_slice(&self.rhs);
+                self.next_y.copy_from_slice(&self.rhs_y);
+                Ok(0)
+            }
+            Some(_) => {
+                self.next_x.copy_from_slice(&self.x);
+                self.next_y.copy_from_slice(&self.y);
+                let sx = Self::solve(
+                    self.gauss_seidel,
+                    &mut self.penta,
+                    m,
+                    &mut self.rhs,
+                    &mut self.next_x,
+                )?;
+                let sy = Self::solve(
+                    self.gauss_seidel,
+                    &mut self.penta,
+                    m,
+                    &mut self.rhs_y,
+                    &mut self.next_y,
+                )?;
+                Ok(sx + sy)
+            }
+        }
+    }
+}
+
+fn singular(p: SingularPivot) -> Cause {
+    Cause::SingularSystem { row: p.row }
+}
+
+impl Stepper for SurfaceDiffusionStepper {
+    fn x(&self) -> &[f64] {
+        &self.x
+    }
+
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    fn step(&mut self, dt: f64, _control: &StepControl) -> std::result::Result<StepReport, Cause> {
+        self.lengths_step(dt)?;
+        let mut sweeps = self.angle_step(dt)?;
+        sweeps += self.position_step(dt)?;
+        let finite = |v: &[f64]| v.iter().all(|a| a.is_finite());
+        if !(finite(&self.next_k)
+            && finite(&self.next_nu)
+            && finite(&self.next_x)
+            && finite(&self.next_y))
+        {
+            return Err(Cause::NonFinite);
+        }
+        std::mem::swap(&mut self.x, &mut self.next_x);
+        std::mem::swap(&mut self.y, &mut self.next_y);
+        std::mem::swap(&mut self.eta, &mut self.next_eta);
+        std::mem::swap(&mut self.r, &mut self.next_r);
+        std::mem::swap(&mut self.k, &mut self.next_k);
+        std::mem::swap(&mut self.nu, &mut self.next_nu);
+        let length4 = geometry::length(&self.x, &self.y).powi(4);
+        self.length4_rate = Some((self.length4 - length4) / dt);
+        self.length4 = length4;
+        self.last_sweeps = sweeps;
+        let solves = 3 + u32::from(self.redistribution.eps2 != 0.0);
+        Ok(StepReport {
+            solves,
+            sweeps,
+            ..StepReport::default()
+        })
+    }
+
+    /// `min r / max r` with `r = exp η`, the paper's column (not the polygon's segments).
+    fn spacing_ratio(&self) -> f64 {
+        geometry::spacing_ratio(&self.r)
+    }
+
+    /// Whether the curve shrinks to a point within `dt`.
+    ///
+    /// Surface diffusion has no length scale of its own, so a curve shrinking to a point
+    /// does so self-similarly with `L⁴` falling linearly to zero (L⁴ is the curve's time
+    /// scale). The last step's fall rate of the polygon's `L⁴` extrapolates to the
+    /// extinction time; the curve collapses if that lies within `dt`. The test is
+    /// independent of the curve's size and of `dt`, and cannot fire on a curve that keeps
+    /// a length scale: with a conserved area A ≠ 0 the isoperimetric inequality keeps
+    /// `L² ≥ 4π|A|`, and far from extinction the extrapolated time is of the order of
+    /// the curve's own time scale, far more than a step that resolves it.
+    fn is_collapsing(&self, dt: f64) -> bool {
+        matches!(self.length4_rate, Some(rate) if rate > 0.0 && self.length4 <= rate * dt)
+    }
+
+    /// The local lengths `r = exp η` of the last step's systems (the current state's).
+    fn system_lengths(&self) -> &[f64] {
+        &self.r
+    }
+}

@@ -1,0 +1,74 @@
+"""Reproductions of the papers' tables, one module per paper.
+
+:data:`PAPERS` maps a paper's name to its module, imported on first use so that ``import curveflow`` does
+not pay for it. A paper module provides ``TABLES`` (the printed tables, keyed by number),
+``compute(number, *, full=True)`` (our rows of one table) and ``format_table(number, rows)`` (ours beside
+the printed values). Adding a paper is one line in ``_MODULES``.
+
+>>> sorted(PAPERS)[0]
+'balazovjech-mikula-2011'
+>>> reproduce("balazovjech-mikula-2011", "4.99")  # doctest: +ELLIPSIS
+Traceback (most recent call last):
+    ...
+curveflow.errors.InvalidParameterError: unknown table '4.99' of 'balazovjech-mikula-2011': choose one of ...
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Iterator, Mapping
+from types import ModuleType
+
+from curveflow.errors import InvalidParameterError
+
+__all__ = ["PAPERS", "reproduce"]
+
+_MODULES: dict[str, str] = {
+    "balazovjech-mikula-2011": "curveflow.papers.balazovjech_mikula_2011",
+}
+"""Each paper's name and the module that reproduces its tables."""
+
+
+class _LazyModules(Mapping[str, ModuleType]):
+    """A read-only mapping from paper names to modules, importing each module when it is first looked up."""
+
+    def __init__(self, modules: Mapping[str, str]) -> None:
+        self._modules = modules
+
+    def __getitem__(self, name: str) -> ModuleType:
+        return importlib.import_module(self._modules[name])
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._modules)
+
+    def __len__(self) -> int:
+        return len(self._modules)
+
+    def __repr__(self) -> str:
+        return f"PAPERS({', '.join(self._modules)})"
+
+
+PAPERS: Mapping[str, ModuleType] = _LazyModules(_MODULES)
+"""The paper modules by name."""
+
+
+def reproduce(paper: str, table: str | None = None, *, full: bool = True) -> str:
+    """Recomputes one table of ``paper`` (all of them when ``table`` is ``None``) and returns the printed
+    comparison: ours beside the paper's values with the ratio ours/paper.
+
+    ``full=False`` skips the rows that take minutes (the fine semi-implicit runs of Table 4.14).
+
+    Raises
+    ------
+    InvalidParameterError
+        For an unknown paper or table; the message lists the valid ones.
+    """
+    if paper not in PAPERS:
+        raise InvalidParameterError(f"unknown paper {paper!r}: choose one of {', '.join(PAPERS)}")
+    module = PAPERS[paper]
+    tables: Mapping[str, object] = module.TABLES
+    if table is not None and table not in tables:
+        valid = ", ".join(tables)
+        raise InvalidParameterError(f"unknown table {table!r} of {paper!r}: choose one of {valid}")
+    numbers = list(tables) if table is None else [table]
+    return "\n\n".join(module.format_table(number, module.compute(number, full=full)) for number in numbers)

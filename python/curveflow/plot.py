@@ -1,0 +1,246 @@
+"""Pictures of a run: overlaid snapshots, diagnostics over time, animations.
+
+matplotlib is imported only when a picture is asked for (it is the ``plot`` extra). The
+functions are also reached as :meth:`Solution.plot <curveflow.Solution.plot>`,
+``Solution.plot_diagnostics`` and ``Solution.animate``.
+
+>>> import matplotlib.pyplot as plt, curveflow as cf
+>>> sol = cf.evolve(cf.shapes.ellipse(64), cf.CurvatureFlow(), dt=1e-3, t_end=0.05)
+>>> ax = plot_solution(sol, snapshots=3)
+>>> [line.get_label() for line in ax.get_lines()]
+['t = 0', 't = 0.025', 't = 0.05']
+>>> plt.close(ax.figure)
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
+
+from curveflow._optional import require
+from curveflow.errors import InvalidParameterError
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    from curveflow.curve import Curve
+    from curveflow.solution import Solution
+
+__all__ = [
+    "animate",
+    "plot_curve",
+    "plot_diagnostics",
+    "plot_solution",
+    "snapshot_indices",
+    "write_diagnostics",
+    "write_snapshots",
+]
+
+_MARKED_NODES = 120
+"""At most this many node markers per curve; beyond it every k-th node is marked."""
+
+
+def _pyplot() -> Any:
+    return require("matplotlib.pyplot", extra="plot", purpose="plotting")
+
+
+def snapshot_indices(times: npt.ArrayLike, count: int) -> list[int]:
+    """Indices of up to ``count`` saved states evenly spread in time, always the first and last.
+
+    >>> snapshot_indices([0.0, 0.1, 0.2, 0.3, 0.4], 3)
+    [0, 2, 4]
+    >>> snapshot_indices([0.0, 1.0], 5)
+    [0, 1]
+    """
+    t = np.asarray(times, dtype=np.float64)
+    if count < 1:
+        raise InvalidParameterError(f"snapshots = {count!r} is not allowed: it must be at least 1")
+    if len(t) <= count:
+        return list(range(len(t)))
+    targets = np.linspace(t[0], t[-1], count)
+    picked = {int(np.argmin(np.abs(t - target))) for target in targets}
+    return sorted(picked | {0, len(t) - 1})
+
+
+def _mark_every(n: int, nodes: bool | int) -> int | None:
+    if nodes is False:
+        return None
+    if nodes is True:
+        return max(1, math.ceil(n / _MARKED_NODES))
+    if int(nodes) < 1:
+        raise InvalidParameterError(f"nodes = {nodes!r} is not allowed: give True, False or a step k >= 1")
+    return int(nodes)
+
+
+def _axes(ax: Axes | None, figsize: tuple[float, float]) -> Axes:
+    if ax is not None:
+        return ax
+    _, new = _pyplot().subplots(figsize=figsize, layout="constrained")
+    return new  # type: ignore[no-any-return]
+
+
+def _closed(curve: Curve) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    return np.append(curve.x, curve.x[0]), np.append(curve.y, curve.y[0])
+
+
+def plot_curve(curve: Curve, ax: Axes | None = None, *, nodes: bool | int = True, **line: Any) -> Axes:
+    """Draws one closed curve with its nodes marked; ``line`` goes to ``Axes.plot``.
+
+    ``nodes``: ``True`` marks every node (every k-th beyond 120 nodes), ``False`` none, an
+    integer ``k`` every k-th.
+
+    >>> import matplotlib.pyplot as plt, curveflow as cf
+    >>> ax = plot_curve(cf.shapes.ellipse(16), color="k")
+    >>> ax.get_aspect()
+    1.0
+    >>> plt.close(ax.figure)
+    """
+    ax = _axes(ax, (5.0, 5.0))
+    x, y = _closed(curve)
+    every = _mark_every(curve.n, nodes)
+    style: dict[str, Any] = {"linewidth": 1.0}
+    if every is not None:
+        style |= {"marker": ".", "markersize": 4.0, "markevery": every}
+    ax.plot(x, y, **(style | line))
+    ax.set_aspect("equal")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    return ax
+
+
+def _describe(sol: Solution) -> str:
+    parts = [str(sol.flow)] if sol.flow is not None else []
+    if sol.scheme:
+        parts.append(f"{sol.scheme} scheme")
+    if sol.curves:
+        parts.append(f"n = {sol.curves[0].n}")
+    return ", ".join(parts)
+
+
+def plot_solution(
+    sol: Solution,
+    ax: Axes | None = None,
+    *,
+    snapshots: int = 6,
+    nodes: bool | int = True,
+    cmap: str = "viridis",
+) -> Axes:
+    """Overlays up to ``snapshots`` saved curves, evenly spread in time and coloured by it, nodes marked.
+
+    The legend gives each curve's time; ``nodes`` is as for :func:`plot_curve`.
+    """
+    import matplotlib
+
+    ax = _axes(ax, (7.0, 5.5))
+    picked = snapshot_indices(sol.times, snapshots)
+    colours = matplotlib.colormaps[cmap](np.linspace(0.0, 0.9, len(picked)))
+    for colour, k in zip(colours, picked, strict=True):
+        plot_curve(sol.curves[k], ax, nodes=nodes, color=colour, label=f"t = {sol.times[k]:.4g}")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False, title="time")
+    every = _mark_every(sol.curves[0].n, nodes) if sol.curves else None
+    marked = {None: "", 1: ", every node marked"}.get(every, f", every {every}th node marked")
+    ax.set_title(f"{_describe(sol)}{marked}", fontsize="medium")
+    return ax
+
+
+def plot_diagnostics(sol: Solution, fig: Figure | None = None) -> Figure:
+    """Length, area, isoperimetric ratio and spacing ratio against time, on a 2×2 grid."""
+    if fig is None:
+        fig = _pyplot().figure(figsize=(9.0, 6.0), layout="constrained")
+    axes = fig.subplots(2, 2, sharex=True)
+    style: dict[str, Any] = {"marker": "." if len(sol.times) <= 40 else None}
+    panels = (
+        (axes[0, 0], "length L", [(sol.length, "polygon length")]),
+        (axes[0, 1], "area A", [(sol.area, "fourth-order area (4.7)"), (sol.polygon_area, "polygon area")]),
+        (axes[1, 0], "L² / (4πA)", [(sol.isoperimetric_ratio, "isoperimetric ratio")]),
+        (axes[1, 1], "min / max local length", [(sol.spacing_ratio, "spacing ratio")]),
+    )
+    for ax, ylabel, series in panels:
+        for values, label in series:
+            ax.plot(sol.times, values, label=label, **style)
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+        if len(series) > 1:
+            ax.legend(frameon=False, fontsize="small")
+    for ax in axes[1]:
+        ax.set_xlabel("time t")
+    fig.suptitle(_describe(sol), fontsize="medium")
+    return fig
+
+
+def animate(
+    sol: Solution,
+    path: str | Path,
+    *,
+    fps: int = 12,
+    frames: int = 100,
+    dpi: int = 100,
+    nodes: bool | int = True,
+) -> Path:
+    """Writes an animation of the saved states: ``.gif`` (Pillow) or ``.mp4`` (needs ffmpeg).
+
+    At most ``frames`` states, evenly spread in time, each drawn over the initial curve in grey.
+    """
+    fig = _figure((6.0, 6.0))
+    from matplotlib import animation
+
+    out = Path(path)
+    suffix = out.suffix.lower()
+    if suffix == ".gif":
+        writer: Any = animation.PillowWriter(fps=fps)
+    elif suffix == ".mp4":
+        if not animation.writers.is_available("ffmpeg"):
+            raise InvalidParameterError(
+                f"writing {out.name} needs ffmpeg, which is not on PATH: write a .gif"
+            )
+        writer = animation.FFMpegWriter(fps=fps)
+    else:
+        raise InvalidParameterError(f"cannot animate to {out.name!r}: the extension must be .gif or .mp4")
+    xy = np.vstack([c.xy for c in sol.curves])
+    lo, hi = xy.min(axis=0), xy.max(axis=0)
+    pad = 0.05 * float(max(hi - lo))
+    ax = fig.add_subplot()
+    ax.set_xlim(lo[0] - pad, hi[0] + pad)
+    ax.set_ylim(lo[1] - pad, hi[1] + pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    x0, y0 = _closed(sol.curves[0])
+    ax.plot(x0, y0, color="0.75", linewidth=1.0, label="t = 0")
+    every = _mark_every(sol.curves[0].n, nodes)
+    (moving,) = ax.plot([], [], color="C0", linewidth=1.2, marker="." if every else None, markersize=4.0)
+    moving.set_markevery(every)
+    with writer.saving(fig, str(out), dpi):
+        for k in snapshot_indices(sol.times, frames):
+            moving.set_data(*_closed(sol.curves[k]))
+            ax.set_title(f"{_describe(sol)}\nt = {sol.times[k]:.5g}", fontsize="medium")
+            writer.grab_frame()
+    return out
+
+
+def _figure(figsize: tuple[float, float]) -> Figure:
+    require("matplotlib", extra="plot", purpose="writing pictures")
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=figsize, layout="constrained")
+
+
+def write_snapshots(sol: Solution, path: str | Path, *, snapshots: int = 6, dpi: int = 150) -> Path:
+    """Saves :func:`plot_solution` to an image file (no pyplot involved, nothing left open)."""
+    fig = _figure((7.5, 5.5))
+    plot_solution(sol, fig.add_subplot(), snapshots=snapshots)
+    fig.savefig(path, dpi=dpi)
+    return Path(path)
+
+
+def write_diagnostics(sol: Solution, path: str | Path, *, dpi: int = 150) -> Path:
+    """Saves :func:`plot_diagnostics` to an image file."""
+    fig = _figure((9.0, 6.0))
+    plot_diagnostics(sol, fig)
+    fig.savefig(path, dpi=dpi)
+    return Path(path)

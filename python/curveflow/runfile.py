@@ -1,0 +1,752 @@
+"""Run files: one run described in TOML, resolved with every default filled in, then executed.
+
+A run file has five tables; only ``[curve]``, ``[solver] dt`` and ``[solver] t_end`` are
+required (``docs/run-files.md`` lists every key)::
+
+    [curve]
+    shape = "nonconvex"      # a built-in shape (`curveflow shapes`), or: file = "curve.csv"
+    n = 3200
+
+    [flow]
+    kind = "curvature"       # beta = -eps k + force
+    eps = 1.0
+    force = 10.0
+
+    [redistribution]
+    omega = 1.0              # kind = "mikula-sevcovic"; "none"; "prescribed" with alpha
+
+    [solver]
+    scheme = "higher-order"
+    dt = 1.25e-5
+    t_end = 0.02
+
+    [output]
+    formats = ["png", "csv"]
+
+:func:`resolve` checks everything before anything runs (a bad key, value or file raises
+:class:`RunFileError` naming it, with the line of the file) and returns a :class:`RunSpec`;
+:meth:`RunSpec.to_toml` prints it back with every default filled in; :func:`execute` runs it
+and writes the outputs, also those of a run that broke down.
+
+>>> spec = resolve(tomllib.loads('[curve]\\nshape = "circle"\\nn = 32\\n[solver]\\ndt = 1e-3\\nt_end = 0.01'))
+>>> spec.sections["solver"]["scheme"], spec.sections["curve"]["radius"]
+('higher-order', 1.0)
+>>> resolve({"curve": {"shape": "circel", "n": 32}, "solver": {"dt": 1e-3, "t_end": 0.01}})
+Traceback (most recent call last):
+...
+curveflow.runfile.RunFileError: run: [curve] shape = "circel": unknown shape; did you mean "circle"? ...
+"""
+
+from __future__ import annotations
+
+import ast
+import dataclasses
+import difflib
+import inspect
+import json
+import math
+import re
+import tempfile
+import tomllib
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, NoReturn
+
+import numpy as np
+import numpy.typing as npt
+
+import curveflow
+from curveflow import _core, io, plot
+from curveflow._optional import require
+from curveflow.curve import Curve
+from curveflow.errors import BreakdownError, InputError
+from curveflow.evolve import SCHEMES, evolve
+from curveflow.redistribution import Redistribution, TangentialVelocity
+from curveflow.shapes import by_name
+from curveflow.solution import Solution, StepInfo
+
+__all__ = [
+    "FLOW_KINDS",
+    "OUTPUT_FORMATS",
+    "REDISTRIBUTION_KINDS",
+    "SECTIONS",
+    "AlphaExpression",
+    "RunFileError",
+    "RunResult",
+    "RunSpec",
+    "apply_overrides",
+    "execute",
+    "load",
+    "resolve",
+    "write_outputs",
+]
+
+SECTIONS: tuple[str, ...] = ("curve", "flow", "redistribution", "solver", "output")
+"""The tables of a run file, in the order they are printed."""
+
+FLOW_KINDS: dict[str, str] = {"curvature": "CurvatureFlow", "surface-diffusion": "SurfaceDiffusion"}
+"""``[flow] kind`` → the class of :mod:`curveflow` it builds (its parameters are the table's keys)."""
+
+REDISTRIBUTION_KINDS: tuple[str, ...] = ("none", "mikula-sevcovic", "prescribed")
+"""``[redistribution] kind``: α = 0, a :class:`~curveflow.Redistribution`, a prescribed α."""
+
+OUTPUT_FORMATS: dict[str, tuple[str, ...]] = {
+    "png": (".png", "-diagnostics.png"),
+    "gif": (".gif",),
+    "mp4": (".mp4",),
+    "csv": (".csv",),
+    "npz": (".npz",),
+    "geojson": (".geojson",),
+    "svg": (".svg",),
+    "netcdf": (".nc",),
+}
+"""``[output] formats`` → the files each writes (name + suffix)."""
+
+_WEIGHTS = ("eps1", "kappa1", "kappa2", "eps2")
+_EVOLVE_DEFAULTS: dict[str, Any] = {
+    name: p.default for name, p in inspect.signature(evolve).parameters.items() if p.default is not p.empty
+}
+_PLOT_DEFAULTS: dict[str, Any] = {
+    "snapshots": inspect.signature(plot.plot_solution).parameters["snapshots"].default,
+    "fps": inspect.signature(plot.animate).parameters["fps"].default,
+    "frames": inspect.signature(plot.animate).parameters["frames"].default,
+}
+_DEFAULT_FORMATS = ("png", "csv", "npz")
+_OWNERS: dict[str, str] = {
+    **dict.fromkeys(("shape", "file", "format", "n", "resample", "index", "level"), "curve"),
+    **dict.fromkeys(("eps", "force"), "flow"),
+    **dict.fromkeys(("omega", "alpha", *_WEIGHTS), "redistribution"),
+    **dict.fromkeys(("dt", "t_end", *(set(_EVOLVE_DEFAULTS) - {"redistribution", "callback"})), "solver"),
+    **dict.fromkeys(("dir", "name", "formats", *_PLOT_DEFAULTS), "output"),
+}
+"""Which table a key belongs in, to say so when it is written at the top level."""
+_NOT_SET = None
+"""A key that is optional and not given resolves to None (printed as a comment)."""
+
+
+class RunFileError(InputError):
+    """A run file or an override is malformed: the message names the key, its value and what is allowed."""
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        return (
+            repr(value)
+            if math.isfinite(value)
+            else ("nan" if math.isnan(value) else f"{'-' if value < 0 else ''}inf")
+        )
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False).replace("\x7f", "\\u007f")
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if isinstance(value, Mapping):
+        return "{ " + ", ".join(f"{_toml_key(k)} = {_toml_value(v)}" for k, v in value.items()) + " }"
+    return json.dumps(str(value))
+
+
+def _toml_key(key: str) -> str:
+    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else json.dumps(key)
+
+
+def _suggest(word: str, options: Sequence[str]) -> str:
+    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
+    return f"; did you mean {_toml_value(close[0])}?" if close else ""
+
+
+@dataclass(frozen=True)
+class _Origin:
+    """Where the keys of a run come from, so that messages can point at them."""
+
+    name: str
+    text: str = ""
+    overrides: dict[str, str] = field(default_factory=dict)
+    base: Path = field(default_factory=Path.cwd)
+
+    def where(self, section: str, key: str | None = None) -> str:
+        dotted = section if key is None else f"{section}.{key}"
+        if dotted in self.overrides:
+            return f"{self.overrides[dotted]} {dotted}"
+        line = self._line(section, key)
+        return f"{self.name}:{line}" if line else self.name
+
+    def _line(self, section: str, key: str | None) -> int | None:
+        current = ""
+        for number, raw in enumerate(self.text.splitlines(), start=1):
+            line = raw.strip()
+            header = re.fullmatch(r"\[\s*([^\]]+?)\s*\]\s*(#.*)?", line)
+            if header:
+                current = header.group(1).strip('"')
+                if key is None and current == section:
+                    return number
+                continue
+            if key is not None and current == section and re.match(rf'"?{re.escape(key)}"?\s*=', line):
+                return number
+            if (
+                key is not None
+                and current == ""
+                and re.match(rf"{re.escape(section)}\.{re.escape(key)}\s*=", line)
+            ):
+                return number
+        return None
+
+
+class _BadValueError(Exception):
+    """A value does not fit; the text says what would."""
+
+
+@dataclass(frozen=True)
+class _Check:
+    expects: str
+    parse: Callable[[Any], Any]
+
+
+def _number(low: float | None = None, *, strict: bool = False) -> _Check:
+    bound = "" if low is None else f" {'>' if strict else '>='} {low:g}"
+
+    def parse(value: Any) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise _BadValueError(f"expected a number{bound}")
+        v = float(value)
+        if not math.isfinite(v) or (low is not None and (v <= low if strict else v < low)):
+            raise _BadValueError(f"expected a finite number{bound}")
+        return v
+
+    return _Check(f"a number{bound}", parse)
+
+
+def _integer(low: int) -> _Check:
+    def parse(value: Any) -> int:
+        if isinstance(value, bool) or not isinstance(value, int) or value < low:
+            raise _BadValueError(f"expected an integer >= {low}")
+        return value
+
+    return _Check(f"an integer >= {low}", parse)
+
+
+def _any_integer() -> _Check:
+    def parse(value: Any) -> int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise _BadValueError("expected an integer")
+        return value
+
+    return _Check("an integer", parse)
+
+
+def _string() -> _Check:
+    def parse(value: Any) -> str:
+        if not isinstance(value, str) or not value:
+            raise _BadValueError("expected a non-empty string")
+        return value
+
+    return _Check("a string", parse)
+
+
+def _choice(options: Sequence[str], what: str = "value") -> _Check:
+    listed = ", ".join(_toml_value(o) for o in options)
+
+    def parse(value: Any) -> str:
+        if not isinstance(value, str):
+            raise _BadValueError(f"expected a string, one of {listed}")
+        if value not in options:
+            raise _BadValueError(f"unknown {what}{_suggest(value, options)} (allowed: {listed})")
+        return value
+
+    return _Check(f"one of {listed}", parse)
+
+
+def _choices(options: Sequence[str], what: str) -> _Check:
+    one = _choice(options, what)
+
+    def parse(value: Any) -> list[str]:
+        if isinstance(value, str):
+            value = [value]
+        if not isinstance(value, list) or not value:
+            raise _BadValueError(f"expected a list of {what}s, each {one.expects}")
+        return list(dict.fromkeys(one.parse(v) for v in value))
+
+    return _Check(f"a list of {what}s", parse)
+
+
+def _number_or_expression() -> _Check:
+    def parse(value: Any) -> float | str:
+        if isinstance(value, str):
+            try:
+                AlphaExpression(value)
+            except ValueError as err:
+                raise _BadValueError(str(err)) from None
+            return value
+        return _number().parse(value)
+
+    return _Check('a number or an expression in theta, i and n such as "sin(theta)"', parse)
+
+
+class _Table:
+    """One table of a run file; remembers the keys asked for, to name the unknown ones."""
+
+    def __init__(self, origin: _Origin, section: str, data: Any) -> None:
+        if not isinstance(data, dict):
+            raise RunFileError(
+                f"{origin.where(section)}: {section} must be a table [{section}], got {_toml_value(data)}"
+            )
+        self.origin, self.section, self.data = origin, section, data
+        self.asked: list[str] = []
+
+    def fail(self, key: str, problem: str) -> NoReturn:
+        shown = f" = {_toml_value(self.data[key])}" if key in self.data else ""
+        raise RunFileError(
+            f"{self.origin.where(self.section, key)}: [{self.section}] {key}{shown}: {problem}"
+        )
+
+    def get(self, key: str, check: _Check, default: Any = ...) -> Any:
+        self.asked.append(key)
+        if key not in self.data:
+            if default is ...:
+                raise RunFileError(
+                    f"{self.origin.where(self.section)}: [{self.section}] needs {key} ({check.expects})"
+                )
+            return default
+        try:
+            return check.parse(self.data[key])
+        except _BadValueError as bad:
+            self.fail(key, str(bad))
+
+    def finish(self, context: str = "") -> None:
+        for key in self.data:
+            if key not in self.asked:
+                allowed = ", ".join(self.asked) or "none"
+                raise RunFileError(
+                    f"{self.origin.where(self.section, key)}: unknown key [{self.section}] {key}"
+                    f"{_suggest(key, self.asked)} (allowed{context}: {allowed})"
+                )
+
+
+class AlphaExpression:
+    """A prescribed tangential velocity written as text: an expression in ``theta`` (the node's
+    parameter angle 2πi/n), ``i`` (the node index) and ``n``, with ``pi``, ``e`` and NumPy's
+    elementary functions.
+
+    >>> AlphaExpression("sin(2*pi*i/n)")(np.array([0.0, np.pi / 2, np.pi, 3 * np.pi / 2])).round(12).tolist()
+    [0.0, 1.0, 0.0, -1.0]
+    >>> AlphaExpression("__import__('os')")
+    Traceback (most recent call last):
+    ...
+    ValueError: "__import__('os')": unknown function __import__ (known: sin, cos, ...)
+    """
+
+    FUNCTIONS: dict[str, Callable[..., Any]] = {
+        name: getattr(np, name)
+        for name in (
+            "sin",
+            "cos",
+            "tan",
+            "arcsin",
+            "arccos",
+            "arctan",
+            "sinh",
+            "cosh",
+            "tanh",
+            "exp",
+            "log",
+            "sqrt",
+        )
+    } | {"abs": np.abs}
+    NAMES = ("theta", "i", "n", "pi", "e")
+    _NODES = (ast.Expression, ast.BinOp, ast.UnaryOp, ast.Call, ast.Name, ast.Load, ast.Constant)
+    _OPERATORS = (ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow, ast.Mod, ast.USub, ast.UAdd)
+
+    def __init__(self, text: str) -> None:
+        try:
+            tree = ast.parse(text, mode="eval")
+        except SyntaxError as err:
+            raise ValueError(f"{text!r} is not an expression: {err.msg}") from None
+        for node in ast.walk(tree):
+            if isinstance(node, self._OPERATORS):
+                continue
+            if not isinstance(node, self._NODES) or (
+                isinstance(node, ast.Constant) and not _is_number(node.value)
+            ):
+                raise ValueError(
+                    f"{text!r}: {type(node).__name__} is not allowed (numbers, + - * / ** %, calls)"
+                )
+            if isinstance(node, ast.Call):
+                name = node.func.id if isinstance(node.func, ast.Name) else "?"
+                if name not in self.FUNCTIONS or node.keywords or len(node.args) != 1:
+                    known = ", ".join(self.FUNCTIONS)
+                    raise ValueError(f"{text!r}: unknown function {name} (known: {known}; one argument each)")
+            elif isinstance(node, ast.Name) and node.id not in self.NAMES and node.id not in self.FUNCTIONS:
+                raise ValueError(f"{text!r}: unknown name {node.id} (known: {', '.join(self.NAMES)})")
+        self.text = text
+        self._code = compile(tree, "<alpha>", "eval")
+
+    def __call__(self, theta: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        n = len(theta)
+        scope: dict[str, Any] = {"theta": theta, "i": np.arange(n, dtype=np.float64), "n": float(n)}
+        scope |= {"pi": np.pi, "e": np.e, **self.FUNCTIONS}
+        with np.errstate(all="ignore"):
+            value = eval(self._code, {"__builtins__": {}}, scope)
+        return np.broadcast_to(np.asarray(value, dtype=np.float64), theta.shape).copy()
+
+    def __repr__(self) -> str:
+        return f"AlphaExpression({self.text!r})"
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """A resolved run: every key of every table with its value (``None`` for an optional key not
+    given), and the objects built from them."""
+
+    sections: dict[str, dict[str, Any]]
+    curve: Curve = field(repr=False)
+    flow: Any = field(repr=False)
+    redistribution: Redistribution | TangentialVelocity | None = field(repr=False)
+    source: str = "run"
+
+    @property
+    def evolve_options(self) -> dict[str, Any]:
+        """The keyword arguments of :func:`curveflow.evolve` (all but curve, flow, redistribution)."""
+        return {k: v for k, v in self.sections["solver"].items() if v is not None}
+
+    @property
+    def output(self) -> dict[str, Any]:
+        """The ``[output]`` table."""
+        return self.sections["output"]
+
+    def to_toml(self) -> str:
+        """The run file with every default filled in; ``tomllib`` reads it back to the same run."""
+        lines = [f"# {self.source}, resolved by curveflow {curveflow.__version__}"]
+        for section in SECTIONS:
+            lines += ["", f"[{section}]"]
+            for key, value in self.sections[section].items():
+                lines.append(
+                    f"# {key}: not set" if value is None else f"{_toml_key(key)} = {_toml_value(value)}"
+                )
+        return "\n".join(lines) + "\n"
+
+
+def load(path: str | Path, overrides: Sequence[str] = (), *, out: str | None = None) -> RunSpec:
+    """Reads and resolves the run file at ``path``; ``overrides`` are ``"section.key=value"`` texts
+    (values in TOML, bare words as strings) and ``out`` replaces ``[output] dir``."""
+    file = Path(path)
+    try:
+        text = file.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise RunFileError(f"{file}: no such run file") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise RunFileError(f"{file}: cannot read the run file: {err}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise RunFileError(f"{file}: not valid TOML: {err}") from None
+    data, origin = _overridden(data, overrides, out, _Origin(str(file), text, base=file.resolve().parent))
+    return resolve(data, origin=origin, name=file.stem)
+
+
+def _overridden(
+    data: dict[str, Any], overrides: Sequence[str], out: str | None, origin: _Origin
+) -> tuple[dict[str, Any], _Origin]:
+    data = apply_overrides(data, overrides)
+    changed = {item.partition("=")[0].strip(): "--set" for item in overrides}
+    if out is not None:
+        data.setdefault("output", {})
+        if isinstance(data["output"], dict):
+            data["output"]["dir"] = out
+        changed["output.dir"] = "--out"
+    return data, dataclasses.replace(origin, overrides=changed)
+
+
+def apply_overrides(data: dict[str, Any], overrides: Sequence[str]) -> dict[str, Any]:
+    """``data`` with each ``"dotted.key=value"`` applied; the value is read as TOML, else taken as text.
+
+    >>> apply_overrides({"solver": {"dt": 0.1}}, ["solver.dt=1e-3", "curve.shape=circle", "output.fps=[1]"])
+    {'solver': {'dt': 0.001}, 'curve': {'shape': 'circle'}, 'output': {'fps': [1]}}
+    """
+    result = json.loads(json.dumps(data))
+    for item in overrides:
+        key, sep, raw = item.partition("=")
+        parts = key.strip().split(".")
+        if not sep or len(parts) < 2 or not all(parts):
+            raise RunFileError(f"--set {item!r}: expected section.key=value, e.g. solver.dt=1e-4")
+        try:
+            value = tomllib.loads(f"v = {raw.strip()}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = raw.strip()
+        table = result
+        for part in parts[:-1]:
+            table = table.setdefault(part, {})
+            if not isinstance(table, dict):
+                raise RunFileError(f"--set {item!r}: {part} is not a table")
+        table[parts[-1]] = value
+    return result
+
+
+def resolve(data: Mapping[str, Any], *, origin: _Origin | None = None, name: str = "run") -> RunSpec:
+    """Checks a run given as nested mappings (a parsed run file) and fills in every default.
+
+    Builds the curve (reading its file), the flow and the redistribution, and checks the
+    solver options with :func:`curveflow.evolve` for zero steps. Raises :class:`RunFileError`
+    (or another :class:`~curveflow.InputError`) naming what is wrong.
+    """
+    origin = origin or _Origin(name)
+    for key in data:
+        if key not in SECTIONS:
+            owner = _OWNERS.get(key)
+            hint = f"; it belongs in [{owner}]" if owner else _suggest(key, SECTIONS)
+            raise RunFileError(
+                f"{origin.where(key)}: unknown table or key {key!r} at the top level{hint} "
+                f"(the tables: {', '.join(SECTIONS)})"
+            )
+    tables = {s: _Table(origin, s, data.get(s, {})) for s in SECTIONS}
+    curve_section, curve = _resolve_curve(tables["curve"], origin)
+    flow_section, flow = _resolve_flow(tables["flow"])
+    red_section, redistribution = _resolve_redistribution(tables["redistribution"])
+    solver_section = _resolve_solver(tables["solver"], flow_section["kind"])
+    output_section = _resolve_output(tables["output"], name)
+    try:
+        check = {k: v for k, v in solver_section.items() if v is not None} | {"t_end": 0.0}
+        evolve(curve, flow, redistribution=redistribution, **check)
+    except InputError as err:
+        raise RunFileError(f"{origin.where('solver')}: [solver]: {err}") from None
+    sections = {
+        "curve": curve_section,
+        "flow": flow_section,
+        "redistribution": red_section,
+        "solver": solver_section,
+        "output": output_section,
+    }
+    return RunSpec(sections, curve, flow, redistribution, source=origin.name)
+
+
+def _resolve_curve(table: _Table, origin: _Origin) -> tuple[dict[str, Any], Curve]:
+    catalog = dict(_core.shape_catalog())
+    has_shape, has_file = "shape" in table.data, "file" in table.data
+    if has_shape == has_file:
+        problem = (
+            "give either shape or file, not both" if has_shape else "needs shape (a built-in curve) or file"
+        )
+        raise RunFileError(
+            f"{origin.where('curve')}: [curve] {problem} (shapes: {', '.join(catalog)}; "
+            f"files: {', '.join(s for v in io.CURVE_FORMATS.values() for s in v)})"
+        )
+    out: dict[str, Any] = {}
+    if has_shape:
+        shape = table.get("shape", _choice(list(catalog), "shape"))
+        params = catalog[shape][0]
+        out = {"shape": shape, "n": table.get("n", _integer(4), 200)}
+        out |= {p: table.get(p, _number(), float(default)) for p, default in params}
+        out["resample"] = table.get("resample", _integer(4), _NOT_SET)
+        table.finish(f" with shape {_toml_value(shape)}")
+        try:
+            curve = by_name(shape, out["n"], **{p: out[p] for p, _ in params})
+        except InputError as err:
+            raise RunFileError(f"{origin.where('curve')}: [curve]: {err}") from None
+    else:
+        raw = table.get("file", _string())
+        path = Path(raw) if Path(raw).is_absolute() else origin.base / raw
+        default_format = _format_from_suffix(table, path)
+        fmt = table.get("format", _choice(list(io.CURVE_FORMATS), "format"), default_format)
+        out = {"file": str(path), "format": fmt}
+        checks = {"index": _any_integer(), "n": _integer(4), "level": _number()}
+        out |= {key: table.get(key, checks[key], default) for key, default in io.READ_OPTIONS[fmt].items()}
+        out["resample"] = table.get("resample", _integer(4), _NOT_SET)
+        table.finish(f" for a {fmt} file")
+        options = {k: v for k, v in out.items() if k not in ("file", "format", "resample") and v is not None}
+        try:
+            curve = io.read_curve(path, format=fmt, **options)
+        except InputError as err:
+            raise RunFileError(f"{origin.where('curve', 'file')}: [curve] file: {err}") from None
+    if out["resample"] is not None:
+        curve = curve.resample(out["resample"])
+    return out, curve
+
+
+def _format_from_suffix(table: _Table, path: Path) -> str | None:
+    if "format" in table.data:
+        return None
+    try:
+        return io.curve_format(path)
+    except InputError as err:
+        table.fail("file", f"{err}; or give format = one of {', '.join(io.CURVE_FORMATS)}")
+
+
+def _flow_class(table: _Table, kind: str) -> type:
+    cls = getattr(curveflow, FLOW_KINDS[kind], None)
+    if cls is None:
+        available = [k for k, name in FLOW_KINDS.items() if hasattr(curveflow, name)]
+        table.fail(
+            "kind",
+            f"this flow needs curveflow.{FLOW_KINDS[kind]}, which this version of curveflow "
+            f"({curveflow.__version__}) does not have yet (available: {', '.join(available)})",
+        )
+    return cls  # type: ignore[no-any-return]
+
+
+def _flow_parameters(cls: type) -> dict[str, Any]:
+    if dataclasses.is_dataclass(cls):
+        return {
+            f.name: (... if f.default is dataclasses.MISSING else f.default)
+            for f in dataclasses.fields(cls)
+            if f.init
+        }
+    return {
+        name: (... if p.default is p.empty else p.default)
+        for name, p in inspect.signature(cls).parameters.items()
+        if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)
+    }
+
+
+def _resolve_flow(table: _Table) -> tuple[dict[str, Any], Any]:
+    kind = table.get("kind", _choice(list(FLOW_KINDS), "flow kind"), "curvature")
+    cls = _flow_class(table, kind)
+    out: dict[str, Any] = {"kind": kind}
+    for name, default in _flow_parameters(cls).items():
+        if default is ... or _is_number(default):
+            out[name] = table.get(name, _number(), default if default is ... else float(default))
+    table.finish(f" for kind = {_toml_value(kind)}")
+    try:
+        flow = cls(**{k: v for k, v in out.items() if k != "kind"})
+    except InputError as err:
+        raise RunFileError(f"{table.origin.where('flow')}: [flow]: {err}") from None
+    return out, flow
+
+
+def _resolve_redistribution(
+    table: _Table,
+) -> tuple[dict[str, Any], Redistribution | TangentialVelocity | None]:
+    data = table.data if isinstance(table.data, dict) else {}
+    inferred = "prescribed" if "alpha" in data else ("mikula-sevcovic" if set(data) - {"kind"} else "none")
+    kind = table.get("kind", _choice(REDISTRIBUTION_KINDS, "redistribution kind"), inferred)
+    out: dict[str, Any] = {"kind": kind}
+    redistribution: Redistribution | TangentialVelocity | None = None
+    if kind == "mikula-sevcovic":
+        omega = table.get("omega", _number(0.0), _NOT_SET)
+        given = {w: table.get(w, _number(0.0), _NOT_SET) for w in _WEIGHTS}
+        weights = {k: v for k, v in given.items() if v is not None}
+        try:
+            redistribution = Redistribution(omega, **weights)
+        except InputError as err:
+            raise RunFileError(f"{table.origin.where('redistribution')}: [redistribution]: {err}") from None
+        out |= dict(zip(_WEIGHTS, redistribution.weights, strict=True))
+    elif kind == "prescribed":
+        alpha = table.get("alpha", _number_or_expression())
+        out["alpha"] = alpha
+        redistribution = TangentialVelocity(AlphaExpression(alpha) if isinstance(alpha, str) else alpha)
+    table.finish(f" for kind = {_toml_value(kind)}")
+    return out, redistribution
+
+
+def _resolve_solver(table: _Table, flow_kind: str) -> dict[str, Any]:
+    d = _EVOLVE_DEFAULTS
+    scheme_default = d["scheme"] if flow_kind == "curvature" else _NOT_SET
+    scheme_check = _choice(SCHEMES, "scheme") if flow_kind == "curvature" else _string()
+    out = {
+        "scheme": table.get("scheme", scheme_check, scheme_default),
+        "dt": table.get("dt", _number(0.0, strict=True)),
+        "t_end": table.get("t_end", _number(0.0)),
+        "save_every": table.get("save_every", _integer(1), d["save_every"]),
+        "tol": table.get("tol", _number(0.0, strict=True), d["tol"]),
+        "max_iter": table.get("max_iter", _integer(1), d["max_iter"]),
+        "initial_guess": table.get("initial_guess", _string(), d["initial_guess"]),
+        "condition": table.get("condition", _string(), d["condition"]),
+    }
+    table.finish()
+    return out
+
+
+def _resolve_output(table: _Table, name: str) -> dict[str, Any]:
+    out = {
+        "dir": str(Path(table.get("dir", _string(), "curveflow-out")).resolve()),
+        "name": table.get("name", _string(), name),
+        "formats": table.get("formats", _choices(list(OUTPUT_FORMATS), "format"), list(_DEFAULT_FORMATS)),
+        "snapshots": table.get("snapshots", _integer(1), _PLOT_DEFAULTS["snapshots"]),
+        "fps": table.get("fps", _integer(1), _PLOT_DEFAULTS["fps"]),
+        "frames": table.get("frames", _integer(1), _PLOT_DEFAULTS["frames"]),
+    }
+    table.finish()
+    if "/" in out["name"] or "\\" in out["name"]:
+        table.fail("name", "expected a file name without a directory (the directory is [output] dir)")
+    formats = set(out["formats"])
+    try:
+        if formats & {"png", "gif", "mp4"}:
+            require("matplotlib", extra="plot", purpose="writing pictures")
+        if "netcdf" in formats:
+            require("xarray", extra="io", purpose="writing netCDF")
+            require("netCDF4", extra="io", purpose="writing netCDF")
+        if "mp4" in formats:
+            from matplotlib import animation
+
+            if not animation.writers.is_available("ffmpeg"):
+                table.fail("formats", "mp4 needs ffmpeg, which is not on PATH (gif needs nothing more)")
+    except ImportError as err:
+        table.fail("formats", str(err))
+    return out
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """What :func:`execute` did: the solution (partial after a breakdown), the files, the breakdown."""
+
+    solution: Solution | None
+    files: list[Path]
+    error: BreakdownError | None = None
+
+
+def _prepare_directory(spec: RunSpec) -> Path:
+    folder = Path(spec.output["dir"])
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as err:
+        reason = err.strerror or str(err)
+        raise RunFileError(
+            f"[output] dir = {_toml_value(str(folder))}: cannot write there: {reason}"
+        ) from None
+    return folder
+
+
+def execute(spec: RunSpec, *, callback: Callable[[StepInfo], object] | None = None) -> RunResult:
+    """Runs ``spec`` and writes its outputs; a breakdown still writes everything computed up to it.
+
+    The output directory is created (and checked to be writable) before the run starts.
+    """
+    _prepare_directory(spec)
+    error: BreakdownError | None = None
+    try:
+        solution: Solution | None = evolve(
+            spec.curve,
+            spec.flow,
+            redistribution=spec.redistribution,
+            callback=callback,
+            **spec.evolve_options,
+        )
+    except BreakdownError as err:
+        solution, error = err.solution, err
+    files = write_outputs(solution, spec.output) if solution is not None and len(solution) else []
+    return RunResult(solution, files, error)
+
+
+def write_outputs(solution: Solution, output: Mapping[str, Any]) -> list[Path]:
+    """Writes ``solution`` in each of ``output["formats"]`` into ``output["dir"]``, pictures last."""
+    folder, name = Path(output["dir"]), output["name"]
+    formats = output["formats"]
+    files: list[Path] = []
+    for fmt in ("npz", "csv", "geojson", "svg", "netcdf"):
+        if fmt in formats:
+            files.append(io.write_solution(solution, folder / f"{name}{OUTPUT_FORMATS[fmt][0]}", format=fmt))
+    if "png" in formats:
+        files.append(plot.write_snapshots(solution, folder / f"{name}.png", snapshots=output["snapshots"]))
+        files.append(plot.write_diagnostics(solution, folder / f"{name}-diagnostics.png"))
+    for fmt in ("gif", "mp4"):
+        if fmt in formats:
+            path = folder / f"{name}.{fmt}"
+            files.append(plot.animate(solution, path, fps=output["fps"], frames=output["frames"]))
+    return files
