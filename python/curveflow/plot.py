@@ -143,13 +143,15 @@ def plot_solution(
         plot_curve(sol.curves[k], ax, nodes=nodes, color=colour, label=f"t = {sol.times[k]:.4g}")
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False, title="time")
     every = _mark_every(sol.curves[0].n, nodes) if sol.curves else None
-    marked = {None: "", 1: ", every node marked"}.get(every, f", every {every}th node marked")
+    marked = {None: "", 1: "\n(every node marked)"}.get(every, f"\n(every {every}th node marked)")
     ax.set_title(f"{_describe(sol)}{marked}", fontsize="medium")
     return ax
 
 
 def plot_diagnostics(sol: Solution, fig: Figure | None = None) -> Figure:
     """Length, area, isoperimetric ratio and spacing ratio against time, on a 2×2 grid."""
+    from matplotlib.ticker import MaxNLocator
+
     if fig is None:
         fig = _pyplot().figure(figsize=(9.0, 6.0), layout="constrained")
     axes = fig.subplots(2, 2, sharex=True)
@@ -169,6 +171,7 @@ def plot_diagnostics(sol: Solution, fig: Figure | None = None) -> Figure:
             ax.legend(frameon=False, fontsize="small")
     for ax in axes[1]:
         ax.set_xlabel("time t")
+        ax.xaxis.set_major_locator(MaxNLocator(nbins=5))
     fig.suptitle(_describe(sol), fontsize="medium")
     return fig
 
@@ -186,7 +189,7 @@ def animate(
 
     At most ``frames`` states, evenly spread in time, each drawn over the initial curve in grey.
     """
-    fig = _figure((6.0, 6.0))
+    require("matplotlib", extra="plot", purpose="animating")
     from matplotlib import animation
 
     out = Path(path)
@@ -201,24 +204,28 @@ def animate(
         writer = animation.FFMpegWriter(fps=fps)
     else:
         raise InvalidParameterError(f"cannot animate to {out.name!r}: the extension must be .gif or .mp4")
+    picked = snapshot_indices(sol.times, frames)
     xy = np.vstack([c.xy for c in sol.curves])
     lo, hi = xy.min(axis=0), xy.max(axis=0)
     pad = 0.05 * float(max(hi - lo))
-    ax = fig.add_subplot()
-    ax.set_xlim(lo[0] - pad, hi[0] + pad)
-    ax.set_ylim(lo[1] - pad, hi[1] + pad)
+    fig = _figure((6.0, 6.0))
+    ax = fig.add_subplot(
+        xlim=(lo[0] - pad, hi[0] + pad), ylim=(lo[1] - pad, hi[1] + pad), xlabel="x", ylabel="y"
+    )
     ax.set_aspect("equal")
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
-    x0, y0 = _closed(sol.curves[0])
-    ax.plot(x0, y0, color="0.75", linewidth=1.0, label="t = 0")
+    ax.plot(*_closed(sol.curves[0]), color="0.75", linewidth=1.0)
     every = _mark_every(sol.curves[0].n, nodes)
-    (moving,) = ax.plot([], [], color="C0", linewidth=1.2, marker="." if every else None, markersize=4.0)
-    moving.set_markevery(every)
+    (moving,) = ax.plot(*_closed(sol.curves[picked[0]]), color="C0", linewidth=1.2, markersize=4.0)
+    if every is not None:
+        moving.set_marker(".")
+        moving.set_markevery(every)
+    title = ax.set_title(f"{_describe(sol)}\nt = {sol.times[picked[0]]:.5g}", fontsize="medium")
+    fig.draw_without_rendering()
+    fig.set_layout_engine("none")
     with writer.saving(fig, str(out), dpi):
-        for k in snapshot_indices(sol.times, frames):
+        for k in picked:
             moving.set_data(*_closed(sol.curves[k]))
-            ax.set_title(f"{_describe(sol)}\nt = {sol.times[k]:.5g}", fontsize="medium")
+            title.set_text(f"{_describe(sol)}\nt = {sol.times[k]:.5g}")
             writer.grab_frame()
     return out
 

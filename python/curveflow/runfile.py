@@ -76,8 +76,10 @@ __all__ = [
     "RunResult",
     "RunSpec",
     "apply_overrides",
+    "did_you_mean",
     "execute",
     "load",
+    "loads",
     "resolve",
     "write_outputs",
 ]
@@ -153,7 +155,12 @@ def _toml_key(key: str) -> str:
     return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else json.dumps(key)
 
 
-def _suggest(word: str, options: Sequence[str]) -> str:
+def did_you_mean(word: str, options: Sequence[str]) -> str:
+    """``"; did you mean X?"`` for the option closest to ``word``, or nothing.
+
+    >>> did_you_mean("circel", ["circle", "ellipse"])
+    '; did you mean "circle"?'
+    """
     close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
     return f"; did you mean {_toml_value(close[0])}?" if close else ""
 
@@ -175,6 +182,7 @@ class _Origin:
         return f"{self.name}:{line}" if line else self.name
 
     def _line(self, section: str, key: str | None) -> int | None:
+        dotted = section if key is None else f"{section}.{key}"
         current = ""
         for number, raw in enumerate(self.text.splitlines(), start=1):
             line = raw.strip()
@@ -186,11 +194,7 @@ class _Origin:
                 continue
             if key is not None and current == section and re.match(rf'"?{re.escape(key)}"?\s*=', line):
                 return number
-            if (
-                key is not None
-                and current == ""
-                and re.match(rf"{re.escape(section)}\.{re.escape(key)}\s*=", line)
-            ):
+            if current == "" and re.match(rf"{re.escape(dotted)}\s*=", line):
                 return number
         return None
 
@@ -253,7 +257,9 @@ def _choice(options: Sequence[str], what: str = "value") -> _Check:
         if not isinstance(value, str):
             raise _BadValueError(f"expected a string, one of {listed}")
         if value not in options:
-            raise _BadValueError(f"unknown {what}{_suggest(value, options)} (allowed: {listed})")
+            raise _BadValueError(
+                f"unknown {what} {_toml_value(value)}{did_you_mean(value, options)} (allowed: {listed})"
+            )
         return value
 
     return _Check(f"one of {listed}", parse)
@@ -321,7 +327,7 @@ class _Table:
                 allowed = ", ".join(self.asked) or "none"
                 raise RunFileError(
                     f"{self.origin.where(self.section, key)}: unknown key [{self.section}] {key}"
-                    f"{_suggest(key, self.asked)} (allowed{context}: {allowed})"
+                    f"{did_you_mean(key, self.asked)} (allowed{context}: {allowed})"
                 )
 
 
@@ -433,8 +439,8 @@ class RunSpec:
 
 
 def load(path: str | Path, overrides: Sequence[str] = (), *, out: str | None = None) -> RunSpec:
-    """Reads and resolves the run file at ``path``; ``overrides`` are ``"section.key=value"`` texts
-    (values in TOML, bare words as strings) and ``out`` replaces ``[output] dir``."""
+    """Reads and resolves the run file at ``path``: :func:`loads` of its text, curve files
+    relative to its folder."""
     file = Path(path)
     try:
         text = file.read_text(encoding="utf-8")
@@ -442,25 +448,34 @@ def load(path: str | Path, overrides: Sequence[str] = (), *, out: str | None = N
         raise RunFileError(f"{file}: no such run file") from None
     except (OSError, UnicodeDecodeError) as err:
         raise RunFileError(f"{file}: cannot read the run file: {err}") from None
+    return loads(text, overrides, out=out, source=str(file), base=file.resolve().parent, name=file.stem)
+
+
+def loads(
+    text: str,
+    overrides: Sequence[str] = (),
+    *,
+    out: str | None = None,
+    source: str = "<run>",
+    base: Path | None = None,
+    name: str = "run",
+) -> RunSpec:
+    """Resolves the run file ``text``; ``overrides`` are ``"section.key=value"`` texts (values in
+    TOML, bare words as strings), ``out`` replaces ``[output] dir``, ``base`` is the folder that
+    relative curve files are in (default: the current one) and ``name`` the default output name."""
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
-        raise RunFileError(f"{file}: not valid TOML: {err}") from None
-    data, origin = _overridden(data, overrides, out, _Origin(str(file), text, base=file.resolve().parent))
-    return resolve(data, origin=origin, name=file.stem)
-
-
-def _overridden(
-    data: dict[str, Any], overrides: Sequence[str], out: str | None, origin: _Origin
-) -> tuple[dict[str, Any], _Origin]:
+        raise RunFileError(f"{source}: not valid TOML: {err}") from None
     data = apply_overrides(data, overrides)
     changed = {item.partition("=")[0].strip(): "--set" for item in overrides}
     if out is not None:
-        data.setdefault("output", {})
-        if isinstance(data["output"], dict):
-            data["output"]["dir"] = out
+        output = data.setdefault("output", {})
+        if isinstance(output, dict):
+            output["dir"] = out
         changed["output.dir"] = "--out"
-    return data, dataclasses.replace(origin, overrides=changed)
+    origin = _Origin(source, text, changed, base or Path.cwd())
+    return resolve(data, origin=origin, name=name)
 
 
 def apply_overrides(data: dict[str, Any], overrides: Sequence[str]) -> dict[str, Any]:
@@ -499,7 +514,7 @@ def resolve(data: Mapping[str, Any], *, origin: _Origin | None = None, name: str
     for key in data:
         if key not in SECTIONS:
             owner = _OWNERS.get(key)
-            hint = f"; it belongs in [{owner}]" if owner else _suggest(key, SECTIONS)
+            hint = f"; it belongs in [{owner}]" if owner else did_you_mean(key, SECTIONS)
             raise RunFileError(
                 f"{origin.where(key)}: unknown table or key {key!r} at the top level{hint} "
                 f"(the tables: {', '.join(SECTIONS)})"

@@ -78,11 +78,7 @@ fn stack<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> PyResult<Bound<'py, PyAny>>
 }
 
 /// The solution as a dict of NumPy arrays and counters.
-pub fn solution_dict<'py>(
-    py: Python<'py>,
-    sol: &Solution,
-    reoriented: bool,
-) -> PyResult<Bound<'py, PyDict>> {
+pub fn solution_dict<'py>(py: Python<'py>, sol: &Solution) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("times", PyArray1::from_slice(py, &sol.times))?;
     d.set_item("x", stack(py, &sol.x)?)?;
@@ -103,7 +99,7 @@ pub fn solution_dict<'py>(
     d.set_item("total_solves", sol.stats.solves)?;
     d.set_item("condition_violations", sol.stats.condition_violations)?;
     d.set_item("halvings", sol.stats.halvings)?;
-    d.set_item("reoriented", reoriented)?;
+    d.set_item("reoriented", sol.reoriented)?;
     d.set_item("stop", sol.stop.map(|s| s.name()))?;
     Ok(d)
 }

@@ -45,7 +45,7 @@ pub fn to_py(py: Python<'_>, e: Error) -> PyErr {
             kwargs.set_item("cause", b.cause.to_string())?;
             kwargs.set_item(
                 "raw_solution",
-                solution_dict(py, &b.solution, b.solution.reoriented)?,
+                solution_dict(py, &b.solution)?,
             )?;
         }
         let value = class.call((e.to_string(),), Some(&kwargs))?;

@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 
 use curveflow::diagnostics::{self, NodalErrorNorm, ScalarErrorNorm};
 use curveflow::{
-    evolve, geometry, shapes, ConditionPolicy, CurvatureFlow, CurvatureStepper, InitialGuess,
+    evolve, geometry, shapes, ConditionPolicy, Error, CurvatureFlow, CurvatureStepper, InitialGuess,
     Iteration, Redistribution, RunOptions, Scheme, TangentialVelocity,
 };
 
@@ -184,7 +184,14 @@ fn evolve_curvature<'py>(
     let result = evolve(&mut stepper, &options, &mut observer);
     observer.raise_if_failed()?;
     match result {
-        Ok(sol) => solution_dict(py, &sol, reoriented),
+        Ok(mut sol) => {
+            sol.reoriented = reoriented;
+            solution_dict(py, &sol)
+        }
+        Err(Error::Breakdown(mut b)) => {
+            b.solution.reoriented = reoriented;
+            Err(slot.take_or(py, Error::Breakdown(b)))
+        }
         Err(e) => Err(slot.take_or(py, e)),
     }
 }

@@ -46,7 +46,7 @@ pub struct Stats {
 }
 
 /// Saved states of a run and their diagnostics; all per-state vectors are aligned.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Clone, Default, PartialEq)]
 pub struct Solution {
     /// Times of the saved states.
     pub times: Vec<f64>,
@@ -70,4 +70,18 @@ pub struct Solution {
     pub reoriented: bool,
     /// Why the run ended; `None` only inside a breakdown.
     pub stop: Option<StopReason>,
+}
+
+/// A summary: a solution holds every saved state, far too much to print.
+impl std::fmt::Debug for Solution {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Solution")
+            .field("states", &self.times.len())
+            .field("nodes", &self.x.first().map_or(0, Vec::len))
+            .field("t_last", &self.times.last())
+            .field("steps", &self.stats.steps)
+            .field("solves", &self.stats.solves)
+            .field("stop", &self.stop)
+            .finish_non_exhaustive()
+    }
 }

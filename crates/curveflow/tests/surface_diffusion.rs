@@ -133,3 +133,72 @@ fn explore_modes() {
         }
     }
 }
+
+#[test]
+fn explore_table54() {
+    let paper = [(10, 0.064, [0.352329, 0.095360, 0.088189]), (20, 0.016, [0.141946, 0.012779, 0.042644]), (40, 0.004, [0.045651, 0.002907, 0.016452]), (80, 0.001, [0.012214, 0.000916, 0.004930]), (160, 0.00025, [0.002296, 0.000197, 0.001067])];
+    for (n, dt, p) in paper {
+        let mut out = vec![];
+        for w in [none(), au(1.0), ld()] {
+            let c = shapes::ellipse(n, 2.0, 1.0);
+            let mut s = SurfaceDiffusionStepper::new(&c, SurfaceDiffusionOptions { redistribution: w, solver: PentadiagonalSolver::Direct }).unwrap();
+            let o = RunOptions::new(dt, 0.96);
+            let sol = evolve(&mut s, &o, &mut NoObserver);
+            match sol {
+                Ok(sol) => { let a0 = sol.polygon_area[0]; out.push(sol.polygon_area.iter().map(|a| (a - a0).abs()).fold(0.0, f64::max)); }
+                Err(e) => { println!("n={n} err {e}"); out.push(f64::NAN); }
+            }
+        }
+        println!("n={n} ours {:.6} {:.6} {:.6} paper {:?} ratio {:.3} {:.3} {:.3}", out[0], out[1], out[2], p, out[0]/p[0], out[1]/p[1], out[2]/p[2]);
+    }
+}
+
+#[test]
+fn explore_shapes() {
+    let opts = SurfaceDiffusionOptions { redistribution: Redistribution { eps1: 1.0, kappa1: 1.0, kappa2: 1.0, eps2: 0.0 }, solver: PentadiagonalSolver::Direct };
+    let c = shapes::figure_eight(100, 1.35);
+    println!("fig8 area0 {:e} L0 {}", geometry::polygon_area(c.x(), c.y()), geometry::length(c.x(), c.y()));
+    let mut s = SurfaceDiffusionStepper::new(&c, opts).unwrap();
+    println!("I = {}", s.rotation_index());
+    let mut o = RunOptions::new(1e-5, 1.0);
+    o.save_every = 1000;
+    let t0 = std::time::Instant::now();
+    match evolve(&mut s, &o, &mut NoObserver) {
+        Ok(sol) => {
+            println!("fig8 stop {:?} at t={} ({:?})", sol.stop, sol.times.last().unwrap(), t0.elapsed());
+            for i in (0..sol.times.len()).rev().take(12) { println!("  t={:.5} L={:.5e} L4={:.4e} A={:.3e} ratio {:.3}", sol.times[i], sol.length[i], sol.length[i].powi(4), sol.polygon_area[i], sol.spacing_ratio[i]); }
+        }
+        Err(Error::Breakdown(b)) => {
+            let sol = &b.solution;
+            println!("fig8 breakdown {} at t={}", b.cause, b.time);
+            for i in (0..sol.times.len()).rev().take(12) { println!("  t={:.5} L={:.5e} L4={:.4e} A={:.3e} ratio {:.3}", sol.times[i], sol.length[i], sol.length[i].powi(4), sol.polygon_area[i], sol.spacing_ratio[i]); }
+        }
+        Err(e) => println!("{e}"),
+    }
+    let c = shapes::quatrefoil(100);
+    let mut s = SurfaceDiffusionStepper::new(&c, opts).unwrap();
+    println!("quatrefoil I = {} A0 {}", s.rotation_index(), geometry::polygon_area(c.x(), c.y()));
+    let mut o = RunOptions::new(1e-5, 0.34);
+    o.save_every = 3400;
+    let sol = evolve(&mut s, &o, &mut NoObserver).unwrap();
+    for i in 0..sol.times.len() { let (l, a) = (sol.length[i], sol.polygon_area[i]); println!("  t={:.3} L={:.5} A={:.5} L2/4piA={:.5} ratio {:.3}", sol.times[i], l, a, l*l/(4.0*std::f64::consts::PI*a), sol.spacing_ratio[i]); }
+    println!("I after {}", s.rotation_index());
+}
+
+#[test]
+fn explore_fig8_robust() {
+    for (wn, w) in [("none", none()), ("au111", Redistribution { eps1: 1.0, kappa1: 1.0, kappa2: 1.0, eps2: 0.0 }), ("ld", ld())] {
+        for dt in [1e-5, 1e-4, 1e-3] {
+            for n in [40, 100] {
+                let c = shapes::figure_eight(n, 1.35);
+                let mut s = SurfaceDiffusionStepper::new(&c, SurfaceDiffusionOptions { redistribution: w, solver: PentadiagonalSolver::Direct }).unwrap();
+                let o = RunOptions { save_every: 1000000, ..RunOptions::new(dt, 1.0) };
+                match evolve(&mut s, &o, &mut NoObserver) {
+                    Ok(sol) => println!("{wn} dt={dt} n={n}: {:?} t={:.5} L={:.3e}", sol.stop, sol.times.last().unwrap(), sol.length.last().unwrap()),
+                    Err(Error::Breakdown(b)) => println!("{wn} dt={dt} n={n}: breakdown {} at t={:.5} L={:.3e}", b.cause, b.time, b.solution.length.last().unwrap()),
+                    Err(e) => println!("{e}"),
+                }
+            }
+        }
+    }
+}

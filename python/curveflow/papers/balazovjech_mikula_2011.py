@@ -31,11 +31,34 @@ import curveflow as cf
 from curveflow.papers.balazovjech_mikula_2011_data import TABLES, PrintedTable
 
 __all__ = [
+    "AREA_AMPLITUDE",
+    "MAX_ITER",
+    "RADIUS_AMPLITUDE",
+    "SEMI_IMPLICIT_FAST_ROWS",
+    "SHRINKING_T",
     "TABLES",
+    "TABLE_4_14_N",
+    "TABLE_4_14_T",
     "TABLE_FUNCTIONS",
+    "TOL",
+    "Cell",
     "Crash",
+    "NodalError",
+    "Row",
+    "Run",
+    "angle_error",
+    "area_norm",
     "compute",
+    "ellipse_radius_error",
+    "expanding_area",
+    "final_area",
     "format_table",
+    "nodal_norms",
+    "node_angles",
+    "radius_error",
+    "shrinking_area_discrete",
+    "shrinking_area_exact",
+    "shrinking_radius",
     "table_4_1",
     "table_4_2",
     "table_4_3",
@@ -50,6 +73,8 @@ __all__ = [
     "table_4_12",
     "table_4_13",
     "table_4_14",
+    "unit_circle",
+    "x_error",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -60,8 +85,10 @@ MAX_ITER = 10_000
 """Cap on the linear solves of one step. The paper has none: without redistribution the nonconvex curve of
 Table 4.12 needs up to ~320 solves a step at n = 100, and its n = 50 run only fails (at t ~ 0.06, as the
 paper's "crash") when the iterations are let run."""
-SEMI_IMPLICIT_FAST_ROWS = 4
-"""Table 4.14: the semi-implicit rows computed when ``full=False`` (the finer three take 0.1-0.4 million
+_FINAL_ONLY = 1_000_000_000
+"""``save_every`` that keeps only the initial and the last state."""
+SEMI_IMPLICIT_FAST_ROWS = 3
+"""Table 4.14: the semi-implicit rows computed when ``full=False`` (the finer four take 0.05-0.4 million
 steps of n = 3200 each)."""
 
 
@@ -97,11 +124,12 @@ class Run:
     eps: float = 1.0
     force: float = 0.0
     redistribution: cf.Redistribution | cf.TangentialVelocity | None = None
+    tol: float = TOL
 
     def evolve(
         self, callback: Callable[[cf.StepInfo], object] | None = None, save_every: int = 1
     ) -> cf.Solution:
-        """Runs it with the paper's iteration (previous state as first guess, ``TOL``)."""
+        """Runs it with the paper's iteration (the previous state as first guess, stopped at ``tol``)."""
         return cf.evolve(
             self.curve,
             cf.CurvatureFlow(eps=self.eps, force=self.force),
@@ -110,7 +138,7 @@ class Run:
             dt=self.dt,
             t_end=self.t_end,
             save_every=save_every,
-            tol=TOL,
+            tol=self.tol,
             max_iter=MAX_ITER,
             initial_guess="previous",
             callback=callback,
@@ -133,7 +161,7 @@ def nodal_norms(run: Run, errors: Sequence[NodalError]) -> list[float | Crash]:
             level.append(error(info))
 
     try:
-        run.evolve(callback=record, save_every=1_000_000_000)
+        run.evolve(callback=record, save_every=_FINAL_ONLY)
     except cf.BreakdownError as err:
         return [_crash(err)] * len(errors)
     return [cf.diagnostics.nodal_error_norm(np.array(level), np.array(lengths), run.dt) for level in levels]
@@ -453,7 +481,7 @@ def table_4_13(rows: Sequence[int] | None = None) -> list[Row]:
 def final_area(run: Run) -> tuple[float, float]:
     """The fourth-order area at ``t_end`` and the CPU seconds of the run."""
     start = time.process_time()
-    sol = run.evolve(save_every=1_000_000_000)
+    sol = run.evolve(save_every=_FINAL_ONLY)
     return float(sol.area[-1]), time.process_time() - start
 
 

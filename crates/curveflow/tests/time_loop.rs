@@ -1,0 +1,193 @@
+//! The one time loop: endings, breakdowns, condition policies and invariants, checked on
+//! runs whose answers are known in closed form.
+
+use std::f64::consts::PI;
+
+use curveflow::{
+    evolve, shapes, Cause, ConditionPolicy, ConstantForce, Control, Curve, CurvatureFlow, CurvatureStepper,
+    Error, Iteration, NoObserver, Observer, Redistribution, RunOptions, Scheme, StepView, StopReason,
+    TangentialVelocity,
+};
+
+fn stepper(curve: &Curve, eps: f64, force: f64, alpha: TangentialVelocity, scheme: Scheme) -> CurvatureStepper {
+    let flow = CurvatureFlow {
+        eps,
+        force: Box::new(ConstantForce(force)),
+    };
+    CurvatureStepper::new(curve, flow, alpha, scheme, Iteration::default()).unwrap()
+}
+
+#[test]
+fn a_shrinking_circle_collapses_at_its_extinction_time() {
+    // A circle of radius 1 vanishes at t = r²/2 = 0.5; the run must end there, not raise.
+    // The explicit scheme is left out: its stability limit Δt < h²/2 shrinks with the
+    // circle, so it breaks down before extinction (a breakdown, tested below).
+    let dt = 1e-3;
+    for scheme in [Scheme::SemiImplicit, Scheme::FullyImplicit, Scheme::HigherOrder] {
+        let mut s = stepper(&shapes::circle(64, 1.0), 1.0, 0.0, TangentialVelocity::None, scheme);
+        let sol = evolve(&mut s, &RunOptions::new(dt, 1.0), &mut NoObserver).unwrap();
+        assert_eq!(sol.stop, Some(StopReason::Collapsed), "{scheme:?}");
+        let t = *sol.times.last().unwrap();
+        // The higher-order scheme is exact on a uniform circle (Theorem 3.1), so it stops in
+        // the last step before t = 0.5; the first-order ones shrink at r − Δt/r + O(Δt²)
+        // per step (Remark 2) and reach extinction a few steps early or late.
+        let window = if scheme == Scheme::HigherOrder {
+            0.5 - 2.0 * dt..=0.5
+        } else {
+            0.5 - 5.0 * dt..=0.5 + 5.0 * dt
+        };
+        assert!(window.contains(&t), "{scheme:?} collapsed at {t}");
+        assert!(sol.area.iter().all(|a| a.is_finite()));
+    }
+}
+
+#[test]
+fn the_area_law_holds_at_second_order_on_the_nonconvex_curve() {
+    // dA/dt = −2π for every simple closed curve (4.4). Refining n and Δt together (as in
+    // Table 4.12) the error of the area lost by t = 0.1 must fall by about four.
+    let error = |n: usize, dt: f64| {
+        let mut s = stepper(
+            &shapes::nonconvex(n),
+            1.0,
+            0.0,
+            TangentialVelocity::Redistribution(Redistribution::with_relaxation(10.0)),
+            Scheme::HigherOrder,
+        );
+        let sol = evolve(&mut s, &RunOptions::new(dt, 0.1), &mut NoObserver).unwrap();
+        (sol.area[0] - sol.area.last().unwrap() - 0.2 * PI).abs()
+    };
+    let (coarse, fine) = (error(100, 1e-3), error(200, 5e-4));
+    let order = (coarse / fine).log2();
+    assert!(coarse < 1e-2 && (1.7..2.5).contains(&order), "errors {coarse:e} {fine:e}, order {order}");
+}
+
+#[test]
+fn saving_keeps_the_first_every_kth_and_the_last_state() {
+    let mut s = stepper(&shapes::circle(32, 1.0), 1.0, 0.0, TangentialVelocity::None, Scheme::SemiImplicit);
+    let options = RunOptions {
+        save_every: 4,
+        ..RunOptions::new(0.01, 0.1)
+    };
+    let sol = evolve(&mut s, &options, &mut NoObserver).unwrap();
+    let times: Vec<f64> = sol.times.iter().map(|t| (t * 100.0).round() / 100.0).collect();
+    assert_eq!(times, [0.0, 0.04, 0.08, 0.1]);
+    assert_eq!(sol.stats.steps, 10);
+    assert_eq!(sol.stats.step_solves, vec![1; 10]);
+    assert_eq!(sol.x.len(), 4);
+}
+
+#[test]
+fn the_last_step_is_shortened_to_land_on_t_end() {
+    let mut s = stepper(&shapes::circle(32, 1.0), 1.0, 0.0, TangentialVelocity::None, Scheme::HigherOrder);
+    let sol = evolve(&mut s, &RunOptions::new(0.03, 0.1), &mut NoObserver).unwrap();
+    assert_eq!(sol.stats.steps, 4);
+    assert_eq!(*sol.times.last().unwrap(), 0.1);
+    // Theorem 3.1: the uniform circle is exact for every Δt, so also after a short step.
+    let r = (sol.x.last().unwrap()[0].powi(2) + sol.y.last().unwrap()[0].powi(2)).sqrt();
+    assert!((r - (1.0_f64 - 0.2).sqrt()).abs() < 1e-8, "radius {r}");
+}
+
+struct StopAt(usize);
+
+impl Observer for StopAt {
+    fn observe(&mut self, view: &StepView<'_>) -> Control {
+        if view.step == self.0 {
+            Control::Stop
+        } else {
+            Control::Continue
+        }
+    }
+}
+
+#[test]
+fn an_observer_stops_the_run_and_the_state_is_saved() {
+    let mut s = stepper(&shapes::circle(32, 1.0), 1.0, 0.0, TangentialVelocity::None, Scheme::Explicit);
+    let options = RunOptions {
+        save_every: 100,
+        ..RunOptions::new(1e-3, 1.0)
+    };
+    let sol = evolve(&mut s, &options, &mut StopAt(7)).unwrap();
+    assert_eq!(sol.stop, Some(StopReason::Callback));
+    assert_eq!(sol.times.len(), 2);
+    assert!((sol.times[1] - 7e-3).abs() < 1e-15);
+}
+
+#[test]
+fn an_unstable_explicit_run_breaks_down_and_keeps_its_last_good_state() {
+    // Table 4.1's n = 160, Δt = 6.25e-3 row: far beyond the explicit stability limit h²/2.
+    let mut s = stepper(&shapes::circle(160, 1.0), 1.0, 0.0, TangentialVelocity::None, Scheme::Explicit);
+    let options = RunOptions {
+        save_every: 1000,
+        ..RunOptions::new(6.25e-3, 0.1)
+    };
+    match evolve(&mut s, &options, &mut NoObserver) {
+        Err(Error::Breakdown(b)) => {
+            assert!(matches!(b.cause, Cause::NonFinite | Cause::NodesCrossed { .. }), "{:?}", b.cause);
+            assert!(b.time < 0.1 && b.step >= 1);
+            let last = b.solution.times.last().unwrap();
+            assert_eq!(*last, b.time);
+            assert!(b.solution.x.last().unwrap().iter().all(|v| v.is_finite()));
+            assert!(b.to_string().contains("step"));
+        }
+        other => panic!("expected a breakdown, got {other:?}"),
+    }
+}
+
+fn fast_rotation(policy: ConditionPolicy) -> Result<curveflow::Solution, Error> {
+    // α = 30 on h ≈ 0.31 with ε = 0.1 violates (3.6) for Δt = 0.05; half of it passes.
+    let curve = shapes::circle(20, 1.0);
+    let mut s = stepper(&curve, 0.1, 0.0, TangentialVelocity::Prescribed(vec![30.0; 20]), Scheme::SemiImplicit);
+    let options = RunOptions {
+        condition: policy,
+        ..RunOptions::new(0.05, 0.2)
+    };
+    evolve(&mut s, &options, &mut NoObserver)
+}
+
+#[test]
+fn the_condition_policy_counts_raises_or_halves() {
+    // (3.6) needs Δt < h/(α − 2ε/h) ≈ 0.0107 here, so every solve at 0.05 violates it.
+    // Solving anyway, the semi-implicit rotation loses radius fast (Remark 3) and the
+    // circle vanishes before t_end.
+    let counted = fast_rotation(ConditionPolicy::Count).unwrap();
+    assert_eq!(counted.stats.condition_violations, counted.stats.solves);
+    assert!(counted.stats.solves >= 3);
+    assert_eq!(counted.stop, Some(StopReason::Collapsed));
+    match fast_rotation(ConditionPolicy::Raise) {
+        Err(Error::Breakdown(b)) => {
+            assert!(matches!(b.cause, Cause::ConditionViolated { .. }));
+            assert_eq!(b.step, 1);
+            assert_eq!(b.solution.times, vec![0.0]);
+        }
+        other => panic!("expected a breakdown, got {other:?}"),
+    }
+    // Halving solves only systems that satisfy the condition, and reaches t_end.
+    let halved = fast_rotation(ConditionPolicy::Halve).unwrap();
+    assert_eq!(halved.stop, Some(StopReason::TEnd));
+    assert_eq!(halved.stats.steps, 4);
+    assert_eq!(halved.stats.condition_violations, 0);
+    assert!(halved.stats.halvings > 0 && halved.stats.solves > 4 * 4);
+}
+
+#[test]
+fn a_clockwise_curve_is_reoriented_by_the_caller_and_evolves_the_same() {
+    let ccw = shapes::ellipse(64, 2.0, 1.0);
+    let (back, reversed) = ccw.reversed().into_counter_clockwise();
+    assert!(reversed);
+    let run = |c: &Curve| {
+        let mut s = stepper(c, 1.0, 0.5, TangentialVelocity::None, Scheme::HigherOrder);
+        evolve(&mut s, &RunOptions::new(1e-3, 0.05), &mut NoObserver).unwrap()
+    };
+    assert_eq!(run(&back).area, run(&ccw).area);
+}
+
+#[test]
+fn bad_run_options_are_rejected_before_any_step() {
+    for (dt, t_end, name) in [(0.0, 1.0, "dt"), (-1.0, 1.0, "dt"), (f64::NAN, 1.0, "dt"), (0.1, -1.0, "t_end")] {
+        let mut s = stepper(&shapes::circle(16, 1.0), 1.0, 0.0, TangentialVelocity::None, Scheme::Explicit);
+        match evolve(&mut s, &RunOptions::new(dt, t_end), &mut NoObserver) {
+            Err(Error::InvalidParameter { name: got, .. }) => assert_eq!(got, name),
+            other => panic!("{dt} {t_end}: {other:?}"),
+        }
+    }
+}

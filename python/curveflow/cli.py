@@ -1,0 +1,283 @@
+"""The ``curveflow`` command.
+
+::
+
+    curveflow demo [--out DIR]            the nonconvex curve driven by f = 10 (paper 1, Table 4.14)
+    curveflow run RUN.toml [--set K=V]... [--out DIR] [--dry-run]
+    curveflow reproduce PAPER [--table T] [--fast]
+    curveflow shapes
+    curveflow --version
+
+Exit status: 0 success, 2 bad input (the message names the key, value, file or line, and what
+is allowed), 1 numerical breakdown (everything computed up to it is still written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from collections.abc import Sequence
+from typing import IO
+
+import curveflow
+from curveflow import _core, runfile
+from curveflow._optional import MissingDependencyError
+from curveflow.errors import BreakdownError, CurveflowError, InputError
+from curveflow.solution import Solution, StepInfo
+
+__all__ = ["DEMO_RUN", "main"]
+
+DEMO_RUN = """\
+# The demo: paper 1's Table 4.14 setting, the nonconvex curve (4.15) expanding under f = 10.
+[curve]
+shape = "nonconvex"
+n = 3200
+
+[flow]
+kind = "curvature"
+eps = 1.0
+force = 10.0
+
+[redistribution]
+omega = 1.0
+
+[solver]
+scheme = "higher-order"
+dt = 1.25e-5
+t_end = 0.02
+save_every = 40
+
+[output]
+name = "demo"
+formats = ["png", "gif", "csv"]
+"""
+"""The run that ``curveflow demo`` makes (a run file of its own)."""
+
+_PROGRESS_UPDATES = 400
+"""About this many progress-bar updates per run, whatever its number of steps."""
+
+
+class Progress:
+    """A tqdm bar on ``file`` of the time reached, steps per second and the time left.
+
+    It is the ``callback`` of :func:`curveflow.evolve` and does its work every k-th step only;
+    it appears after ``delay`` seconds, so quick runs show nothing.
+
+    >>> import io, numpy as np
+    >>> out = io.StringIO()
+    >>> bar = Progress(t_end=1.0, dt=0.5, file=out, delay=0.0)
+    >>> for step in (1, 2):
+    ...     bar(StepInfo(step, 0.5 * step, np.zeros(4), np.zeros(4), np.zeros(4), 1))
+    >>> bar.close()
+    >>> "t = 1/1" in out.getvalue() and "steps/s" in out.getvalue()
+    True
+    """
+
+    def __init__(self, *, t_end: float, dt: float, file: IO[str], delay: float = 1.0) -> None:
+        from tqdm import tqdm
+
+        self.every = max(1, math.ceil(t_end / dt / _PROGRESS_UPDATES))
+        self.start = time.perf_counter()
+        self.bar = tqdm(
+            total=t_end,
+            file=file,
+            delay=delay,
+            desc="curveflow",
+            bar_format="{desc}: {percentage:3.0f}%|{bar}| t = {n:.4g}/{total:.4g} [{elapsed}<{remaining}"
+            "{postfix}]",
+            leave=False,
+        )
+
+    def __call__(self, info: StepInfo) -> None:
+        if info.step % self.every and info.time < self.bar.total:
+            return
+        elapsed = time.perf_counter() - self.start
+        if elapsed > 0:
+            self.bar.set_postfix_str(f"{info.step / elapsed:,.0f} steps/s", refresh=False)
+        self.bar.update(info.time - self.bar.n)
+
+    def close(self) -> None:
+        """Removes the bar."""
+        self.bar.close()
+
+
+def _progress(spec: runfile.RunSpec, quiet: bool) -> Progress | None:
+    if quiet or not sys.stderr.isatty():
+        return None
+    try:
+        return Progress(
+            t_end=spec.sections["solver"]["t_end"], dt=spec.sections["solver"]["dt"], file=sys.stderr
+        )
+    except ImportError:
+        return None
+
+
+def _describe(spec: runfile.RunSpec) -> str:
+    curve = spec.sections["curve"]
+    source = f"{curve['shape']} curve" if "shape" in curve else curve["file"]
+    solver = spec.sections["solver"]
+    scheme = f", {solver['scheme']} scheme" if solver["scheme"] else ""
+    times = f"dt = {solver['dt']:g}, t_end = {solver['t_end']:g}"
+    return f"{source} (n = {spec.curve.n}), {spec.flow!r}{scheme}, {times}"
+
+
+def _summary(sol: Solution) -> list[str]:
+    return [
+        f"  t      = {sol.times[-1]:.6g} after {sol.stats.steps} steps ({sol.stats.solves} linear solves)",
+        f"  area   = {sol.area[-1]:.7g} (fourth-order (4.7); polygon {sol.polygon_area[-1]:.7g})",
+        f"  length = {sol.length[-1]:.7g}",
+    ]
+
+
+def _execute(spec: runfile.RunSpec, quiet: bool) -> int:
+    print(f"curveflow: {_describe(spec)}")
+    progress = _progress(spec, quiet)
+    started = time.perf_counter()
+    try:
+        result = runfile.execute(spec, callback=progress)
+    finally:
+        if progress is not None:
+            progress.close()
+    seconds = time.perf_counter() - started
+    sol = result.solution
+    if sol is not None and len(sol):
+        ending = f"stopped: {sol.stop_reason}" if sol.stop_reason is not None else "broke down"
+        print(f"{ending} ({seconds:.2f} s including the outputs)")
+        print("\n".join(_summary(sol)))
+    if result.files:
+        print("wrote:")
+        print("\n".join(f"  {path}" for path in result.files))
+    if result.error is not None:
+        err = result.error
+        when = (
+            f" in step {err.step} at t = {err.time:.6g}"
+            if err.step is not None and err.time is not None
+            else ""
+        )
+        kept = (
+            "; nothing was saved"
+            if not result.files
+            else "; the states computed up to then are written above"
+        )
+        print(f"curveflow: numerical breakdown{when}: {err.cause or err}{kept}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _demo(args: argparse.Namespace) -> int:
+    return _execute(runfile.loads(DEMO_RUN, out=args.out, source="<demo>", name="demo"), args.quiet)
+
+
+def _run(args: argparse.Namespace) -> int:
+    spec = runfile.load(args.run_file, args.set or (), out=args.out)
+    if args.dry_run:
+        sys.stdout.write(spec.to_toml())
+        return 0
+    return _execute(spec, args.quiet)
+
+
+def _reproduce(args: argparse.Namespace) -> int:
+    try:
+        from curveflow import papers
+
+        reproduce = papers.reproduce
+        known = list(papers.PAPERS)
+    except (ImportError, AttributeError):
+        print(
+            "curveflow: error: this installation has no paper reproductions (curveflow.papers)",
+            file=sys.stderr,
+        )
+        return 2
+    if args.paper not in known:
+        print(
+            f"curveflow: error: unknown paper {args.paper!r}{runfile.did_you_mean(args.paper, known)} "
+            f"(known: {', '.join(known)})",
+            file=sys.stderr,
+        )
+        return 2
+    print(reproduce(args.paper, args.table, full=not args.fast))
+    return 0
+
+
+def _shapes(args: argparse.Namespace) -> int:
+    print("Built-in shapes; in a run file: [curve] shape = NAME, n = NODES and the parameters.")
+    print("In Python: curveflow.shapes.by_name(NAME, n, **parameters).\n")
+    for name, (params, description) in _core.shape_catalog():
+        shown = ", ".join(f"{p} = {default:g}" for p, default in params) or "no parameters"
+        print(f"  {name:<18} {shown}\n  {'':<18} {description}")
+    return 0
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="curveflow",
+        description="Evolve closed plane curves by geometric flows, with tangential redistribution.",
+        epilog="Exit status: 0 success, 2 bad input, 1 numerical breakdown. User guide: docs/ in the source.",
+    )
+    parser.add_argument("--version", action="version", version=f"curveflow {curveflow.__version__}")
+    commands = parser.add_subparsers(title="commands", metavar="COMMAND", required=True)
+
+    def quiet(sub: argparse.ArgumentParser) -> None:
+        sub.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+
+    demo = commands.add_parser(
+        "demo", help="run the built-in demo and write a picture, an animation and the diagnostics"
+    )
+    demo.add_argument(
+        "--out", metavar="DIR", default="curveflow-out", help="output folder (default: %(default)s)"
+    )
+    quiet(demo)
+    demo.set_defaults(command=_demo)
+
+    run = commands.add_parser("run", help="run a TOML run file (see docs/run-files.md)")
+    run.add_argument("run_file", metavar="RUN.toml")
+    run.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="override a key, e.g. --set solver.dt=1e-4 (dotted key; the value is TOML); repeatable",
+    )
+    run.add_argument("--out", metavar="DIR", help="output folder, instead of [output] dir")
+    run.add_argument(
+        "--dry-run", action="store_true", help="print the resolved run file (defaults filled in) and exit"
+    )
+    quiet(run)
+    run.set_defaults(command=_run)
+
+    rep = commands.add_parser(
+        "reproduce", help="recompute a paper's tables and print them beside the printed ones"
+    )
+    rep.add_argument("paper", metavar="PAPER", help="the paper's key (see curveflow.papers.PAPERS)")
+    rep.add_argument("--table", metavar="T", help="one table, e.g. 4.13 (default: all)")
+    rep.add_argument("--fast", action="store_true", help="only the cheap rows of each table")
+    rep.set_defaults(command=_reproduce)
+
+    shapes = commands.add_parser("shapes", help="list the built-in shapes and their parameters")
+    shapes.set_defaults(command=_shapes)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Runs the ``curveflow`` command on ``argv`` (default: the process arguments); returns its status."""
+    args = _parser().parse_args(argv)
+    try:
+        status: int = args.command(args)
+    except (InputError, MissingDependencyError) as err:
+        print(f"curveflow: error: {err}", file=sys.stderr)
+        return 2
+    except BreakdownError as err:
+        print(f"curveflow: numerical breakdown: {err}", file=sys.stderr)
+        return 1
+    except CurveflowError as err:
+        print(f"curveflow: error: {err}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("curveflow: interrupted", file=sys.stderr)
+        return 130
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())

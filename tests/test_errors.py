@@ -1,0 +1,187 @@
+"""Bad input gets a typed error naming the problem; breakdown keeps the work done so far."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import curveflow as cf
+
+FLOW = cf.CurvatureFlow(eps=1.0)
+
+
+def run(curve: cf.Curve | None = None, flow: cf.CurvatureFlow = FLOW, **kwargs: object) -> cf.Solution:
+    options: dict[str, object] = {"dt": 1e-3, "t_end": 0.01}
+    options.update(kwargs)
+    return cf.evolve(curve if curve is not None else cf.shapes.circle(32), flow, **options)  # type: ignore[arg-type]
+
+
+def square_with(node: list[float], index: int) -> np.ndarray:
+    xy = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [-0.5, 0.5]])
+    xy[index] = node
+    return xy
+
+
+@pytest.mark.parametrize(
+    ("xy", "message"),
+    [
+        ([[0, 0], [1, 0], [0, 1]], "at least 4 nodes, got 3"),
+        (square_with([np.nan, 0.0], 2), "node 2 has a non-finite coordinate"),
+        (square_with([np.inf, 0.0], 1), "node 1 has a non-finite coordinate"),
+        (square_with([1.0, 0.0], 2), "nodes 1 and 2 coincide"),
+        (square_with([0.0, 0.0], 4), "nodes 4 and 0 coincide"),
+        (np.zeros((5, 3)), "(n, 2) array"),
+        (np.zeros(8), "(n, 2) array"),
+    ],
+)
+def test_invalid_curves_are_rejected_with_the_offending_node(xy: object, message: str) -> None:
+    with pytest.raises(cf.InvalidCurveError, match=message.replace("(", r"\(").replace(")", r"\)")) as info:
+        cf.Curve(xy)  # type: ignore[arg-type]
+    assert isinstance(info.value, ValueError)
+    assert isinstance(info.value, cf.CurveflowError)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"dt": 0.0}, "dt = 0.0 is not allowed"),
+        ({"dt": -1e-3}, "dt = -0.001 is not allowed"),
+        ({"dt": float("nan")}, "dt = nan is not allowed"),
+        ({"t_end": -1.0}, "t_end = -1.0 is not allowed"),
+        ({"tol": 0.0}, "tol = 0.0 is not allowed"),
+        ({"tol": -1e-8}, "tol = -1e-08 is not allowed"),
+        ({"save_every": 0}, "save_every = 0"),
+        ({"max_iter": 1}, "max_iter"),
+        ({"condition": "ignore"}, 'unknown condition policy "ignore"'),
+        ({"initial_guess": "zero"}, 'unknown initial guess "zero"'),
+    ],
+)
+def test_invalid_run_options_are_rejected(kwargs: dict[str, object], message: str) -> None:
+    with pytest.raises(cf.InvalidParameterError, match=message):
+        run(**kwargs)
+
+
+def test_an_unknown_scheme_lists_the_valid_ones() -> None:
+    with pytest.raises(cf.InvalidParameterError) as info:
+        run(scheme="crank-nicolson")
+    text = str(info.value)
+    for name in ("explicit", "semi-implicit", "fully-implicit", "higher-order"):
+        assert repr(name) in text
+
+
+def test_negative_eps_and_omega_are_rejected() -> None:
+    with pytest.raises(cf.InvalidParameterError, match="eps = -1.0"):
+        cf.CurvatureFlow(eps=-1.0)
+    with pytest.raises(cf.InvalidParameterError, match="omega = -2.0"):
+        cf.Redistribution(omega=-2.0)
+    with pytest.raises(cf.InvalidParameterError, match="kappa2 = nan"):
+        cf.Redistribution(kappa2=float("nan"))
+    with pytest.raises(cf.InvalidParameterError, match="not both"):
+        cf.Redistribution(omega=1.0, kappa1=1.0)
+
+
+def test_a_prescribed_velocity_of_the_wrong_length_is_rejected() -> None:
+    with pytest.raises(cf.InvalidParameterError, match="shape \\(3,\\) for a curve of 32 nodes"):
+        run(redistribution=cf.TangentialVelocity([1.0, 2.0, 3.0]))
+
+
+def test_a_force_of_the_wrong_shape_or_with_nan_is_a_force_error() -> None:
+    with pytest.raises(cf.ForceError, match="returned 31 values for 32 nodes"):
+        run(flow=cf.CurvatureFlow(force=lambda x, y: x[:-1]))
+    with pytest.raises(cf.ForceError, match="shape \\(32,\\)"):
+        run(flow=cf.CurvatureFlow(force=lambda x, y: np.zeros((32, 2))))
+    with pytest.raises(cf.ForceError, match="force is NaN at node 0"):
+        run(flow=cf.CurvatureFlow(force=lambda x, y: np.where(y == 0.0, np.nan, 1.0)))
+
+
+def test_a_force_that_raises_surfaces_the_users_own_exception() -> None:
+    def force(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        raise KeyError("no such material")
+
+    with pytest.raises(KeyError, match="no such material"):
+        run(flow=cf.CurvatureFlow(force=force))
+
+
+def test_the_force_callable_is_called_once_per_evaluation_with_all_nodes() -> None:
+    calls: list[int] = []
+
+    def force(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        calls.append(x.size)
+        return np.ones_like(x)
+
+    sol = run(flow=cf.CurvatureFlow(eps=1.0, force=force), scheme="semi-implicit", t_end=0.005)
+    # The semi-implicit scheme needs the force once per step, at the state it starts from.
+    assert calls == [32] * sol.stats.steps
+
+
+def field_grid(lo: float = -2.0, hi: float = 2.0, m: int = 41) -> tuple[np.ndarray, np.ndarray]:
+    axis = np.linspace(lo, hi, m)
+    return axis, axis
+
+
+def test_a_field_grid_that_is_not_regular_is_rejected() -> None:
+    x, y = field_grid()
+    x[3] += 0.01
+    field = cf.ScalarField(np.ones((y.size, x.size)), x=x, y=y)
+    with pytest.raises(cf.FieldError, match="x grid is not regular: line 3"):
+        run(flow=cf.CurvatureFlow(force=field))
+
+
+def test_a_field_that_does_not_cover_the_curve_is_rejected() -> None:
+    x, y = field_grid(-0.5, 0.5)
+    field = cf.ScalarField(np.ones((y.size, x.size)), x=x, y=y)
+    with pytest.raises(cf.FieldError, match=r"node 0 at \(1, 0\) lies outside the field grid"):
+        run(flow=cf.CurvatureFlow(force=field))
+
+
+def test_a_field_with_values_of_the_wrong_shape_is_rejected() -> None:
+    x, y = field_grid()
+    with pytest.raises(cf.FieldError, match="shape \\(len\\(y\\), len\\(x\\)\\)"):
+        run(flow=cf.CurvatureFlow(force=cf.ScalarField(np.ones((3, 3)), x=x, y=y)))
+
+
+def test_a_breakdown_keeps_the_solution_up_to_the_last_good_step() -> None:
+    # Table 4.1's unstable row: explicit, n = 160, Δt = 6.25e-3 ≫ h²/2.
+    with pytest.raises(cf.BreakdownError) as info:
+        run(cf.shapes.circle(160), scheme="explicit", dt=6.25e-3, t_end=0.1, save_every=1000)
+    err = info.value
+    assert isinstance(err, ArithmeticError)
+    assert err.time is not None and 0.0 < err.time < 0.1
+    assert err.step is not None and err.step >= 2
+    assert f"step {err.step}" in str(err)
+    sol = err.solution
+    assert sol is not None and sol.stop_reason is None
+    assert sol.times[-1] == pytest.approx(err.time)
+    assert np.all(np.isfinite(sol.curves[-1].xy))
+
+
+def test_non_converging_iterations_raise_a_convergence_error() -> None:
+    with pytest.raises(cf.ConvergenceError, match="did not converge in 2 solves") as info:
+        run(cf.shapes.nonconvex(100), scheme="higher-order", max_iter=2, tol=1e-14)
+    assert info.value.solution is not None
+
+
+def test_a_callback_can_stop_the_run_and_its_exceptions_propagate() -> None:
+    seen: list[float] = []
+
+    def stop_after_three(info: cf.StepInfo) -> bool:
+        seen.append(info.time)
+        assert info.xy.shape == (32, 2) and info.system_lengths.shape == (32,)
+        return info.step == 3
+
+    sol = run(callback=stop_after_three, t_end=1.0)
+    assert str(sol.stop_reason) == "callback"
+    assert sol.times[-1] == pytest.approx(3e-3) and seen == pytest.approx([1e-3, 2e-3, 3e-3])
+
+    def fail(info: cf.StepInfo) -> None:
+        raise RuntimeError("observer failed")
+
+    with pytest.raises(RuntimeError, match="observer failed"):
+        run(callback=fail)
+
+
+def test_a_clockwise_curve_is_reversed_and_the_solution_says_so() -> None:
+    ccw = cf.shapes.ellipse(64)
+    sol = run(ccw.reversed())
+    assert sol.reoriented and not run(ccw).reoriented
+    assert sol.area[-1] == pytest.approx(run(ccw).area[-1], abs=1e-14)
