@@ -29,9 +29,10 @@ test-rust:  ## formatting, lints and tests of the Rust crates
 	cargo clippy --workspace --all-targets -- -D warnings
 	cargo test -p curveflow --release
 
-lint: setup  ## ruff and the stub check of the Python package
+lint: build  ## ruff, and the .pyi stubs checked against the compiled extension
 	ruff check python tests examples benchmarks
 	ruff format --check python tests examples benchmarks
+	$(PY) -m mypy.stubtest curveflow._core
 
 test-python: build  ## the fast Python test suite (every table has a fast test)
 	$(PY) -m pytest -q

@@ -107,34 +107,33 @@ pub fn fourth_order_area(x: &[f64], y: &[f64]) -> f64 {
 /// neighbours, positive where a counter-clockwise curve turns left. Takes the output of
 /// [`segments`].
 pub fn segment_curvatures(dx: &[f64], dy: &[f64], h: &[f64], k: &mut [f64]) {
+    segment_turning_angles(dx, dy, h, k);
+    for (k, h) in k.iter_mut().zip(h) {
+        *k /= 2.0 * h;
+    }
+}
+
+/// The signed turn `angle(h_{i-1}, h_{i+1})` of (2.3) at every segment `i`.
+pub fn segment_turning_angles(dx: &[f64], dy: &[f64], h: &[f64], turn: &mut [f64]) {
     let n = dx.len();
-    let (dx, dy, h, k) = (&dx[..n], &dy[..n], &h[..n], &mut k[..n]);
-    let at = |i: usize, prev: usize, next: usize| {
+    let (dx, dy, h, turn) = (&dx[..n], &dy[..n], &h[..n], &mut turn[..n]);
+    let at = |prev: usize, next: usize| {
         turning_angle_or_nan(dx[prev], dy[prev], dx[next], dy[next], h[prev] * h[next])
-            / (2.0 * h[i])
     };
-    k[0] = at(0, n - 1, 1);
-    k[n - 1] = at(n - 1, n - 2, 0);
+    turn[0] = at(n - 1, 1);
+    turn[n - 1] = at(n - 2, 0);
     // The interior loop has no branch and no cyclic index, so that it vectorises.
-    let mut sharp = false;
+    let mut sharp = turn[0].is_nan() | turn[n - 1].is_nan();
     for i in 1..n - 1 {
-        let v = turning_angle_or_nan(
-            dx[i - 1],
-            dy[i - 1],
-            dx[i + 1],
-            dy[i + 1],
-            h[i - 1] * h[i + 1],
-        ) / (2.0 * h[i]);
-        k[i] = v;
+        let v = turning_angle_or_nan(dx[i - 1], dy[i - 1], dx[i + 1], dy[i + 1], h[i - 1] * h[i + 1]);
+        turn[i] = v;
         sharp |= v.is_nan();
     }
-    sharp |= k[0].is_nan() | k[n - 1].is_nan();
     if sharp {
         for i in 0..n {
-            if k[i].is_nan() {
+            if turn[i].is_nan() {
                 let (prev, next) = ((i + n - 1) % n, (i + 1) % n);
-                k[i] = turning_angle(dx[prev], dy[prev], dx[next], dy[next], h[prev] * h[next])
-                    / (2.0 * h[i]);
+                turn[i] = turning_angle(dx[prev], dy[prev], dx[next], dy[next], h[prev] * h[next]);
             }
         }
     }

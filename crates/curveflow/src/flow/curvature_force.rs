@@ -65,8 +65,8 @@ pub struct Frame {
     pub fnx: Vec<f64>,
     /// See `fnx`.
     pub fny: Vec<f64>,
-    /// Driving force at the nodes.
-    pub f: Vec<f64>,
+    /// Driving force at the nodes (left untouched for a constant force).
+    f: Vec<f64>,
     /// Length `Σ h_i`.
     pub length: f64,
     nx: Vec<f64>,
@@ -132,18 +132,29 @@ impl Frame {
             });
         }
         self.length = length;
-        geometry::node_normals(x, y, &mut self.nx, &mut self.ny);
         self.evaluate_force(flow, x, y)?;
         match tangential {
             TangentialVelocity::None => self.alpha.fill(0.0),
             TangentialVelocity::Prescribed(values) => self.alpha.copy_from_slice(values),
             TangentialVelocity::Redistribution(weights) => {
-                geometry::segment_curvatures(&self.dx, &self.dy, &self.h, &mut self.curvature);
-                let mut f_prev = self.f[n - 1];
-                for i in 0..n {
-                    let f_mid = 0.5 * (f_prev + self.f[i]);
-                    self.beta_inner[i] = flow.eps * self.curvature[i] - f_mid;
-                    f_prev = self.f[i];
+                geometry::segment_turning_angles(&self.dx, &self.dy, &self.h, &mut self.curvature);
+                for (k, inv) in self.curvature.iter_mut().zip(&self.inv_h) {
+                    *k *= 0.5 * inv;
+                }
+                match flow.force.constant() {
+                    Some(c) => {
+                        for (b, k) in self.beta_inner.iter_mut().zip(&self.curvature) {
+                            *b = flow.eps * k - c;
+                        }
+                    }
+                    None => {
+                        let mut f_prev = self.f[n - 1];
+                        for i in 0..n {
+                            let f_mid = 0.5 * (f_prev + self.f[i]);
+                            self.beta_inner[i] = flow.eps * self.curvature[i] - f_mid;
+                            f_prev = self.f[i];
+                        }
+                    }
                 }
                 if weights.eps2 != 0.0 {
                     for (e, h) in self.eta.iter_mut().zip(&self.h) {
@@ -162,6 +173,8 @@ impl Frame {
         Ok(())
     }
 
+    /// Writes `f_i n_i`; a constant force needs neither the per-node values nor the
+    /// normals on their own, which keeps the frame small in cache.
     fn evaluate_force(
         &mut self,
         flow: &mut CurvatureFlow,
@@ -169,28 +182,40 @@ impl Frame {
         y: &[f64],
     ) -> std::result::Result<(), Cause> {
         if let Some(c) = flow.force.constant() {
-            self.f.fill(c);
-        } else {
-            // The callable sees unit normals; the frame keeps the unnormalised ones.
-            let (ux, uy) = (&mut self.curvature, &mut self.beta_inner);
-            for i in 0..x.len() {
-                let norm = (self.nx[i] * self.nx[i] + self.ny[i] * self.ny[i]).sqrt();
-                ux[i] = self.nx[i] / norm;
-                uy[i] = self.ny[i] / norm;
+            geometry::node_normals(x, y, &mut self.fnx, &mut self.fny);
+            for (fx, fy) in self.fnx.iter_mut().zip(self.fny.iter_mut()) {
+                *fx *= c;
+                *fy *= c;
             }
-            flow.force.evaluate(x, y, ux, uy, &mut self.f)?;
-            if let Some(i) = self.f.iter().position(|v| !v.is_finite()) {
-                return Err(Cause::Force(format!(
-                    "the force is {} at node {i} ({}, {}); it must be finite",
-                    self.f[i], x[i], y[i]
-                )));
-            }
+            return Ok(());
+        }
+        geometry::node_normals(x, y, &mut self.nx, &mut self.ny);
+        // The callable sees unit normals; the frame keeps the unnormalised ones.
+        let (ux, uy) = (&mut self.curvature, &mut self.beta_inner);
+        for i in 0..x.len() {
+            let norm = (self.nx[i] * self.nx[i] + self.ny[i] * self.ny[i]).sqrt();
+            ux[i] = self.nx[i] / norm;
+            uy[i] = self.ny[i] / norm;
+        }
+        flow.force.evaluate(x, y, ux, uy, &mut self.f)?;
+        if let Some(i) = self.f.iter().position(|v| !v.is_finite()) {
+            return Err(Cause::Force(format!(
+                "the force is {} at node {i} ({}, {}); it must be finite",
+                self.f[i], x[i], y[i]
+            )));
         }
         for i in 0..x.len() {
             self.fnx[i] = self.f[i] * self.nx[i];
             self.fny[i] = self.f[i] * self.ny[i];
         }
         Ok(())
+    }
+
+    /// Mean driving force over the nodes.
+    pub fn mean_force(&self, flow: &CurvatureFlow) -> f64 {
+        flow.force
+            .constant()
+            .unwrap_or_else(|| self.f.iter().sum::<f64>() / self.f.len() as f64)
     }
 
     /// Dual length `h_i + h_{i+1}` around node `i` (twice the finite-volume length);

@@ -17,7 +17,7 @@ pub(super) fn iterate(
 ) -> Result<StepReport, Cause> {
     // With the paper's first iterate r^m the frame of r^m already is that of the iterate.
     let mut iterate_is_old = true;
-    if s.iteration.initial_guess == InitialGuess::Extrapolate && s.last_dt == Some(dt) {
+    if s.iteration.initial_guess == InitialGuess::Extrapolate && s.continues_with(dt) {
         if s.same_dt_steps >= 2 {
             for i in 0..s.x.len() {
                 s.ix[i] = 3.0 * (s.x[i] - s.px[i]) + s.ppx[i];

@@ -362,7 +362,7 @@ impl CurvatureStepper {
         std::mem::swap(&mut self.py, &mut self.y);
         std::mem::swap(&mut self.x, nx);
         std::mem::swap(&mut self.y, ny);
-        self.same_dt_steps = if self.last_dt == Some(dt) {
+        self.same_dt_steps = if self.continues_with(dt) {
             self.same_dt_steps + 1
         } else {
             1
@@ -370,6 +370,14 @@ impl CurvatureStepper {
         self.last_dt = Some(dt);
         self.old_valid = false;
         Ok(())
+    }
+}
+
+impl CurvatureStepper {
+    /// Whether a step of `dt` continues the run of equal steps that extrapolation needs.
+    /// The loop's steps are differences of rounded times, so they agree only to round-off.
+    fn continues_with(&self, dt: f64) -> bool {
+        self.last_dt.is_some_and(|last| (last - dt).abs() <= 1e-9 * dt)
     }
 }
 
@@ -416,7 +424,7 @@ impl Stepper for CurvatureStepper {
         let area = geometry::polygon_area(&self.x, &self.y);
         let length = geometry::length(&self.x, &self.y);
         let mean_force = if self.old_valid {
-            self.old.f.iter().sum::<f64>() / self.old.f.len() as f64
+            self.old.mean_force(&self.flow)
         } else {
             self.flow.force.constant().unwrap_or(0.0)
         };

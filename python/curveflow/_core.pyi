@@ -1,0 +1,50 @@
+"""Type stubs of the compiled extension: NumPy conversion and error mapping around the Rust core."""
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+_FloatArray = npt.NDArray[np.float64]
+
+__all__ = [
+    "eoc",
+    "evolve_curvature",
+    "measures",
+    "nodal_error_norm",
+    "scalar_error_norm",
+    "scheme_names",
+    "segment_curvatures",
+    "shape",
+    "shape_catalog",
+    "validate_curve",
+]
+
+def validate_curve(x: _FloatArray, y: _FloatArray) -> None: ...
+def shape(name: str, n: int, params: list[float]) -> tuple[_FloatArray, _FloatArray]: ...
+def shape_catalog() -> list[tuple[str, tuple[list[tuple[str, float]], str]]]: ...
+def nodal_error_norm(errors: _FloatArray, lengths: _FloatArray, dt: float) -> float: ...
+def scalar_error_norm(errors: _FloatArray, dt: float) -> float: ...
+def eoc(coarse: float, fine: float) -> float: ...
+def measures(x: _FloatArray, y: _FloatArray) -> tuple[float, float, float]: ...
+def segment_curvatures(x: _FloatArray, y: _FloatArray) -> tuple[_FloatArray, _FloatArray]: ...
+def scheme_names() -> list[str]: ...
+def evolve_curvature(
+    x: _FloatArray,
+    y: _FloatArray,
+    *,
+    eps: float,
+    force: object,
+    alpha: _FloatArray | None,
+    weights: tuple[float, float, float, float] | None,
+    scheme: str,
+    dt: float,
+    t_end: float,
+    save_every: int,
+    tol: float,
+    max_iter: int,
+    initial_guess: str,
+    condition: str,
+    callback: Callable[[int, float, _FloatArray, _FloatArray, _FloatArray, int], object] | None,
+) -> dict[str, Any]: ...
