@@ -16,8 +16,8 @@ def nodal_error_norm(errors: npt.ArrayLike, lengths: npt.ArrayLike, dt: float) -
     ``errors`` and ``lengths`` have shape ``(M, n)``: one row per time level m = 1..M, the
     lengths being those of the step's last linear system (``StepInfo.system_lengths``).
 
-    >>> nodal_error_norm([[1.0, 1.0, 1.0, 1.0]], [[0.5, 0.5, 0.5, 0.5]], 0.25)
-    0.5
+    >>> nodal_error_norm([[1.0, 1.0, 1.0, 1.0]], [[0.5, 0.5, 0.5, 0.5]], 0.25)  # sqrt(0.25 · 4 · 0.5)
+    0.7071067811865476
     """
     e = np.ascontiguousarray(errors, dtype=np.float64)
     h = np.ascontiguousarray(lengths, dtype=np.float64)

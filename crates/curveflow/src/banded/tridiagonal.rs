@@ -84,14 +84,14 @@ impl CyclicTridiagonal {
             w[i] = upper[i] * inv;
             u[i] = (u[i] - lower[i] * u[i - 1]) * inv;
             v[i] = (v[i] - lower[i] * v[i - 1]) * inv;
-            z[i] = -lower[i] * z[i - 1] * inv;
+            z[i] = flush(-lower[i] * z[i - 1] * inv);
             if k < bottom_rows {
                 let j = n - 1 - k;
                 let inv = 1.0 / (diag[j] - upper[j] * w[j + 1]);
                 w[j] = lower[j] * inv;
                 u[j] = (u[j] - upper[j] * u[j + 1]) * inv;
                 v[j] = (v[j] - upper[j] * v[j + 1]) * inv;
-                z[j] = -upper[j] * z[j + 1] * inv;
+                z[j] = flush(-upper[j] * z[j + 1] * inv);
             }
         }
         // The middle row meets both eliminations.
@@ -133,6 +133,19 @@ impl CyclicTridiagonal {
                 .unwrap_or(0);
             Err(SingularPivot { row })
         }
+    }
+}
+
+/// Zero for magnitudes below 1e-200. The rank-one vector decays geometrically away from
+/// the corners; on fine grids it sinks through the subnormal range over hundreds of rows,
+/// and subnormal arithmetic costs about a hundred times more. Below 1e-200 it no longer
+/// changes the solution (it is multiplied by O(1) factors), so it is flushed.
+#[inline(always)]
+fn flush(v: f64) -> f64 {
+    if v.abs() < 1e-200 {
+        0.0
+    } else {
+        v
     }
 }
 

@@ -244,6 +244,10 @@ impl System {
     }
 }
 
+/// Cosine of the sharpest turn between consecutive segments still accepted (about 172°):
+/// anything sharper is a fold, the trace of a node overtaking its neighbour.
+const FOLD_COSINE: f64 = 0.99;
+
 /// State and workspace of a curvature–force run with one of the four schemes.
 pub struct CurvatureStepper {
     flow: CurvatureFlow,
@@ -333,8 +337,10 @@ impl CurvatureStepper {
         Ok(())
     }
 
-    /// Accepts `(nx, ny)` as r^{m+1} after checking that it is finite and that no segment
-    /// reversed or vanished (which is how crossing nodes show in one step).
+    /// Accepts `(nx, ny)` as r^{m+1} after checking that it is finite and that no node
+    /// crossed a neighbour. A crossing shows as a fold: two consecutive segments pointing
+    /// (nearly) opposite ways, or a segment of zero length. The test is geometric, so a
+    /// rigid rotation by any angle per step (Theorem 3.2) passes it.
     fn commit(&mut self, dt: f64, from_system: bool) -> std::result::Result<(), Cause> {
         let (nx, ny) = if from_system {
             (&mut self.system.bx, &mut self.system.by)
@@ -342,18 +348,21 @@ impl CurvatureStepper {
             (&mut self.ix, &mut self.iy)
         };
         let n = nx.len();
+        let (mut ax, mut ay) = (nx[n - 1] - nx[n - 2], ny[n - 1] - ny[n - 2]);
         let mut j = n - 1;
         for i in 0..n {
-            let dot_new_old = (nx[i] - nx[j]) * (self.x[i] - self.x[j])
-                + (ny[i] - ny[j]) * (self.y[i] - self.y[j]);
-            // `!(> 0)` also catches NaN, so this one pass checks finiteness too.
-            if !(dot_new_old > 0.0 && dot_new_old.is_finite()) {
-                return Err(if dot_new_old.is_finite() {
+            let (bx, by) = (nx[i] - nx[j], ny[i] - ny[j]);
+            let dot = ax * bx + ay * by;
+            let norms = ((ax * ax + ay * ay) * (bx * bx + by * by)).sqrt();
+            // `!(>)` also catches NaN, so this one pass checks finiteness too.
+            if !(dot > -FOLD_COSINE * norms && norms > 0.0) {
+                return Err(if dot.is_finite() && norms.is_finite() {
                     Cause::NodesCrossed { node: j, next: i }
                 } else {
                     Cause::NonFinite
                 });
             }
+            (ax, ay) = (bx, by);
             j = i;
         }
         std::mem::swap(&mut self.ppx, &mut self.px);
