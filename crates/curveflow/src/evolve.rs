@@ -244,40 +244,28 @@ pub fn evolve(
             step as f64 * options.dt
         };
         let dt = next_time - time;
-        if stepper.is_collapsing(dt) {
-            return Ok(finish(
-                sol,
-                stepper,
-                time,
-                step - 1,
-                saved_step,
-                StopReason::Collapsed,
-            ));
-        }
-        let report = match advance(stepper, dt, &control, options, 0, &mut sol) {
+        // `Err(None)`: the curve vanishes within this step, so it is not attempted.
+        let outcome = if stepper.is_collapsing(dt) {
+            Err(None)
+        } else {
+            advance(stepper, dt, &control, options, 0, &mut sol).map_err(Some)
+        };
+        let report = match outcome {
             Ok(report) => report,
-            // A breakdown within two steps of extinction is the extinction itself.
-            Err(_) if stepper.is_collapsing(2.0 * dt) => {
-                return Ok(finish(
-                    sol,
-                    stepper,
-                    time,
-                    step - 1,
-                    saved_step,
-                    StopReason::Collapsed,
-                ));
-            }
-            Err(cause) => {
-                let solution = finish(sol, stepper, time, step - 1, saved_step, StopReason::TEnd);
+            Err(Some(cause)) if !stepper.is_collapsing(2.0 * dt) => {
+                let solution = finish(sol, stepper, time, step - 1, saved_step, None);
                 return Err(Error::Breakdown(Box::new(Breakdown {
                     cause,
                     time,
                     step,
-                    solution: Solution {
-                        stop: None,
-                        ..solution
-                    },
+                    solution,
                 })));
+            }
+            // About to vanish, or a breakdown within two steps of extinction, which is the
+            // extinction itself.
+            Err(_) => {
+                let reason = Some(StopReason::Collapsed);
+                return Ok(finish(sol, stepper, time, step - 1, saved_step, reason));
             }
         };
         time = next_time;
@@ -299,14 +287,8 @@ pub fn evolve(
             solves: report.solves,
         };
         if observer.observe(&view) == Control::Stop {
-            return Ok(finish(
-                sol,
-                stepper,
-                time,
-                step,
-                saved_step,
-                StopReason::Callback,
-            ));
+            let reason = Some(StopReason::Callback);
+            return Ok(finish(sol, stepper, time, step, saved_step, reason));
         }
     }
     sol.stop = Some(StopReason::TEnd);
@@ -342,20 +324,21 @@ fn advance(
     }
 }
 
-/// Saves the current state unless it is already the last saved one, and sets the reason.
+/// Saves the current state unless it is already the last saved one, and sets the reason
+/// (`None` for the partial solution of a breakdown).
 fn finish(
     mut sol: Solution,
     stepper: &dyn Stepper,
     time: f64,
     step: usize,
     saved_step: usize,
-    reason: StopReason,
+    reason: Option<StopReason>,
 ) -> Solution {
     if step != saved_step {
         let solves = sol.stats.step_solves.last().copied().unwrap_or(0);
         record(&mut sol, stepper, time, solves);
     }
-    sol.stop = Some(reason);
+    sol.stop = reason;
     sol
 }
 
