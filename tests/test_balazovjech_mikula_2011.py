@@ -13,9 +13,10 @@ import subprocess
 import sys
 from collections.abc import Sequence
 
-import curveflow as cf
 import numpy as np
 import pytest
+
+import curveflow as cf
 from curveflow.papers import PAPERS, reproduce
 from curveflow.papers import balazovjech_mikula_2011 as bm
 from curveflow.papers.balazovjech_mikula_2011_data import TABLES
@@ -212,8 +213,8 @@ def test_table_4_8_radius_floor() -> None:
         angle = 2.0 * PAPER_PI * np.arange(1, n + 1) / n
         curve = cf.Curve.from_xy(np.cos(angle), np.sin(angle))
         run = bm.Run(curve, "higher-order", dt, 1.0, eps=0.0, redistribution=cf.TangentialVelocity(1.0))
-        (ours,) = bm.nodal_norms(run, [bm.radius_error(lambda _: 1.0)])
-        assert math.isclose(_num(ours), _num(paper[2]), rel_tol=1e-3), n
+        (built,) = bm.nodal_norms(run, [bm.radius_error(lambda _: 1.0)])
+        assert math.isclose(_num(built), _num(paper[2]), rel_tol=1e-3), n
 
 
 def test_table_4_9_marginal_stop() -> None:

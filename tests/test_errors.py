@@ -70,9 +70,9 @@ def test_an_unknown_scheme_lists_the_valid_ones() -> None:
 
 
 def test_negative_eps_and_omega_are_rejected() -> None:
-    with pytest.raises(cf.InvalidParameterError, match="eps = -1.0"):
+    with pytest.raises(cf.InvalidParameterError, match=r"eps = -1\.0"):
         cf.CurvatureFlow(eps=-1.0)
-    with pytest.raises(cf.InvalidParameterError, match="omega = -2.0"):
+    with pytest.raises(cf.InvalidParameterError, match=r"omega = -2\.0"):
         cf.Redistribution(omega=-2.0)
     with pytest.raises(cf.InvalidParameterError, match="kappa2 = nan"):
         cf.Redistribution(kappa2=float("nan"))

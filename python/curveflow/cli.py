@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import time
 from collections.abc import Sequence
@@ -63,11 +64,12 @@ class Progress:
     """A tqdm bar on ``file`` of the time reached, steps per second and the time left.
 
     It is the ``callback`` of :func:`curveflow.evolve` and does its work every k-th step only;
-    it appears after ``delay`` seconds, so quick runs show nothing.
+    it appears after ``delay`` seconds, so quick runs show nothing, and redraws at most every
+    ``mininterval`` seconds.
 
     >>> import io, numpy as np
     >>> out = io.StringIO()
-    >>> bar = Progress(t_end=1.0, dt=0.5, file=out, delay=0.0)
+    >>> bar = Progress(t_end=1.0, dt=0.5, file=out, delay=0.0, mininterval=0.0)
     >>> for step in (1, 2):
     ...     bar(StepInfo(step, 0.5 * step, np.zeros(4), np.zeros(4), np.zeros(4), 1))
     >>> bar.close()
@@ -75,7 +77,9 @@ class Progress:
     True
     """
 
-    def __init__(self, *, t_end: float, dt: float, file: IO[str], delay: float = 1.0) -> None:
+    def __init__(
+        self, *, t_end: float, dt: float, file: IO[str], delay: float = 1.0, mininterval: float = 0.2
+    ) -> None:
         from tqdm import tqdm
 
         self.every = max(1, math.ceil(t_end / dt / _PROGRESS_UPDATES))
@@ -84,6 +88,7 @@ class Progress:
             total=t_end,
             file=file,
             delay=delay,
+            mininterval=mininterval,
             desc="curveflow",
             bar_format="{desc}: {percentage:3.0f}%|{bar}| t = {n:.4g}/{total:.4g} [{elapsed}<{remaining}"
             "{postfix}]",
@@ -276,6 +281,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("curveflow: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader of stdout went away (`curveflow shapes | head -1`)
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     return status
 
 

@@ -94,7 +94,9 @@ def evolve(
     if not isinstance(curve, Curve):
         curve = Curve(curve)
     if not isinstance(flow, CurvatureFlow):
-        raise InvalidParameterError(f"flow must be a curveflow flow such as CurvatureFlow, got {type(flow).__name__}")
+        raise InvalidParameterError(
+            f"flow must be a curveflow flow such as CurvatureFlow, got {type(flow).__name__}"
+        )
     if scheme not in SCHEMES:
         raise InvalidParameterError(
             f"unknown scheme {scheme!r}: choose one of {', '.join(repr(s) for s in SCHEMES)}"

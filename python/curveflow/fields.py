@@ -9,6 +9,7 @@ import numpy.typing as npt
 
 __all__ = ["ScalarField", "VectorField"]
 
+
 @dataclass(frozen=True, eq=False)
 class ScalarField:
     """A scalar field ``f(x, y)`` on a regular grid, read at the nodes by bilinear interpolation.
@@ -31,6 +32,7 @@ class ScalarField:
 
     def __repr__(self) -> str:
         return f"ScalarField({self.values.shape[0]}x{self.values.shape[1]} grid)"
+
 
 @dataclass(frozen=True, eq=False)
 class VectorField:

@@ -14,7 +14,12 @@ from curveflow.fields import ScalarField, VectorField
 
 __all__ = ["CurvatureFlow", "Force"]
 
-Force = float | Callable[[npt.NDArray[np.float64], npt.NDArray[np.float64]], npt.ArrayLike] | ScalarField | VectorField
+Force = (
+    float
+    | Callable[[npt.NDArray[np.float64], npt.NDArray[np.float64]], npt.ArrayLike]
+    | ScalarField
+    | VectorField
+)
 
 
 @dataclass(frozen=True)
@@ -36,7 +41,9 @@ class CurvatureFlow:
         if not (math.isfinite(self.eps) and self.eps >= 0.0):
             raise InvalidParameterError(f"eps = {self.eps!r} is not allowed: eps must be finite and >= 0")
         if isinstance(self.force, (int, float)) and not math.isfinite(self.force):
-            raise InvalidParameterError(f"force = {self.force!r} is not allowed: a constant force must be finite")
+            raise InvalidParameterError(
+                f"force = {self.force!r} is not allowed: a constant force must be finite"
+            )
 
     def _core_force(self) -> object:
         f = self.force
@@ -48,5 +55,9 @@ class CurvatureFlow:
 
     def __repr__(self) -> str:
         f = self.force
-        shown = repr(f) if isinstance(f, (int, float, ScalarField, VectorField)) else getattr(f, "__name__", "callable")
+        shown = (
+            repr(f)
+            if isinstance(f, (int, float, ScalarField, VectorField))
+            else getattr(f, "__name__", "callable")
+        )
         return f"CurvatureFlow(eps={self.eps!r}, force={shown})"

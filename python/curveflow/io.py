@@ -167,7 +167,7 @@ def _check_options(fmt: str, options: dict[str, Any]) -> dict[str, Any]:
     return merged
 
 
-def _pick(candidates: Sequence[Any], index: int, what: str) -> Any:
+def _pick(candidates: Sequence[Any] | npt.NDArray[Any], index: int, what: str) -> Any:
     if not -len(candidates) <= index < len(candidates):
         raise CurveFileError(f"index {index} is out of range: there are {len(candidates)} {what}")
     return candidates[index]
@@ -538,12 +538,13 @@ def _svg_document(curves: Sequence[Curve], titles: Sequence[str]) -> str:
     y0, y1 = float(-xy[:, 1].max()), float(-xy[:, 1].min())
     size = max(x1 - x0, y1 - y0) or 1.0
     pad = 0.05 * size
+    width, height = x1 - x0 + 2 * pad, y1 - y0 + 2 * pad
     stroke = 0.004 * size
     lines = [
         '<?xml version="1.0" encoding="UTF-8"?>',
         '<svg xmlns="http://www.w3.org/2000/svg" '
-        f'viewBox="{x0 - pad:.6g} {y0 - pad:.6g} {x1 - x0 + 2 * pad:.6g} {y1 - y0 + 2 * pad:.6g}" '
-        'width="600" height="600">',
+        f'viewBox="{x0 - pad:.6g} {y0 - pad:.6g} {width:.6g} {height:.6g}" '
+        f'width="600" height="{max(1, round(600 * height / width))}">',
         "<!-- written by curveflow: y is negated, as the y axis of SVG points down -->",
     ]
     last = max(len(curves) - 1, 1)
@@ -690,7 +691,7 @@ def _npz_arrays(sol: Solution) -> dict[str, Any]:
         "reoriented": sol.reoriented,
         "stop": "" if sol.stop_reason is None else sol.stop_reason.value,
         "scheme": sol.scheme,
-        "flow": "" if sol.flow is None else repr(sol.flow),
+        "flow": "" if sol.flow is None else str(sol.flow),
         "curveflow_version": __version__,
         **sol._extra,
     }
@@ -755,7 +756,7 @@ def solution_to_xarray(sol: Solution) -> xarray.Dataset:
     }
     attrs = {key: arrays[key] for key in _ATTRS}
     attrs["reoriented"] = int(attrs["reoriented"])
-    return xr.Dataset(
+    dataset: xarray.Dataset = xr.Dataset(
         data_vars,
         coords={
             "time": sol.times,
@@ -764,3 +765,4 @@ def solution_to_xarray(sol: Solution) -> xarray.Dataset:
         },
         attrs=attrs,
     )
+    return dataset

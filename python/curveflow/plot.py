@@ -77,6 +77,17 @@ def _mark_every(n: int, nodes: bool | int) -> int | None:
     return int(nodes)
 
 
+def _ordinal(k: int | None) -> str:
+    """``2nd``, ``3rd``, ``27th``.
+
+    >>> [_ordinal(k) for k in (2, 3, 11, 21, 27)]
+    ['2nd', '3rd', '11th', '21st', '27th']
+    """
+    k = int(k or 0)
+    suffix = "th" if 10 <= k % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(k % 10, "th")
+    return f"{k}{suffix}"
+
+
 def _axes(ax: Axes | None, figsize: tuple[float, float]) -> Axes:
     if ax is not None:
         return ax
@@ -122,6 +133,14 @@ def _describe(sol: Solution) -> str:
     return ", ".join(parts)
 
 
+def _snapshot_size(sol: Solution) -> tuple[float, float]:
+    """A figure size whose drawing area has the curves' aspect ratio, plus room for title and legend."""
+    xy = np.vstack([c.xy for c in sol.curves])
+    width, height = np.ptp(xy, axis=0)
+    aspect = float(height / width) if width > 0 else 1.0
+    return (7.5, float(np.clip(5.0 * aspect, 2.0, 7.0)) + 1.3)
+
+
 def plot_solution(
     sol: Solution,
     ax: Axes | None = None,
@@ -136,14 +155,14 @@ def plot_solution(
     """
     import matplotlib
 
-    ax = _axes(ax, (7.0, 5.5))
+    ax = _axes(ax, _snapshot_size(sol))
     picked = snapshot_indices(sol.times, snapshots)
     colours = matplotlib.colormaps[cmap](np.linspace(0.0, 0.9, len(picked)))
     for colour, k in zip(colours, picked, strict=True):
         plot_curve(sol.curves[k], ax, nodes=nodes, color=colour, label=f"t = {sol.times[k]:.4g}")
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False, title="time")
     every = _mark_every(sol.curves[0].n, nodes) if sol.curves else None
-    marked = {None: "", 1: "\n(every node marked)"}.get(every, f"\n(every {every}th node marked)")
+    marked = {None: "", 1: "\n(every node marked)"}.get(every, f"\n(every {_ordinal(every)} node marked)")
     ax.set_title(f"{_describe(sol)}{marked}", fontsize="medium")
     return ax
 
@@ -239,7 +258,7 @@ def _figure(figsize: tuple[float, float]) -> Figure:
 
 def write_snapshots(sol: Solution, path: str | Path, *, snapshots: int = 6, dpi: int = 150) -> Path:
     """Saves :func:`plot_solution` to an image file (no pyplot involved, nothing left open)."""
-    fig = _figure((7.5, 5.5))
+    fig = _figure(_snapshot_size(sol))
     plot_solution(sol, fig.add_subplot(), snapshots=snapshots)
     fig.savefig(path, dpi=dpi)
     return Path(path)

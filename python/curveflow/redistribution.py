@@ -51,7 +51,9 @@ class Redistribution:
             v = float(value)
             if not (math.isfinite(v) and v >= 0.0):
                 label = "omega" if name == "kappa1" and omega is not None else name
-                raise InvalidParameterError(f"{label} = {value!r} is not allowed: weights must be finite and >= 0")
+                raise InvalidParameterError(
+                    f"{label} = {value!r} is not allowed: weights must be finite and >= 0"
+                )
             object.__setattr__(self, name, v)
 
     @property
@@ -89,7 +91,8 @@ class TangentialVelocity:
             out = np.asarray(spec, dtype=np.float64)
         if out.shape != (n,):
             raise InvalidParameterError(
-                f"the tangential velocity has shape {out.shape} for a curve of {n} nodes; give one value per node"
+                f"the tangential velocity has shape {out.shape} for a curve of {n} nodes; "
+                "give one value per node"
             )
         if not np.all(np.isfinite(out)):
             raise InvalidParameterError("the tangential velocity must be finite at every node")

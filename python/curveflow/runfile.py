@@ -34,12 +34,13 @@ and writes the outputs, also those of a run that broke down.
 >>> resolve({"curve": {"shape": "circel", "n": 32}, "solver": {"dt": 1e-3, "t_end": 0.01}})
 Traceback (most recent call last):
 ...
-curveflow.runfile.RunFileError: run: [curve] shape = "circel": unknown shape; did you mean "circle"? ...
+curveflow.runfile.RunFileError: run: [curve] shape = "circel": unknown shape "circel"; did you mean ...
 """
 
 from __future__ import annotations
 
 import ast
+import copy
 import dataclasses
 import difflib
 import inspect
@@ -123,8 +124,6 @@ _OWNERS: dict[str, str] = {
     **dict.fromkeys(("dir", "name", "formats", *_PLOT_DEFAULTS), "output"),
 }
 """Which table a key belongs in, to say so when it is written at the top level."""
-_NOT_SET = None
-"""A key that is optional and not given resolves to None (printed as a comment)."""
 
 
 class RunFileError(InputError):
@@ -137,11 +136,7 @@ def _toml_value(value: Any) -> str:
     if isinstance(value, int):
         return str(value)
     if isinstance(value, float):
-        return (
-            repr(value)
-            if math.isfinite(value)
-            else ("nan" if math.isnan(value) else f"{'-' if value < 0 else ''}inf")
-        )
+        return repr(value)
     if isinstance(value, str):
         return json.dumps(value, ensure_ascii=False).replace("\x7f", "\\u007f")
     if isinstance(value, (list, tuple)):
@@ -176,8 +171,9 @@ class _Origin:
 
     def where(self, section: str, key: str | None = None) -> str:
         dotted = section if key is None else f"{section}.{key}"
-        if dotted in self.overrides:
-            return f"{self.overrides[dotted]} {dotted}"
+        for overridden in (dotted, section):
+            if overridden in self.overrides:
+                return f"{self.overrides[overridden]} {overridden}"
         line = self._line(section, key)
         return f"{self.name}:{line}" if line else self.name
 
@@ -223,22 +219,15 @@ def _number(low: float | None = None, *, strict: bool = False) -> _Check:
     return _Check(f"a number{bound}", parse)
 
 
-def _integer(low: int) -> _Check:
+def _integer(low: int | None = None) -> _Check:
+    bound = "" if low is None else f" >= {low}"
+
     def parse(value: Any) -> int:
-        if isinstance(value, bool) or not isinstance(value, int) or value < low:
-            raise _BadValueError(f"expected an integer >= {low}")
+        if isinstance(value, bool) or not isinstance(value, int) or (low is not None and value < low):
+            raise _BadValueError(f"expected an integer{bound}")
         return value
 
-    return _Check(f"an integer >= {low}", parse)
-
-
-def _any_integer() -> _Check:
-    def parse(value: Any) -> int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise _BadValueError("expected an integer")
-        return value
-
-    return _Check("an integer", parse)
+    return _Check(f"an integer{bound}", parse)
 
 
 def _string() -> _Check:
@@ -286,7 +275,8 @@ def _number_or_expression() -> _Check:
             except ValueError as err:
                 raise _BadValueError(str(err)) from None
             return value
-        return _number().parse(value)
+        number: float = _number().parse(value)
+        return number
 
     return _Check('a number or an expression in theta, i and n such as "sin(theta)"', parse)
 
@@ -319,7 +309,8 @@ class _Table:
         try:
             return check.parse(self.data[key])
         except _BadValueError as bad:
-            self.fail(key, str(bad))
+            problem = str(bad)
+        self.fail(key, problem)
 
     def finish(self, context: str = "") -> None:
         for key in self.data:
@@ -338,6 +329,8 @@ class AlphaExpression:
 
     >>> AlphaExpression("sin(2*pi*i/n)")(np.array([0.0, np.pi / 2, np.pi, 3 * np.pi / 2])).round(12).tolist()
     [0.0, 1.0, 0.0, -1.0]
+    >>> AlphaExpression("1/0")(np.zeros(2)).tolist(), AlphaExpression("9**9**9")(np.zeros(1)).tolist()
+    ([nan, nan], [nan])
     >>> AlphaExpression("__import__('os')")
     Traceback (most recent call last):
     ...
@@ -387,18 +380,30 @@ class AlphaExpression:
             elif isinstance(node, ast.Name) and node.id not in self.NAMES and node.id not in self.FUNCTIONS:
                 raise ValueError(f"{text!r}: unknown name {node.id} (known: {', '.join(self.NAMES)})")
         self.text = text
-        self._code = compile(tree, "<alpha>", "eval")
+        self._code = compile(ast.fix_missing_locations(_Floats().visit(tree)), "<alpha>", "eval")
 
     def __call__(self, theta: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         n = len(theta)
         scope: dict[str, Any] = {"theta": theta, "i": np.arange(n, dtype=np.float64), "n": float(n)}
         scope |= {"pi": np.pi, "e": np.e, **self.FUNCTIONS}
-        with np.errstate(all="ignore"):
-            value = eval(self._code, {"__builtins__": {}}, scope)
+        try:
+            with np.errstate(all="ignore"):
+                value = eval(self._code, {"__builtins__": {}}, scope)
+        except ArithmeticError:
+            value = np.nan
         return np.broadcast_to(np.asarray(value, dtype=np.float64), theta.shape).copy()
 
     def __repr__(self) -> str:
         return f"AlphaExpression({self.text!r})"
+
+
+class _Floats(ast.NodeTransformer):
+    """Makes every number a float, so that ``9**9**9`` overflows at once instead of computing digits."""
+
+    def visit_Constant(self, node: ast.Constant) -> ast.Constant:
+        if isinstance(node.value, (int, float)):
+            return ast.copy_location(ast.Constant(float(node.value)), node)
+        return node
 
 
 def _is_number(value: Any) -> bool:
@@ -479,21 +484,27 @@ def loads(
 
 
 def apply_overrides(data: dict[str, Any], overrides: Sequence[str]) -> dict[str, Any]:
-    """``data`` with each ``"dotted.key=value"`` applied; the value is read as TOML, else taken as text.
+    """``data`` with each ``"dotted.key=value"`` applied; the value is read as TOML, else taken as text;
+    ``"section={...}"`` replaces a whole table.
 
     >>> apply_overrides({"solver": {"dt": 0.1}}, ["solver.dt=1e-3", "curve.shape=circle", "output.fps=[1]"])
     {'solver': {'dt': 0.001}, 'curve': {'shape': 'circle'}, 'output': {'fps': [1]}}
+    >>> apply_overrides({"redistribution": {"omega": 10}}, ['redistribution={kind="none"}'])
+    {'redistribution': {'kind': 'none'}}
     """
-    result = json.loads(json.dumps(data))
+    result = copy.deepcopy(data)
     for item in overrides:
         key, sep, raw = item.partition("=")
         parts = key.strip().split(".")
-        if not sep or len(parts) < 2 or not all(parts):
-            raise RunFileError(f"--set {item!r}: expected section.key=value, e.g. solver.dt=1e-4")
         try:
             value = tomllib.loads(f"v = {raw.strip()}")["v"]
         except tomllib.TOMLDecodeError:
             value = raw.strip()
+        if not sep or not all(parts) or (len(parts) < 2 and not isinstance(value, dict)):
+            raise RunFileError(
+                f"--set {item!r}: expected section.key=value (e.g. solver.dt=1e-4) "
+                'or section={...} to replace a table (e.g. redistribution={kind="none"})'
+            )
         table = result
         for part in parts[:-1]:
             table = table.setdefault(part, {})
@@ -522,7 +533,7 @@ def resolve(data: Mapping[str, Any], *, origin: _Origin | None = None, name: str
     tables = {s: _Table(origin, s, data.get(s, {})) for s in SECTIONS}
     curve_section, curve = _resolve_curve(tables["curve"], origin)
     flow_section, flow = _resolve_flow(tables["flow"])
-    red_section, redistribution = _resolve_redistribution(tables["redistribution"])
+    red_section, redistribution = _resolve_redistribution(tables["redistribution"], curve.n)
     solver_section = _resolve_solver(tables["solver"], flow_section["kind"])
     output_section = _resolve_output(tables["output"], name)
     try:
@@ -557,7 +568,7 @@ def _resolve_curve(table: _Table, origin: _Origin) -> tuple[dict[str, Any], Curv
         params = catalog[shape][0]
         out = {"shape": shape, "n": table.get("n", _integer(4), 200)}
         out |= {p: table.get(p, _number(), float(default)) for p, default in params}
-        out["resample"] = table.get("resample", _integer(4), _NOT_SET)
+        out["resample"] = table.get("resample", _integer(4), None)
         table.finish(f" with shape {_toml_value(shape)}")
         try:
             curve = by_name(shape, out["n"], **{p: out[p] for p, _ in params})
@@ -569,9 +580,9 @@ def _resolve_curve(table: _Table, origin: _Origin) -> tuple[dict[str, Any], Curv
         default_format = _format_from_suffix(table, path)
         fmt = table.get("format", _choice(list(io.CURVE_FORMATS), "format"), default_format)
         out = {"file": str(path), "format": fmt}
-        checks = {"index": _any_integer(), "n": _integer(4), "level": _number()}
+        checks = {"index": _integer(), "n": _integer(4), "level": _number()}
         out |= {key: table.get(key, checks[key], default) for key, default in io.READ_OPTIONS[fmt].items()}
-        out["resample"] = table.get("resample", _integer(4), _NOT_SET)
+        out["resample"] = table.get("resample", _integer(4), None)
         table.finish(f" for a {fmt} file")
         options = {k: v for k, v in out.items() if k not in ("file", "format", "resample") and v is not None}
         try:
@@ -623,8 +634,12 @@ def _resolve_flow(table: _Table) -> tuple[dict[str, Any], Any]:
     cls = _flow_class(table, kind)
     out: dict[str, Any] = {"kind": kind}
     for name, default in _flow_parameters(cls).items():
-        if default is ... or _is_number(default):
-            out[name] = table.get(name, _number(), default if default is ... else float(default))
+        if isinstance(default, str):
+            out[name] = table.get(name, _string(), default)
+        elif isinstance(default, int) and not isinstance(default, bool):
+            out[name] = table.get(name, _integer(), default)
+        elif default is ... or isinstance(default, float):
+            out[name] = table.get(name, _number(), default)
     table.finish(f" for kind = {_toml_value(kind)}")
     try:
         flow = cls(**{k: v for k, v in out.items() if k != "kind"})
@@ -634,7 +649,7 @@ def _resolve_flow(table: _Table) -> tuple[dict[str, Any], Any]:
 
 
 def _resolve_redistribution(
-    table: _Table,
+    table: _Table, nodes: int
 ) -> tuple[dict[str, Any], Redistribution | TangentialVelocity | None]:
     data = table.data if isinstance(table.data, dict) else {}
     inferred = "prescribed" if "alpha" in data else ("mikula-sevcovic" if set(data) - {"kind"} else "none")
@@ -642,8 +657,8 @@ def _resolve_redistribution(
     out: dict[str, Any] = {"kind": kind}
     redistribution: Redistribution | TangentialVelocity | None = None
     if kind == "mikula-sevcovic":
-        omega = table.get("omega", _number(0.0), _NOT_SET)
-        given = {w: table.get(w, _number(0.0), _NOT_SET) for w in _WEIGHTS}
+        omega = table.get("omega", _number(0.0), None)
+        given = {w: table.get(w, _number(0.0), None) for w in _WEIGHTS}
         weights = {k: v for k, v in given.items() if v is not None}
         try:
             redistribution = Redistribution(omega, **weights)
@@ -654,13 +669,17 @@ def _resolve_redistribution(
         alpha = table.get("alpha", _number_or_expression())
         out["alpha"] = alpha
         redistribution = TangentialVelocity(AlphaExpression(alpha) if isinstance(alpha, str) else alpha)
+        try:
+            redistribution.values(nodes)
+        except InputError as err:
+            table.fail("alpha", str(err))
     table.finish(f" for kind = {_toml_value(kind)}")
     return out, redistribution
 
 
 def _resolve_solver(table: _Table, flow_kind: str) -> dict[str, Any]:
     d = _EVOLVE_DEFAULTS
-    scheme_default = d["scheme"] if flow_kind == "curvature" else _NOT_SET
+    scheme_default = d["scheme"] if flow_kind == "curvature" else None
     scheme_check = _choice(SCHEMES, "scheme") if flow_kind == "curvature" else _string()
     out = {
         "scheme": table.get("scheme", scheme_check, scheme_default),
@@ -754,14 +773,17 @@ def write_outputs(solution: Solution, output: Mapping[str, Any]) -> list[Path]:
     folder, name = Path(output["dir"]), output["name"]
     formats = output["formats"]
     files: list[Path] = []
+
+    def path(fmt: str, k: int = 0) -> Path:
+        return folder / f"{name}{OUTPUT_FORMATS[fmt][k]}"
+
     for fmt in ("npz", "csv", "geojson", "svg", "netcdf"):
         if fmt in formats:
-            files.append(io.write_solution(solution, folder / f"{name}{OUTPUT_FORMATS[fmt][0]}", format=fmt))
+            files.append(io.write_solution(solution, path(fmt), format=fmt))
     if "png" in formats:
-        files.append(plot.write_snapshots(solution, folder / f"{name}.png", snapshots=output["snapshots"]))
-        files.append(plot.write_diagnostics(solution, folder / f"{name}-diagnostics.png"))
+        files.append(plot.write_snapshots(solution, path("png"), snapshots=output["snapshots"]))
+        files.append(plot.write_diagnostics(solution, path("png", 1)))
     for fmt in ("gif", "mp4"):
         if fmt in formats:
-            path = folder / f"{name}.{fmt}"
-            files.append(plot.animate(solution, path, fps=output["fps"], frames=output["frames"]))
+            files.append(plot.animate(solution, path(fmt), fps=output["fps"], frames=output["frames"]))
     return files

@@ -16,8 +16,8 @@ __all__ = ["Solution", "Stats", "StepInfo", "StopReason"]
 FloatArray = npt.NDArray[np.float64]
 
 
-class StopReason(str, enum.Enum):
-    """Why a run ended without an error."""
+class StopReason(enum.StrEnum):
+    """Why a run ended without an error; compares equal to its name (``"t_end"``…)."""
 
     T_END = "t_end"
     """The final time was reached."""
@@ -25,9 +25,6 @@ class StopReason(str, enum.Enum):
     """The curve shrank to a point."""
     CALLBACK = "callback"
     """The callback asked to stop."""
-
-    def __str__(self) -> str:
-        return self.value
 
 
 @dataclass(frozen=True)

@@ -250,8 +250,11 @@ def _is_key(column: str) -> bool:
     return column in ("n", "dt") or column.endswith("_dt")
 
 
-def _is_number(value: object) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
+def _as_float(value: object) -> float | None:
+    """A number cell as a float; ``None`` for an empty cell, a :class:`Crash` or a word ("crash")."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    return None
 
 
 def _rows(
@@ -273,12 +276,13 @@ def _rows(
                 row.append(ours[column])
             elif column.endswith("_eoc"):
                 above = previous.get(index - 1)
-                coarse = above[c - 1] if above is not None else None
-                fine = row[c - 1]
-                ok = _is_number(coarse) and _is_number(fine)
-                row.append(cf.diagnostics.eoc(coarse, fine) if ok else None)  # type: ignore[arg-type]
+                coarse = _as_float(above[c - 1]) if above is not None else None
+                fine = _as_float(row[c - 1])
+                row.append(None if coarse is None or fine is None else cf.diagnostics.eoc(coarse, fine))
             elif _is_key(column):
-                row.append(printed.rows[index][c])  # type: ignore[arg-type]
+                key = printed.rows[index][c]
+                assert isinstance(key, (int, float))
+                row.append(key)
             else:
                 raise KeyError(f"Table {number}: no value for column {column!r}")
         previous[index] = tuple(row)
@@ -287,7 +291,9 @@ def _rows(
 
 
 def _n_dt(row: tuple[object, ...]) -> tuple[int, float]:
-    return int(row[0]), float(row[1])  # type: ignore[arg-type]
+    n, dt = row[0], row[1]
+    assert isinstance(n, int) and isinstance(dt, float)
+    return n, dt
 
 
 def _circle_radius_table(number: str, scheme: str, rows: Sequence[int] | None) -> list[Row]:
@@ -499,7 +505,9 @@ def table_4_14(rows: Sequence[int] | None = None, *, full: bool = True) -> list[
 
     def cells(index: int, printed: tuple[object, ...]) -> dict[str, Cell]:
         out: dict[str, Cell] = {}
-        dts = {"semi_implicit": 3.125e-6 / 2**index, "higher_order": float(printed[3])}  # type: ignore[arg-type]
+        higher_order_dt = _as_float(printed[3])
+        assert higher_order_dt is not None
+        dts = {"semi_implicit": 3.125e-6 / 2**index, "higher_order": higher_order_dt}
         for prefix, dt in dts.items():
             out[f"{prefix}_dt"] = dt
             if prefix == "semi_implicit" and not full and index >= SEMI_IMPLICIT_FAST_ROWS:
@@ -550,14 +558,16 @@ def _format_cell(value: object, column: str) -> str:
 
 
 def _ratio(ours: object, paper: object) -> str:
-    if _is_number(ours) and _is_number(paper) and paper != 0:
-        return f"{float(ours) / float(paper):.8g}"  # type: ignore[arg-type]
-    return ""
+    a, b = _as_float(ours), _as_float(paper)
+    return "" if a is None or not b else f"{a / b:.8g}"
 
 
 def _matching_row(printed: PrintedTable, ours: Row) -> tuple[object, ...]:
+    """The printed row with the same first key (Table 4.14: the printed Δt is rounded to 7 digits)."""
+    key = _as_float(ours[0])
     for row in printed.rows:
-        if math.isclose(float(row[0]), float(ours[0]), rel_tol=1e-6):  # type: ignore[arg-type]
+        paper_key = _as_float(row[0])
+        if key is not None and paper_key is not None and math.isclose(paper_key, key, rel_tol=1e-6):
             return row
     raise KeyError(f"Table {printed.number} has no row with {printed.columns[0]} = {ours[0]}")
 
@@ -575,7 +585,7 @@ def format_table(number: str, ours_rows: Sequence[Row]) -> str:
     """Our rows of Table ``number`` beside the printed ones: one block per value column (an error and the
     EOC beside it share a block), each with the paper's value, ours and the ratio ours/paper."""
     printed = TABLES[number]
-    width = 14
+    width = 16
     lines = [f"Table {number}. {printed.caption}"]
     columns = printed.columns
     blocks: list[list[int]] = []

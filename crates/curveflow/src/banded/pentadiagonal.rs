@@ -177,59 +177,62 @@ impl CyclicPentadiagonal {
             );
         }
         let interior = n - 2;
-        // The rows that reach column j: original rows j, j+1, j+2 (after interchanges,
-        // whichever of them are not pivot rows yet).
-        let mut window = [Row::<K>::ZERO; 3];
-        for (i, row) in window.iter_mut().enumerate().take(interior) {
-            *row = interior_row(m, &rhs, i, 0);
-        }
-        let mut borders = [border_row(m, &rhs, n - 2), border_row(m, &rhs, n - 1)];
-        for j in 0..interior {
-            let candidates = (interior - j).min(3);
-            let mut best = 0;
-            for r in 1..candidates {
-                if window[r].band[0].abs() > window[best].band[0].abs() {
-                    best = r;
-                }
+        // The rows that reach column j: original rows j, j+1, j+2, less those already
+        // chosen as pivots. Named variables rather than an array indexed by the pivot
+        // choice keep them in registers. Past the last interior row a slot holds a zero
+        // row, which is never chosen (the comparison is strict) and never changes.
+        let load = |i: usize, rhs: &[&mut [f64]; K]| {
+            if i < interior {
+                interior_row(m, rhs, i, i.saturating_sub(2))
+            } else {
+                Row::ZERO
             }
-            window.swap(0, best);
-            let pivot_row = window[0];
-            let pivot = pivot_row.band[0];
+        };
+        let (mut w0, mut w1, mut w2) = (load(0, &rhs), load(1, &rhs), load(2, &rhs));
+        let mut top = border_row(m, &rhs, n - 2);
+        let mut bottom = border_row(m, &rhs, n - 1);
+        for j in 0..interior {
+            if w1.band[0].abs() > w0.band[0].abs() {
+                std::mem::swap(&mut w0, &mut w1);
+            }
+            if w2.band[0].abs() > w0.band[0].abs() {
+                std::mem::swap(&mut w0, &mut w2);
+            }
+            let pivot = w0.band[0];
             if pivot == 0.0 || !pivot.is_finite() {
                 return Err(SingularPivot { row: j });
             }
             let inv = 1.0 / pivot;
-            for row in window[1..candidates].iter_mut().chain(borders.iter_mut()) {
-                let factor = row.band[0] * inv;
-                row.eliminate(factor, &pivot_row);
+            for row in [&mut w1, &mut w2] {
+                row.eliminate(row.band[0] * inv, &w0);
+                flush_subnormals(&mut row.border);
             }
-            let mut stored = pivot_row.band;
+            for row in [&mut top, &mut bottom] {
+                row.eliminate(row.band[0] * inv, &w0);
+                flush_subnormals(&mut row.band);
+            }
+            let mut stored = w0.band;
             stored[0] = inv;
             self.upper[j] = stored;
-            self.border[j] = pivot_row.border;
+            self.border[j] = w0.border;
             for k in 0..K {
-                rhs[k][j] = pivot_row.rhs[k];
+                rhs[k][j] = w0.rhs[k];
             }
-            window[0] = window[1].shifted();
-            window[1] = window[2].shifted();
-            window[2] = if j + 3 < interior {
-                interior_row(m, &rhs, j + 3, j + 1)
-            } else {
-                Row::ZERO
-            };
+            w0 = w1.shifted();
+            w1 = w2.shifted();
+            w2 = load(j + 3, &rhs);
+            top = top.shifted();
+            bottom = bottom.shifted();
+            // Border rows reach interior columns only at 0, 1, n−4 and n−3; the first two
+            // start in the window, the last two enter here.
             let entering = j + 5;
-            for (b, row) in borders.iter_mut().enumerate() {
-                *row = row.shifted();
-                // Border rows reach interior columns only at 0, 1, n−4 and n−3; the first
-                // two start in the window, the last two enter here.
-                if entering < interior && entering + 4 >= n {
-                    row.band[4] = border_coefficient(m, n - 2 + b, entering);
-                }
+            if entering < interior && entering + 4 >= n {
+                top.band[4] = border_coefficient(m, n - 2, entering);
+                bottom.band[4] = border_coefficient(m, n - 1, entering);
             }
         }
 
         // The 2×2 Schur complement of the border, with partial pivoting.
-        let [mut top, mut bottom] = borders;
         if bottom.border[0].abs() > top.border[0].abs() {
             std::mem::swap(&mut top, &mut bottom);
         }
@@ -242,28 +245,40 @@ impl CyclicPentadiagonal {
         if last == 0.0 || !last.is_finite() {
             return Err(SingularPivot { row: n - 1 });
         }
+        let (mut um, mut un) = ([0.0; K], [0.0; K]);
         for k in 0..K {
-            let un = (bottom.rhs[k] - factor * top.rhs[k]) / last;
-            let um = (top.rhs[k] - top.border[1] * un) / pivot;
-            rhs[k][n - 2] = um;
-            rhs[k][n - 1] = un;
+            un[k] = (bottom.rhs[k] - factor * top.rhs[k]) / last;
+            um[k] = (top.rhs[k] - top.border[1] * un[k]) / pivot;
+            rhs[k][n - 2] = um[k];
+            rhs[k][n - 1] = un[k];
         }
 
-        for r in rhs.iter_mut() {
-            let (um, un) = (r[n - 2], r[n - 1]);
-            for j in (0..interior).rev() {
-                let row = &self.upper[j];
-                let [g, h] = self.border[j];
-                let mut s = r[j] - g * um - h * un;
-                for c in 1..5 {
-                    if j + c < interior {
-                        s -= row[c] * r[j + c];
-                    }
-                }
-                r[j] = s * row[0];
+        // Back substitution, the next four unknowns carried along (zero past the
+        // interior, where U has no entries).
+        for (r, (um, un)) in rhs.iter_mut().zip(um.into_iter().zip(un)) {
+            let (mut u1, mut u2, mut u3, mut u4) = (0.0, 0.0, 0.0, 0.0);
+            for (j, (row, &[g, h])) in self.upper.iter().zip(&self.border).enumerate().rev() {
+                let s =
+                    r[j] - g * um - h * un - row[1] * u1 - row[2] * u2 - row[3] * u3 - row[4] * u4;
+                (u4, u3, u2) = (u3, u2, u1);
+                u1 = s * row[0];
+                r[j] = u1;
             }
         }
         Ok(())
+    }
+}
+
+/// Sets subnormal entries to zero. The couplings to the far corners decay geometrically
+/// along the elimination (in the border rows' band and in the rows' border columns) and
+/// would otherwise spend most of a long solve in the slow subnormal arithmetic; values
+/// below `f64::MIN_POSITIVE` are 1e-292 of anything that matters.
+#[inline]
+fn flush_subnormals<const W: usize>(values: &mut [f64; W]) {
+    for v in values.iter_mut() {
+        if v.abs() < f64::MIN_POSITIVE {
+            *v = 0.0;
+        }
     }
 }
 
@@ -278,17 +293,21 @@ fn interior_row<const K: usize>(
 ) -> Row<K> {
     let n = m.len();
     let interior = n - 2;
+    let diagonals = [m.a[i], m.b[i], m.c[i], m.d[i], m.e[i]];
     let mut row = Row::ZERO;
-    for (offset, coef) in [m.a[i], m.b[i], m.c[i], m.d[i], m.e[i]]
-        .into_iter()
-        .enumerate()
-    {
-        // Interior rows never wrap past n − 1; only rows 0 and 1 wrap below zero.
-        let col = (i + n + offset - 2) % n;
-        if col < interior {
-            row.band[col - base] += coef;
-        } else {
-            row.border[col - interior] += coef;
+    if i >= 2 && i + 2 < interior {
+        // Every row but the first two and the last two: the whole band is interior.
+        debug_assert_eq!(base + 2, i);
+        row.band = diagonals;
+    } else {
+        for (offset, coef) in diagonals.into_iter().enumerate() {
+            // Interior rows never wrap past n − 1; only rows 0 and 1 wrap below zero.
+            let col = (i + n + offset - 2) % n;
+            if col < interior {
+                row.band[col - base] += coef;
+            } else {
+                row.border[col - interior] += coef;
+            }
         }
     }
     for k in 0..K {
@@ -593,6 +612,29 @@ mod tests {
             m.e[i] = 0.5;
         }
         check_against_dense(&m, 1e-12);
+    }
+
+    #[test]
+    fn dbg_small() {
+        for n in [5] {
+            let mut m = PentadiagonalMatrix::zeros(n);
+            for i in 0..n {
+                m.a[i] = 0.1;
+                m.b[i] = 0.2 + i as f64 * 0.01;
+                m.c[i] = 3.0;
+                m.d[i] = 0.3;
+                m.e[i] = 0.05;
+            }
+            let xs: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
+            let mut f = vec![0.0; n];
+            m.mul_vec(&xs, &mut f);
+            let mut u = f.clone();
+            let mut v = f.clone();
+            CyclicPentadiagonal::new(n)
+                .solve2(&m, &mut u, &mut v)
+                .unwrap();
+            eprintln!("{n} {u:?} {v:?}");
+        }
     }
 
     #[test]

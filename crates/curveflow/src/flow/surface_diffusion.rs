@@ -171,8 +171,11 @@ pub struct SurfaceDiffusionStepper {
     tri_scratch: Vec<f64>,
     tri: CyclicTridiagonal,
     last_sweeps: u32,
-    /// Polygon length⁴ now, and how fast it fell in the last step (for the collapse test).
-    length4: f64,
+    /// `4π |A⁰|` with A⁰ the initial polygon area, which the flow conserves: no curve of
+    /// the flow is shorter than its square root (the isoperimetric inequality).
+    isoperimetric_floor: f64,
+    /// Polygon length now, and how fast its fourth power fell in the last step.
+    length: f64,
     length4_rate: Option<f64>,
 }
 
@@ -208,15 +211,9 @@ impl SurfaceDiffusionStepper {
             let p = (i + n - 1) % n;
             dx[i] = x[i] - x[p];
             dy[i] = y[i] - y[p];
+            // Never zero: `Curve::new` rejects coincident consecutive nodes
+            // (`Error::DuplicateNode`), so every turning angle is defined.
             r[i] = dx[i].hypot(dy[i]);
-            if r[i] == 0.0 {
-                return Err(Error::DuplicateNode {
-                    node: p,
-                    next: i,
-                    x: x[i],
-                    y: y[i],
-                });
-            }
             if !r[i].is_finite() {
                 return Err(Error::InvalidParameter {
                     name: "segment length",
@@ -241,7 +238,8 @@ impl SurfaceDiffusionStepper {
             .map(|i| (turn[i] + turn[(i + 1) % n]) / (2.0 * r[i]))
             .collect();
         let eta: Vec<f64> = r.iter().map(|v| v.ln()).collect();
-        let length4 = geometry::length(&x, &y).powi(4);
+        let length = geometry::length(&x, &y);
+        let isoperimetric_floor = 4.0 * PI * geometry::polygon_area(&x, &y).abs();
         Ok(Self {
             redistribution: options.redistribution,
             gauss_seidel,
@@ -275,7 +273,8 @@ impl SurfaceDiffusionStepper {
             tri_scratch: z(),
             tri: CyclicTridiagonal::new(n),
             last_sweeps: 0,
-            length4,
+            isoperimetric_floor,
+            length,
             length4_rate: None,
         })
     }
@@ -559,15 +558,22 @@ impl Stepper for SurfaceDiffusionStepper {
         {
             return Err(Cause::NonFinite);
         }
+        let length = geometry::length(&self.next_x, &self.next_y);
+        if 2.0 * length * length < self.isoperimetric_floor {
+            return Err(Cause::Degenerate(format!(
+                "the length fell to {length:.3e}, far below sqrt(4π|A⁰|) = {:.3e} that the \
+                 conserved area allows: reduce dt",
+                self.isoperimetric_floor.sqrt()
+            )));
+        }
         std::mem::swap(&mut self.x, &mut self.next_x);
         std::mem::swap(&mut self.y, &mut self.next_y);
         std::mem::swap(&mut self.eta, &mut self.next_eta);
         std::mem::swap(&mut self.r, &mut self.next_r);
         std::mem::swap(&mut self.k, &mut self.next_k);
         std::mem::swap(&mut self.nu, &mut self.next_nu);
-        let length4 = geometry::length(&self.x, &self.y).powi(4);
-        self.length4_rate = Some((self.length4 - length4) / dt);
-        self.length4 = length4;
+        self.length4_rate = Some((self.length.powi(4) - length.powi(4)) / dt);
+        self.length = length;
         self.last_sweeps = sweeps;
         let solves = 3 + u32::from(self.redistribution.eps2 != 0.0);
         Ok(StepReport {
@@ -585,15 +591,24 @@ impl Stepper for SurfaceDiffusionStepper {
     /// Whether the curve shrinks to a point within `dt`.
     ///
     /// Surface diffusion has no length scale of its own, so a curve shrinking to a point
-    /// does so self-similarly with `L⁴` falling linearly to zero (L⁴ is the curve's time
-    /// scale). The last step's fall rate of the polygon's `L⁴` extrapolates to the
-    /// extinction time; the curve collapses if that lies within `dt`. The test is
-    /// independent of the curve's size and of `dt`, and cannot fire on a curve that keeps
-    /// a length scale: with a conserved area A ≠ 0 the isoperimetric inequality keeps
-    /// `L² ≥ 4π|A|`, and far from extinction the extrapolated time is of the order of
-    /// the curve's own time scale, far more than a step that resolves it.
+    /// does so self-similarly, with `L⁴` (its time scale) falling linearly to zero. The
+    /// last step's fall rate of the polygon's `L⁴` extrapolates to the extinction time,
+    /// and the curve collapses if that lies within `dt`. This needs no threshold on the
+    /// size of the curve or on `dt`: far from extinction the extrapolated time is of the
+    /// order of the curve's own time scale, and it falls within one step only once `L⁴`
+    /// halves in a step. A large step can do that to a long simple curve relaxing to a
+    /// circle, so the test also requires the conserved area to be negligible at the
+    /// current size, `4π|A⁰| ≤ L²/100`: `|A| ≤ L²/(4π)` holds for every closed curve, so
+    /// a curve with a fair share of area keeps a length scale, and only curves of
+    /// (almost) zero area, such as a figure-eight, can vanish.
+    ///
+    /// The converse failure, a curve of nonzero area shrinking numerically (a step far
+    /// too large for the curve's time scale can do that), is a breakdown: a step fails
+    /// once `L² < 2π|A⁰|`, half the isoperimetric bound.
     fn is_collapsing(&self, dt: f64) -> bool {
-        matches!(self.length4_rate, Some(rate) if rate > 0.0 && self.length4 <= rate * dt)
+        let length4 = self.length.powi(4);
+        self.isoperimetric_floor <= 0.01 * self.length * self.length
+            && matches!(self.length4_rate, Some(rate) if rate > 0.0 && length4 <= rate * dt)
     }
 
     /// The local lengths `r = exp η` of the last step's systems (the current state's).

@@ -1,0 +1,120 @@
+//! Surface-diffusion benchmarks (Mikula & Ševčovič 2005), ns per node so that linear
+//! cost shows as a flat line: (a) the bare cyclic pentadiagonal solve with one and with
+//! two right-hand sides, the floor of every step; (b) one whole step (α, η, the k-, ν-
+//! and x-systems) on a uniform circle; (c) one step of the Table 5.2 run with the direct
+//! solver against the paper's Gauss–Seidel, whose cost is dominated by its sweeps.
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use curveflow::banded::{CyclicPentadiagonal, PentadiagonalMatrix};
+use curveflow::flow::surface_diffusion::{
+    PentadiagonalSolver, SurfaceDiffusionOptions, SurfaceDiffusionStepper,
+};
+use curveflow::{shapes, Redistribution, StepControl, Stepper};
+
+const SIZES: [usize; 5] = [100, 1_000, 10_000, 100_000, 1_000_000];
+
+/// A system shaped like the scheme's k-system: a biharmonic stencil with a mass term and
+/// an advection skew, not diagonally dominant.
+fn biharmonic(n: usize) -> PentadiagonalMatrix {
+    let mut m = PentadiagonalMatrix::zeros(n);
+    for i in 0..n {
+        let skew = 0.1 * (i as f64 * 0.01).sin();
+        m.a[i] = 1.0;
+        m.b[i] = -4.0 + skew;
+        m.c[i] = 6.0 + 0.5;
+        m.d[i] = -4.0 - skew;
+        m.e[i] = 1.0;
+    }
+    m
+}
+
+fn pentadiagonal(c: &mut Criterion) {
+    let mut group = c.benchmark_group("pentadiagonal_solve");
+    group
+        .measurement_time(Duration::from_secs(1))
+        .sample_size(10);
+    for n in SIZES {
+        let m = biharmonic(n);
+        let (mut u, mut v) = (vec![1.0; n], vec![2.0; n]);
+        let mut solver = CyclicPentadiagonal::new(n);
+        group.throughput(Throughput::Elements(n as u64));
+        group.bench_with_input(BenchmarkId::new("one_rhs", n), &n, |b, _| {
+            b.iter(|| {
+                u.fill(1.0);
+                solver.solve(&m, &mut u).unwrap();
+                black_box(&u);
+            })
+        });
+        group.bench_with_input(BenchmarkId::new("two_rhs", n), &n, |b, _| {
+            b.iter(|| {
+                u.fill(1.0);
+                v.fill(2.0);
+                solver.solve2(&m, &mut u, &mut v).unwrap();
+                black_box((&u, &v));
+            })
+        });
+    }
+    group.finish();
+}
+
+fn step(c: &mut Criterion) {
+    let mut group = c.benchmark_group("surface_diffusion_step");
+    group
+        .measurement_time(Duration::from_secs(1))
+        .sample_size(10);
+    let control = StepControl::counting();
+    for n in SIZES {
+        let mut stepper = SurfaceDiffusionStepper::new(
+            &shapes::circle(n, 1.0),
+            SurfaceDiffusionOptions::default(),
+        )
+        .unwrap();
+        // τ ≈ h² as in the paper's refinements (Table 5.4: τ = 6.4 / n²).
+        let dt = 6.4 / (n * n) as f64;
+        stepper.step(dt, &control).expect("a circle steps");
+        group.throughput(Throughput::Elements(n as u64));
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| black_box(stepper.step(dt, &control).unwrap()))
+        });
+    }
+    group.finish();
+}
+
+fn gauss_seidel_vs_direct(c: &mut Criterion) {
+    let mut group = c.benchmark_group("table_5_2_step");
+    group
+        .measurement_time(Duration::from_secs(2))
+        .sample_size(10);
+    let control = StepControl::counting();
+    let redistribution = Redistribution {
+        eps1: 1.0,
+        kappa1: 2.0,
+        kappa2: 0.0,
+        eps2: 0.0,
+    };
+    for (name, solver) in [
+        ("direct", PentadiagonalSolver::Direct),
+        ("gauss_seidel", PentadiagonalSolver::paper_gauss_seidel()),
+    ] {
+        let options = SurfaceDiffusionOptions {
+            redistribution,
+            solver,
+        };
+        let ellipse = shapes::ellipse(100, 2.0, 1.0);
+        // Each measured step restarts from the initial ellipse, where Gauss–Seidel needs
+        // the most sweeps: the comparison is for the first step of Table 5.2.
+        group.bench_function(name, |b| {
+            b.iter_batched_ref(
+                || SurfaceDiffusionStepper::new(&ellipse, options).unwrap(),
+                |stepper| black_box(stepper.step(1e-3, &control).unwrap()),
+                criterion::BatchSize::SmallInput,
+            )
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, pentadiagonal, step, gauss_seidel_vs_direct);
+criterion_main!(benches);

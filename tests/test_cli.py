@@ -1,0 +1,411 @@
+"""The ``curveflow`` command end to end, through a subprocess; every bad input exits 2 naming the problem."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import curveflow as cf
+from curveflow import runfile
+from curveflow.cli import DEMO_RUN
+from curveflow.io import read_solution, write_curve
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLES = ROOT / "examples"
+ENV = {**os.environ, "MPLBACKEND": "Agg"}
+
+BASE_RUN = """\
+[curve]
+shape = "ellipse"
+n = 32
+
+[flow]
+eps = 1.0
+force = 0.5
+
+[redistribution]
+omega = 1.0
+
+[solver]
+dt = 1e-3
+t_end = 0.005
+
+[output]
+formats = ["npz", "csv"]
+"""
+
+
+def curveflow(*args: str | Path, cwd: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "curveflow.cli", *map(str, args)],
+        cwd=cwd,
+        env=ENV,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+
+
+def run_file(folder: Path, text: str = BASE_RUN, name: str = "run.toml") -> Path:
+    path = folder / name
+    path.write_text(text)
+    return path
+
+
+def test_demo_writes_pictures_animation_and_diagnostics(tmp_path: Path) -> None:
+    result = curveflow("demo", "--out", tmp_path / "out", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "area   = 3.784484" in result.stdout  # paper 1, Table 4.14: the gold-standard area at T = 0.02
+    assert "length = 8.481218" in result.stdout
+    for name in ("demo.png", "demo-diagnostics.png", "demo.gif", "demo.csv"):
+        assert (tmp_path / "out" / name).stat().st_size > 0
+        assert str(tmp_path / "out" / name) in result.stdout
+    diagnostics = np.genfromtxt(tmp_path / "out" / "demo.csv", delimiter=",", names=True)
+    assert diagnostics["time"][-1] == 0.02
+    assert len(diagnostics) == 41
+    assert "steps/s" not in result.stderr  # no progress bar when stderr is not a terminal
+
+
+def test_demo_is_a_valid_run_file() -> None:
+    spec = runfile.loads(DEMO_RUN, name="demo")
+    assert spec.sections["curve"] == {"shape": "nonconvex", "n": 3200, "resample": None}
+    assert spec.sections["solver"]["dt"] == 1.25e-5
+
+
+def exact_formats() -> list[str]:
+    return ["csv", "txt", "json", "geojson", "svg", "npy", "npz"]
+
+
+@pytest.mark.parametrize("fmt", exact_formats())
+def test_run_from_each_curve_format(tmp_path: Path, fmt: str) -> None:
+    curve = cf.shapes.nonconvex(60)
+    source = write_curve(curve, tmp_path / f"curve.{fmt}")
+    text = BASE_RUN.replace('shape = "ellipse"\nn = 32', f'file = "{source.name}"')
+    result = curveflow("run", run_file(tmp_path, text), "--out", tmp_path / "out", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    sol = read_solution(tmp_path / "out" / "run.npz")
+    assert sol.curves[0] == curve
+    assert sol.times[-1] == 0.005
+
+
+def test_run_from_an_image_with_resampling(tmp_path: Path) -> None:
+    skimage_io = pytest.importorskip("skimage.io")
+    rows, cols = np.mgrid[0:80, 0:80]
+    skimage_io.imsave(
+        tmp_path / "disk.png", ((rows - 40) ** 2 + (cols - 40) ** 2 < 25**2).astype(np.uint8) * 255
+    )
+    text = BASE_RUN.replace('shape = "ellipse"\nn = 32', 'file = "disk.png"\nlevel = 0.5\nresample = 64')
+    text = text.replace("dt = 1e-3\nt_end = 0.005", "dt = 1.0\nt_end = 5.0")
+    result = curveflow("run", run_file(tmp_path, text), "--out", tmp_path / "out", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    sol = read_solution(tmp_path / "out" / "run.npz")
+    assert sol.curves[0].n == 64
+    assert abs(sol.polygon_area[0] / (np.pi * 25**2) - 1.0) < 0.03
+
+
+def test_dry_run_prints_the_resolved_run(tmp_path: Path) -> None:
+    result = curveflow(
+        "run", run_file(tmp_path), "--dry-run", "--set", "solver.scheme=semi-implicit", cwd=tmp_path
+    )
+    assert result.returncode == 0, result.stderr
+    resolved = tomllib.loads(result.stdout)
+    assert list(resolved) == list(runfile.SECTIONS)
+    assert resolved["curve"] == {"shape": "ellipse", "n": 32, "a": 2.0, "b": 1.0}
+    assert resolved["flow"] == {"kind": "curvature", "eps": 1.0, "force": 0.5}
+    assert resolved["redistribution"] == {
+        "kind": "mikula-sevcovic",
+        "eps1": 1.0,
+        "kappa1": 1.0,
+        "kappa2": 0.0,
+        "eps2": 0.0,
+    }
+    assert resolved["solver"] == {
+        "scheme": "semi-implicit",
+        "dt": 1e-3,
+        "t_end": 0.005,
+        "save_every": 1,
+        "tol": 1e-8,
+        "max_iter": 100,
+        "initial_guess": "previous",
+        "condition": "count",
+    }
+    assert resolved["output"]["dir"] == str(tmp_path / "curveflow-out")
+    assert "# resample: not set" in result.stdout
+    assert not (tmp_path / "curveflow-out").exists()
+    again = curveflow("run", run_file(tmp_path, result.stdout, "resolved.toml"), "--dry-run", cwd=tmp_path)
+    assert again.returncode == 0, again.stderr
+    assert again.stdout.splitlines()[1:] == result.stdout.splitlines()[1:]
+
+
+def test_set_replaces_a_table_and_prescribes_alpha(tmp_path: Path) -> None:
+    result = curveflow(
+        "run",
+        run_file(tmp_path),
+        "--dry-run",
+        "--set",
+        "redistribution={kind='prescribed', alpha='sin(2*pi*i/n)'}",
+        "--set",
+        "output.formats=gif",
+        cwd=tmp_path,
+    )
+    assert result.returncode == 0, result.stderr
+    resolved = tomllib.loads(result.stdout)
+    assert resolved["redistribution"] == {"kind": "prescribed", "alpha": "sin(2*pi*i/n)"}
+    assert resolved["output"]["formats"] == ["gif"]
+
+
+def papers_available() -> bool:
+    try:
+        from curveflow.papers import reproduce  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+@pytest.mark.skipif(not papers_available(), reason="curveflow.papers.reproduce is not in this tree yet")
+def test_reproduce_a_cheap_table(tmp_path: Path) -> None:
+    result = curveflow("reproduce", "balazovjech-mikula-2011", "--table", "4.13", "--fast", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "Table 4.13" in result.stdout
+    assert "9.400042e-03" in result.stdout  # the paper's n = 10 uniform area error, printed beside ours
+    bad = curveflow("reproduce", "balazovjech-mikula-2011", "--table", "4.99", cwd=tmp_path)
+    assert bad.returncode == 2
+    assert "unknown table '4.99'" in bad.stderr
+    unknown = curveflow("reproduce", "balazovjech-mikula-2010", cwd=tmp_path)
+    assert unknown.returncode == 2
+    assert 'did you mean "balazovjech-mikula-2011"' in unknown.stderr
+
+
+def test_shapes_and_version(tmp_path: Path) -> None:
+    shapes = curveflow("shapes", cwd=tmp_path)
+    assert shapes.returncode == 0
+    for name, (params, _) in cf._core.shape_catalog():
+        assert name in shapes.stdout
+        for param, default in params:
+            assert f"{param} = {default:g}" in shapes.stdout
+    version = subprocess.run(
+        [sys.executable, "-m", "curveflow", "--version"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=True,
+    )
+    assert version.stdout.strip() == f"curveflow {cf.__version__}"
+
+
+def write(folder: Path, name: str, content: str | bytes) -> Path:
+    path = folder / name
+    if isinstance(content, bytes):
+        path.write_bytes(content)
+    else:
+        path.write_text(content)
+    return path
+
+
+def image_without_contour(folder: Path) -> Path:
+    skimage_io = pytest.importorskip("skimage.io")
+    image = np.zeros((20, 20), dtype=np.uint8)
+    image[5:15, 5:15] = 255
+    skimage_io.imsave(folder / "square.png", image, check_contrast=False)
+    return folder / "square.png"
+
+
+BAD_INPUTS = {
+    "unknown key": (["--set", "solver.dtt=1"], 'unknown key [solver] dtt; did you mean "dt"?'),
+    "unknown key in the file": (
+        [],
+        'run.toml:10: unknown key [redistribution] omgea; did you mean "omega"?',
+    ),
+    "wrong type": (["--set", 'solver.dt="abc"'], '[solver] dt = "abc": expected a number > 0'),
+    "wrong type in a list": (["--set", "output.formats=[1]"], "formats = [1]: expected a string"),
+    "unknown scheme": (
+        ["--set", "solver.scheme=explict"],
+        'unknown scheme "explict"; did you mean "explicit"?',
+    ),
+    "value out of range": (["--set", "flow.eps=-1"], "eps = -1.0 is not allowed"),
+    "missing key": (["--set", "solver={dt=1e-3}"], "[solver] needs t_end (a number >= 0)"),
+    "unknown shape parameter": (
+        ["--set", "curve.radius=2"],
+        'unknown key [curve] radius (allowed with shape "ellipse"',
+    ),
+    "malformed --set": (["--set", "dt"], "expected section.key=value"),
+    "missing curve file": (["--set", "curve={file='missing.csv'}"], "missing.csv: no such file"),
+    "malformed CSV line": (["--set", "curve={file='bad.csv'}"], "bad.csv, line 3: 'oops' is not a number"),
+    "GeoJSON without a polygon": (
+        ["--set", "curve={file='points.geojson'}"],
+        "no Polygon or closed LineString",
+    ),
+    "SVG without a closed path": (["--set", "curve={file='open.svg'}"], "no closed path among its 1 path"),
+    "image without a contour at the level": (
+        ["--set", "curve={file='square.png', level=2.0}"],
+        "square.png: no closed contour at level 2 (grey values scaled to [0, 1] span 0..1",
+    ),
+    "output directory cannot be written": (["--out", "a-file/sub"], "cannot write there"),
+    "mp4 without ffmpeg": (["--set", "output.formats=['mp4']"], "mp4 needs ffmpeg"),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD_INPUTS))
+def test_bad_input_exits_2_naming_the_problem(tmp_path: Path, case: str) -> None:
+    args, message = BAD_INPUTS[case]
+    if case == "mp4 without ffmpeg":
+        from matplotlib import animation
+
+        if animation.writers.is_available("ffmpeg"):
+            pytest.skip("ffmpeg is installed here")
+    text = BASE_RUN.replace("omega = 1.0", "omgea = 1.0") if case == "unknown key in the file" else BASE_RUN
+    write(tmp_path, "bad.csv", "x,y\n0,0\noops,1\n1,1\n0,1\n")
+    write(tmp_path, "points.geojson", json.dumps({"type": "Point", "coordinates": [0, 0]}))
+    write(tmp_path, "open.svg", '<svg xmlns="http://www.w3.org/2000/svg"><path d="M 0 0 L 1 0 L 1 1"/></svg>')
+    write(tmp_path, "a-file", "not a folder")
+    if case == "image without a contour at the level":
+        image_without_contour(tmp_path)
+    result = curveflow("run", run_file(tmp_path, text), *args, cwd=tmp_path)
+    assert result.returncode == 2, (result.stdout, result.stderr)
+    assert message in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+@pytest.mark.parametrize(
+    ("content", "message"),
+    [
+        (None, "run.toml: no such run file"),
+        ("[solver\ndt = 1", "run.toml: not valid TOML: "),
+        (
+            'dt = 1e-3\n[curve]\nshape = "circle"\n',
+            "run.toml:1: unknown table or key 'dt' at the top level; it belongs in [solver]",
+        ),
+        (
+            '[curve]\nshape = "circle"\n[solvr]\ndt = 1e-3\n',
+            "run.toml:3: unknown table or key 'solvr' at the top level; did you mean \"solver\"?",
+        ),
+        ('[curve]\nshape = "circle"\nfile = "c.csv"\n', "give either shape or file, not both"),
+        (
+            '[curve]\nshape = "circle"\n[solver]\ndt = 1e-3\nt_end = 1\n[flow]\nkind = "surface-diffusion"\n',
+            None,
+        ),
+    ],
+    ids=["missing", "syntax", "misplaced-key", "misspelt-table", "shape-and-file", "surface-diffusion"],
+)
+def test_bad_run_files(tmp_path: Path, content: str | None, message: str | None) -> None:
+    if content is not None:
+        run_file(tmp_path, content)
+    if message is None:
+        if hasattr(cf, "SurfaceDiffusion"):
+            pytest.skip("the surface-diffusion flow exists")
+        message = '[flow] kind = "surface-diffusion": this flow needs curveflow.SurfaceDiffusion'
+    result = curveflow("run", tmp_path / "run.toml", cwd=tmp_path)
+    assert result.returncode == 2, (result.stdout, result.stderr)
+    assert message in result.stderr
+
+
+def test_breakdown_exits_1_and_keeps_the_partial_results(tmp_path: Path) -> None:
+    example = EXAMPLES / "paper1" / "table-4.01-4.02-shrinking-circle-explicit.toml"
+    result = curveflow(
+        "run",
+        example,
+        "--set",
+        "curve.n=160",
+        "--set",
+        "solver.dt=6.25e-3",
+        "--set",
+        "output.formats=['npz', 'csv']",
+        "--out",
+        tmp_path,
+        cwd=tmp_path,
+    )
+    assert result.returncode == 1, (result.stdout, result.stderr)
+    # the unstable row of Table 4.1 blows up from round-off, so the step it fails in is not pinned
+    found = re.search(
+        r"numerical breakdown in step (\d+) at t = (\S+): nodes \d+ and \d+ crossed", result.stderr
+    )
+    assert found, result.stderr
+    step, time = int(found.group(1)), float(found.group(2))
+    assert 0.05 < time < 0.1
+    sol = read_solution(tmp_path / f"{example.stem}.npz")
+    assert sol.stop_reason is None
+    assert len(sol) == step  # the initial state and every step before the failing one
+    assert sol.times[-1] == pytest.approx(time, rel=1e-6)
+    assert len(np.genfromtxt(tmp_path / f"{example.stem}.csv", delimiter=",", names=True)) == step
+
+
+@pytest.mark.parametrize("script", sorted(EXAMPLES.glob("*.py")), ids=lambda p: p.name)
+def test_example_scripts_run_headless(tmp_path: Path, script: Path) -> None:
+    result = subprocess.run(
+        [sys.executable, str(script), str(tmp_path)],
+        cwd=tmp_path,
+        env=ENV,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 0, result.stderr
+    assert list(tmp_path.glob("*.png"))
+
+
+@pytest.mark.parametrize("path", sorted(EXAMPLES.glob("paper*/*.toml")), ids=lambda p: p.name)
+def test_example_run_files_resolve(path: Path, tmp_path: Path) -> None:
+    if "surface-diffusion" in path.read_text() and not hasattr(cf, "SurfaceDiffusion"):
+        with pytest.raises(runfile.RunFileError, match=r"needs curveflow\.SurfaceDiffusion"):
+            runfile.load(path)
+        return
+    dt = runfile.load(path).sections["solver"]["dt"]
+    spec = runfile.load(path, [f"solver.t_end={2 * dt!r}", "output.formats=['csv']"], out=str(tmp_path))
+    result = runfile.execute(spec)
+    assert result.error is None
+    assert result.solution is not None
+    assert result.solution.stats.steps == 2
+    assert result.files == [tmp_path / f"{path.stem}.csv"]
+
+
+def run_in_terminal(args: list[str], cwd: Path) -> tuple[int, str]:
+    """Runs the command with stderr on a pseudo-terminal of 24 x 100 characters; returns status and stderr."""
+    pty = pytest.importorskip("pty")
+    import fcntl
+    import struct
+    import termios
+
+    master, slave = pty.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))
+    with subprocess.Popen(
+        [sys.executable, "-m", "curveflow.cli", *args],
+        cwd=cwd,
+        env=ENV,
+        stdout=subprocess.DEVNULL,
+        stderr=slave,
+    ) as process:
+        os.close(slave)
+        chunks = []
+        while True:
+            try:
+                data = os.read(master, 4096)
+            except OSError:
+                break
+            if not data:
+                break
+            chunks.append(data)
+        status = process.wait(timeout=120)
+    os.close(master)
+    return status, b"".join(chunks).decode(errors="replace")
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="needs a POSIX pseudo-terminal")
+def test_progress_bar_on_a_terminal_and_quiet(tmp_path: Path) -> None:
+    example = EXAMPLES / "paper1" / "table-4.14-nonconvex-driving-force.toml"
+    args = ["run", str(example), "--set", "solver.dt=1e-6", "--set", "solver.save_every=100000"]
+    args += ["--set", "output.formats=['csv']", "--out", str(tmp_path)]
+    status, stderr = run_in_terminal(args, tmp_path)
+    assert status == 0, stderr
+    assert "steps/s" in stderr  # shown once the run takes longer than a second
+    assert "t = 0.0" in stderr and "/0.02 [" in stderr
+    status, stderr = run_in_terminal([*args, "--set", "solver.dt=1e-5", "--quiet"], tmp_path)
+    assert status == 0, stderr
+    assert "steps/s" not in stderr
