@@ -29,7 +29,7 @@ from curveflow.errors import (
 )
 from curveflow.evolve import SCHEMES, evolve
 from curveflow.fields import ScalarField, VectorField
-from curveflow.flows import CurvatureFlow
+from curveflow.flows import CurvatureFlow, SurfaceDiffusion
 from curveflow.redistribution import Redistribution, TangentialVelocity
 from curveflow.solution import Solution, Stats, StepInfo, StopReason
 
@@ -58,6 +58,7 @@ __all__ = [
     "Stats",
     "StepInfo",
     "StopReason",
+    "SurfaceDiffusion",
     "TangentialVelocity",
     "VectorField",
     "__version__",

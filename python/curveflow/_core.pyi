@@ -11,6 +11,7 @@ _FloatArray = npt.NDArray[np.float64]
 __all__ = [
     "eoc",
     "evolve_curvature",
+    "evolve_surface_diffusion",
     "measures",
     "nodal_error_norm",
     "scalar_error_norm",
@@ -46,5 +47,16 @@ def evolve_curvature(
     max_iter: int,
     initial_guess: str,
     condition: str,
+    callback: Callable[[int, float, _FloatArray, _FloatArray, _FloatArray, int], object] | None,
+) -> dict[str, Any]: ...
+def evolve_surface_diffusion(
+    x: _FloatArray,
+    y: _FloatArray,
+    *,
+    weights: tuple[float, float, float, float],
+    gauss_seidel: tuple[float, int] | None,
+    dt: float,
+    t_end: float,
+    save_every: int,
     callback: Callable[[int, float, _FloatArray, _FloatArray, _FloatArray, int], object] | None,
 ) -> dict[str, Any]: ...

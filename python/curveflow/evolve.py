@@ -10,14 +10,17 @@ import numpy as np
 from curveflow import _core
 from curveflow.curve import Curve
 from curveflow.errors import CurveflowError, InvalidParameterError
-from curveflow.flows import CurvatureFlow
+from curveflow.flows import CurvatureFlow, Flow, SurfaceDiffusion
 from curveflow.redistribution import Redistribution, TangentialVelocity
 from curveflow.solution import Solution, StepInfo
 
-__all__ = ["SCHEMES", "evolve"]
+__all__ = ["DEFAULT_SCHEME", "SCHEMES", "evolve"]
 
 SCHEMES: tuple[str, ...] = tuple(_core.scheme_names())
 """Time discretisations of the curvature–force flow, in paper 1's order."""
+
+DEFAULT_SCHEME = "higher-order"
+"""The scheme of a :class:`CurvatureFlow` run when none is named."""
 
 
 def _positive(name: str, value: float, *, allow_zero: bool = False) -> float:
@@ -31,9 +34,9 @@ def _positive(name: str, value: float, *, allow_zero: bool = False) -> float:
 
 def evolve(
     curve: Curve,
-    flow: CurvatureFlow,
+    flow: Flow,
     *,
-    scheme: str = "higher-order",
+    scheme: str | None = None,
     redistribution: Redistribution | TangentialVelocity | None = None,
     dt: float,
     t_end: float,
@@ -51,9 +54,12 @@ def evolve(
     curve
         The initial curve; a clockwise one is reversed (``Solution.reoriented`` says so).
     flow
-        What moves the curve (the normal velocity).
+        What moves the curve (the normal velocity): :class:`CurvatureFlow` or
+        :class:`SurfaceDiffusion`.
     scheme
-        ``"explicit"``, ``"semi-implicit"``, ``"fully-implicit"`` or ``"higher-order"``.
+        For a :class:`CurvatureFlow`: ``"explicit"``, ``"semi-implicit"``,
+        ``"fully-implicit"`` or ``"higher-order"`` (the default). :class:`SurfaceDiffusion`
+        has its own semi-implicit scheme: leave it unset (or ``"semi-implicit"``).
     redistribution
         The tangential velocity: ``None`` (α = 0), a :class:`Redistribution`, or a prescribed
         :class:`TangentialVelocity`.
@@ -64,6 +70,7 @@ def evolve(
     tol, max_iter
         Stopping rule of the semi-implicit iterations of the two iterated schemes:
         ``|L^{m(l)} − L^{m(l+1)}| ≤ tol``, then one more solve; at most ``max_iter`` solves.
+        (Surface diffusion's Gauss–Seidel option has its own ``tol`` on the flow.)
     initial_guess
         First iterate of those iterations: ``"previous"`` (r^m, as in the paper) or
         ``"extrapolate"`` (2r^m − r^{m−1}, fewer solves per step).
@@ -93,19 +100,19 @@ def evolve(
     """
     if not isinstance(curve, Curve):
         curve = Curve(curve)
-    if not isinstance(flow, CurvatureFlow):
+    if not isinstance(flow, (CurvatureFlow, SurfaceDiffusion)):
         raise InvalidParameterError(
-            f"flow must be a curveflow flow such as CurvatureFlow, got {type(flow).__name__}"
+            f"flow must be a curveflow flow (CurvatureFlow or SurfaceDiffusion), got {type(flow).__name__}"
         )
+    if isinstance(flow, SurfaceDiffusion):
+        return _evolve_surface_diffusion(curve, flow, scheme, redistribution, dt, t_end, save_every, callback)
+    scheme = DEFAULT_SCHEME if scheme is None else scheme
     if scheme not in SCHEMES:
         raise InvalidParameterError(
             f"unknown scheme {scheme!r}: choose one of {', '.join(repr(s) for s in SCHEMES)}"
         )
-    dt = _positive("dt", dt)
-    t_end = _positive("t_end", t_end, allow_zero=True)
+    dt, t_end, save_every = _run_options(dt, t_end, save_every)
     tol = _positive("tol", tol)
-    if int(save_every) < 1:
-        raise InvalidParameterError(f"save_every = {save_every!r} is not allowed: it must be at least 1")
     alpha = weights = None
     if isinstance(redistribution, TangentialVelocity):
         alpha = redistribution.values(curve.n)
@@ -117,16 +124,8 @@ def evolve(
             f"got {type(redistribution).__name__}"
         )
 
-    step_callback = None
-    if callback is not None:
-
-        def step_callback(
-            step: int, time: float, x: np.ndarray, y: np.ndarray, h: np.ndarray, solves: int
-        ) -> object:
-            return callback(StepInfo(step, time, x, y, h, solves))
-
-    try:
-        raw = _core.evolve_curvature(
+    def run() -> dict[str, object]:
+        return _core.evolve_curvature(
             curve.x,
             curve.y,
             eps=flow.eps,
@@ -136,15 +135,86 @@ def evolve(
             scheme=scheme,
             dt=dt,
             t_end=t_end,
-            save_every=int(save_every),
+            save_every=save_every,
             tol=tol,
             max_iter=int(max_iter),
             initial_guess=initial_guess,
             condition=condition,
-            callback=step_callback,
+            callback=_step_callback(callback),
         )
+
+    return _solve(run, flow, scheme)
+
+
+def _run_options(dt: float, t_end: float, save_every: int) -> tuple[float, float, int]:
+    if int(save_every) < 1:
+        raise InvalidParameterError(f"save_every = {save_every!r} is not allowed: it must be at least 1")
+    return _positive("dt", dt), _positive("t_end", t_end, allow_zero=True), int(save_every)
+
+
+def _step_callback(
+    callback: Callable[[StepInfo], object] | None,
+) -> Callable[[int, float, np.ndarray, np.ndarray, np.ndarray, int], object] | None:
+    """The core's positional per-step call, turned into the user's ``callback(StepInfo)``."""
+    if callback is None:
+        return None
+
+    def step_callback(
+        step: int, time: float, x: np.ndarray, y: np.ndarray, h: np.ndarray, solves: int
+    ) -> object:
+        return callback(StepInfo(step, time, x, y, h, solves))
+
+    return step_callback
+
+
+def _solve(run: Callable[[], dict[str, object]], flow: Flow, scheme: str) -> Solution:
+    """Runs the core and wraps its result; a breakdown gets its partial :class:`Solution`."""
+    try:
+        raw = run()
     except CurveflowError as err:
         if err.raw_solution is not None:
             err.solution = Solution(err.raw_solution, flow=flow, scheme=scheme)
         raise
     return Solution(raw, flow=flow, scheme=scheme)
+
+
+def _evolve_surface_diffusion(
+    curve: Curve,
+    flow: SurfaceDiffusion,
+    scheme: str | None,
+    redistribution: Redistribution | TangentialVelocity | None,
+    dt: float,
+    t_end: float,
+    save_every: int,
+    callback: Callable[[StepInfo], object] | None,
+) -> Solution:
+    if scheme not in (None, "semi-implicit"):
+        raise InvalidParameterError(
+            f"scheme {scheme!r} does not apply to SurfaceDiffusion, which has its own semi-implicit "
+            "scheme: leave scheme unset"
+        )
+    if isinstance(redistribution, TangentialVelocity):
+        raise InvalidParameterError(
+            "SurfaceDiffusion takes redistribution=None or a Redistribution; "
+            "a prescribed TangentialVelocity is only for CurvatureFlow"
+        )
+    if redistribution is not None and not isinstance(redistribution, Redistribution):
+        raise InvalidParameterError(
+            f"redistribution must be None or a Redistribution, got {type(redistribution).__name__}"
+        )
+    weights = redistribution.weights if redistribution is not None else (0.0, 0.0, 0.0, 0.0)
+    dt, t_end, save_every = _run_options(dt, t_end, save_every)
+
+    def run() -> dict[str, object]:
+        return _core.evolve_surface_diffusion(
+            curve.x,
+            curve.y,
+            weights=weights,
+            gauss_seidel=flow._core_gauss_seidel(),
+            dt=dt,
+            t_end=t_end,
+            save_every=save_every,
+            callback=_step_callback(callback),
+        )
+
+    return _solve(run, flow, "semi-implicit")

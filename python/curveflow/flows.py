@@ -12,7 +12,7 @@ import numpy.typing as npt
 from curveflow.errors import InvalidParameterError
 from curveflow.fields import ScalarField, VectorField
 
-__all__ = ["CurvatureFlow", "Force"]
+__all__ = ["CurvatureFlow", "Flow", "Force", "SurfaceDiffusion"]
 
 Force = (
     float
@@ -61,3 +61,46 @@ class CurvatureFlow:
             else getattr(f, "__name__", "callable")
         )
         return f"CurvatureFlow(eps={self.eps!r}, force={shown})"
+
+
+GAUSS_SEIDEL_SOLVERS = ("direct", "gauss-seidel")
+
+
+@dataclass(frozen=True)
+class SurfaceDiffusion:
+    """Surface diffusion of curves: ``β = −∂s²k``, the area-preserving fourth-order flow.
+
+    Discretised by the flowing-finite-volume scheme of Mikula & Ševčovič (2005): each step
+    solves a cyclic tridiagonal system for ``η = ln g`` (with locally diffusive
+    redistribution) and cyclic pentadiagonal systems for the curvature, the tangent angle
+    and the position. ``solver="direct"`` (the default) solves them exactly by banded
+    elimination; ``solver="gauss-seidel"`` uses the paper's iteration, stopped once a sweep
+    changes no unknown by more than ``tol`` (at most ``max_sweeps`` sweeps a system).
+
+    >>> SurfaceDiffusion()
+    SurfaceDiffusion(solver='direct', tol=1e-10, max_sweeps=100000)
+    """
+
+    solver: str = "direct"
+    tol: float = 1e-10
+    max_sweeps: int = 100_000
+
+    def __post_init__(self) -> None:
+        if self.solver not in GAUSS_SEIDEL_SOLVERS:
+            raise InvalidParameterError(
+                f"unknown solver {self.solver!r}: choose one of {', '.join(map(repr, GAUSS_SEIDEL_SOLVERS))}"
+            )
+        if not (math.isfinite(self.tol) and self.tol > 0.0):
+            raise InvalidParameterError(
+                f"tol = {self.tol!r} is not allowed: the Gauss–Seidel tolerance must be finite and > 0"
+            )
+        if int(self.max_sweeps) < 1:
+            raise InvalidParameterError(
+                f"max_sweeps = {self.max_sweeps!r} is not allowed: it must be at least 1"
+            )
+
+    def _core_gauss_seidel(self) -> tuple[float, int] | None:
+        return (float(self.tol), int(self.max_sweeps)) if self.solver == "gauss-seidel" else None
+
+
+Flow = CurvatureFlow | SurfaceDiffusion

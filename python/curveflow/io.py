@@ -688,12 +688,14 @@ def _npz_arrays(sol: Solution) -> dict[str, Any]:
         "total_solves": sol.stats.solves,
         "condition_violations": sol.stats.condition_violations,
         "halvings": sol.stats.halvings,
+        "sweeps": sol.stats.sweeps,
         "reoriented": sol.reoriented,
         "stop": "" if sol.stop_reason is None else sol.stop_reason.value,
         "scheme": sol.scheme,
         "flow": "" if sol.flow is None else str(sol.flow),
         "curveflow_version": __version__,
         **sol._extra,
+        **({} if sol.rotation_index is None else {"rotation_index": sol.rotation_index}),
     }
 
 
@@ -715,8 +717,10 @@ def read_solution(path: PathLike) -> Solution:
     missing = {"times", "x", "y", "area", "polygon_area", "length", "spacing_ratio", "solves"} - set(raw)
     if missing:
         raise CurveFileError(f"{file}: not a curveflow solution (missing {', '.join(sorted(missing))})")
-    for key in ("steps", "total_solves", "condition_violations", "halvings"):
-        raw[key] = int(raw[key])
+    for key in ("steps", "total_solves", "condition_violations", "halvings", "sweeps"):
+        raw[key] = int(raw.get(key, 0))
+    if "rotation_index" in raw:
+        raw["rotation_index"] = int(raw["rotation_index"])
     raw["reoriented"] = bool(raw["reoriented"])
     raw["stop"] = str(raw["stop"]) or None
     return Solution(raw, flow=str(raw.pop("flow")) or None, scheme=str(raw.pop("scheme")))
@@ -727,6 +731,7 @@ _ATTRS = (
     "total_solves",
     "condition_violations",
     "halvings",
+    "sweeps",
     "reoriented",
     "stop",
     "scheme",

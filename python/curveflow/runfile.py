@@ -62,7 +62,7 @@ from curveflow import _core, io, plot
 from curveflow._optional import require
 from curveflow.curve import Curve
 from curveflow.errors import BreakdownError, InputError
-from curveflow.evolve import SCHEMES, evolve
+from curveflow.evolve import DEFAULT_SCHEME, SCHEMES, evolve
 from curveflow.redistribution import Redistribution, TangentialVelocity
 from curveflow.shapes import by_name
 from curveflow.solution import Solution, StepInfo
@@ -679,7 +679,7 @@ def _resolve_redistribution(
 
 def _resolve_solver(table: _Table, flow_kind: str) -> dict[str, Any]:
     d = _EVOLVE_DEFAULTS
-    scheme_default = d["scheme"] if flow_kind == "curvature" else None
+    scheme_default = DEFAULT_SCHEME if flow_kind == "curvature" else None
     scheme_check = _choice(SCHEMES, "scheme") if flow_kind == "curvature" else _string()
     out = {
         "scheme": table.get("scheme", scheme_check, scheme_default),

@@ -35,6 +35,8 @@ class Stats:
     solves: int
     condition_violations: int
     halvings: int
+    sweeps: int
+    """Gauss–Seidel sweeps over all systems (surface diffusion with ``solver="gauss-seidel"``)."""
     step_solves: npt.NDArray[np.uint32] = field(repr=False)
 
     @property
@@ -86,8 +88,11 @@ class Solution:
             solves=raw["total_solves"],
             condition_violations=raw["condition_violations"],
             halvings=raw["halvings"],
+            sweeps=raw["sweeps"],
             step_solves=raw["step_solves"],
         )
+        self.rotation_index: int | None = raw.get("rotation_index")
+        """Rotation index of the curve, for flows whose scheme tracks it (surface diffusion)."""
         self.reoriented: bool = raw["reoriented"]
         """Whether the input was clockwise and was reversed before the run."""
         stop = raw["stop"]

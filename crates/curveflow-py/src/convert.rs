@@ -99,6 +99,7 @@ pub fn solution_dict<'py>(py: Python<'py>, sol: &Solution) -> PyResult<Bound<'py
     d.set_item("total_solves", sol.stats.solves)?;
     d.set_item("condition_violations", sol.stats.condition_violations)?;
     d.set_item("halvings", sol.stats.halvings)?;
+    d.set_item("sweeps", sol.stats.sweeps)?;
     d.set_item("reoriented", sol.reoriented)?;
     d.set_item("stop", sol.stop.map(|s| s.name()))?;
     Ok(d)

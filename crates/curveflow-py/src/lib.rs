@@ -9,6 +9,7 @@ use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 
 use curveflow::diagnostics::{self, NodalErrorNorm, ScalarErrorNorm};
+use curveflow::flow::surface_diffusion::{PentadiagonalSolver, SurfaceDiffusionOptions, SurfaceDiffusionStepper};
 use curveflow::{
     evolve, geometry, shapes, ConditionPolicy, Error, CurvatureFlow, CurvatureStepper, InitialGuess,
     Iteration, Redistribution, RunOptions, Scheme, TangentialVelocity,
@@ -183,6 +184,59 @@ fn evolve_curvature<'py>(
     let mut observer = PyObserver::new(callback);
     let result = evolve(&mut stepper, &options, &mut observer);
     observer.raise_if_failed()?;
+    finish(py, result, reoriented, &slot)
+}
+
+/// Runs the surface-diffusion flow; `gauss_seidel = (tol, max_sweeps)` selects the paper's
+/// iterative solver instead of the direct one.
+#[pyfunction]
+#[pyo3(signature = (x, y, *, weights, gauss_seidel, dt, t_end, save_every, callback))]
+#[allow(clippy::too_many_arguments)]
+fn evolve_surface_diffusion<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArray1<'py, f64>,
+    y: PyReadonlyArray1<'py, f64>,
+    weights: (f64, f64, f64, f64),
+    gauss_seidel: Option<(f64, u32)>,
+    dt: f64,
+    t_end: f64,
+    save_every: usize,
+    callback: Option<Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    let (curve, reoriented) = curve_from(py, &x, &y)?.into_counter_clockwise();
+    let (eps1, kappa1, kappa2, eps2) = weights;
+    let options = SurfaceDiffusionOptions {
+        redistribution: Redistribution {
+            eps1,
+            kappa1,
+            kappa2,
+            eps2,
+        },
+        solver: match gauss_seidel {
+            Some((tol, max_sweeps)) => PentadiagonalSolver::GaussSeidel { tol, max_sweeps },
+            None => PentadiagonalSolver::Direct,
+        },
+    };
+    let mut stepper = SurfaceDiffusionStepper::new(&curve, options).map_err(|e| to_py(py, e))?;
+    let run = RunOptions {
+        save_every,
+        ..RunOptions::new(dt, t_end)
+    };
+    let mut observer = PyObserver::new(callback);
+    let result = evolve(&mut stepper, &run, &mut observer);
+    observer.raise_if_failed()?;
+    let dict = finish(py, result, reoriented, &PyForceSlot::default())?;
+    dict.set_item("rotation_index", stepper.rotation_index())?;
+    Ok(dict)
+}
+
+/// The solution dict of a finished run, or its error with the orientation recorded.
+fn finish<'py>(
+    py: Python<'py>,
+    result: curveflow::Result<curveflow::Solution>,
+    reoriented: bool,
+    slot: &PyForceSlot,
+) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
     match result {
         Ok(mut sol) => {
             sol.reoriented = reoriented;
@@ -214,6 +268,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(measures, m)?)?;
     m.add_function(wrap_pyfunction!(segment_curvatures, m)?)?;
     m.add_function(wrap_pyfunction!(evolve_curvature, m)?)?;
+    m.add_function(wrap_pyfunction!(evolve_surface_diffusion, m)?)?;
     m.add_function(wrap_pyfunction!(scheme_names, m)?)?;
     Ok(())
 }

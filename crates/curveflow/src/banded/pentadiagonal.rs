@@ -69,21 +69,19 @@ impl PentadiagonalMatrix {
 /// One row during the elimination: `band[c]` is the coefficient of column `j + c` where
 /// `j` is the column being eliminated, `border` those of columns `n − 2` and `n − 1`.
 #[derive(Debug, Clone, Copy)]
-struct Row<const K: usize> {
+struct Row {
     band: [f64; 5],
     border: [f64; 2],
-    rhs: [f64; K],
 }
 
-impl<const K: usize> Row<K> {
+impl Row {
     const ZERO: Self = Self {
         band: [0.0; 5],
         border: [0.0; 2],
-        rhs: [0.0; K],
     };
 
     /// The same row seen from the next column (its entry in the eliminated column is gone).
-    #[inline]
+    #[inline(always)]
     fn shifted(self) -> Self {
         let [_, b1, b2, b3, b4] = self.band;
         Self {
@@ -92,20 +90,23 @@ impl<const K: usize> Row<K> {
         }
     }
 
-    /// Subtracts `factor` times the pivot row.
-    #[inline]
-    fn eliminate(&mut self, factor: f64, pivot: &Self) {
+    /// Subtracts the multiple of the pivot row that clears column `j`; returns the multiplier.
+    #[inline(always)]
+    fn eliminate(&mut self, inv_pivot: f64, pivot: &Self) -> f64 {
+        let factor = self.band[0] * inv_pivot;
         for c in 1..5 {
             self.band[c] -= factor * pivot.band[c];
         }
         for c in 0..2 {
             self.border[c] -= factor * pivot.border[c];
         }
-        for k in 0..K {
-            self.rhs[k] -= factor * pivot.rhs[k];
-        }
+        factor
     }
 }
+
+/// Row interchanges of one elimination step: bit 0 swapped the first two window rows,
+/// bit 1 then the first and the third.
+type Swaps = u8;
 
 /// Direct solver for cyclic pentadiagonal systems of a fixed order `n ≥ 4`, for one or
 /// two right-hand sides (the x and y coordinates share one matrix, so they share one
@@ -115,13 +116,21 @@ impl<const K: usize> Row<K> {
 /// Gaussian elimination with partial pivoting restricted to the band (see the module
 /// notes), so it is exact to round-off for every system whose leading `n − 2` block is
 /// regular and not much worse conditioned than the whole matrix — every diagonally
-/// dominant system and every system of the surface-diffusion scheme.
+/// dominant system and every system of the surface-diffusion scheme. The matrix is
+/// factored first and each right-hand side then replays the recorded steps, so one and
+/// two right-hand sides give bit-identical solutions.
 #[derive(Debug, Clone)]
 pub struct CyclicPentadiagonal {
     /// Row `j` of U: `1 / pivot` in slot 0, then the coefficients of columns `j+1..=j+4`.
     upper: Vec<[f64; 5]>,
     /// Row `j` of U in the border columns `n − 2`, `n − 1`.
     border: Vec<[f64; 2]>,
+    /// Multipliers of step `j` for the two other window rows and the two border rows.
+    lower: Vec<[f64; 4]>,
+    swaps: Vec<Swaps>,
+    /// The border's 2×2 Schur complement: whether its rows were swapped, the pivot, the
+    /// multiplier, the pivot row's second entry and the last pivot.
+    schur: (bool, [f64; 4]),
 }
 
 impl CyclicPentadiagonal {
@@ -134,6 +143,9 @@ impl CyclicPentadiagonal {
         Self {
             upper: vec![[0.0; 5]; n - 2],
             border: vec![[0.0; 2]; n - 2],
+            lower: vec![[0.0; 4]; n - 2],
+            swaps: vec![0; n - 2],
+            schur: (false, [0.0; 4]),
         }
     }
 
@@ -149,7 +161,9 @@ impl CyclicPentadiagonal {
 
     /// Solves `A u = f` in place: `u` holds `f` on entry and the solution on return.
     pub fn solve(&mut self, m: &PentadiagonalMatrix, u: &mut [f64]) -> Result<(), SingularPivot> {
-        self.eliminate(m, [u])
+        self.factor(m)?;
+        self.substitute(u);
+        Ok(())
     }
 
     /// Solves `A u = f` and `A v = g` with one elimination, in place like [`Self::solve`].
@@ -159,68 +173,73 @@ impl CyclicPentadiagonal {
         u: &mut [f64],
         v: &mut [f64],
     ) -> Result<(), SingularPivot> {
-        self.eliminate(m, [u, v])
+        self.factor(m)?;
+        self.substitute(u);
+        self.substitute(v);
+        Ok(())
     }
 
-    fn eliminate<const K: usize>(
-        &mut self,
-        m: &PentadiagonalMatrix,
-        mut rhs: [&mut [f64]; K],
-    ) -> Result<(), SingularPivot> {
+    /// Eliminates the matrix, recording U, the multipliers and the interchanges.
+    fn factor(&mut self, m: &PentadiagonalMatrix) -> Result<(), SingularPivot> {
         let n = self.len();
         assert_eq!(m.len(), n, "matrix order differs from the solver's");
-        for r in rhs.iter() {
-            assert_eq!(
-                r.len(),
-                n,
-                "right-hand side length differs from the solver's"
-            );
-        }
         let interior = n - 2;
         // The rows that reach column j: original rows j, j+1, j+2, less those already
         // chosen as pivots. Named variables rather than an array indexed by the pivot
         // choice keep them in registers. Past the last interior row a slot holds a zero
         // row, which is never chosen (the comparison is strict) and never changes.
-        let load = |i: usize, rhs: &[&mut [f64]; K]| {
+        let edge = |i: usize| {
             if i < interior {
-                interior_row(m, rhs, i, i.saturating_sub(2))
+                edge_row(m, i)
             } else {
                 Row::ZERO
             }
         };
-        let (mut w0, mut w1, mut w2) = (load(0, &rhs), load(1, &rhs), load(2, &rhs));
-        let mut top = border_row(m, &rhs, n - 2);
-        let mut bottom = border_row(m, &rhs, n - 1);
+        let (mut w0, mut w1, mut w2) = (edge(0), edge(1), edge(2));
+        let mut top = border_row(m, n - 2);
+        let mut bottom = border_row(m, n - 1);
         for j in 0..interior {
+            let mut swaps = 0;
             if w1.band[0].abs() > w0.band[0].abs() {
                 std::mem::swap(&mut w0, &mut w1);
+                swaps |= 1;
             }
             if w2.band[0].abs() > w0.band[0].abs() {
                 std::mem::swap(&mut w0, &mut w2);
+                swaps |= 2;
             }
             let pivot = w0.band[0];
             if pivot == 0.0 || !pivot.is_finite() {
                 return Err(SingularPivot { row: j });
             }
             let inv = 1.0 / pivot;
-            for row in [&mut w1, &mut w2] {
-                row.eliminate(row.band[0] * inv, &w0);
-                flush_subnormals(&mut row.border);
-            }
-            for row in [&mut top, &mut bottom] {
-                row.eliminate(row.band[0] * inv, &w0);
-                flush_subnormals(&mut row.band);
-            }
+            let l1 = w1.eliminate(inv, &w0);
+            let l2 = w2.eliminate(inv, &w0);
+            let lt = top.eliminate(inv, &w0);
+            let lb = bottom.eliminate(inv, &w0);
+            let floor = NEGLIGIBLE * pivot.abs();
+            drop_below(&mut w1.border, floor);
+            drop_below(&mut w2.border, floor);
+            drop_below(&mut top.band, floor);
+            drop_below(&mut bottom.band, floor);
             let mut stored = w0.band;
             stored[0] = inv;
             self.upper[j] = stored;
             self.border[j] = w0.border;
-            for k in 0..K {
-                rhs[k][j] = w0.rhs[k];
-            }
+            self.lower[j] = [l1, l2, lt, lb];
+            self.swaps[j] = swaps;
             w0 = w1.shifted();
             w1 = w2.shifted();
-            w2 = load(j + 3, &rhs);
+            let i = j + 3;
+            w2 = if i + 2 < interior {
+                // Every row but the first two and the last two: the whole band is interior.
+                Row {
+                    band: [m.a[i], m.b[i], m.c[i], m.d[i], m.e[i]],
+                    border: [0.0; 2],
+                }
+            } else {
+                edge(i)
+            };
             top = top.shifted();
             bottom = bottom.shifted();
             // Border rows reach interior columns only at 0, 1, n−4 and n−3; the first two
@@ -233,7 +252,8 @@ impl CyclicPentadiagonal {
         }
 
         // The 2×2 Schur complement of the border, with partial pivoting.
-        if bottom.border[0].abs() > top.border[0].abs() {
+        let swapped = bottom.border[0].abs() > top.border[0].abs();
+        if swapped {
             std::mem::swap(&mut top, &mut bottom);
         }
         let pivot = top.border[0];
@@ -245,90 +265,110 @@ impl CyclicPentadiagonal {
         if last == 0.0 || !last.is_finite() {
             return Err(SingularPivot { row: n - 1 });
         }
-        let (mut um, mut un) = ([0.0; K], [0.0; K]);
-        for k in 0..K {
-            un[k] = (bottom.rhs[k] - factor * top.rhs[k]) / last;
-            um[k] = (top.rhs[k] - top.border[1] * un[k]) / pivot;
-            rhs[k][n - 2] = um[k];
-            rhs[k][n - 1] = un[k];
-        }
+        self.schur = (swapped, [pivot, factor, top.border[1], last]);
+        Ok(())
+    }
 
+    /// Replays the elimination on the right-hand side `r`, then substitutes backwards.
+    fn substitute(&self, r: &mut [f64]) {
+        let n = self.len();
+        assert_eq!(
+            r.len(),
+            n,
+            "right-hand side length differs from the solver's"
+        );
+        let interior = n - 2;
+        let at = |i: usize, r: &[f64]| if i < interior { r[i] } else { 0.0 };
+        let (mut f0, mut f1, mut f2) = (at(0, r), at(1, r), at(2, r));
+        let (mut ft, mut fb) = (r[n - 2], r[n - 1]);
+        for j in 0..interior {
+            let swaps = self.swaps[j];
+            if swaps & 1 != 0 {
+                std::mem::swap(&mut f0, &mut f1);
+            }
+            if swaps & 2 != 0 {
+                std::mem::swap(&mut f0, &mut f2);
+            }
+            let [l1, l2, lt, lb] = self.lower[j];
+            f1 -= l1 * f0;
+            f2 -= l2 * f0;
+            ft -= lt * f0;
+            fb -= lb * f0;
+            r[j] = f0;
+            (f0, f1, f2) = (f1, f2, at(j + 3, r));
+        }
+        let (swapped, [pivot, factor, top_last, last]) = self.schur;
+        if swapped {
+            std::mem::swap(&mut ft, &mut fb);
+        }
+        let un = (fb - factor * ft) / last;
+        let um = (ft - top_last * un) / pivot;
+        r[n - 2] = um;
+        r[n - 1] = un;
         // Back substitution, the next four unknowns carried along (zero past the
         // interior, where U has no entries).
-        for (r, (um, un)) in rhs.iter_mut().zip(um.into_iter().zip(un)) {
-            let (mut u1, mut u2, mut u3, mut u4) = (0.0, 0.0, 0.0, 0.0);
-            for (j, (row, &[g, h])) in self.upper.iter().zip(&self.border).enumerate().rev() {
-                let s =
-                    r[j] - g * um - h * un - row[1] * u1 - row[2] * u2 - row[3] * u3 - row[4] * u4;
-                (u4, u3, u2) = (u3, u2, u1);
-                u1 = s * row[0];
-                r[j] = u1;
-            }
+        let (mut u1, mut u2, mut u3, mut u4) = (0.0, 0.0, 0.0, 0.0);
+        for (j, (row, &[g, h])) in self.upper.iter().zip(&self.border).enumerate().rev() {
+            let s = r[j] - g * um - h * un - row[1] * u1 - row[2] * u2 - row[3] * u3 - row[4] * u4;
+            (u4, u3, u2) = (u3, u2, u1);
+            u1 = s * row[0];
+            r[j] = u1;
         }
-        Ok(())
     }
 }
 
-/// Sets subnormal entries to zero. The couplings to the far corners decay geometrically
-/// along the elimination (in the border rows' band and in the rows' border columns) and
-/// would otherwise spend most of a long solve in the slow subnormal arithmetic; values
-/// below `f64::MIN_POSITIVE` are 1e-292 of anything that matters.
-#[inline]
-fn flush_subnormals<const W: usize>(values: &mut [f64; W]) {
+/// Relative size below which the couplings to the far corners are dropped.
+///
+/// Those couplings (the border rows' band entries, the other rows' border entries) decay
+/// geometrically along the elimination. Left alone they sink into subnormal numbers, and
+/// a long solve then spends most of its time in the slow subnormal arithmetic (5–20×
+/// slower per node at n ≥ 1e4). Dropping them once they are 1e-64 of the current pivot
+/// changes the solution far below round-off, unless rows of the matrix differ in scale
+/// by more than ~1e48.
+const NEGLIGIBLE: f64 = 1e-64;
+
+#[inline(always)]
+fn drop_below<const W: usize>(values: &mut [f64; W], floor: f64) {
     for v in values.iter_mut() {
-        if v.abs() < f64::MIN_POSITIVE {
+        if v.abs() < floor {
             *v = 0.0;
         }
     }
 }
 
-/// Interior row `i < n − 2` seen from column `base` (so that its entries land in
-/// `band[0..5]`); entries in the border columns go to `border`.
-#[inline]
-fn interior_row<const K: usize>(
-    m: &PentadiagonalMatrix,
-    rhs: &[&mut [f64]; K],
-    i: usize,
-    base: usize,
-) -> Row<K> {
+/// Interior row `i` among the first two or the last two (`i < n − 2`), seen from
+/// column `max(i, 2) − 2` where it enters the elimination: entries in interior columns
+/// land in `band`, the wrapped ones and those in the border columns in `border`.
+#[cold]
+fn edge_row(m: &PentadiagonalMatrix, i: usize) -> Row {
     let n = m.len();
     let interior = n - 2;
-    let diagonals = [m.a[i], m.b[i], m.c[i], m.d[i], m.e[i]];
+    let base = i.saturating_sub(2);
     let mut row = Row::ZERO;
-    if i >= 2 && i + 2 < interior {
-        // Every row but the first two and the last two: the whole band is interior.
-        debug_assert_eq!(base + 2, i);
-        row.band = diagonals;
-    } else {
-        for (offset, coef) in diagonals.into_iter().enumerate() {
-            // Interior rows never wrap past n − 1; only rows 0 and 1 wrap below zero.
-            let col = (i + n + offset - 2) % n;
-            if col < interior {
-                row.band[col - base] += coef;
-            } else {
-                row.border[col - interior] += coef;
-            }
+    for (offset, coef) in [m.a[i], m.b[i], m.c[i], m.d[i], m.e[i]]
+        .into_iter()
+        .enumerate()
+    {
+        // Interior rows never wrap past n − 1; only rows 0 and 1 wrap below zero.
+        let col = (i + n + offset - 2) % n;
+        if col < interior {
+            row.band[col - base] += coef;
+        } else {
+            row.border[col - interior] += coef;
         }
-    }
-    for k in 0..K {
-        row.rhs[k] = rhs[k][i];
     }
     row
 }
 
 /// Border row `i ∈ {n − 2, n − 1}` seen from column 0: its entries in columns 0..5.
-fn border_row<const K: usize>(m: &PentadiagonalMatrix, rhs: &[&mut [f64]; K], i: usize) -> Row<K> {
-    let n = m.len();
-    let interior = n - 2;
+fn border_row(m: &PentadiagonalMatrix, i: usize) -> Row {
+    let interior = m.len() - 2;
     let mut row = Row::ZERO;
     for col in 0..interior.min(5) {
         row.band[col] = border_coefficient(m, i, col);
     }
     for c in 0..2 {
         row.border[c] = border_coefficient(m, i, interior + c);
-    }
-    for k in 0..K {
-        row.rhs[k] = rhs[k][i];
     }
     row
 }
@@ -612,29 +652,6 @@ mod tests {
             m.e[i] = 0.5;
         }
         check_against_dense(&m, 1e-12);
-    }
-
-    #[test]
-    fn dbg_small() {
-        for n in [5] {
-            let mut m = PentadiagonalMatrix::zeros(n);
-            for i in 0..n {
-                m.a[i] = 0.1;
-                m.b[i] = 0.2 + i as f64 * 0.01;
-                m.c[i] = 3.0;
-                m.d[i] = 0.3;
-                m.e[i] = 0.05;
-            }
-            let xs: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
-            let mut f = vec![0.0; n];
-            m.mul_vec(&xs, &mut f);
-            let mut u = f.clone();
-            let mut v = f.clone();
-            CyclicPentadiagonal::new(n)
-                .solve2(&m, &mut u, &mut v)
-                .unwrap();
-            eprintln!("{n} {u:?} {v:?}");
-        }
     }
 
     #[test]
