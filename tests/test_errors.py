@@ -156,7 +156,7 @@ def test_a_breakdown_keeps_the_solution_up_to_the_last_good_step() -> None:
 
 
 def test_non_converging_iterations_raise_a_convergence_error() -> None:
-    with pytest.raises(cf.ConvergenceError, match="did not converge in 2 solves") as info:
+    with pytest.raises(cf.ConvergenceError, match="did not converge in 2 iterations") as info:
         run(cf.shapes.nonconvex(100), scheme="higher-order", max_iter=2, tol=1e-14)
     assert info.value.solution is not None
 

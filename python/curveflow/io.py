@@ -694,7 +694,6 @@ def _npz_arrays(sol: Solution) -> dict[str, Any]:
         "scheme": sol.scheme,
         "flow": "" if sol.flow is None else str(sol.flow),
         "curveflow_version": __version__,
-        **sol._extra,
         **({} if sol.rotation_index is None else {"rotation_index": sol.rotation_index}),
     }
 

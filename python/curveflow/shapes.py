@@ -10,7 +10,7 @@ from __future__ import annotations
 from curveflow import _core
 from curveflow.curve import Curve
 
-__all__ = ["by_name", "circle", "ellipse", "nonconvex", "nonuniform_circle"]
+__all__ = ["by_name", "circle", "ellipse", "figure_eight", "nonconvex", "nonuniform_circle", "quatrefoil"]
 
 
 def by_name(name: str, n: int, **params: float) -> Curve:
@@ -50,3 +50,15 @@ def ellipse(n: int, a: float = 2.0, b: float = 1.0) -> Curve:
 def nonconvex(n: int) -> Curve:
     """The nonconvex curve (4.15) of paper 1."""
     return by_name("nonconvex", n)
+
+
+def quatrefoil(n: int) -> Curve:
+    """The quatrefoil ``x + iy = (e^{3iz} + e^{−iz})/2`` of Figure 5.3 of paper 2: the four-leaf rose
+    ``ρ = cos 2φ``, rotation index 3."""
+    return by_name("quatrefoil", n)
+
+
+def figure_eight(n: int, scale: float = 1.35) -> Curve:
+    """The Lissajous figure-eight ``scale·(cos z, sin 2z)`` of Figure 5.4 of paper 2: rotation index 0,
+    zero signed area."""
+    return by_name("figure_eight", n, scale=scale)

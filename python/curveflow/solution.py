@@ -100,7 +100,6 @@ class Solution:
         """Why the run ended; ``None`` for the partial solution of a breakdown."""
         self.flow = flow
         self.scheme = scheme
-        self._extra: dict[str, FloatArray] = {k: v for k, v in raw.items() if k.startswith("extra_")}
 
     @property
     def isoperimetric_ratio(self) -> FloatArray:

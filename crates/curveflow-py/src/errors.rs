@@ -43,10 +43,7 @@ pub fn to_py(py: Python<'_>, e: Error) -> PyErr {
             kwargs.set_item("time", b.time)?;
             kwargs.set_item("step", b.step)?;
             kwargs.set_item("cause", b.cause.to_string())?;
-            kwargs.set_item(
-                "raw_solution",
-                solution_dict(py, &b.solution)?,
-            )?;
+            kwargs.set_item("raw_solution", solution_dict(py, &b.solution)?)?;
         }
         let value = class.call((e.to_string(),), Some(&kwargs))?;
         Ok(PyErr::from_value(value))

@@ -9,15 +9,20 @@ use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 
 use curveflow::diagnostics::{self, NodalErrorNorm, ScalarErrorNorm};
-use curveflow::flow::surface_diffusion::{PentadiagonalSolver, SurfaceDiffusionOptions, SurfaceDiffusionStepper};
+use curveflow::flow::surface_diffusion::{
+    PentadiagonalSolver, SurfaceDiffusionOptions, SurfaceDiffusionStepper,
+};
 use curveflow::{
-    evolve, geometry, shapes, ConditionPolicy, Error, CurvatureFlow, CurvatureStepper, InitialGuess,
-    Iteration, Redistribution, RunOptions, Scheme, TangentialVelocity,
+    evolve, geometry, shapes, ConditionPolicy, CurvatureFlow, CurvatureStepper, Error,
+    InitialGuess, Iteration, Redistribution, RunOptions, Scheme, TangentialVelocity,
 };
 
 use callbacks::{PyForceSlot, PyObserver};
 use convert::{curve_from, solution_dict};
 use errors::to_py;
+
+/// Two 1-D arrays returned together (coordinates, or lengths and curvatures).
+type ArrayPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 /// Raises the typed error of the first problem that makes the nodes unusable as a curve.
 #[pyfunction]
@@ -31,12 +36,7 @@ fn validate_curve(
 
 /// Nodes of a built-in shape.
 #[pyfunction]
-fn shape<'py>(
-    py: Python<'py>,
-    name: &str,
-    n: usize,
-    params: Vec<f64>,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+fn shape<'py>(py: Python<'py>, name: &str, n: usize, params: Vec<f64>) -> PyResult<ArrayPair<'py>> {
     let curve = shapes::by_name(name, n, &params).map_err(|e| to_py(py, e))?;
     let (x, y) = curve.into_xy();
     Ok((PyArray1::from_vec(py, x), PyArray1::from_vec(py, y)))
@@ -111,7 +111,7 @@ fn segment_curvatures<'py>(
     py: Python<'py>,
     x: PyReadonlyArray1<'py, f64>,
     y: PyReadonlyArray1<'py, f64>,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+) -> PyResult<ArrayPair<'py>> {
     let curve = curve_from(py, &x, &y)?;
     let n = curve.len();
     let (mut dx, mut dy, mut h, mut k) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);

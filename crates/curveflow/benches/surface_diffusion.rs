@@ -33,6 +33,7 @@ fn biharmonic(n: usize) -> PentadiagonalMatrix {
 fn pentadiagonal(c: &mut Criterion) {
     let mut group = c.benchmark_group("pentadiagonal_solve");
     group
+        .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(1))
         .sample_size(10);
     for n in SIZES {
@@ -62,6 +63,7 @@ fn pentadiagonal(c: &mut Criterion) {
 fn step(c: &mut Criterion) {
     let mut group = c.benchmark_group("surface_diffusion_step");
     group
+        .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(1))
         .sample_size(10);
     let control = StepControl::counting();
@@ -85,6 +87,7 @@ fn step(c: &mut Criterion) {
 fn gauss_seidel_vs_direct(c: &mut Criterion) {
     let mut group = c.benchmark_group("table_5_2_step");
     group
+        .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(2))
         .sample_size(10);
     let control = StepControl::counting();

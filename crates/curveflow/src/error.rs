@@ -153,13 +153,14 @@ pub enum Cause {
         /// Second node.
         next: usize,
     },
-    /// The nonlinear iterations of an implicit scheme did not settle.
+    /// An iteration did not settle: the semi-implicit iterations of an implicit scheme
+    /// (counted in linear solves) or Gauss–Seidel (counted in sweeps).
     #[error(
-        "the iterations did not converge in {iterations} solves (last length change {change:e} > tol): \
-         reduce dt, raise max_iter or loosen tol"
+        "the iterations did not converge in {iterations} iterations (last change {change:e} is above the \
+         tolerance): reduce dt, raise the iteration cap or loosen the tolerance"
     )]
     NotConverged {
-        /// Solves made.
+        /// Iterations made.
         iterations: usize,
         /// Last change of the iterated quantity.
         change: f64,

@@ -2,9 +2,6 @@
 
 use crate::error::{Cause, Error, Result};
 
-/// Why a force could not be evaluated mid-run; becomes a [`Cause`] of the breakdown.
-pub type ForceFailure = Cause;
-
 /// A scalar driving force evaluated at all nodes at once.
 ///
 /// Implementations outside the crate (the Python binding's callable force) only need
@@ -19,7 +16,7 @@ pub trait DrivingForce {
         nx: &[f64],
         ny: &[f64],
         out: &mut [f64],
-    ) -> std::result::Result<(), ForceFailure>;
+    ) -> std::result::Result<(), Cause>;
 
     /// `Some(c)` when the force is the constant `c` everywhere, which lets the schemes skip
     /// the evaluation (and the normalisation of the normals) entirely.
@@ -45,7 +42,7 @@ impl DrivingForce for ConstantForce {
         _nx: &[f64],
         _ny: &[f64],
         out: &mut [f64],
-    ) -> std::result::Result<(), ForceFailure> {
+    ) -> std::result::Result<(), Cause> {
         out.fill(self.0);
         Ok(())
     }
@@ -145,7 +142,7 @@ impl GridField {
         }
     }
 
-    fn fill(&self, x: &[f64], y: &[f64], out: &mut [f64]) -> std::result::Result<(), ForceFailure> {
+    fn fill(&self, x: &[f64], y: &[f64], out: &mut [f64]) -> std::result::Result<(), Cause> {
         for i in 0..x.len() {
             out[i] = self.sample(x[i], y[i]).ok_or(Cause::OutsideField {
                 node: i,
@@ -193,7 +190,7 @@ impl DrivingForce for ScalarFieldForce {
         _nx: &[f64],
         _ny: &[f64],
         out: &mut [f64],
-    ) -> std::result::Result<(), ForceFailure> {
+    ) -> std::result::Result<(), Cause> {
         self.0.fill(x, y, out)
     }
 
@@ -230,7 +227,7 @@ impl DrivingForce for VectorFieldForce {
         nx: &[f64],
         ny: &[f64],
         out: &mut [f64],
-    ) -> std::result::Result<(), ForceFailure> {
+    ) -> std::result::Result<(), Cause> {
         for i in 0..x.len() {
             let outside = Cause::OutsideField {
                 node: i,

@@ -125,7 +125,13 @@ pub fn segment_turning_angles(dx: &[f64], dy: &[f64], h: &[f64], turn: &mut [f64
     // The interior loop has no branch and no cyclic index, so that it vectorises.
     let mut sharp = turn[0].is_nan() | turn[n - 1].is_nan();
     for i in 1..n - 1 {
-        let v = turning_angle_or_nan(dx[i - 1], dy[i - 1], dx[i + 1], dy[i + 1], h[i - 1] * h[i + 1]);
+        let v = turning_angle_or_nan(
+            dx[i - 1],
+            dy[i - 1],
+            dx[i + 1],
+            dy[i + 1],
+            h[i - 1] * h[i + 1],
+        );
         turn[i] = v;
         sharp |= v.is_nan();
     }

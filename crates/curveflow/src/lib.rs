@@ -43,6 +43,9 @@ pub use evolve::{
     StepView, Stepper,
 };
 pub use flow::curvature_force::CurvatureFlow;
+pub use flow::surface_diffusion::{
+    PentadiagonalSolver, SurfaceDiffusionOptions, SurfaceDiffusionStepper,
+};
 pub use force::{ConstantForce, DrivingForce, GridField, ScalarFieldForce, VectorFieldForce};
 pub use redistribution::{tangential_velocity, Redistribution, SegmentData, TangentialVelocity};
 pub use scheme::{CurvatureStepper, InitialGuess, Iteration, Scheme};

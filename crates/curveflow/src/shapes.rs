@@ -80,6 +80,16 @@ pub const CATALOG: &[ShapeSpec] = &[
         params: &[],
         about: "the nonconvex curve of Balažovjech & Mikula (4.15)",
     },
+    ShapeSpec {
+        name: "quatrefoil",
+        params: &[],
+        about: "quatrefoil (e^{3iz} + e^{-iz})/2, rotation index 3, Mikula & Ševčovič Fig. 5.3",
+    },
+    ShapeSpec {
+        name: "figure_eight",
+        params: &[("scale", 1.35)],
+        about: "Lissajous figure-eight scale·(cos z, sin 2z), Mikula & Ševčovič Fig. 5.4",
+    },
 ];
 
 /// Builds a shape of the [`CATALOG`]; `params` fills the parameters in order, defaults
@@ -119,6 +129,8 @@ pub fn by_name(name: &str, n: usize, params: &[f64]) -> crate::Result<Curve> {
         "circle" => circle(n, p(0)),
         "nonuniform_circle" => nonuniform_circle(n, p(0), p(1)),
         "ellipse" => ellipse(n, p(0), p(1)),
+        "quatrefoil" => quatrefoil(n),
+        "figure_eight" => figure_eight(n, p(0)),
         _ => nonconvex(n),
     })
 }

@@ -7,8 +7,8 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use curveflow::{
-    shapes, ConstantForce, CurvatureFlow, CurvatureStepper, InitialGuess, Iteration, Redistribution, Scheme,
-    StepControl, Stepper, TangentialVelocity,
+    shapes, ConstantForce, CurvatureFlow, CurvatureStepper, InitialGuess, Iteration,
+    Redistribution, Scheme, StepControl, Stepper, TangentialVelocity,
 };
 
 struct Counting;
@@ -54,14 +54,19 @@ fn no_scheme_allocates_inside_a_step() {
                 initial_guess: guess,
                 ..Iteration::default()
             };
-            let mut stepper = CurvatureStepper::new(&shapes::nonconvex(400), flow, alpha, scheme, iteration).unwrap();
+            let mut stepper =
+                CurvatureStepper::new(&shapes::nonconvex(400), flow, alpha, scheme, iteration)
+                    .unwrap();
             let before = ALLOCATIONS.load(Ordering::SeqCst);
             let mut solves = 0;
             for _ in 0..50 {
                 solves += stepper.step(1e-6, &control).unwrap().solves;
             }
             let during = ALLOCATIONS.load(Ordering::SeqCst) - before;
-            assert_eq!(during, 0, "{scheme:?} {guess:?} allocated {during} times in 50 steps");
+            assert_eq!(
+                during, 0,
+                "{scheme:?} {guess:?} allocated {during} times in 50 steps"
+            );
             assert!(scheme == Scheme::Explicit || solves >= 50);
         }
     }

@@ -4,12 +4,18 @@
 use std::f64::consts::PI;
 
 use curveflow::{
-    evolve, shapes, Cause, ConditionPolicy, ConstantForce, Control, Curve, CurvatureFlow, CurvatureStepper,
-    Error, Iteration, NoObserver, Observer, Redistribution, RunOptions, Scheme, StepView, StopReason,
-    TangentialVelocity,
+    evolve, shapes, Cause, ConditionPolicy, ConstantForce, Control, CurvatureFlow,
+    CurvatureStepper, Curve, Error, Iteration, NoObserver, Observer, Redistribution, RunOptions,
+    Scheme, StepView, StopReason, TangentialVelocity,
 };
 
-fn stepper(curve: &Curve, eps: f64, force: f64, alpha: TangentialVelocity, scheme: Scheme) -> CurvatureStepper {
+fn stepper(
+    curve: &Curve,
+    eps: f64,
+    force: f64,
+    alpha: TangentialVelocity,
+    scheme: Scheme,
+) -> CurvatureStepper {
     let flow = CurvatureFlow {
         eps,
         force: Box::new(ConstantForce(force)),
@@ -23,8 +29,18 @@ fn a_shrinking_circle_collapses_at_its_extinction_time() {
     // The explicit scheme is left out: its stability limit Δt < h²/2 shrinks with the
     // circle, so it breaks down before extinction (a breakdown, tested below).
     let dt = 1e-3;
-    for scheme in [Scheme::SemiImplicit, Scheme::FullyImplicit, Scheme::HigherOrder] {
-        let mut s = stepper(&shapes::circle(64, 1.0), 1.0, 0.0, TangentialVelocity::None, scheme);
+    for scheme in [
+        Scheme::SemiImplicit,
+        Scheme::FullyImplicit,
+        Scheme::HigherOrder,
+    ] {
+        let mut s = stepper(
+            &shapes::circle(64, 1.0),
+            1.0,
+            0.0,
+            TangentialVelocity::None,
+            scheme,
+        );
         let sol = evolve(&mut s, &RunOptions::new(dt, 1.0), &mut NoObserver).unwrap();
         assert_eq!(sol.stop, Some(StopReason::Collapsed), "{scheme:?}");
         let t = *sol.times.last().unwrap();
@@ -58,18 +74,31 @@ fn the_area_law_holds_at_second_order_on_the_nonconvex_curve() {
     };
     let (coarse, fine) = (error(100, 1e-3), error(200, 5e-4));
     let order = (coarse / fine).log2();
-    assert!(coarse < 1e-2 && (1.7..2.5).contains(&order), "errors {coarse:e} {fine:e}, order {order}");
+    assert!(
+        coarse < 1e-2 && (1.7..2.5).contains(&order),
+        "errors {coarse:e} {fine:e}, order {order}"
+    );
 }
 
 #[test]
 fn saving_keeps_the_first_every_kth_and_the_last_state() {
-    let mut s = stepper(&shapes::circle(32, 1.0), 1.0, 0.0, TangentialVelocity::None, Scheme::SemiImplicit);
+    let mut s = stepper(
+        &shapes::circle(32, 1.0),
+        1.0,
+        0.0,
+        TangentialVelocity::None,
+        Scheme::SemiImplicit,
+    );
     let options = RunOptions {
         save_every: 4,
         ..RunOptions::new(0.01, 0.1)
     };
     let sol = evolve(&mut s, &options, &mut NoObserver).unwrap();
-    let times: Vec<f64> = sol.times.iter().map(|t| (t * 100.0).round() / 100.0).collect();
+    let times: Vec<f64> = sol
+        .times
+        .iter()
+        .map(|t| (t * 100.0).round() / 100.0)
+        .collect();
     assert_eq!(times, [0.0, 0.04, 0.08, 0.1]);
     assert_eq!(sol.stats.steps, 10);
     assert_eq!(sol.stats.step_solves, vec![1; 10]);
@@ -78,7 +107,13 @@ fn saving_keeps_the_first_every_kth_and_the_last_state() {
 
 #[test]
 fn the_last_step_is_shortened_to_land_on_t_end() {
-    let mut s = stepper(&shapes::circle(32, 1.0), 1.0, 0.0, TangentialVelocity::None, Scheme::HigherOrder);
+    let mut s = stepper(
+        &shapes::circle(32, 1.0),
+        1.0,
+        0.0,
+        TangentialVelocity::None,
+        Scheme::HigherOrder,
+    );
     let sol = evolve(&mut s, &RunOptions::new(0.03, 0.1), &mut NoObserver).unwrap();
     assert_eq!(sol.stats.steps, 4);
     assert_eq!(*sol.times.last().unwrap(), 0.1);
@@ -101,7 +136,13 @@ impl Observer for StopAt {
 
 #[test]
 fn an_observer_stops_the_run_and_the_state_is_saved() {
-    let mut s = stepper(&shapes::circle(32, 1.0), 1.0, 0.0, TangentialVelocity::None, Scheme::Explicit);
+    let mut s = stepper(
+        &shapes::circle(32, 1.0),
+        1.0,
+        0.0,
+        TangentialVelocity::None,
+        Scheme::Explicit,
+    );
     let options = RunOptions {
         save_every: 100,
         ..RunOptions::new(1e-3, 1.0)
@@ -115,14 +156,24 @@ fn an_observer_stops_the_run_and_the_state_is_saved() {
 #[test]
 fn an_unstable_explicit_run_breaks_down_and_keeps_its_last_good_state() {
     // Table 4.1's n = 160, Δt = 6.25e-3 row: far beyond the explicit stability limit h²/2.
-    let mut s = stepper(&shapes::circle(160, 1.0), 1.0, 0.0, TangentialVelocity::None, Scheme::Explicit);
+    let mut s = stepper(
+        &shapes::circle(160, 1.0),
+        1.0,
+        0.0,
+        TangentialVelocity::None,
+        Scheme::Explicit,
+    );
     let options = RunOptions {
         save_every: 1000,
         ..RunOptions::new(6.25e-3, 0.1)
     };
     match evolve(&mut s, &options, &mut NoObserver) {
         Err(Error::Breakdown(b)) => {
-            assert!(matches!(b.cause, Cause::NonFinite | Cause::NodesCrossed { .. }), "{:?}", b.cause);
+            assert!(
+                matches!(b.cause, Cause::NonFinite | Cause::NodesCrossed { .. }),
+                "{:?}",
+                b.cause
+            );
             assert!(b.time < 0.1 && b.step >= 1);
             let last = b.solution.times.last().unwrap();
             assert_eq!(*last, b.time);
@@ -136,7 +187,13 @@ fn an_unstable_explicit_run_breaks_down_and_keeps_its_last_good_state() {
 fn fast_rotation(policy: ConditionPolicy) -> Result<curveflow::Solution, Error> {
     // α = 30 on h ≈ 0.31 with ε = 0.1 violates (3.6) for Δt = 0.05; half of it passes.
     let curve = shapes::circle(20, 1.0);
-    let mut s = stepper(&curve, 0.1, 0.0, TangentialVelocity::Prescribed(vec![30.0; 20]), Scheme::SemiImplicit);
+    let mut s = stepper(
+        &curve,
+        0.1,
+        0.0,
+        TangentialVelocity::Prescribed(vec![30.0; 20]),
+        Scheme::SemiImplicit,
+    );
     let options = RunOptions {
         condition: policy,
         ..RunOptions::new(0.05, 0.2)
@@ -183,8 +240,19 @@ fn a_clockwise_curve_is_reoriented_by_the_caller_and_evolves_the_same() {
 
 #[test]
 fn bad_run_options_are_rejected_before_any_step() {
-    for (dt, t_end, name) in [(0.0, 1.0, "dt"), (-1.0, 1.0, "dt"), (f64::NAN, 1.0, "dt"), (0.1, -1.0, "t_end")] {
-        let mut s = stepper(&shapes::circle(16, 1.0), 1.0, 0.0, TangentialVelocity::None, Scheme::Explicit);
+    for (dt, t_end, name) in [
+        (0.0, 1.0, "dt"),
+        (-1.0, 1.0, "dt"),
+        (f64::NAN, 1.0, "dt"),
+        (0.1, -1.0, "t_end"),
+    ] {
+        let mut s = stepper(
+            &shapes::circle(16, 1.0),
+            1.0,
+            0.0,
+            TangentialVelocity::None,
+            Scheme::Explicit,
+        );
         match evolve(&mut s, &RunOptions::new(dt, t_end), &mut NoObserver) {
             Err(Error::InvalidParameter { name: got, .. }) => assert_eq!(got, name),
             other => panic!("{dt} {t_end}: {other:?}"),

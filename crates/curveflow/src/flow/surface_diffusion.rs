@@ -27,6 +27,7 @@ use crate::banded::{
 use crate::curve::Curve;
 use crate::error::{Cause, Error, Result};
 use crate::evolve::{StepControl, StepReport, Stepper};
+use crate::flow::curvature_force::cyclic_next;
 use crate::geometry;
 use crate::redistribution::{tangential_velocity, Redistribution, SegmentData};
 
@@ -75,8 +76,8 @@ pub struct SurfaceDiffusionOptions {
 }
 
 impl Default for SurfaceDiffusionOptions {
-    /// Asymptotically uniform redistribution ε1 = 1, κ1 = 1 (the paper's Table 5.4 column
-    /// it recommends) and the direct solver.
+    /// Asymptotically uniform redistribution ε1 = 1, κ1 = 1 (the AU column of Table 5.4,
+    /// the paper's recommendation) and the direct solver.
     fn default() -> Self {
         Self {
             redistribution: Redistribution::with_relaxation(1.0),
@@ -129,8 +130,10 @@ pub fn fourth_order_operator(weight: &[f64], mass: &[f64], m: &mut Pentadiagonal
 ///
 /// A step fails, leaving the state untouched, when a value becomes non-finite, a system
 /// is singular, Gauss–Seidel does not converge within its cap ([`Cause::NotConverged`],
-/// `iterations` counting sweeps), or `min r / max r` falls below [`MIN_SPACING_RATIO`]
-/// ([`Cause::Degenerate`]). The diagonal-dominance policy of the loop does not apply:
+/// `iterations` counting sweeps), `min r / max r` falls below [`MIN_SPACING_RATIO`]
+/// ([`Cause::Degenerate`]), or the curve shrinks below what its conserved area allows
+/// (`L² < 2π|A⁰|`, also [`Cause::Degenerate`]; see [`Stepper::is_collapsing`] for the
+/// curves that may vanish). The diagonal-dominance policy of the loop does not apply:
 /// fourth-order systems are never diagonally dominant.
 pub struct SurfaceDiffusionStepper {
     redistribution: Redistribution,
@@ -306,7 +309,8 @@ impl SurfaceDiffusionStepper {
         self.rotation_index
     }
 
-    /// Tangential velocity α at the nodes used by the last step (zero before the first).
+    /// Tangential velocity α at the nodes of the last step attempted (zero before the
+    /// first).
     pub fn tangential_velocity(&self) -> &[f64] {
         &self.alpha
     }
@@ -346,7 +350,7 @@ impl SurfaceDiffusionStepper {
         let n = self.r.len();
         let (r, k) = (&self.r, &self.k);
         for i in 0..n {
-            self.q_old[i] = 0.5 * (r[i] + r[(i + 1) % n]);
+            self.q_old[i] = 0.5 * (r[i] + r[cyclic_next(i, n)]);
         }
         let q = &self.q_old;
         let mut im1 = n - 1;
@@ -414,7 +418,7 @@ impl SurfaceDiffusionStepper {
             )));
         }
         for i in 0..n {
-            self.next_q[i] = 0.5 * (self.next_r[i] + self.next_r[(i + 1) % n]);
+            self.next_q[i] = 0.5 * (self.next_r[i] + self.next_r[cyclic_next(i, n)]);
         }
         Ok(())
     }
@@ -426,6 +430,8 @@ impl SurfaceDiffusionStepper {
             self.weight[i] = 1.0 / self.next_q[i];
             self.mass[i] = 1.0 / self.next_r[i];
         }
+        // r_i ∂s⁴ (its b_i has the first term 1/(r_i q_i q_{i−1}) of NOTES item 3), the
+        // central −∂s(αk), and the reaction −k(kβ − ∂sα) with the old r, k, β: (4.2).
         fourth_order_operator(&self.weight, &self.mass, &mut self.matrix);
         let m = &mut self.matrix;
         let mut im1 = n - 1;
@@ -477,7 +483,7 @@ impl SurfaceDiffusionStepper {
     fn position_step(&mut self, dt: f64) -> std::result::Result<u32, Cause> {
         let n = self.r.len();
         for i in 0..n {
-            self.weight[i] = 1.0 / self.next_r[(i + 1) % n];
+            self.weight[i] = 1.0 / self.next_r[cyclic_next(i, n)];
             self.mass[i] = 1.0 / self.next_q[i];
         }
         fourth_order_operator(&self.weight, &self.mass, &mut self.matrix);

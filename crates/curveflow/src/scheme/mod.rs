@@ -386,7 +386,8 @@ impl CurvatureStepper {
     /// Whether a step of `dt` continues the run of equal steps that extrapolation needs.
     /// The loop's steps are differences of rounded times, so they agree only to round-off.
     fn continues_with(&self, dt: f64) -> bool {
-        self.last_dt.is_some_and(|last| (last - dt).abs() <= 1e-9 * dt)
+        self.last_dt
+            .is_some_and(|last| (last - dt).abs() <= 1e-9 * dt)
     }
 }
 
