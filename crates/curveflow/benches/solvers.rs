@@ -1,14 +1,13 @@
 //! Paper 1 benchmarks, all ns per node so that linear cost shows as a flat line:
 //! (a) the bare cyclic tridiagonal solve with two right-hand sides, the floor of every
-//! implicit step; (b) one higher-order iteration (geometry, α, assembly, solve), measured
-//! as a whole higher-order step divided by its linear solves, which also charges the
-//! per-step work (explicit half, commit) to the iterations.
+//! implicit step; (b) one higher-order iteration (geometry, α, assembly, solve); and whole
+//! higher-order steps per linear solve, which also charge the per-step work to the solves.
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use curveflow::{
-    banded::CyclicTridiagonal, shapes, ConstantForce, CurvatureFlow, CurvatureStepper,
+    banded::CyclicTridiagonal, shapes, Cause, ConstantForce, CurvatureFlow, CurvatureStepper,
     InitialGuess, Iteration, Redistribution, Scheme, StepControl, Stepper, TangentialVelocity,
 };
 
@@ -40,6 +39,70 @@ fn tridiagonal(c: &mut Criterion) {
     group.finish();
 }
 
+/// A higher-order step on the Table 4.14 curve whose iterations stop only at `solves`
+/// linear solves (the smallest tolerance; the step then fails and leaves the state as it
+/// was) or once the length stops changing at all; returns the solves made.
+fn forced_step(n: usize, solves: usize) -> impl FnMut() -> u32 {
+    let flow = CurvatureFlow {
+        eps: 1.0,
+        force: Box::new(ConstantForce(10.0)),
+    };
+    let alpha = TangentialVelocity::Redistribution(Redistribution::with_relaxation(1.0));
+    let iteration = Iteration {
+        tol: f64::MIN_POSITIVE,
+        max_iter: solves,
+        initial_guess: InitialGuess::Previous,
+    };
+    let mut stepper = CurvatureStepper::new(
+        &shapes::nonconvex(n),
+        flow,
+        alpha,
+        Scheme::HigherOrder,
+        iteration,
+    )
+    .unwrap();
+    let control = StepControl::counting();
+    move || match black_box(stepper.step(1.25e-5, &control)) {
+        Ok(report) => report.solves,
+        Err(Cause::NotConverged { iterations, .. }) => iterations as u32,
+        Err(other) => panic!("{other}"),
+    }
+}
+
+/// (b) One higher-order iteration: the time difference of steps forced to 12 and to 4
+/// solves over the difference of their solves, so that the per-step work cancels.
+fn higher_order_iteration(c: &mut Criterion) {
+    let mut group = c.benchmark_group("higher_order_iteration");
+    group
+        .measurement_time(Duration::from_secs(2))
+        .sample_size(10);
+    for n in SIZES {
+        group.throughput(Throughput::Elements(n as u64));
+        group.bench_function(BenchmarkId::from_parameter(n), |b| {
+            let (mut long, mut short) = (forced_step(n, 12), forced_step(n, 4));
+            b.iter_custom(|iters| {
+                let (mut long_solves, mut short_solves) = (0, 0);
+                let start = std::time::Instant::now();
+                for _ in 0..iters {
+                    long_solves += long();
+                }
+                let long_time = start.elapsed();
+                let start = std::time::Instant::now();
+                for _ in 0..iters {
+                    short_solves += short();
+                }
+                let extra = f64::from((long_solves - short_solves).max(1));
+                long_time
+                    .saturating_sub(start.elapsed())
+                    .mul_f64(iters as f64 / extra)
+            })
+        });
+    }
+    group.finish();
+}
+
+/// (c) in Rust: whole higher-order steps of the gold run per linear solve, with the paper's
+/// first iterate and the extrapolated one.
 fn higher_order_step(c: &mut Criterion) {
     let mut group = c.benchmark_group("higher_order_step_per_solve");
     group
@@ -71,10 +134,9 @@ fn higher_order_step(c: &mut Criterion) {
                     let mut solves = 0;
                     let start = std::time::Instant::now();
                     for _ in 0..iters {
-                        solves += stepper.step(1e-6, &control).unwrap().solves;
+                        solves += stepper.step(1.25e-5, &control).unwrap().solves;
                     }
-                    // Report time per linear solve: the per-iteration cost.
-                    start.elapsed().mul_f64(iters as f64 / solves as f64)
+                    start.elapsed().mul_f64(iters as f64 / f64::from(solves))
                 })
             });
         }
@@ -82,5 +144,10 @@ fn higher_order_step(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, tridiagonal, higher_order_step);
+criterion_group!(
+    benches,
+    tridiagonal,
+    higher_order_iteration,
+    higher_order_step
+);
 criterion_main!(benches);

@@ -31,6 +31,7 @@ mod evolve;
 pub mod flow;
 mod force;
 pub mod geometry;
+mod numeric;
 mod redistribution;
 mod scheme;
 pub mod shapes;

@@ -1,6 +1,7 @@
 //! Tangential velocity α: how nodes slide along the curve without changing its shape.
 
 use crate::error::{Error, Result};
+use crate::numeric;
 
 /// Weights of the Mikula–Ševčovič tangential velocity, paper 2 (4.1):
 /// `∂s α = ε1 (kβ − ⟨kβ⟩) + ω (L/g − 1) + ε2 ∂s² ln g`, `ω = κ1 + κ2 ⟨kβ⟩`,
@@ -124,33 +125,26 @@ pub struct SegmentData<'a> {
 /// The increments sum to zero over the curve, so the cumulative sum closes up at node n.
 pub fn tangential_velocity(w: &Redistribution, s: &SegmentData<'_>, alpha: &mut [f64]) {
     let n = s.len.len();
-    let total: f64 = s.len.iter().sum();
-    let mean_kb = s
-        .len
-        .iter()
-        .zip(s.curvature)
-        .zip(s.beta_inner)
-        .map(|((r, k), b)| r * k * b)
-        .sum::<f64>()
-        / total;
+    let (r, k, beta) = (&s.len[..n], &s.curvature[..n], &s.beta_inner[..n]);
+    let total = numeric::sum(n, |i| r[i]);
+    let mean_kb = numeric::sum(n, |i| r[i] * k[i] * beta[i]) / total;
     let omega = w.kappa1 + w.kappa2 * mean_kb;
     let mean_len = total / n as f64;
+    // The increments first (independent, so the loop vectorises), then their running sum.
     alpha[0] = 0.0;
-    let mut acc = 0.0;
     for i in 1..n {
-        let r = s.len[i];
-        let mut inc =
-            w.eps1 * r * (s.curvature[i] * s.beta_inner[i] - mean_kb) + omega * (mean_len - r);
-        if w.eps2 != 0.0 {
-            let ip1 = (i + 1) % n;
-            let q_right = 0.5 * (r + s.len[ip1]);
-            let q_left = 0.5 * (s.len[i - 1] + r);
-            inc +=
-                w.eps2 * ((s.eta[ip1] - s.eta[i]) / q_right - (s.eta[i] - s.eta[i - 1]) / q_left);
-        }
-        acc += inc;
-        alpha[i] = acc;
+        alpha[i] = w.eps1 * r[i] * (k[i] * beta[i] - mean_kb) + omega * (mean_len - r[i]);
     }
+    if w.eps2 != 0.0 {
+        let eta = &s.eta[..n];
+        for i in 1..n {
+            let ip1 = if i + 1 == n { 0 } else { i + 1 };
+            let q_right = 0.5 * (r[i] + r[ip1]);
+            let q_left = 0.5 * (r[i - 1] + r[i]);
+            alpha[i] += w.eps2 * ((eta[ip1] - eta[i]) / q_right - (eta[i] - eta[i - 1]) / q_left);
+        }
+    }
+    numeric::prefix_sum(alpha);
 }
 
 #[cfg(test)]

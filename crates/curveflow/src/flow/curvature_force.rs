@@ -9,6 +9,7 @@
 use crate::error::{Cause, Error, Result};
 use crate::force::DrivingForce;
 use crate::geometry;
+use crate::numeric;
 use crate::redistribution::{tangential_velocity, SegmentData, TangentialVelocity};
 
 /// β = −εk + f with ε ≥ 0 and a driving force.
@@ -109,13 +110,12 @@ impl Frame {
         let n = x.len();
         geometry::segments(x, y, &mut self.dx, &mut self.dy, &mut self.h);
         // A NaN anywhere in the nodes shows up in h too, so no separate finiteness pass.
-        let mut length = 0.0;
         let mut valid = true;
         for (inv, &h) in self.inv_h.iter_mut().zip(&self.h) {
             valid &= h > 0.0 && h < f64::INFINITY;
-            length += h;
             *inv = 1.0 / h;
         }
+        let length = numeric::sum(n, |i| self.h[i]);
         if !valid {
             let i = self
                 .h
