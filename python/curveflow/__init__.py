@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from importlib.metadata import PackageNotFoundError, version
 
-from curveflow import diagnostics, shapes
+from curveflow import diagnostics, io, plot, shapes
 from curveflow.curve import Curve
 from curveflow.errors import (
     BreakdownError,
@@ -30,6 +30,7 @@ from curveflow.errors import (
 from curveflow.evolve import SCHEMES, evolve
 from curveflow.fields import ScalarField, VectorField
 from curveflow.flows import CurvatureFlow, SurfaceDiffusion
+from curveflow.io import CurveFileError, read_curve
 from curveflow.redistribution import Redistribution, TangentialVelocity
 from curveflow.solution import Solution, Stats, StepInfo, StopReason
 
@@ -44,6 +45,7 @@ __all__ = [
     "ConvergenceError",
     "CurvatureFlow",
     "Curve",
+    "CurveFileError",
     "CurveflowError",
     "FieldError",
     "ForceError",
@@ -64,5 +66,8 @@ __all__ = [
     "__version__",
     "diagnostics",
     "evolve",
+    "io",
+    "plot",
+    "read_curve",
     "shapes",
 ]
