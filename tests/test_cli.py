@@ -288,20 +288,12 @@ def test_bad_input_exits_2_naming_the_problem(tmp_path: Path, case: str) -> None
             "run.toml:3: unknown table or key 'solvr' at the top level; did you mean \"solver\"?",
         ),
         ('[curve]\nshape = "circle"\nfile = "c.csv"\n', "give either shape or file, not both"),
-        (
-            '[curve]\nshape = "circle"\n[solver]\ndt = 1e-3\nt_end = 1\n[flow]\nkind = "surface-diffusion"\n',
-            None,
-        ),
     ],
-    ids=["missing", "syntax", "misplaced-key", "misspelt-table", "shape-and-file", "surface-diffusion"],
+    ids=["missing", "syntax", "misplaced-key", "misspelt-table", "shape-and-file"],
 )
-def test_bad_run_files(tmp_path: Path, content: str | None, message: str | None) -> None:
+def test_bad_run_files(tmp_path: Path, content: str | None, message: str) -> None:
     if content is not None:
         run_file(tmp_path, content)
-    if message is None:
-        if hasattr(cf, "SurfaceDiffusion"):
-            pytest.skip("the surface-diffusion flow exists")
-        message = '[flow] kind = "surface-diffusion": this flow needs curveflow.SurfaceDiffusion'
     result = curveflow("run", tmp_path / "run.toml", cwd=tmp_path)
     assert result.returncode == 2, (result.stdout, result.stderr)
     assert message in result.stderr
@@ -353,10 +345,6 @@ def test_example_scripts_run_headless(tmp_path: Path, script: Path) -> None:
 
 @pytest.mark.parametrize("path", sorted(EXAMPLES.glob("paper*/*.toml")), ids=lambda p: p.name)
 def test_example_run_files_resolve(path: Path, tmp_path: Path) -> None:
-    if "surface-diffusion" in path.read_text() and not hasattr(cf, "SurfaceDiffusion"):
-        with pytest.raises(runfile.RunFileError, match=r"needs curveflow\.SurfaceDiffusion"):
-            runfile.load(path)
-        return
     dt = runfile.load(path).sections["solver"]["dt"]
     spec = runfile.load(path, [f"solver.t_end={2 * dt!r}", "output.formats=['csv']"], out=str(tmp_path))
     result = runfile.execute(spec)
@@ -409,3 +397,48 @@ def test_progress_bar_on_a_terminal_and_quiet(tmp_path: Path) -> None:
     status, stderr = run_in_terminal([*args, "--set", "solver.dt=1e-5", "--quiet"], tmp_path)
     assert status == 0, stderr
     assert "steps/s" not in stderr
+
+
+@pytest.mark.parametrize("path", sorted((EXAMPLES / "paper2").glob("table-*.toml")), ids=lambda p: p.name)
+def test_paper2_table_run_files_run(path: Path, tmp_path: Path) -> None:
+    """The surface-diffusion run files of Tables 5.1-5.3 run to t = 2, saving the tables' times."""
+    result = curveflow("run", path, "--set", "output.formats=['csv']", "--out", tmp_path, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "stopped: t_end" in result.stdout
+    table = np.genfromtxt(tmp_path / f"{path.stem}.csv", delimiter=",", names=True)
+    np.testing.assert_allclose(table["time"], np.linspace(0.0, 2.0, 11), atol=1e-12)
+
+
+def test_surface_diffusion_solver_options_belong_in_flow(tmp_path: Path) -> None:
+    text = '[curve]\nshape = "circle"\n[flow]\nkind = "surface-diffusion"\n'
+    text += "[solver]\ndt = 1e-3\nt_end = 1\ntol = 1e-9\n"
+    result = curveflow("run", run_file(tmp_path, text), cwd=tmp_path)
+    assert result.returncode == 2, (result.stdout, result.stderr)
+    assert "unknown key [solver] tol" in result.stderr
+    assert 'with [flow] kind = "surface-diffusion", whose own options are in [flow]' in result.stderr
+
+
+def test_figures_writes_a_paper_figure(tmp_path: Path) -> None:
+    """Figure 5.1 (two runs of 2000 steps) into the default folder; bad requests exit 2 naming the problem."""
+    result = curveflow("figures", "mikula-sevcovic-2005", "--figure", "5.1", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    picture = tmp_path / "curveflow-out" / "figures" / "figure-5.1.png"
+    assert str(picture) in result.stdout
+    assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    (tmp_path / "a-file").write_text("not a folder")
+    for args, message in [
+        (
+            ["--figure", "5.9"],
+            "unknown figure '5.9' of 'mikula-sevcovic-2005': choose one of 5.1, 5.2, 5.3, 5.4",
+        ),
+        (["--figure", "5.1", "--out", "a-file/sub"], "cannot write the figures to a-file/sub"),
+    ]:
+        bad = curveflow("figures", "mikula-sevcovic-2005", *args, cwd=tmp_path)
+        assert bad.returncode == 2, (bad.stdout, bad.stderr)
+        assert message in bad.stderr and "Traceback" not in bad.stderr
+    no_figures = curveflow("figures", "balazovjech-mikula-2011", cwd=tmp_path)
+    assert no_figures.returncode == 2
+    assert "'balazovjech-mikula-2011' has no figures to regenerate" in no_figures.stderr
+    unknown = curveflow("figures", "mikula-sevcovic-2004", cwd=tmp_path)
+    assert unknown.returncode == 2
+    assert 'did you mean "mikula-sevcovic-2005"' in unknown.stderr

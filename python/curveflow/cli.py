@@ -5,6 +5,7 @@
     curveflow demo [--out DIR]            the nonconvex curve driven by f = 10 (paper 1, Table 4.14)
     curveflow run RUN.toml [--set K=V]... [--out DIR] [--dry-run]
     curveflow reproduce PAPER [--table T] [--fast]
+    curveflow figures PAPER [--figure F] [--out DIR]
     curveflow shapes
     curveflow --version
 
@@ -206,6 +207,32 @@ def _reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _figures(args: argparse.Namespace) -> int:
+    try:
+        from curveflow import papers
+
+        figures = papers.figures
+        known = list(papers.PAPERS)
+    except (ImportError, AttributeError):
+        print(
+            "curveflow: error: this installation has no paper reproductions (curveflow.papers)",
+            file=sys.stderr,
+        )
+        return 2
+    if args.paper not in known:
+        print(
+            f"curveflow: error: unknown paper {args.paper!r}{runfile.did_you_mean(args.paper, known)} "
+            f"(known: {', '.join(known)})",
+            file=sys.stderr,
+        )
+        return 2
+    started = time.perf_counter()
+    paths = figures(args.paper, args.figure, out=args.out)
+    print(f"wrote ({time.perf_counter() - started:.1f} s):")
+    print("\n".join(f"  {path.resolve()}" for path in paths))
+    return 0
+
+
 def _shapes(args: argparse.Namespace) -> int:
     print("Built-in shapes; in a run file: [curve] shape = NAME, n = NODES and the parameters.")
     print("In Python: curveflow.shapes.by_name(NAME, n, **parameters).\n")
@@ -256,8 +283,23 @@ def _parser() -> argparse.ArgumentParser:
     )
     rep.add_argument("paper", metavar="PAPER", help="the paper's key (see curveflow.papers.PAPERS)")
     rep.add_argument("--table", metavar="T", help="one table, e.g. 4.13 (default: all)")
-    rep.add_argument("--fast", action="store_true", help="only the cheap rows of each table")
+    rep.add_argument(
+        "--fast",
+        action="store_true",
+        help="the quick version of each table (paper 1: its cheap rows; paper 2: direct solves)",
+    )
     rep.set_defaults(command=_reproduce)
+
+    fig = commands.add_parser("figures", help="regenerate a paper's figures as PNG files")
+    fig.add_argument("paper", metavar="PAPER", help="the paper's key (see curveflow.papers.PAPERS)")
+    fig.add_argument("--figure", metavar="F", help="one figure, e.g. 5.3 (default: all)")
+    fig.add_argument(
+        "--out",
+        metavar="DIR",
+        default=os.path.join("curveflow-out", "figures"),
+        help="output folder (default: %(default)s)",
+    )
+    fig.set_defaults(command=_figures)
 
     shapes = commands.add_parser("shapes", help="list the built-in shapes and their parameters")
     shapes.set_defaults(command=_shapes)

@@ -116,8 +116,10 @@ class Curve:
 
     @property
     def is_counter_clockwise(self) -> bool:
-        """Whether the nodes run counter-clockwise (curveflow's convention)."""
-        return self.polygon_area >= 0.0
+        """Whether the nodes run counter-clockwise (curveflow's convention); a curve whose
+        signed area vanishes to round-off (a figure-eight) counts as counter-clockwise."""
+        length, area, _ = self._measures()
+        return area >= -1e-12 * length * length
 
     @property
     def segment_lengths(self) -> FloatArray:

@@ -15,6 +15,7 @@ functions are also reached as :meth:`Solution.plot <curveflow.Solution.plot>`,
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -38,6 +39,7 @@ __all__ = [
     "plot_solution",
     "snapshot_indices",
     "write_diagnostics",
+    "write_panels",
     "write_snapshots",
 ]
 
@@ -268,5 +270,48 @@ def write_diagnostics(sol: Solution, path: str | Path, *, dpi: int = 150) -> Pat
     """Saves :func:`plot_diagnostics` to an image file."""
     fig = _figure((9.0, 6.0))
     plot_diagnostics(sol, fig)
+    fig.savefig(path, dpi=dpi)
+    return Path(path)
+
+
+Panel = tuple[str, Sequence[tuple["Curve", str]]]
+"""One panel of :func:`write_panels`: its title and its curves, each with a legend label."""
+
+
+def write_panels(
+    panels: Sequence[Panel],
+    path: str | Path,
+    *,
+    columns: int = 3,
+    title: str = "",
+    panel_size: float = 3.4,
+    dpi: int = 150,
+) -> Path:
+    """Saves a grid of panels, a paper's figure: each panel draws its curves with :func:`plot_curve` (nodes
+    marked, axes equal) under its own title; a panel of several curves gets a legend below it.
+
+    >>> import tempfile, curveflow as cf
+    >>> c = cf.shapes.ellipse(16)
+    >>> panels = [("t = 0", [(c, "")]), ("both", [(c, "a"), (c.reversed(), "b")])]
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     write_panels(panels, f"{folder}/p.png").name
+    'p.png'
+    """
+    if not panels:
+        raise InvalidParameterError("write_panels needs at least one panel")
+    columns = max(1, min(int(columns), len(panels)))
+    rows = math.ceil(len(panels) / columns)
+    fig = _figure((panel_size * columns, panel_size * rows + (0.4 if title else 0.0)))
+    for k, (heading, curves) in enumerate(panels):
+        ax = fig.add_subplot(rows, columns, k + 1)
+        for j, (curve, label) in enumerate(curves):
+            plot_curve(curve, ax, color=f"C{j}", label=label or None)
+        ax.set_title(heading, fontsize="medium")
+        if len(curves) > 1:
+            ax.legend(
+                loc="upper center", bbox_to_anchor=(0.5, -0.2), ncols=2, frameon=False, fontsize="small"
+            )
+    if title:
+        fig.suptitle(title, fontsize="medium")
     fig.savefig(path, dpi=dpi)
     return Path(path)

@@ -686,6 +686,12 @@ def _resolve_solver(table: _Table, flow_kind: str) -> dict[str, Any]:
         "dt": table.get("dt", _number(0.0, strict=True)),
         "t_end": table.get("t_end", _number(0.0)),
         "save_every": table.get("save_every", _integer(1), d["save_every"]),
+    }
+    if flow_kind != "curvature":
+        # The iterations below belong to the curvature schemes; another flow has its own options in [flow].
+        table.finish(f" with [flow] kind = {_toml_value(flow_kind)}, whose own options are in [flow]")
+        return out
+    out |= {
         "tol": table.get("tol", _number(0.0, strict=True), d["tol"]),
         "max_iter": table.get("max_iter", _integer(1), d["max_iter"]),
         "initial_guess": table.get("initial_guess", _string(), d["initial_guess"]),

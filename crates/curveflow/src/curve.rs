@@ -80,10 +80,12 @@ impl Curve {
         (self.x, self.y)
     }
 
-    /// Whether the nodes run counter-clockwise (positive signed area). A curve with zero
-    /// signed area, such as a symmetric figure-eight, counts as counter-clockwise.
+    /// Whether the nodes run counter-clockwise (positive signed area). A curve whose signed
+    /// area vanishes to round-off (`|A| ≤ 1e-12 L²`), such as a symmetric figure-eight, has
+    /// no orientation and counts as counter-clockwise, so it is never reversed.
     pub fn is_counter_clockwise(&self) -> bool {
-        geometry::polygon_area(&self.x, &self.y) >= 0.0
+        let length = geometry::length(&self.x, &self.y);
+        geometry::polygon_area(&self.x, &self.y) >= -1e-12 * length * length
     }
 
     /// The same polygon traversed the other way, keeping node 0 in place so that node
@@ -142,5 +144,12 @@ mod tests {
         let (back, flipped) = r.into_counter_clockwise();
         assert!(flipped);
         assert_eq!(back, c);
+    }
+
+    #[test]
+    fn a_figure_eight_has_no_orientation_to_fix() {
+        // Its signed area is zero up to round-off, of either sign.
+        let eight = crate::shapes::figure_eight(100, 1.35);
+        assert!(eight.is_counter_clockwise() && eight.reversed().is_counter_clockwise());
     }
 }

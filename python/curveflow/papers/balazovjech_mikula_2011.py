@@ -28,7 +28,8 @@ import numpy as np
 import numpy.typing as npt
 
 import curveflow as cf
-from curveflow.papers.balazovjech_mikula_2011_data import TABLES, PrintedTable
+from curveflow.papers._common import as_float, format_comparison
+from curveflow.papers.balazovjech_mikula_2011_data import TABLES
 
 __all__ = [
     "AREA_AMPLITUDE",
@@ -250,13 +251,6 @@ def _is_key(column: str) -> bool:
     return column in ("n", "dt") or column.endswith("_dt")
 
 
-def _as_float(value: object) -> float | None:
-    """A number cell as a float; ``None`` for an empty cell, a :class:`Crash` or a word ("crash")."""
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        return float(value)
-    return None
-
-
 def _rows(
     number: str,
     rows: Sequence[int] | None,
@@ -276,8 +270,8 @@ def _rows(
                 row.append(ours[column])
             elif column.endswith("_eoc"):
                 above = previous.get(index - 1)
-                coarse = _as_float(above[c - 1]) if above is not None else None
-                fine = _as_float(row[c - 1])
+                coarse = as_float(above[c - 1]) if above is not None else None
+                fine = as_float(row[c - 1])
                 row.append(None if coarse is None or fine is None else cf.diagnostics.eoc(coarse, fine))
             elif _is_key(column):
                 key = printed.rows[index][c]
@@ -505,7 +499,7 @@ def table_4_14(rows: Sequence[int] | None = None, *, full: bool = True) -> list[
 
     def cells(index: int, printed: tuple[object, ...]) -> dict[str, Cell]:
         out: dict[str, Cell] = {}
-        higher_order_dt = _as_float(printed[3])
+        higher_order_dt = as_float(printed[3])
         assert higher_order_dt is not None
         dts = {"semi_implicit": 3.125e-6 / 2**index, "higher_order": higher_order_dt}
         for prefix, dt in dts.items():
@@ -557,56 +551,7 @@ def _format_cell(value: object, column: str) -> str:
     return str(value)
 
 
-def _ratio(ours: object, paper: object) -> str:
-    a, b = _as_float(ours), _as_float(paper)
-    return "" if a is None or not b else f"{a / b:.8g}"
-
-
-def _matching_row(printed: PrintedTable, ours: Row) -> tuple[object, ...]:
-    """The printed row with the same first key (Table 4.14: the printed Δt is rounded to 7 digits)."""
-    key = _as_float(ours[0])
-    for row in printed.rows:
-        paper_key = _as_float(row[0])
-        if key is not None and paper_key is not None and math.isclose(paper_key, key, rel_tol=1e-6):
-            return row
-    raise KeyError(f"Table {printed.number} has no row with {printed.columns[0]} = {ours[0]}")
-
-
-def _keys_before(columns: Sequence[str], c: int) -> list[int]:
-    """The run of key columns ending nearest before column ``c`` (``n, dt``; Table 4.14: that scheme's dt)."""
-    last = max(k for k in range(c) if _is_key(columns[k]))
-    first = last
-    while first > 0 and _is_key(columns[first - 1]):
-        first -= 1
-    return list(range(first, last + 1))
-
-
 def format_table(number: str, ours_rows: Sequence[Row]) -> str:
     """Our rows of Table ``number`` beside the printed ones: one block per value column (an error and the
     EOC beside it share a block), each with the paper's value, ours and the ratio ours/paper."""
-    printed = TABLES[number]
-    width = 16
-    lines = [f"Table {number}. {printed.caption}"]
-    columns = printed.columns
-    blocks: list[list[int]] = []
-    for c, column in enumerate(columns):
-        if _is_key(column):
-            continue
-        if column.endswith("_eoc") and blocks and blocks[-1][-1] == c - 1:
-            blocks[-1].append(c)
-        else:
-            blocks.append([c])
-    for block in blocks:
-        own_keys = _keys_before(columns, block[0])
-        header = [columns[k] for k in own_keys]
-        for c in block:
-            header += ["paper EOC" if columns[c].endswith("_eoc") else "paper", "ours", "ours/paper"]
-        lines += ["", " | ".join(columns[c] for c in block), "  ".join(h.rjust(width) for h in header)]
-        for ours in ours_rows:
-            paper = _matching_row(printed, ours)
-            cells = [_format_cell(ours[k], columns[k]) for k in own_keys]
-            for c in block:
-                cells += [_format_cell(paper[c], columns[c]), _format_cell(ours[c], columns[c])]
-                cells.append(_ratio(ours[c], paper[c]))
-            lines.append("  ".join(cell.rjust(width) for cell in cells))
-    return "\n".join(lines)
+    return format_comparison(TABLES[number], ours_rows, is_key=_is_key, format_cell=_format_cell)
