@@ -184,50 +184,37 @@ def _run(args: argparse.Namespace) -> int:
     return _execute(spec, args.quiet)
 
 
-def _reproduce(args: argparse.Namespace) -> int:
-    try:
-        from curveflow import papers
+def _unknown_paper(name: str) -> bool:
+    """Reports an unknown paper name (exit status 2 follows) and says whether it was one."""
+    from curveflow import papers
 
-        reproduce = papers.reproduce
-        known = list(papers.PAPERS)
-    except (ImportError, AttributeError):
-        print(
-            "curveflow: error: this installation has no paper reproductions (curveflow.papers)",
-            file=sys.stderr,
-        )
+    known = list(papers.PAPERS)
+    if name in known:
+        return False
+    print(
+        f"curveflow: error: unknown paper {name!r}{runfile.did_you_mean(name, known)} "
+        f"(known: {', '.join(known)})",
+        file=sys.stderr,
+    )
+    return True
+
+
+def _reproduce(args: argparse.Namespace) -> int:
+    from curveflow import papers
+
+    if _unknown_paper(args.paper):
         return 2
-    if args.paper not in known:
-        print(
-            f"curveflow: error: unknown paper {args.paper!r}{runfile.did_you_mean(args.paper, known)} "
-            f"(known: {', '.join(known)})",
-            file=sys.stderr,
-        )
-        return 2
-    print(reproduce(args.paper, args.table, full=not args.fast))
+    print(papers.reproduce(args.paper, args.table, full=not args.fast))
     return 0
 
 
 def _figures(args: argparse.Namespace) -> int:
-    try:
-        from curveflow import papers
+    from curveflow import papers
 
-        figures = papers.figures
-        known = list(papers.PAPERS)
-    except (ImportError, AttributeError):
-        print(
-            "curveflow: error: this installation has no paper reproductions (curveflow.papers)",
-            file=sys.stderr,
-        )
-        return 2
-    if args.paper not in known:
-        print(
-            f"curveflow: error: unknown paper {args.paper!r}{runfile.did_you_mean(args.paper, known)} "
-            f"(known: {', '.join(known)})",
-            file=sys.stderr,
-        )
+    if _unknown_paper(args.paper):
         return 2
     started = time.perf_counter()
-    paths = figures(args.paper, args.figure, out=args.out)
+    paths = papers.figures(args.paper, args.figure, out=args.out)
     print(f"wrote ({time.perf_counter() - started:.1f} s):")
     print("\n".join(f"  {path.resolve()}" for path in paths))
     return 0
