@@ -9,11 +9,10 @@ pub fn segments(x: &[f64], y: &[f64], dx: &mut [f64], dy: &mut [f64], h: &mut [f
     let n = x.len();
     dx[0] = x[0] - x[n - 1];
     dy[0] = y[0] - y[n - 1];
+    h[0] = (dx[0] * dx[0] + dy[0] * dy[0]).sqrt();
     for i in 1..n {
         dx[i] = x[i] - x[i - 1];
         dy[i] = y[i] - y[i - 1];
-    }
-    for i in 0..n {
         h[i] = (dx[i] * dx[i] + dy[i] * dy[i]).sqrt();
     }
 }
@@ -211,15 +210,22 @@ fn turning_angle_or_nan(ax: f64, ay: f64, bx: f64, by: f64, norms: f64) -> f64 {
 /// `n_i = ((y_{i+1} - y_{i-1}) / 2, (x_{i-1} - x_{i+1}) / 2)` for counter-clockwise nodes
 /// (NOTES item 1: the printed formula has the opposite sign and points inward).
 pub fn node_normals(x: &[f64], y: &[f64], nx: &mut [f64], ny: &mut [f64]) {
+    scaled_node_normals(x, y, 1.0, nx, ny);
+}
+
+/// `scale` times [`node_normals`], in one pass (a constant force times the normals is the
+/// whole force term of (2.1)).
+pub fn scaled_node_normals(x: &[f64], y: &[f64], scale: f64, nx: &mut [f64], ny: &mut [f64]) {
     let n = x.len();
-    nx[0] = 0.5 * (y[1] - y[n - 1]);
-    ny[0] = 0.5 * (x[n - 1] - x[1]);
+    let s = 0.5 * scale;
+    nx[0] = s * (y[1] - y[n - 1]);
+    ny[0] = s * (x[n - 1] - x[1]);
     for i in 1..n - 1 {
-        nx[i] = 0.5 * (y[i + 1] - y[i - 1]);
-        ny[i] = 0.5 * (x[i - 1] - x[i + 1]);
+        nx[i] = s * (y[i + 1] - y[i - 1]);
+        ny[i] = s * (x[i - 1] - x[i + 1]);
     }
-    nx[n - 1] = 0.5 * (y[0] - y[n - 2]);
-    ny[n - 1] = 0.5 * (x[n - 2] - x[0]);
+    nx[n - 1] = s * (y[0] - y[n - 2]);
+    ny[n - 1] = s * (x[n - 2] - x[0]);
 }
 
 /// Ratio of the shortest to the longest segment: 1 for uniform spacing.

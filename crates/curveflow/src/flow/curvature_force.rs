@@ -138,16 +138,22 @@ impl Frame {
             TangentialVelocity::Prescribed(values) => self.alpha.copy_from_slice(values),
             TangentialVelocity::Redistribution(weights) => {
                 geometry::segment_turning_angles(&self.dx, &self.dy, &self.h, &mut self.curvature);
-                for (k, inv) in self.curvature.iter_mut().zip(&self.inv_h) {
-                    *k *= 0.5 * inv;
-                }
                 match flow.force.constant() {
                     Some(c) => {
-                        for (b, k) in self.beta_inner.iter_mut().zip(&self.curvature) {
-                            *b = flow.eps * k - c;
+                        let (k, b, inv) = (
+                            &mut self.curvature[..n],
+                            &mut self.beta_inner[..n],
+                            &self.inv_h[..n],
+                        );
+                        for i in 0..n {
+                            k[i] *= 0.5 * inv[i];
+                            b[i] = flow.eps * k[i] - c;
                         }
                     }
                     None => {
+                        for (k, inv) in self.curvature.iter_mut().zip(&self.inv_h) {
+                            *k *= 0.5 * inv;
+                        }
                         let mut f_prev = self.f[n - 1];
                         for i in 0..n {
                             let f_mid = 0.5 * (f_prev + self.f[i]);
@@ -182,14 +188,10 @@ impl Frame {
         y: &[f64],
     ) -> std::result::Result<(), Cause> {
         if let Some(c) = flow.force.constant() {
-            geometry::node_normals(x, y, &mut self.fnx, &mut self.fny);
-            for (fx, fy) in self.fnx.iter_mut().zip(self.fny.iter_mut()) {
-                *fx *= c;
-                *fy *= c;
-            }
+            geometry::scaled_node_normals(x, y, c, &mut self.fnx, &mut self.fny);
             return Ok(());
         }
-        geometry::node_normals(x, y, &mut self.nx, &mut self.ny);
+        geometry::scaled_node_normals(x, y, 1.0, &mut self.nx, &mut self.ny);
         // The callable sees unit normals; the frame keeps the unnormalised ones.
         let (ux, uy) = (&mut self.curvature, &mut self.beta_inner);
         for i in 0..x.len() {
