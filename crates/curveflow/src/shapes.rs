@@ -117,11 +117,18 @@ pub fn by_name(name: &str, n: usize, params: &[f64]) -> crate::Result<Curve> {
     }
     let p = |i: usize| params.get(i).copied().unwrap_or(spec.params[i].1);
     for (i, (pname, _)) in spec.params.iter().enumerate() {
-        if !p(i).is_finite() {
+        // Sizes must be positive: a zero radius or half-axis would put all nodes on a point
+        // or a segment. The angle amplitude of the nonuniform circle may take any sign.
+        let size = *pname != "amplitude";
+        if !p(i).is_finite() || (size && p(i) <= 0.0) {
             return Err(crate::Error::InvalidParameter {
                 name: pname,
                 value: p(i),
-                allowed: "shape parameters must be finite",
+                allowed: if size {
+                    "shape sizes must be finite and > 0"
+                } else {
+                    "shape parameters must be finite"
+                },
             });
         }
     }
@@ -161,6 +168,24 @@ pub fn figure_eight(n: usize, scale: f64) -> Curve {
 mod tests {
     use super::*;
     use crate::geometry::polygon_area;
+
+    #[test]
+    fn shape_sizes_must_be_positive() {
+        for (name, params) in [
+            ("circle", vec![0.0]),
+            ("ellipse", vec![2.0, -1.0]),
+            ("figure_eight", vec![0.0]),
+        ] {
+            assert!(
+                matches!(
+                    by_name(name, 16, &params),
+                    Err(crate::Error::InvalidParameter { .. })
+                ),
+                "{name}"
+            );
+        }
+        assert!(by_name("nonuniform_circle", 16, &[1.0, -0.2]).is_ok());
+    }
 
     #[test]
     fn every_shape_is_counter_clockwise() {
