@@ -5,7 +5,10 @@
 //!
 //! A run combines orthogonal choices: the *flow* (normal velocity β), the *tangential
 //! velocity* α that keeps the nodes well spread, the *scheme* (time discretisation), and
-//! the [`RunOptions`] (Δt, final time, what to save). [`evolve`] is the one time loop.
+//! the [`RunOptions`] (Δt, final time, what to save). [`evolve`] is the one time loop; a
+//! [`Stepper`] is a flow with its scheme: [`CurvatureStepper`] for β = −εk + f
+//! (Balažovjech & Mikula 2011, four schemes) and [`SurfaceDiffusionStepper`] for β = −∂s²k
+//! (Mikula & Ševčovič 2005).
 //!
 //! ```
 //! use curveflow::{evolve, shapes, ConstantForce, CurvatureFlow, CurvatureStepper, Iteration,
