@@ -39,28 +39,33 @@ fn tridiagonal(c: &mut Criterion) {
     group.finish();
 }
 
-/// A higher-order step on the Table 4.14 curve whose iterations stop only at `solves`
-/// linear solves (the smallest tolerance; the step then fails and leaves the state as it
-/// was) or once the length stops changing at all; returns the solves made.
-fn forced_step(n: usize, solves: usize) -> impl FnMut() -> u32 {
+/// The higher-order stepper of the Table 4.14 run (nonconvex curve, f = 10, ε = 1, ω = 1).
+fn gold_stepper(n: usize, iteration: Iteration) -> CurvatureStepper {
     let flow = CurvatureFlow {
         eps: 1.0,
         force: Box::new(ConstantForce(10.0)),
     };
     let alpha = TangentialVelocity::Redistribution(Redistribution::with_relaxation(1.0));
-    let iteration = Iteration {
-        tol: f64::MIN_POSITIVE,
-        max_iter: solves,
-        initial_guess: InitialGuess::Previous,
-    };
-    let mut stepper = CurvatureStepper::new(
+    CurvatureStepper::new(
         &shapes::nonconvex(n),
         flow,
         alpha,
         Scheme::HigherOrder,
         iteration,
     )
-    .unwrap();
+    .unwrap()
+}
+
+/// A higher-order step on the Table 4.14 curve whose iterations stop only at `solves`
+/// linear solves (the smallest tolerance; the step then fails and leaves the state as it
+/// was) or once the length stops changing at all; returns the solves made.
+fn forced_step(n: usize, solves: usize) -> impl FnMut() -> u32 {
+    let iteration = Iteration {
+        tol: f64::MIN_POSITIVE,
+        max_iter: solves,
+        initial_guess: InitialGuess::Previous,
+    };
+    let mut stepper = gold_stepper(n, iteration);
     let control = StepControl::counting();
     move || match black_box(stepper.step(1.25e-5, &control)) {
         Ok(report) => report.solves,
@@ -110,23 +115,11 @@ fn higher_order_step(c: &mut Criterion) {
         .sample_size(10);
     for n in SIZES {
         for guess in [InitialGuess::Previous, InitialGuess::Extrapolate] {
-            let flow = CurvatureFlow {
-                eps: 1.0,
-                force: Box::new(ConstantForce(10.0)),
-            };
-            let alpha = TangentialVelocity::Redistribution(Redistribution::with_relaxation(1.0));
             let iteration = Iteration {
                 initial_guess: guess,
                 ..Iteration::default()
             };
-            let mut stepper = CurvatureStepper::new(
-                &shapes::nonconvex(n),
-                flow,
-                alpha,
-                Scheme::HigherOrder,
-                iteration,
-            )
-            .unwrap();
+            let mut stepper = gold_stepper(n, iteration);
             let control = StepControl::counting();
             group.throughput(Throughput::Elements(n as u64));
             group.bench_function(BenchmarkId::new(guess.name(), n), |b| {
