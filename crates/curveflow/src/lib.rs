@@ -51,6 +51,8 @@ pub use flow::surface_diffusion::{
     PentadiagonalSolver, SurfaceDiffusionOptions, SurfaceDiffusionStepper,
 };
 pub use force::{ConstantForce, DrivingForce, GridField, ScalarFieldForce, VectorFieldForce};
-pub use redistribution::{tangential_velocity, Redistribution, SegmentData, TangentialVelocity};
+pub use redistribution::{
+    tangential_velocity, Averages, Redistribution, SegmentData, TangentialVelocity,
+};
 pub use scheme::{CurvatureStepper, InitialGuess, Iteration, Scheme};
 pub use solution::{Solution, Stats, StopReason};

@@ -19,6 +19,28 @@ pub fn sum(n: usize, term: impl Fn(usize) -> f64) -> f64 {
     (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
 }
 
+/// Two sums `(Σ_i first(i), Σ_i second(i))` in one pass, four partial sums each.
+#[inline]
+pub fn sum2(n: usize, term: impl Fn(usize) -> (f64, f64)) -> (f64, f64) {
+    let mut lanes = [[0.0; 2]; 4];
+    let full = n - n % 4;
+    for i in (0..full).step_by(4) {
+        for (l, lane) in lanes.iter_mut().enumerate() {
+            let (a, b) = term(i + l);
+            lane[0] += a;
+            lane[1] += b;
+        }
+    }
+    let mut tail = [0.0; 2];
+    for i in full..n {
+        let (a, b) = term(i);
+        tail[0] += a;
+        tail[1] += b;
+    }
+    let total = |k: usize| (lanes[0][k] + lanes[1][k]) + (lanes[2][k] + lanes[3][k]) + tail[k];
+    (total(0), total(1))
+}
+
 /// Replaces `v` by its inclusive prefix sums, `v[i] ← v[0] + … + v[i]`.
 ///
 /// The slice is cut into four blocks whose running sums advance together, then each
@@ -63,6 +85,10 @@ mod tests {
             let v: Vec<f64> = (0..n).map(|i| ((i * 7919) % 13) as f64 - 6.0).collect();
             let sequential: f64 = v.iter().sum();
             assert_eq!(sum(n, |i| v[i]), sequential, "n = {n}");
+            assert_eq!(
+                sum2(n, |i| (v[i], 2.0 * v[i])),
+                (sequential, 2.0 * sequential)
+            );
             let mut p = v.clone();
             prefix_sum(&mut p);
             let mut acc = 0.0;

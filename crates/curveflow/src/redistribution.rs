@@ -118,22 +118,55 @@ pub struct SegmentData<'a> {
     pub eta: &'a [f64],
 }
 
+/// The averages over the curve that the tangential velocity (4.1) and paper 2's length
+/// equation (4.4) share: `L = Σ r_i`, `⟨kβ⟩ = Σ r_i k_i β_i / L`, `ω = κ1 + κ2 ⟨kβ⟩` and
+/// the uniform length `L/n`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Averages {
+    /// Total length `L`.
+    pub length: f64,
+    /// `⟨kβ⟩`.
+    pub mean_kb: f64,
+    /// Relaxation `ω = κ1 + κ2 ⟨kβ⟩`.
+    pub omega: f64,
+    /// `L / n`.
+    pub mean_len: f64,
+}
+
+impl Averages {
+    /// The averages of `s` for the weights `w`, in one pass.
+    pub fn of(w: &Redistribution, s: &SegmentData<'_>) -> Self {
+        let n = s.len.len();
+        let (r, k, beta) = (&s.len[..n], &s.curvature[..n], &s.beta_inner[..n]);
+        let (length, kb) = numeric::sum2(n, |i| (r[i], r[i] * k[i] * beta[i]));
+        let mean_kb = kb / length;
+        Self {
+            length,
+            mean_kb,
+            omega: w.kappa1 + w.kappa2 * mean_kb,
+            mean_len: length / n as f64,
+        }
+    }
+}
+
 /// Discrete (4.1) of paper 2 (and (2.2) of paper 1 with the sign of NOTES item 2):
 /// `α_0 = 0`, `α_i = α_{i-1} + ε1 (r_i k_i β_i − r_i ⟨kβ⟩) + ω (L/n − r_i)
-/// + ε2 ((η_{i+1} − η_i)/q_i − (η_i − η_{i-1})/q_{i-1})`, `q_i = (r_i + r_{i+1})/2`.
+/// + ε2 ((η_{i+1} − η_i)/q_i − (η_i − η_{i-1})/q_{i-1})`, `q_i = (r_i + r_{i+1})/2`,
+/// with the averages `a` of [`Averages::of`].
 ///
 /// The increments sum to zero over the curve, so the cumulative sum closes up at node n.
-pub fn tangential_velocity(w: &Redistribution, s: &SegmentData<'_>, alpha: &mut [f64]) {
+pub fn tangential_velocity(
+    w: &Redistribution,
+    s: &SegmentData<'_>,
+    a: &Averages,
+    alpha: &mut [f64],
+) {
     let n = s.len.len();
     let (r, k, beta) = (&s.len[..n], &s.curvature[..n], &s.beta_inner[..n]);
-    let total = numeric::sum(n, |i| r[i]);
-    let mean_kb = numeric::sum(n, |i| r[i] * k[i] * beta[i]) / total;
-    let omega = w.kappa1 + w.kappa2 * mean_kb;
-    let mean_len = total / n as f64;
     // The increments first (independent, so the loop vectorises), then their running sum.
     alpha[0] = 0.0;
     for i in 1..n {
-        alpha[i] = w.eps1 * r[i] * (k[i] * beta[i] - mean_kb) + omega * (mean_len - r[i]);
+        alpha[i] = w.eps1 * r[i] * (k[i] * beta[i] - a.mean_kb) + a.omega * (a.mean_len - r[i]);
     }
     if w.eps2 != 0.0 {
         let eta = &s.eta[..n];
@@ -169,7 +202,7 @@ mod tests {
             beta_inner: &b,
             eta: &eta,
         };
-        tangential_velocity(&w, &s, &mut alpha);
+        tangential_velocity(&w, &s, &Averages::of(&w, &s), &mut alpha);
         assert!(alpha.iter().all(|a| a.abs() < 1e-15));
     }
 
@@ -185,7 +218,8 @@ mod tests {
             beta_inner: &zeros,
             eta: &zeros,
         };
-        tangential_velocity(&Redistribution::with_relaxation(1.0), &s, &mut alpha);
+        let w = Redistribution::with_relaxation(1.0);
+        tangential_velocity(&w, &s, &Averages::of(&w, &s), &mut alpha);
         assert_eq!(alpha, [0.0, -1.5, -1.0, -0.5]);
     }
 

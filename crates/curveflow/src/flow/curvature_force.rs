@@ -10,7 +10,7 @@ use crate::error::{Cause, Error, Result};
 use crate::force::DrivingForce;
 use crate::geometry;
 use crate::numeric;
-use crate::redistribution::{tangential_velocity, SegmentData, TangentialVelocity};
+use crate::redistribution::{tangential_velocity, Averages, SegmentData, TangentialVelocity};
 
 /// β = −εk + f with ε ≥ 0 and a driving force.
 pub struct CurvatureFlow {
@@ -173,7 +173,8 @@ impl Frame {
                     beta_inner: &self.beta_inner,
                     eta: &self.eta,
                 };
-                tangential_velocity(weights, &segments, &mut self.alpha);
+                let averages = Averages::of(weights, &segments);
+                tangential_velocity(weights, &segments, &averages, &mut self.alpha);
             }
         }
         Ok(())

@@ -29,7 +29,7 @@ use crate::error::{Cause, Error, Result};
 use crate::evolve::{StepControl, StepReport, Stepper};
 use crate::flow::curvature_force::cyclic_next;
 use crate::geometry;
-use crate::redistribution::{tangential_velocity, Redistribution, SegmentData};
+use crate::redistribution::{tangential_velocity, Averages, Redistribution, SegmentData};
 
 /// Smallest `min r / max r` a step may produce before the run is declared broken down.
 ///
@@ -366,13 +366,16 @@ impl SurfaceDiffusionStepper {
             beta_inner: &self.beta,
             eta: &self.eta,
         };
-        tangential_velocity(&w, &segments, &mut self.alpha);
+        let averages = Averages::of(&w, &segments);
+        tangential_velocity(&w, &segments, &averages, &mut self.alpha);
+        let Averages {
+            mean_kb,
+            omega,
+            mean_len,
+            ..
+        } = averages;
 
         // (4.4): r_i (η_i − η_i^old)/τ = (ε1−1) r k β − ε1 r ⟨kβ⟩ + ω (L/n − r) + ε2 Δη.
-        let total: f64 = r.iter().sum();
-        let mean_kb = (0..n).map(|i| r[i] * k[i] * self.beta[i]).sum::<f64>() / total;
-        let omega = w.kappa1 + w.kappa2 * mean_kb;
-        let mean_len = total / n as f64;
         let source = |i: usize| {
             (w.eps1 - 1.0) * r[i] * k[i] * self.beta[i] - w.eps1 * r[i] * mean_kb
                 + omega * (mean_len - r[i])
