@@ -44,7 +44,7 @@ fn pentadiagonal(c: &mut Criterion) {
         group.bench_with_input(BenchmarkId::new("one_rhs", n), &n, |b, _| {
             b.iter(|| {
                 u.fill(1.0);
-                solver.solve(&m, &mut u).unwrap();
+                solver.solve(m.bands(), &mut u).unwrap();
                 black_box(&u);
             })
         });
@@ -52,7 +52,7 @@ fn pentadiagonal(c: &mut Criterion) {
             b.iter(|| {
                 u.fill(1.0);
                 v.fill(2.0);
-                solver.solve2(&m, &mut u, &mut v).unwrap();
+                solver.solve2(m.bands(), &mut u, &mut v).unwrap();
                 black_box((&u, &v));
             })
         });

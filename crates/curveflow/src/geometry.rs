@@ -2,6 +2,7 @@
 //! built from. Index convention: segment `i` joins node `i - 1` to node `i` (cyclically),
 //! so `h[i] = |r_i - r_{i-1}|` as in the papers.
 
+use crate::numeric;
 use std::f64::consts::PI;
 
 /// Writes the segment vectors `(dx[i], dy[i]) = r_i - r_{i-1}` and their lengths `h[i]`.
@@ -20,11 +21,12 @@ pub fn segments(x: &[f64], y: &[f64], dx: &mut [f64], dy: &mut [f64], h: &mut [f
 /// Length of the polygon.
 pub fn length(x: &[f64], y: &[f64]) -> f64 {
     let n = x.len();
+    let (x, y) = (&x[..n], &y[..n]);
     let close = ((x[0] - x[n - 1]).powi(2) + (y[0] - y[n - 1]).powi(2)).sqrt();
     close
-        + (1..n)
-            .map(|i| ((x[i] - x[i - 1]).powi(2) + (y[i] - y[i - 1]).powi(2)).sqrt())
-            .sum::<f64>()
+        + numeric::sum(n - 1, |i| {
+            ((x[i + 1] - x[i]).powi(2) + (y[i + 1] - y[i]).powi(2)).sqrt()
+        })
 }
 
 /// Signed area of the polygon (4.8): positive for counter-clockwise nodes.

@@ -5,7 +5,7 @@ mod pentadiagonal;
 mod tridiagonal;
 
 pub use pentadiagonal::{
-    CyclicPentadiagonal, GaussSeidel, GaussSeidelFailure, PentadiagonalMatrix,
+    Bands, CyclicPentadiagonal, GaussSeidel, GaussSeidelFailure, PentadiagonalMatrix,
 };
 pub use tridiagonal::CyclicTridiagonal;
 

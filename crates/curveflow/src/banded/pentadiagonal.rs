@@ -52,6 +52,59 @@ impl PentadiagonalMatrix {
         self.c.is_empty()
     }
 
+    /// The diagonals, borrowed, as the solvers take them.
+    pub fn bands(&self) -> Bands<'_> {
+        Bands {
+            a: &self.a,
+            b: &self.b,
+            c: &self.c,
+            d: &self.d,
+            e: &self.e,
+        }
+    }
+}
+
+/// The five diagonals of a cyclic pentadiagonal matrix, borrowed (the layout of
+/// [`PentadiagonalMatrix`]).
+///
+/// Systems that differ only in their diagonal share the other four bands: the
+/// surface-diffusion k- and ν-systems are one [`PentadiagonalMatrix`] and a second
+/// diagonal, see [`Bands::with_diagonal`].
+#[derive(Debug, Clone, Copy)]
+pub struct Bands<'a> {
+    /// Coefficients of `u[i−2]`.
+    pub a: &'a [f64],
+    /// Coefficients of `u[i−1]`.
+    pub b: &'a [f64],
+    /// Diagonal.
+    pub c: &'a [f64],
+    /// Coefficients of `u[i+1]`.
+    pub d: &'a [f64],
+    /// Coefficients of `u[i+2]`.
+    pub e: &'a [f64],
+}
+
+impl<'a> Bands<'a> {
+    /// Order of the matrix.
+    pub fn len(&self) -> usize {
+        self.c.len()
+    }
+
+    /// Whether the matrix has no rows.
+    pub fn is_empty(&self) -> bool {
+        self.c.is_empty()
+    }
+
+    /// The same off-diagonal bands with the diagonal `c`.
+    pub fn with_diagonal(self, c: &'a [f64]) -> Self {
+        assert_eq!(
+            c.len(),
+            self.len(),
+            "diagonal length differs from the matrix's"
+        );
+        Self { c, ..self }
+    }
+
     /// `out = A u` (cyclic), for residuals and tests.
     pub fn mul_vec(&self, u: &[f64], out: &mut [f64]) {
         let n = self.len();
@@ -62,6 +115,18 @@ impl PentadiagonalMatrix {
                 + self.c[i] * u[i]
                 + self.d[i] * at(3)
                 + self.e[i] * at(4);
+        }
+    }
+
+    #[inline(always)]
+    fn row(&self, i: usize) -> [f64; 5] {
+        [self.a[i], self.b[i], self.c[i], self.d[i], self.e[i]]
+    }
+
+    fn assert_square(&self) {
+        let n = self.len();
+        for band in [self.a, self.b, self.d, self.e] {
+            assert_eq!(band.len(), n, "the five bands must have one length");
         }
     }
 }
@@ -104,33 +169,33 @@ impl Row {
     }
 }
 
-/// Row interchanges of one elimination step: bit 0 swapped the first two window rows,
-/// bit 1 then the first and the third.
-type Swaps = u8;
-
 /// Direct solver for cyclic pentadiagonal systems of a fixed order `n ≥ 4`, for one or
 /// two right-hand sides (the x and y coordinates share one matrix, so they share one
-/// elimination). The workspace is sized in [`CyclicPentadiagonal::new`]; a solve
-/// allocates nothing.
+/// elimination), and for two systems at once ([`CyclicPentadiagonal::solve_pair`]). The
+/// workspace is sized in [`CyclicPentadiagonal::new`]; a solve allocates nothing.
 ///
 /// Gaussian elimination with partial pivoting restricted to the band (see the module
 /// notes), so it is exact to round-off for every system whose leading `n − 2` block is
 /// regular and not much worse conditioned than the whole matrix — every diagonally
-/// dominant system and every system of the surface-diffusion scheme. The matrix is
-/// factored first and each right-hand side then replays the recorded steps, so one and
-/// two right-hand sides give bit-identical solutions.
+/// dominant system and every system of the surface-diffusion scheme.
+///
+/// # Where the time goes
+///
+/// The right-hand sides are eliminated along with the matrix, in the same pass, and only
+/// U is stored for the back substitution: the multipliers and interchanges are used once,
+/// at once. Each column's elimination waits for the previous one (a division, then the
+/// updates that make the next pivot), so the pass is bound by that chain's latency, and
+/// the right-hand sides' updates, which branch off it, ride along almost free. The back
+/// substitution is a chain too, so two of them (two right-hand sides, or two systems)
+/// run interleaved in one loop. Two eliminations interleaved were slower than two in
+/// sequence: their windows of five rows spill out of the registers. One and two
+/// right-hand sides, and one or two systems at a time, give bit-identical solutions.
 #[derive(Debug, Clone)]
 pub struct CyclicPentadiagonal {
     /// Row `j` of U: `1 / pivot` in slot 0, then the coefficients of columns `j+1..=j+4`.
     upper: Vec<[f64; 5]>,
     /// Row `j` of U in the border columns `n − 2`, `n − 1`.
     border: Vec<[f64; 2]>,
-    /// Multipliers of step `j` for the two other window rows and the two border rows.
-    lower: Vec<[f64; 4]>,
-    swaps: Vec<Swaps>,
-    /// The border's 2×2 Schur complement: whether its rows were swapped, the pivot, the
-    /// multiplier, the pivot row's second entry and the last pivot.
-    schur: (bool, [f64; 4]),
 }
 
 impl CyclicPentadiagonal {
@@ -143,9 +208,6 @@ impl CyclicPentadiagonal {
         Self {
             upper: vec![[0.0; 5]; n - 2],
             border: vec![[0.0; 2]; n - 2],
-            lower: vec![[0.0; 4]; n - 2],
-            swaps: vec![0; n - 2],
-            schur: (false, [0.0; 4]),
         }
     }
 
@@ -160,98 +222,232 @@ impl CyclicPentadiagonal {
     }
 
     /// Solves `A u = f` in place: `u` holds `f` on entry and the solution on return.
-    pub fn solve(&mut self, m: &PentadiagonalMatrix, u: &mut [f64]) -> Result<(), SingularPivot> {
-        self.factor(m)?;
-        self.substitute(u);
+    pub fn solve(&mut self, m: Bands<'_>, u: &mut [f64]) -> Result<(), SingularPivot> {
+        let [border] = self.eliminate(m, [u])?;
+        self.back_substitute(border, u);
         Ok(())
     }
 
     /// Solves `A u = f` and `A v = g` with one elimination, in place like [`Self::solve`].
     pub fn solve2(
         &mut self,
-        m: &PentadiagonalMatrix,
+        m: Bands<'_>,
         u: &mut [f64],
         v: &mut [f64],
     ) -> Result<(), SingularPivot> {
-        self.factor(m)?;
-        self.substitute(u);
-        self.substitute(v);
+        let [bu, bv] = self.eliminate(m, [&mut *u, &mut *v])?;
+        back_substitute_pair((self, bu, u), (self, bv, v));
         Ok(())
     }
 
-    /// Eliminates the matrix, recording U, the multipliers and the interchanges.
-    fn factor(&mut self, m: &PentadiagonalMatrix) -> Result<(), SingularPivot> {
-        let n = self.len();
-        assert_eq!(m.len(), n, "matrix order differs from the solver's");
-        let interior = n - 2;
-        // The rows that reach column j: original rows j, j+1, j+2, less those already
-        // chosen as pivots. Named variables rather than an array indexed by the pivot
-        // choice keep them in registers. Past the last interior row a slot holds a zero
-        // row, which is never chosen (the comparison is strict) and never changes.
-        let edge = |i: usize| {
-            if i < interior {
-                edge_row(m, i)
-            } else {
-                Row::ZERO
-            }
-        };
-        let (mut w0, mut w1, mut w2) = (edge(0), edge(1), edge(2));
-        let mut top = border_row(m, n - 2);
-        let mut bottom = border_row(m, n - 1);
-        for j in 0..interior {
-            let mut swaps = 0;
-            if w1.band[0].abs() > w0.band[0].abs() {
-                std::mem::swap(&mut w0, &mut w1);
-                swaps |= 1;
-            }
-            if w2.band[0].abs() > w0.band[0].abs() {
-                std::mem::swap(&mut w0, &mut w2);
-                swaps |= 2;
-            }
-            let pivot = w0.band[0];
-            if pivot == 0.0 || !pivot.is_finite() {
-                return Err(SingularPivot { row: j });
-            }
-            let inv = 1.0 / pivot;
-            let l1 = w1.eliminate(inv, &w0);
-            let l2 = w2.eliminate(inv, &w0);
-            let lt = top.eliminate(inv, &w0);
-            let lb = bottom.eliminate(inv, &w0);
-            let floor = NEGLIGIBLE * pivot.abs();
-            drop_below(&mut w1.border, floor);
-            drop_below(&mut w2.border, floor);
-            drop_below(&mut top.band, floor);
-            drop_below(&mut bottom.band, floor);
-            let mut stored = w0.band;
-            stored[0] = inv;
-            self.upper[j] = stored;
-            self.border[j] = w0.border;
-            self.lower[j] = [l1, l2, lt, lb];
-            self.swaps[j] = swaps;
-            w0 = w1.shifted();
-            w1 = w2.shifted();
-            let i = j + 3;
-            w2 = if i + 2 < interior {
-                // Every row but the first two and the last two: the whole band is interior.
-                Row {
-                    band: [m.a[i], m.b[i], m.c[i], m.d[i], m.e[i]],
-                    border: [0.0; 2],
-                }
-            } else {
-                edge(i)
-            };
-            top = top.shifted();
-            bottom = bottom.shifted();
-            // Border rows reach interior columns only at 0, 1, n−4 and n−3; the first two
-            // start in the window, the last two enter here.
-            let entering = j + 5;
-            if entering < interior && entering + 4 >= n {
-                top.band[4] = border_coefficient(m, n - 2, entering);
-                bottom.band[4] = border_coefficient(m, n - 1, entering);
-            }
-        }
+    /// Solves two independent systems, `A u = f` with `self` and `B v = g` with `other`,
+    /// in place like [`Self::solve`], the back substitutions interleaved (see the type's
+    /// notes). A singular system reports its pivot; neither solution is then usable.
+    pub fn solve_pair(
+        &mut self,
+        other: &mut Self,
+        (a, u): (Bands<'_>, &mut [f64]),
+        (b, v): (Bands<'_>, &mut [f64]),
+    ) -> Result<(), SingularPivot> {
+        assert_eq!(
+            other.len(),
+            self.len(),
+            "the two systems must have one order"
+        );
+        let [bu] = self.eliminate(a, [&mut *u])?;
+        let [bv] = other.eliminate(b, [&mut *v])?;
+        back_substitute_pair((self, bu, u), (other, bv, v));
+        Ok(())
+    }
 
-        // The 2×2 Schur complement of the border, with partial pivoting.
+    /// Eliminates the matrix and the right-hand sides `rhs` together, storing U; the
+    /// interior of each `rhs` then holds its eliminated values. Returns the two border
+    /// unknowns of each right-hand side.
+    fn eliminate<const K: usize>(
+        &mut self,
+        m: Bands<'_>,
+        mut rhs: [&mut [f64]; K],
+    ) -> Result<[[f64; 2]; K], SingularPivot> {
+        let n = self.len();
+        m.assert_square();
+        assert_eq!(m.len(), n, "matrix order differs from the solver's");
+        for r in &rhs {
+            assert_eq!(
+                r.len(),
+                n,
+                "right-hand side length differs from the solver's"
+            );
+        }
+        let Window([mut w0, mut w1, mut w2, mut top, mut bottom]) = Window::start(&m);
+        let mut windows = rhs.each_ref().map(|r| rhs_window(r));
+        let mut regular = true;
+        for j in 0..n - 2 {
+            let rows = [&mut w0, &mut w1, &mut w2, &mut top, &mut bottom];
+            regular &= eliminate_column(j, &m, self, rows, &mut rhs, &mut windows);
+        }
+        if !regular {
+            self.first_singular_pivot()?;
+        }
+        let schur = Schur::of(top, bottom, n)?;
+        Ok(windows.map(|[_, _, _, ft, fb]| schur.solve(ft, fb)))
+    }
+
+    /// The first pivot of the recorded elimination that vanished or overflowed.
+    ///
+    /// The elimination runs on past one (see [`eliminate_column`]); this finds it.
+    #[cold]
+    fn first_singular_pivot(&self) -> Result<(), SingularPivot> {
+        match self
+            .upper
+            .iter()
+            .position(|row| !(row[0].is_finite() && row[0] != 0.0))
+        {
+            Some(row) => Err(SingularPivot { row }),
+            None => Ok(()),
+        }
+    }
+
+    /// Writes the border unknowns and substitutes backwards through U.
+    fn back_substitute(&self, border: [f64; 2], r: &mut [f64]) {
+        let mut back = Backward::start(border, r);
+        for j in (0..self.len() - 2).rev() {
+            back = back.column(j, self, r);
+        }
+    }
+}
+
+/// [`CyclicPentadiagonal::back_substitute`] for two right-hand sides, interleaved; the two
+/// factorizations may be one.
+fn back_substitute_pair(
+    (first, border_u, u): (&CyclicPentadiagonal, [f64; 2], &mut [f64]),
+    (second, border_v, v): (&CyclicPentadiagonal, [f64; 2], &mut [f64]),
+) {
+    let n = first.len();
+    assert_eq!(second.len(), n, "the two systems must have one order");
+    let (mut bu, mut bv) = (Backward::start(border_u, u), Backward::start(border_v, v));
+    for j in (0..n - 2).rev() {
+        bu = bu.column(j, first, u);
+        bv = bv.column(j, second, v);
+    }
+}
+
+/// The rows in play while a column is eliminated: the three that reach it (original
+/// rows j, j+1, j+2, less those already chosen as pivots) and the two border rows.
+struct Window([Row; 5]);
+
+impl Window {
+    fn start(m: &Bands<'_>) -> Self {
+        let n = m.len();
+        Self([
+            edge_row(m, 0),
+            edge_row(m, 1),
+            edge_row(m, 2),
+            border_row(m, n - 2),
+            border_row(m, n - 1),
+        ])
+    }
+}
+
+/// A right-hand side's entries in the window's rows, in the same order.
+fn rhs_window(r: &[f64]) -> [f64; 5] {
+    let n = r.len();
+    let at = |i: usize| if i < n - 2 { r[i] } else { 0.0 };
+    [at(0), at(1), at(2), r[n - 2], r[n - 1]]
+}
+
+/// Pivots and eliminates column `j` of the matrix and of each right-hand side, stores
+/// row `j` of U in `out` and moves the windows on; false if the pivot vanished or
+/// overflowed.
+///
+/// The rows are the caller's named locals, passed by reference into this inlined
+/// function, which is what keeps them in registers: a window struct passed by value or
+/// by reference from column to column was 30–40 % slower. A singular pivot does not stop
+/// the elimination (the branch would cost as much as the check); the steps after it are
+/// garbage that [`CyclicPentadiagonal::first_singular_pivot`] keeps from being used.
+#[inline(always)]
+fn eliminate_column<const K: usize>(
+    j: usize,
+    m: &Bands<'_>,
+    out: &mut CyclicPentadiagonal,
+    [w0, w1, w2, top, bottom]: [&mut Row; 5],
+    rhs: &mut [&mut [f64]; K],
+    windows: &mut [[f64; 5]; K],
+) -> bool {
+    let n = m.len();
+    let interior = n - 2;
+    if w1.band[0].abs() > w0.band[0].abs() {
+        std::mem::swap(w0, w1);
+        windows.iter_mut().for_each(|f| f.swap(0, 1));
+    }
+    if w2.band[0].abs() > w0.band[0].abs() {
+        std::mem::swap(w0, w2);
+        windows.iter_mut().for_each(|f| f.swap(0, 2));
+    }
+    let pivot = w0.band[0];
+    let regular = pivot != 0.0 && pivot.is_finite();
+    let inv = 1.0 / pivot;
+    let l1 = w1.eliminate(inv, w0);
+    let l2 = w2.eliminate(inv, w0);
+    let lt = top.eliminate(inv, w0);
+    let lb = bottom.eliminate(inv, w0);
+    let floor = NEGLIGIBLE * pivot.abs();
+    drop_below(&mut w1.border, floor);
+    drop_below(&mut w2.border, floor);
+    drop_below(&mut top.band, floor);
+    drop_below(&mut bottom.band, floor);
+    let mut stored = w0.band;
+    stored[0] = inv;
+    out.upper[j] = stored;
+    out.border[j] = w0.border;
+    let i = j + 3;
+    for (f, r) in windows.iter_mut().zip(rhs.iter_mut()) {
+        let [f0, f1, f2, ft, fb] = *f;
+        r[j] = f0;
+        let entering = if i < interior { r[i] } else { 0.0 };
+        *f = [
+            f1 - l1 * f0,
+            f2 - l2 * f0,
+            entering,
+            ft - lt * f0,
+            fb - lb * f0,
+        ];
+    }
+    *w0 = w1.shifted();
+    *w1 = w2.shifted();
+    *w2 = if i + 2 < interior {
+        // Every row but the first two and the last two: the whole band is interior.
+        Row {
+            band: m.row(i),
+            border: [0.0; 2],
+        }
+    } else {
+        edge_row(m, i)
+    };
+    *top = top.shifted();
+    *bottom = bottom.shifted();
+    // Border rows reach interior columns only at 0, 1, n−4 and n−3; the first two start
+    // in the window, the last two enter here.
+    let entering = j + 5;
+    if entering < interior && entering + 4 >= n {
+        top.band[4] = border_coefficient(m, n - 2, entering);
+        bottom.band[4] = border_coefficient(m, n - 1, entering);
+    }
+    regular
+}
+
+/// The border rows' 2×2 Schur complement, factored with partial pivoting: whether its
+/// rows were swapped, the pivot, the multiplier, the pivot row's second entry and the
+/// last pivot.
+struct Schur {
+    swapped: bool,
+    pivot: f64,
+    factor: f64,
+    top_last: f64,
+    last: f64,
+}
+
+impl Schur {
+    fn of(mut top: Row, mut bottom: Row, n: usize) -> Result<Self, SingularPivot> {
         let swapped = bottom.border[0].abs() > top.border[0].abs();
         if swapped {
             std::mem::swap(&mut top, &mut bottom);
@@ -265,54 +461,56 @@ impl CyclicPentadiagonal {
         if last == 0.0 || !last.is_finite() {
             return Err(SingularPivot { row: n - 1 });
         }
-        self.schur = (swapped, [pivot, factor, top.border[1], last]);
-        Ok(())
+        Ok(Self {
+            swapped,
+            pivot,
+            factor,
+            top_last: top.border[1],
+            last,
+        })
     }
 
-    /// Replays the elimination on the right-hand side `r`, then substitutes backwards.
-    fn substitute(&self, r: &mut [f64]) {
-        let n = self.len();
-        assert_eq!(
-            r.len(),
-            n,
-            "right-hand side length differs from the solver's"
-        );
-        let interior = n - 2;
-        let at = |i: usize, r: &[f64]| if i < interior { r[i] } else { 0.0 };
-        let (mut f0, mut f1, mut f2) = (at(0, r), at(1, r), at(2, r));
-        let (mut ft, mut fb) = (r[n - 2], r[n - 1]);
-        for j in 0..interior {
-            let swaps = self.swaps[j];
-            if swaps & 1 != 0 {
-                std::mem::swap(&mut f0, &mut f1);
-            }
-            if swaps & 2 != 0 {
-                std::mem::swap(&mut f0, &mut f2);
-            }
-            let [l1, l2, lt, lb] = self.lower[j];
-            f1 -= l1 * f0;
-            f2 -= l2 * f0;
-            ft -= lt * f0;
-            fb -= lb * f0;
-            r[j] = f0;
-            (f0, f1, f2) = (f1, f2, at(j + 3, r));
-        }
-        let (swapped, [pivot, factor, top_last, last]) = self.schur;
-        if swapped {
+    /// The border unknowns `u[n−2]`, `u[n−1]` from the eliminated border entries.
+    fn solve(&self, mut ft: f64, mut fb: f64) -> [f64; 2] {
+        if self.swapped {
             std::mem::swap(&mut ft, &mut fb);
         }
-        let un = (fb - factor * ft) / last;
-        let um = (ft - top_last * un) / pivot;
-        r[n - 2] = um;
-        r[n - 1] = un;
-        // Back substitution, the next four unknowns carried along (zero past the
-        // interior, where U has no entries).
-        let (mut u1, mut u2, mut u3, mut u4) = (0.0, 0.0, 0.0, 0.0);
-        for (j, (row, &[g, h])) in self.upper.iter().zip(&self.border).enumerate().rev() {
-            let s = r[j] - g * um - h * un - row[1] * u1 - row[2] * u2 - row[3] * u3 - row[4] * u4;
-            (u4, u3, u2) = (u3, u2, u1);
-            u1 = s * row[0];
-            r[j] = u1;
+        let un = (fb - self.factor * ft) / self.last;
+        let um = (ft - self.top_last * un) / self.pivot;
+        [um, un]
+    }
+}
+
+/// The back substitution's carried values: the border unknowns and the next four
+/// unknowns (zero past the interior, where U has no entries).
+#[derive(Clone, Copy)]
+struct Backward {
+    border: [f64; 2],
+    ahead: [f64; 4],
+}
+
+impl Backward {
+    fn start(border: [f64; 2], r: &mut [f64]) -> Self {
+        let n = r.len();
+        r[n - 2..].copy_from_slice(&border);
+        Self {
+            border,
+            ahead: [0.0; 4],
+        }
+    }
+
+    #[inline(always)]
+    fn column(self, j: usize, f: &CyclicPentadiagonal, r: &mut [f64]) -> Self {
+        let row = f.upper[j];
+        let [g, h] = f.border[j];
+        let [um, un] = self.border;
+        let [u1, u2, u3, u4] = self.ahead;
+        let s = r[j] - g * um - h * un - row[1] * u1 - row[2] * u2 - row[3] * u3 - row[4] * u4;
+        let u = s * row[0];
+        r[j] = u;
+        Self {
+            border: self.border,
+            ahead: [u, u1, u2, u3],
         }
     }
 }
@@ -336,19 +534,20 @@ fn drop_below<const W: usize>(values: &mut [f64; W], floor: f64) {
     }
 }
 
-/// Interior row `i` among the first two or the last two (`i < n − 2`), seen from
-/// column `max(i, 2) − 2` where it enters the elimination: entries in interior columns
-/// land in `band`, the wrapped ones and those in the border columns in `border`.
+/// Row `i` as it enters the elimination at column `max(i, 2) − 2`, for the first two and
+/// the last two interior rows (`i < n − 2`; a zero row past them, which is never chosen
+/// as pivot because the comparison is strict, and never changes): entries in interior
+/// columns land in `band`, the wrapped ones and those in the border columns in `border`.
 #[cold]
-fn edge_row(m: &PentadiagonalMatrix, i: usize) -> Row {
+fn edge_row(m: &Bands<'_>, i: usize) -> Row {
     let n = m.len();
     let interior = n - 2;
-    let base = i.saturating_sub(2);
     let mut row = Row::ZERO;
-    for (offset, coef) in [m.a[i], m.b[i], m.c[i], m.d[i], m.e[i]]
-        .into_iter()
-        .enumerate()
-    {
+    if i >= interior {
+        return row;
+    }
+    let base = i.saturating_sub(2);
+    for (offset, coef) in m.row(i).into_iter().enumerate() {
         // Interior rows never wrap past n − 1; only rows 0 and 1 wrap below zero.
         let col = (i + n + offset - 2) % n;
         if col < interior {
@@ -361,7 +560,7 @@ fn edge_row(m: &PentadiagonalMatrix, i: usize) -> Row {
 }
 
 /// Border row `i ∈ {n − 2, n − 1}` seen from column 0: its entries in columns 0..5.
-fn border_row(m: &PentadiagonalMatrix, i: usize) -> Row {
+fn border_row(m: &Bands<'_>, i: usize) -> Row {
     let interior = m.len() - 2;
     let mut row = Row::ZERO;
     for col in 0..interior.min(5) {
@@ -374,9 +573,9 @@ fn border_row(m: &PentadiagonalMatrix, i: usize) -> Row {
 }
 
 /// Entry `(i, col)` of the matrix, summing the diagonals that land on `col`.
-fn border_coefficient(m: &PentadiagonalMatrix, i: usize, col: usize) -> f64 {
+fn border_coefficient(m: &Bands<'_>, i: usize, col: usize) -> f64 {
     let n = m.len();
-    [m.a[i], m.b[i], m.c[i], m.d[i], m.e[i]]
+    m.row(i)
         .into_iter()
         .enumerate()
         .filter(|&(offset, _)| (i + n + offset - 2) % n == col)
@@ -426,13 +625,9 @@ impl Default for GaussSeidel {
 impl GaussSeidel {
     /// Iterates on `u`, which holds the initial guess on entry and the last iterate on
     /// return; returns the number of sweeps made.
-    pub fn solve(
-        &self,
-        m: &PentadiagonalMatrix,
-        f: &[f64],
-        u: &mut [f64],
-    ) -> Result<u32, GaussSeidelFailure> {
+    pub fn solve(&self, m: Bands<'_>, f: &[f64], u: &mut [f64]) -> Result<u32, GaussSeidelFailure> {
         let n = m.len();
+        m.assert_square();
         assert!(n >= 4 && f.len() == n && u.len() == n, "sizes differ");
         if let Some(row) = m.c.iter().position(|&c| c == 0.0 || !c.is_finite()) {
             return Err(GaussSeidelFailure::ZeroDiagonal(SingularPivot { row }));
@@ -585,14 +780,23 @@ mod tests {
         let xs: Vec<f64> = (0..n).map(|i| (0.37 * i as f64).sin() + 0.5).collect();
         let ys: Vec<f64> = (0..n).map(|i| (i % 7) as f64 - 3.0).collect();
         let (mut fx, mut fy) = (vec![0.0; n], vec![0.0; n]);
-        m.mul_vec(&xs, &mut fx);
-        m.mul_vec(&ys, &mut fy);
+        m.bands().mul_vec(&xs, &mut fx);
+        m.bands().mul_vec(&ys, &mut fy);
         let [rx, ry] = dense_solve(dense(m), [fx.clone(), fy.clone()]);
         let mut solver = CyclicPentadiagonal::new(n);
         let (mut u, mut v) = (fx.clone(), fy.clone());
-        solver.solve2(m, &mut u, &mut v).unwrap();
-        let mut single = fx;
-        solver.solve(m, &mut single).unwrap();
+        solver.solve2(m.bands(), &mut u, &mut v).unwrap();
+        let mut single = fx.clone();
+        solver.solve(m.bands(), &mut single).unwrap();
+        let (mut pair_u, mut pair_v) = (fx, fy);
+        let mut other = CyclicPentadiagonal::new(n);
+        solver
+            .solve_pair(
+                &mut other,
+                (m.bands(), &mut pair_u),
+                (m.bands(), &mut pair_v),
+            )
+            .unwrap();
         let scale = |r: &[f64]| r.iter().fold(1.0_f64, |s, v| s.max(v.abs()));
         let (sx, sy) = (scale(&rx), scale(&ry));
         for i in 0..n {
@@ -612,7 +816,68 @@ mod tests {
                 single[i], u[i],
                 "one and two right-hand sides must agree bit for bit"
             );
+            assert_eq!(
+                (pair_u[i], pair_v[i]),
+                (u[i], v[i]),
+                "two systems at once must agree with one at a time bit for bit"
+            );
         }
+    }
+
+    /// Zero diagonal everywhere, regular: without pivoting the first step divides by zero.
+    fn zero_diagonal(n: usize) -> PentadiagonalMatrix {
+        let mut m = PentadiagonalMatrix::zeros(n);
+        for i in 0..n {
+            m.a[i] = 1.0;
+            m.b[i] = 3.0 + i as f64 * 0.1;
+            m.d[i] = -2.0;
+            m.e[i] = 0.5;
+        }
+        m
+    }
+
+    #[test]
+    fn two_systems_at_once_match_one_at_a_time() {
+        // Different matrices and pivot sequences side by side: a zero diagonal (a row
+        // interchange at every column) next to a dominant system (none).
+        let mut rng = Rng(11);
+        for n in [4, 5, 9, 64] {
+            let swapping = zero_diagonal(n);
+            let dominant = random_matrix(&mut rng, n, true);
+            let f: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
+            let g: Vec<f64> = (0..n).map(|i| (i as f64).cos()).collect();
+            let (mut alone_u, mut alone_v) = (f.clone(), g.clone());
+            CyclicPentadiagonal::new(n)
+                .solve(swapping.bands(), &mut alone_u)
+                .unwrap();
+            CyclicPentadiagonal::new(n)
+                .solve(dominant.bands(), &mut alone_v)
+                .unwrap();
+            let (mut u, mut v) = (f, g);
+            CyclicPentadiagonal::new(n)
+                .solve_pair(
+                    &mut CyclicPentadiagonal::new(n),
+                    (swapping.bands(), &mut u),
+                    (dominant.bands(), &mut v),
+                )
+                .unwrap();
+            assert_eq!(u, alone_u);
+            assert_eq!(v, alone_v);
+        }
+    }
+
+    #[test]
+    fn a_second_diagonal_shares_the_other_bands() {
+        let mut rng = Rng(5);
+        let m = random_matrix(&mut rng, 12, true);
+        let c: Vec<f64> = m.c.iter().map(|c| 2.0 * c).collect();
+        let mut doubled = m.clone();
+        doubled.c.clone_from(&c);
+        let u: Vec<f64> = (0..12).map(|i| i as f64).collect();
+        let (mut expected, mut got) = (vec![0.0; 12], vec![0.0; 12]);
+        doubled.bands().mul_vec(&u, &mut expected);
+        m.bands().with_diagonal(&c).mul_vec(&u, &mut got);
+        assert_eq!(got, expected);
     }
 
     #[test]
@@ -642,16 +907,7 @@ mod tests {
 
     #[test]
     fn interchanges_rows_where_the_diagonal_vanishes() {
-        // Zero diagonal everywhere: without pivoting the first step divides by zero.
-        let n = 9;
-        let mut m = PentadiagonalMatrix::zeros(n);
-        for i in 0..n {
-            m.a[i] = 1.0;
-            m.b[i] = 3.0 + i as f64 * 0.1;
-            m.d[i] = -2.0;
-            m.e[i] = 0.5;
-        }
-        check_against_dense(&m, 1e-12);
+        check_against_dense(&zero_diagonal(9), 1e-12);
     }
 
     #[test]
@@ -665,14 +921,14 @@ mod tests {
         m.d.fill(-4.0);
         m.e.fill(1.0);
         let mut u = vec![1.0; n];
-        let solved = CyclicPentadiagonal::new(n).solve(&m, &mut u);
+        let solved = CyclicPentadiagonal::new(n).solve(m.bands(), &mut u);
         assert!(solved.is_err() || u.iter().any(|x| !x.is_finite() || x.abs() > 1e12));
         let mut zero = PentadiagonalMatrix::zeros(n);
         zero.c.fill(1.0);
         zero.c[0] = 0.0;
         let mut u = vec![1.0; n];
         assert_eq!(
-            CyclicPentadiagonal::new(n).solve(&zero, &mut u),
+            CyclicPentadiagonal::new(n).solve(zero.bands(), &mut u),
             Err(SingularPivot { row: 0 })
         );
     }
@@ -684,13 +940,15 @@ mod tests {
         let m = random_matrix(&mut rng, n, true);
         let f: Vec<f64> = (0..n).map(|i| (i as f64).cos()).collect();
         let mut direct = f.clone();
-        CyclicPentadiagonal::new(n).solve(&m, &mut direct).unwrap();
+        CyclicPentadiagonal::new(n)
+            .solve(m.bands(), &mut direct)
+            .unwrap();
         let mut u = vec![0.0; n];
         let gs = GaussSeidel {
             tol: 1e-14,
             max_sweeps: 10_000,
         };
-        let sweeps = gs.solve(&m, &f, &mut u).unwrap();
+        let sweeps = gs.solve(m.bands(), &f, &mut u).unwrap();
         assert!(sweeps > 1);
         // Dominance ratio ≥ 1.0: the error contracts at least as fast as the increments.
         for i in 0..n {
@@ -711,12 +969,12 @@ mod tests {
             max_sweeps: 50,
         };
         assert!(matches!(
-            gs.solve(&m, &f, &mut u),
+            gs.solve(m.bands(), &f, &mut u),
             Err(GaussSeidelFailure::NotConverged { .. })
         ));
         m.c[3] = 0.0;
         assert_eq!(
-            gs.solve(&m, &f, &mut u),
+            gs.solve(m.bands(), &f, &mut u),
             Err(GaussSeidelFailure::ZeroDiagonal(SingularPivot { row: 3 }))
         );
     }

@@ -21,15 +21,14 @@
 use std::f64::consts::PI;
 
 use crate::banded::{
-    CyclicPentadiagonal, CyclicTridiagonal, GaussSeidel, GaussSeidelFailure, PentadiagonalMatrix,
-    SingularPivot,
+    Bands, CyclicPentadiagonal, CyclicTridiagonal, GaussSeidel, GaussSeidelFailure,
+    PentadiagonalMatrix, SingularPivot,
 };
 use crate::curve::Curve;
 use crate::error::{Cause, Error, Result};
 use crate::evolve::{StepControl, StepReport, Stepper};
-use crate::flow::curvature_force::cyclic_next;
-use crate::geometry;
 use crate::redistribution::{tangential_velocity, Averages, Redistribution, SegmentData};
+use crate::{geometry, numeric};
 
 /// Smallest `min r / max r` a step may produce before the run is declared broken down.
 ///
@@ -98,18 +97,48 @@ impl Default for SurfaceDiffusionOptions {
 /// would cancel.
 pub fn fourth_order_operator(weight: &[f64], mass: &[f64], m: &mut PentadiagonalMatrix) {
     let n = weight.len();
-    let (mut im2, mut im1) = (n - 2, n - 1);
-    for i in 0..n {
-        let ip1 = if i + 1 == n { 0 } else { i + 1 };
-        let (wmm, wm, w, wp) = (weight[im2], weight[im1], weight[i], weight[ip1]);
-        let (mm, mi, mp) = (mass[im1], mass[i], mass[ip1]);
-        m.a[i] = (wm * wmm) * mm;
-        m.e[i] = (w * wp) * mp;
-        m.b[i] = -wm * (mm * (wm + wmm) + mi * (wm + w));
-        m.d[i] = -w * (mp * (w + wp) + mi * (w + wm));
-        m.c[i] = w * w * mp + mi * (w + wm) * (w + wm) + wm * wm * mm;
-        im2 = im1;
-        im1 = i;
+    assert!(n >= 4 && mass.len() == n && m.len() == n, "sizes differ");
+    #[inline(always)]
+    fn row([wmm, wm, w, wp]: [f64; 4], [mm, mi, mp]: [f64; 3]) -> [f64; 5] {
+        [
+            (wm * wmm) * mm,
+            -wm * (mm * (wm + wmm) + mi * (wm + w)),
+            w * w * mp + mi * (w + wm) * (w + wm) + wm * wm * mm,
+            -w * (mp * (w + wp) + mi * (w + wm)),
+            (w * wp) * mp,
+        ]
+    }
+    let PentadiagonalMatrix { a, b, c, d, e } = m;
+    let (a, b, c, d, e) = (
+        &mut a[..n],
+        &mut b[..n],
+        &mut c[..n],
+        &mut d[..n],
+        &mut e[..n],
+    );
+    let mut put = |i: usize, [ai, bi, ci, di, ei]: [f64; 5]| {
+        (a[i], b[i], c[i], d[i], e[i]) = (ai, bi, ci, di, ei);
+    };
+    // The rows without wrapped neighbours in one branch-free loop (it vectorises), then
+    // the three that wrap.
+    for i in 2..n - 1 {
+        put(
+            i,
+            row(
+                [weight[i - 2], weight[i - 1], weight[i], weight[i + 1]],
+                [mass[i - 1], mass[i], mass[i + 1]],
+            ),
+        );
+    }
+    for i in [0, 1, n - 1] {
+        let at = |offset: usize| (i + n + offset - 2) % n;
+        put(
+            i,
+            row(
+                [weight[at(0)], weight[at(1)], weight[i], weight[at(3)]],
+                [mass[at(1)], mass[i], mass[at(3)]],
+            ),
+        );
     }
 }
 
@@ -135,38 +164,37 @@ pub fn fourth_order_operator(weight: &[f64], mass: &[f64], m: &mut Pentadiagonal
 /// (`L² < 2π|A⁰|`, also [`Cause::Degenerate`]; see [`Stepper::is_collapsing`] for the
 /// curves that may vanish). The diagonal-dominance policy of the loop does not apply:
 /// fourth-order systems are never diagonally dominant.
+///
+/// # Cost
+///
+/// A step eliminates three pentadiagonal matrices and solves four right-hand sides. The
+/// k- and ν-systems are independent, so their back substitutions run interleaved
+/// ([`CyclicPentadiagonal::solve_pair`]), as do those of the x and y coordinates. The
+/// reciprocals `1/r` and `1/q` of a level are computed once, when it is made, and serve
+/// its systems and the next step's β and α; a step divides only there. Values a row
+/// needs from its neighbour (α_{i−1}, k_{i+1}, 1/r_{i+1}) are first copied into line, so
+/// that every assembly loop reads one index and vectorises.
 pub struct SurfaceDiffusionStepper {
     redistribution: Redistribution,
     gauss_seidel: Option<GaussSeidel>,
     rotation_index: i64,
-    /// The state: nodes, and per volume η, r = exp η, k, ν.
-    x: Vec<f64>,
-    y: Vec<f64>,
-    eta: Vec<f64>,
-    r: Vec<f64>,
-    k: Vec<f64>,
-    nu: Vec<f64>,
+    /// The state: nodes, and per volume η, r = exp η, 1/r, k, ν, and 1/q per dual volume.
+    now: Level,
+    /// The next state, built here and swapped in when the step succeeds.
+    next: Level,
     /// Tangential velocity of the last step (at the nodes).
     alpha: Vec<f64>,
-    /// Old-level q and β of the step being taken.
-    q_old: Vec<f64>,
+    /// Old-level β of the step being taken.
     beta: Vec<f64>,
-    /// The next state, built here and swapped in when the step succeeds.
-    next_x: Vec<f64>,
-    next_y: Vec<f64>,
-    next_eta: Vec<f64>,
-    next_r: Vec<f64>,
-    next_q: Vec<f64>,
-    next_k: Vec<f64>,
-    next_nu: Vec<f64>,
-    /// Operator weights, right-hand sides and the ν-diagonal.
+    /// Right-hand sides, solved in place and then swapped into `next` (direct solver).
+    rhs: [Vec<f64>; 2],
+    /// The x-system's weights `1/r_{i+1}`, a neighbour's values rotated into line with
+    /// the node's (see the assembly loops), and the ν-system's diagonal.
     weight: Vec<f64>,
-    mass: Vec<f64>,
-    rhs: Vec<f64>,
-    rhs_y: Vec<f64>,
+    neighbour: Vec<f64>,
     diag_nu: Vec<f64>,
     matrix: PentadiagonalMatrix,
-    penta: CyclicPentadiagonal,
+    penta: [CyclicPentadiagonal; 2],
     /// The η-system (ε2 > 0) and its unused second right-hand side.
     tri_lower: Vec<f64>,
     tri_diag: Vec<f64>,
@@ -180,6 +208,54 @@ pub struct SurfaceDiffusionStepper {
     /// Polygon length now, and how fast its fourth power fell in the last step.
     length: f64,
     length4_rate: Option<f64>,
+}
+
+/// One time level of the scheme.
+struct Level {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    eta: Vec<f64>,
+    r: Vec<f64>,
+    inv_r: Vec<f64>,
+    /// `q_i = (r_i + r_{i+1})/2` and `1/q_i`.
+    q: Vec<f64>,
+    inv_q: Vec<f64>,
+    k: Vec<f64>,
+    nu: Vec<f64>,
+}
+
+impl Level {
+    fn zeros(n: usize) -> Self {
+        let z = || vec![0.0; n];
+        Self {
+            x: z(),
+            y: z(),
+            eta: z(),
+            r: z(),
+            inv_r: z(),
+            q: z(),
+            inv_q: z(),
+            k: z(),
+            nu: z(),
+        }
+    }
+
+    /// `1/r`, `q` and `1/q` from `r`.
+    fn reciprocals(&mut self) {
+        let n = self.r.len();
+        let (r, inv_r) = (&self.r[..n], &mut self.inv_r[..n]);
+        let (q, inv_q) = (&mut self.q[..n], &mut self.inv_q[..n]);
+        for i in 0..n {
+            inv_r[i] = 1.0 / r[i];
+        }
+        for i in 0..n - 1 {
+            q[i] = 0.5 * (r[i] + r[i + 1]);
+        }
+        q[n - 1] = 0.5 * (r[n - 1] + r[0]);
+        for i in 0..n {
+            inv_q[i] = 1.0 / q[i];
+        }
+    }
 }
 
 impl SurfaceDiffusionStepper {
@@ -243,33 +319,32 @@ impl SurfaceDiffusionStepper {
         let eta: Vec<f64> = r.iter().map(|v| v.ln()).collect();
         let length = geometry::length(&x, &y);
         let isoperimetric_floor = 4.0 * PI * geometry::polygon_area(&x, &y).abs();
-        Ok(Self {
-            redistribution: options.redistribution,
-            gauss_seidel,
-            rotation_index,
+        let mut now = Level {
             x,
             y,
             eta,
             r,
+            inv_r: z(),
+            q: z(),
+            inv_q: z(),
             k,
             nu,
+        };
+        now.reciprocals();
+        Ok(Self {
+            redistribution: options.redistribution,
+            gauss_seidel,
+            rotation_index,
+            now,
+            next: Level::zeros(n),
             alpha: z(),
-            q_old: z(),
             beta: z(),
-            next_x: z(),
-            next_y: z(),
-            next_eta: z(),
-            next_r: z(),
-            next_q: z(),
-            next_k: z(),
-            next_nu: z(),
+            rhs: [z(), z()],
             weight: z(),
-            mass: z(),
-            rhs: z(),
-            rhs_y: z(),
+            neighbour: z(),
             diag_nu: z(),
             matrix: PentadiagonalMatrix::zeros(n),
-            penta: CyclicPentadiagonal::new(n),
+            penta: [CyclicPentadiagonal::new(n), CyclicPentadiagonal::new(n)],
             tri_lower: z(),
             tri_diag: z(),
             tri_upper: z(),
@@ -285,23 +360,23 @@ impl SurfaceDiffusionStepper {
     /// Local lengths `r_i = exp η_i` of the finite volumes (segment `i` joins node `i−1`
     /// to node `i`); they approximate, but are not, the polygon's segment lengths.
     pub fn lengths(&self) -> &[f64] {
-        &self.r
+        &self.now.r
     }
 
     /// `η_i = ln r_i`, the quantity the scheme evolves.
     pub fn log_lengths(&self) -> &[f64] {
-        &self.eta
+        &self.now.eta
     }
 
     /// Curvature `k_i` of each finite volume (positive where a counter-clockwise curve
     /// turns left).
     pub fn curvature(&self) -> &[f64] {
-        &self.k
+        &self.now.k
     }
 
     /// Tangent angle `ν_i` of each finite volume, unwrapped: `ν_{i+n} = ν_i + 2π I`.
     pub fn tangent_angle(&self) -> &[f64] {
-        &self.nu
+        &self.now.nu
     }
 
     /// Rotation index I of the initial polygon (the period shift of ν; it is invariant).
@@ -320,51 +395,34 @@ impl SurfaceDiffusionStepper {
         self.last_sweeps
     }
 
-    /// Solves `matrix · u = rhs` into `u` (which holds the previous level, the
-    /// Gauss–Seidel start), returning the sweeps made.
-    fn solve(
-        gauss_seidel: Option<GaussSeidel>,
-        penta: &mut CyclicPentadiagonal,
-        matrix: &PentadiagonalMatrix,
-        rhs: &mut [f64],
-        u: &mut [f64],
-    ) -> std::result::Result<u32, Cause> {
-        match gauss_seidel {
-            None => {
-                penta.solve(matrix, rhs).map_err(singular)?;
-                u.copy_from_slice(rhs);
-                Ok(0)
-            }
-            Some(gs) => gs.solve(matrix, rhs, u).map_err(|failure| match failure {
-                GaussSeidelFailure::ZeroDiagonal(p) => singular(p),
-                GaussSeidelFailure::NotConverged { sweeps, change } => Cause::NotConverged {
-                    iterations: sweeps as usize,
-                    change,
-                },
-            }),
-        }
-    }
-
-    /// Steps 1–2: α and the new η, r, q.
+    /// Steps 1–2: α and the new η, r, 1/r, 1/q.
     fn lengths_step(&mut self, dt: f64) -> std::result::Result<(), Cause> {
-        let n = self.r.len();
-        let (r, k) = (&self.r, &self.k);
-        for i in 0..n {
-            self.q_old[i] = 0.5 * (r[i] + r[cyclic_next(i, n)]);
+        let n = self.now.r.len();
+        let Level {
+            r,
+            inv_r,
+            inv_q,
+            k,
+            eta,
+            ..
+        } = &self.now;
+        let (r, inv_r, inv_q, k, eta) = (&r[..n], &inv_r[..n], &inv_q[..n], &k[..n], &eta[..n]);
+        let beta = &mut self.beta[..n];
+        let beta_at = |im1: usize, i: usize, ip1: usize| {
+            -((k[ip1] - k[i]) * inv_q[i] - (k[i] - k[im1]) * inv_q[im1]) * inv_r[i]
+        };
+        beta[0] = beta_at(n - 1, 0, 1);
+        for i in 1..n - 1 {
+            beta[i] = beta_at(i - 1, i, i + 1);
         }
-        let q = &self.q_old;
-        let mut im1 = n - 1;
-        for i in 0..n {
-            let ip1 = if i + 1 == n { 0 } else { i + 1 };
-            self.beta[i] = -((k[ip1] - k[i]) / q[i] - (k[i] - k[im1]) / q[im1]) / r[i];
-            im1 = i;
-        }
+        beta[n - 1] = beta_at(n - 2, n - 1, 0);
+        let beta = &self.beta[..n];
         let w = self.redistribution;
         let segments = SegmentData {
             len: r,
             curvature: k,
-            beta_inner: &self.beta,
-            eta: &self.eta,
+            beta_inner: beta,
+            eta,
         };
         let averages = Averages::of(&w, &segments);
         tangential_velocity(&w, &segments, &averages, &mut self.alpha);
@@ -377,21 +435,22 @@ impl SurfaceDiffusionStepper {
 
         // (4.4): r_i (η_i − η_i^old)/τ = (ε1−1) r k β − ε1 r ⟨kβ⟩ + ω (L/n − r) + ε2 Δη.
         let source = |i: usize| {
-            (w.eps1 - 1.0) * r[i] * k[i] * self.beta[i] - w.eps1 * r[i] * mean_kb
+            (w.eps1 - 1.0) * r[i] * k[i] * beta[i] - w.eps1 * r[i] * mean_kb
                 + omega * (mean_len - r[i])
         };
+        let next_eta = &mut self.next.eta[..n];
         if w.eps2 == 0.0 {
             for i in 0..n {
-                self.next_eta[i] = self.eta[i] + dt * source(i) / r[i];
+                next_eta[i] = eta[i] + dt * source(i) * inv_r[i];
             }
         } else {
             let mut im1 = n - 1;
             for i in 0..n {
-                let (left, right) = (w.eps2 / q[im1], w.eps2 / q[i]);
+                let (left, right) = (w.eps2 * inv_q[im1], w.eps2 * inv_q[i]);
                 self.tri_lower[i] = -left;
                 self.tri_upper[i] = -right;
                 self.tri_diag[i] = r[i] / dt + left + right;
-                self.next_eta[i] = r[i] / dt * self.eta[i] + source(i);
+                next_eta[i] = r[i] / dt * eta[i] + source(i);
                 im1 = i;
             }
             self.tri_scratch.fill(0.0);
@@ -400,13 +459,13 @@ impl SurfaceDiffusionStepper {
                     &self.tri_lower,
                     &self.tri_diag,
                     &self.tri_upper,
-                    &mut self.next_eta,
+                    next_eta,
                     &mut self.tri_scratch,
                 )
                 .map_err(singular)?;
         }
         let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
-        for (next_r, eta) in self.next_r.iter_mut().zip(&self.next_eta) {
+        for (next_r, eta) in self.next.r.iter_mut().zip(&self.next.eta) {
             *next_r = eta.exp();
             lo = lo.min(*next_r);
             hi = hi.max(*next_r);
@@ -420,126 +479,150 @@ impl SurfaceDiffusionStepper {
                 lo / hi
             )));
         }
-        for i in 0..n {
-            self.next_q[i] = 0.5 * (self.next_r[i] + self.next_r[cyclic_next(i, n)]);
-        }
+        self.next.reciprocals();
         Ok(())
     }
 
     /// Steps 3–4: the k- and ν-systems on the new lengths; returns the sweeps.
     fn angle_step(&mut self, dt: f64) -> std::result::Result<u32, Cause> {
-        let n = self.r.len();
-        for i in 0..n {
-            self.weight[i] = 1.0 / self.next_q[i];
-            self.mass[i] = 1.0 / self.next_r[i];
-        }
+        let n = self.now.r.len();
+        let (now, next) = (&self.now, &mut self.next);
         // r_i ∂s⁴ (its b_i has the first term 1/(r_i q_i q_{i−1}) of NOTES item 3), the
         // central −∂s(αk), and the reaction −k(kβ − ∂sα) with the old r, k, β: (4.2).
-        fourth_order_operator(&self.weight, &self.mass, &mut self.matrix);
+        fourth_order_operator(&next.inv_q, &next.inv_r, &mut self.matrix);
         let m = &mut self.matrix;
-        let mut im1 = n - 1;
-        for i in 0..n {
-            let (alpha, alpha_m) = (0.5 * self.alpha[i], 0.5 * self.alpha[im1]);
-            let mass = self.next_r[i] / dt;
-            m.b[i] += alpha_m;
-            m.d[i] -= alpha;
-            let c = m.c[i] + mass + alpha - alpha_m;
-            self.diag_nu[i] = c;
-            m.c[i] = c - self.r[i] * self.k[i] * self.beta[i];
-            self.rhs[i] = mass * self.k[i];
-            im1 = i;
+        let inv_dt = 1.0 / dt;
+        let [rhs_k, rhs_nu] = &mut self.rhs;
+        {
+            // Local slices: no store can then alias another array's pointer, so the loop
+            // vectorises.
+            let (b, c, d) = (&mut m.b[..n], &mut m.c[..n], &mut m.d[..n]);
+            let (diag_nu, rhs_k, rhs_nu) =
+                (&mut self.diag_nu[..n], &mut rhs_k[..n], &mut rhs_nu[..n]);
+            // α_{i−1}, rotated into place so that the loop reads one index.
+            let alpha_left = &mut self.neighbour[..n];
+            alpha_left[0] = self.alpha[n - 1];
+            alpha_left[1..].copy_from_slice(&self.alpha[..n - 1]);
+            let alpha_left = &self.neighbour[..n];
+            let (alpha, beta, next_r) = (&self.alpha[..n], &self.beta[..n], &next.r[..n]);
+            let (r, k, nu) = (&now.r[..n], &now.k[..n], &now.nu[..n]);
+            for i in 0..n {
+                let (alpha, alpha_m) = (0.5 * alpha[i], 0.5 * alpha_left[i]);
+                let mass = next_r[i] * inv_dt;
+                b[i] += alpha_m;
+                d[i] -= alpha;
+                let c_nu = c[i] + mass + alpha - alpha_m;
+                diag_nu[i] = c_nu;
+                c[i] = c_nu - r[i] * k[i] * beta[i];
+                rhs_k[i] = mass * k[i];
+                rhs_nu[i] = mass * nu[i];
+            }
         }
-        self.next_k.copy_from_slice(&self.k);
-        let mut sweeps = Self::solve(
-            self.gauss_seidel,
-            &mut self.penta,
-            m,
-            &mut self.rhs,
-            &mut self.next_k,
-        )?;
-
         // The ν-system differs only in the diagonal (no reaction term) and in the period
         // shift ν_{j±n} = ν_j ± 2πI, which moves the wrapped neighbours' shares to the
         // right-hand side.
-        std::mem::swap(&mut m.c, &mut self.diag_nu);
         let shift = 2.0 * PI * self.rotation_index as f64;
-        for i in 0..n {
-            self.rhs[i] = self.next_r[i] / dt * self.nu[i];
+        rhs_nu[0] += shift * (m.a[0] + m.b[0]);
+        rhs_nu[1] += shift * m.a[1];
+        rhs_nu[n - 2] -= shift * m.e[n - 2];
+        rhs_nu[n - 1] -= shift * (m.d[n - 1] + m.e[n - 1]);
+        let k_system = m.bands();
+        let nu_system = k_system.with_diagonal(&self.diag_nu);
+        match self.gauss_seidel {
+            None => {
+                let [penta_k, penta_nu] = &mut self.penta;
+                penta_k
+                    .solve_pair(penta_nu, (k_system, rhs_k), (nu_system, rhs_nu))
+                    .map_err(singular)?;
+                std::mem::swap(rhs_k, &mut next.k);
+                std::mem::swap(rhs_nu, &mut next.nu);
+                Ok(0)
+            }
+            Some(gs) => {
+                next.k.copy_from_slice(&now.k);
+                next.nu.copy_from_slice(&now.nu);
+                Ok(gauss_seidel(gs, k_system, rhs_k, &mut next.k)?
+                    + gauss_seidel(gs, nu_system, rhs_nu, &mut next.nu)?)
+            }
         }
-        self.rhs[0] += shift * (m.a[0] + m.b[0]);
-        self.rhs[1] += shift * m.a[1];
-        self.rhs[n - 2] -= shift * m.e[n - 2];
-        self.rhs[n - 1] -= shift * (m.d[n - 1] + m.e[n - 1]);
-        self.next_nu.copy_from_slice(&self.nu);
-        sweeps += Self::solve(
-            self.gauss_seidel,
-            &mut self.penta,
-            m,
-            &mut self.rhs,
-            &mut self.next_nu,
-        )?;
-        std::mem::swap(&mut m.c, &mut self.diag_nu);
-        Ok(sweeps)
     }
 
     /// Step 5: the x-system (both coordinates) on the new lengths and curvatures.
     fn position_step(&mut self, dt: f64) -> std::result::Result<u32, Cause> {
-        let n = self.r.len();
-        for i in 0..n {
-            self.weight[i] = 1.0 / self.next_r[cyclic_next(i, n)];
-            self.mass[i] = 1.0 / self.next_q[i];
-        }
-        fourth_order_operator(&self.weight, &self.mass, &mut self.matrix);
+        let n = self.now.r.len();
+        let (now, next) = (&self.now, &mut self.next);
+        self.weight[..n - 1].copy_from_slice(&next.inv_r[1..]);
+        self.weight[n - 1] = next.inv_r[0];
+        fourth_order_operator(&self.weight, &next.inv_q, &mut self.matrix);
         let m = &mut self.matrix;
-        for i in 0..n {
-            let ip1 = if i + 1 == n { 0 } else { i + 1 };
-            let (k2, k2p) = (
-                self.next_k[i] * self.next_k[i],
-                self.next_k[ip1] * self.next_k[ip1],
+        let inv_dt = 1.0 / dt;
+        let [rhs_x, rhs_y] = &mut self.rhs;
+        {
+            // Local slices, as in the angle step.
+            let (b, c, d) = (&mut m.b[..n], &mut m.c[..n], &mut m.d[..n]);
+            let (rhs_x, rhs_y) = (&mut rhs_x[..n], &mut rhs_y[..n]);
+            // k_{i+1} and 1/r_{i+1}, rotated into place so that the loop reads one index.
+            let k_right = &mut self.neighbour[..n];
+            k_right[..n - 1].copy_from_slice(&next.k[1..]);
+            k_right[n - 1] = next.k[0];
+            let (k_right, inv_r_right) = (&self.neighbour[..n], &self.weight[..n]);
+            let (k, q, inv_r, inv_q) = (
+                &next.k[..n],
+                &next.q[..n],
+                &next.inv_r[..n],
+                &next.inv_q[..n],
             );
-            let mean_k2 = 0.5 * (k2 + k2p);
-            let (left, right) = (mean_k2 / self.next_r[i], mean_k2 / self.next_r[ip1]);
-            // −(3/2) ∂s(k²) ∂s x, centred: 3 (k²_{i+1} − k²_i) / (4 q_i) (NOTES item 4).
-            let gradient = 0.75 * (k2p - k2) / self.next_q[i];
-            let alpha = 0.5 * self.alpha[i];
-            m.b[i] += left + alpha - gradient;
-            m.d[i] += right - alpha + gradient;
-            let mass = self.next_q[i] / dt;
-            // 𝒞 = q/τ − (𝒜 + 𝓑 + 𝒟 + 𝓔), without cancelling the fourth-order part.
-            m.c[i] += mass - (left + right);
-            self.rhs[i] = mass * self.x[i];
-            self.rhs_y[i] = mass * self.y[i];
+            let (alpha, x, y) = (&self.alpha[..n], &now.x[..n], &now.y[..n]);
+            for i in 0..n {
+                let (k2, k2p) = (k[i] * k[i], k_right[i] * k_right[i]);
+                let mean_k2 = 0.5 * (k2 + k2p);
+                let (left, right) = (mean_k2 * inv_r[i], mean_k2 * inv_r_right[i]);
+                // −(3/2) ∂s(k²) ∂s x, centred: 3 (k²_{i+1} − k²_i) / (4 q_i) (NOTES item 4).
+                let gradient = 0.75 * (k2p - k2) * inv_q[i];
+                let alpha = 0.5 * alpha[i];
+                b[i] += left + alpha - gradient;
+                d[i] += right - alpha + gradient;
+                let mass = q[i] * inv_dt;
+                // 𝒞 = q/τ − (𝒜 + 𝓑 + 𝒟 + 𝓔), without cancelling the fourth-order part.
+                c[i] += mass - (left + right);
+                rhs_x[i] = mass * x[i];
+                rhs_y[i] = mass * y[i];
+            }
         }
+        let system = m.bands();
         match self.gauss_seidel {
             None => {
-                self.penta
-                    .solve2(m, &mut self.rhs, &mut self.rhs_y)
+                self.penta[0]
+                    .solve2(system, rhs_x, rhs_y)
                     .map_err(singular)?;
-                self.next_x.copy_from_slice(&self.rhs);
-                self.next_y.copy_from_slice(&self.rhs_y);
+                std::mem::swap(rhs_x, &mut next.x);
+                std::mem::swap(rhs_y, &mut next.y);
                 Ok(0)
             }
-            Some(_) => {
-                self.next_x.copy_from_slice(&self.x);
-                self.next_y.copy_from_slice(&self.y);
-                let sx = Self::solve(
-                    self.gauss_seidel,
-                    &mut self.penta,
-                    m,
-                    &mut self.rhs,
-                    &mut self.next_x,
-                )?;
-                let sy = Self::solve(
-                    self.gauss_seidel,
-                    &mut self.penta,
-                    m,
-                    &mut self.rhs_y,
-                    &mut self.next_y,
-                )?;
-                Ok(sx + sy)
+            Some(gs) => {
+                next.x.copy_from_slice(&now.x);
+                next.y.copy_from_slice(&now.y);
+                Ok(gauss_seidel(gs, system, rhs_x, &mut next.x)?
+                    + gauss_seidel(gs, system, rhs_y, &mut next.y)?)
             }
         }
     }
+}
+
+/// Gauss–Seidel on `matrix · u = rhs` from the previous level in `u`; returns the sweeps.
+fn gauss_seidel(
+    gs: GaussSeidel,
+    matrix: Bands<'_>,
+    rhs: &[f64],
+    u: &mut [f64],
+) -> std::result::Result<u32, Cause> {
+    gs.solve(matrix, rhs, u).map_err(|failure| match failure {
+        GaussSeidelFailure::ZeroDiagonal(p) => singular(p),
+        GaussSeidelFailure::NotConverged { sweeps, change } => Cause::NotConverged {
+            iterations: sweeps as usize,
+            change,
+        },
+    })
 }
 
 fn singular(p: SingularPivot) -> Cause {
@@ -548,26 +631,25 @@ fn singular(p: SingularPivot) -> Cause {
 
 impl Stepper for SurfaceDiffusionStepper {
     fn x(&self) -> &[f64] {
-        &self.x
+        &self.now.x
     }
 
     fn y(&self) -> &[f64] {
-        &self.y
+        &self.now.y
     }
 
     fn step(&mut self, dt: f64, _control: &StepControl) -> std::result::Result<StepReport, Cause> {
         self.lengths_step(dt)?;
         let mut sweeps = self.angle_step(dt)?;
         sweeps += self.position_step(dt)?;
-        let finite = |v: &[f64]| v.iter().all(|a| a.is_finite());
-        if !(finite(&self.next_k)
-            && finite(&self.next_nu)
-            && finite(&self.next_x)
-            && finite(&self.next_y))
-        {
+        let next = &self.next;
+        // A non-finite value anywhere makes these sums non-finite (finite values that
+        // overflow them are past any use too).
+        let angles = numeric::sum(next.k.len(), |i| next.k[i] + next.nu[i]);
+        let length = geometry::length(&next.x, &next.y);
+        if !(angles.is_finite() && length.is_finite()) {
             return Err(Cause::NonFinite);
         }
-        let length = geometry::length(&self.next_x, &self.next_y);
         if 2.0 * length * length < self.isoperimetric_floor {
             return Err(Cause::Degenerate(format!(
                 "the length fell to {length:.3e}, far below sqrt(4π|A⁰|) = {:.3e} that the \
@@ -575,12 +657,7 @@ impl Stepper for SurfaceDiffusionStepper {
                 self.isoperimetric_floor.sqrt()
             )));
         }
-        std::mem::swap(&mut self.x, &mut self.next_x);
-        std::mem::swap(&mut self.y, &mut self.next_y);
-        std::mem::swap(&mut self.eta, &mut self.next_eta);
-        std::mem::swap(&mut self.r, &mut self.next_r);
-        std::mem::swap(&mut self.k, &mut self.next_k);
-        std::mem::swap(&mut self.nu, &mut self.next_nu);
+        std::mem::swap(&mut self.now, &mut self.next);
         self.length4_rate = Some((self.length.powi(4) - length.powi(4)) / dt);
         self.length = length;
         self.last_sweeps = sweeps;
@@ -594,7 +671,7 @@ impl Stepper for SurfaceDiffusionStepper {
 
     /// `min r / max r` with `r = exp η`, the paper's column (not the polygon's segments).
     fn spacing_ratio(&self) -> f64 {
-        geometry::spacing_ratio(&self.r)
+        geometry::spacing_ratio(&self.now.r)
     }
 
     /// Whether the curve shrinks to a point within `dt`.
@@ -622,6 +699,6 @@ impl Stepper for SurfaceDiffusionStepper {
 
     /// The local lengths `r = exp η` of the last step's systems (the current state's).
     fn system_lengths(&self) -> &[f64] {
-        &self.r
+        &self.now.r
     }
 }
