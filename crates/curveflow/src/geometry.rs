@@ -3,7 +3,7 @@
 //! so `h[i] = |r_i - r_{i-1}|` as in the papers.
 
 use crate::numeric;
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_PI_4, PI};
 
 /// Writes the segment vectors `(dx[i], dy[i]) = r_i - r_{i-1}` and their lengths `h[i]`.
 pub fn segments(x: &[f64], y: &[f64], dx: &mut [f64], dy: &mut [f64], h: &mut [f64]) {
@@ -16,6 +16,26 @@ pub fn segments(x: &[f64], y: &[f64], dx: &mut [f64], dy: &mut [f64], h: &mut [f
         dy[i] = y[i] - y[i - 1];
         h[i] = (dx[i] * dx[i] + dy[i] * dy[i]).sqrt();
     }
+}
+
+/// [`segments`] and the reciprocal lengths `inv_h = 1/h` in one pass; returns whether
+/// every length is positive and finite (NaN in the nodes makes it false too).
+pub fn segments_and_reciprocals(x: &[f64], y: &[f64], [dx, dy, h, inv_h]: [&mut [f64]; 4]) -> bool {
+    let n = x.len();
+    let (x, y) = (&x[..n], &y[..n]);
+    let (dx, dy, h, inv_h) = (&mut dx[..n], &mut dy[..n], &mut h[..n], &mut inv_h[..n]);
+    let mut valid = true;
+    let mut segment = |i: usize, prev: usize| {
+        let (sx, sy) = (x[i] - x[prev], y[i] - y[prev]);
+        let len = (sx * sx + sy * sy).sqrt();
+        (dx[i], dy[i], h[i], inv_h[i]) = (sx, sy, len, 1.0 / len);
+        valid &= len > 0.0 && len < f64::INFINITY;
+    };
+    segment(0, n - 1);
+    for i in 1..n {
+        segment(i, i - 1);
+    }
+    valid
 }
 
 /// Length of the polygon.
@@ -115,18 +135,22 @@ pub fn segment_curvatures(dx: &[f64], dy: &[f64], h: &[f64], k: &mut [f64]) {
 }
 
 /// The signed turn `angle(h_{i-1}, h_{i+1})` of (2.3) at every segment `i`.
+///
+/// The pass over all segments takes the cheaper angle of a smooth turn; the sharp turns
+/// it leaves are redone one by one. (A second branch-free pass over all segments with
+/// [`turning_angle`] instead, where many turns are sharp, measured no faster.)
 pub fn segment_turning_angles(dx: &[f64], dy: &[f64], h: &[f64], turn: &mut [f64]) {
     let n = dx.len();
     let (dx, dy, h, turn) = (&dx[..n], &dy[..n], &h[..n], &mut turn[..n]);
     let at = |prev: usize, next: usize| {
-        turning_angle_or_nan(dx[prev], dy[prev], dx[next], dy[next], h[prev] * h[next])
+        smooth_turning_angle_or_nan(dx[prev], dy[prev], dx[next], dy[next], h[prev] * h[next])
     };
     turn[0] = at(n - 1, 1);
     turn[n - 1] = at(n - 2, 0);
     // The interior loop has no branch and no cyclic index, so that it vectorises.
     let mut sharp = turn[0].is_nan() | turn[n - 1].is_nan();
     for i in 1..n - 1 {
-        let v = turning_angle_or_nan(
+        let v = smooth_turning_angle_or_nan(
             dx[i - 1],
             dy[i - 1],
             dx[i + 1],
@@ -139,7 +163,8 @@ pub fn segment_turning_angles(dx: &[f64], dy: &[f64], h: &[f64], turn: &mut [f64
     if sharp {
         for i in 0..n {
             if turn[i].is_nan() {
-                let (prev, next) = ((i + n - 1) % n, (i + 1) % n);
+                let prev = if i == 0 { n - 1 } else { i - 1 };
+                let next = if i + 1 == n { 0 } else { i + 1 };
                 turn[i] = turning_angle(dx[prev], dy[prev], dx[next], dy[next], h[prev] * h[next]);
             }
         }
@@ -167,28 +192,55 @@ const ATAN_OVER_T: [f64; 12] = [
 /// Signed angle from vector `a` to vector `b`, `atan2(a × b, a · b)`, given `|a||b|`.
 ///
 /// This is the hot spot of every redistributed step: libm's `atan2` costs more than the
-/// rest of an iteration. With `t = tan(θ/2) = (a × b) / (|a||b| + a · b)` the angle is
-/// `2 atan t`, and for `|θ| ≤ π/4` (every smooth curve) a polynomial gives `atan t` to
-/// round-off; sharper turns fall back to `atan2`.
-#[inline]
+/// rest of an iteration. The unsigned angle between `a` and `±b` (whichever makes the
+/// dot product non-negative) is `θ' = 2 atan(p/q) ∈ [0, π/2]` with `p = |a × b|` and
+/// `q = |a||b| + |a · b|`, a half-angle formula without cancellation; above `tan(π/8)`
+/// the reduction `atan(u) = π/4 + atan((u − 1)/(u + 1))` brings it to the polynomial's
+/// range. The angle is `θ'` or `π − θ'`, with the sign of the cross product. The
+/// reductions are selects on the operands of the one division, so there is no branch.
+/// Antiparallel vectors give `±π` with the sign of the
+/// cross product's zero, as `atan2` does; NaN in, NaN out.
+#[inline(always)]
 pub fn turning_angle(ax: f64, ay: f64, bx: f64, by: f64, norms: f64) -> f64 {
-    let fast = turning_angle_or_nan(ax, ay, bx, by, norms);
-    if fast.is_nan() {
-        (ax * by - ay * bx).atan2(ax * bx + ay * by)
+    let cross = ax * by - ay * bx;
+    let dot = ax * bx + ay * by;
+    let (p, q) = (cross.abs(), norms + dot.abs());
+    let big = p > TAN_PI_8 * q;
+    let (num, den) = if big { (p - q, p + q) } else { (p, q) };
+    let v = num / den;
+    let half = v * atan_over_t(v * v) + if big { FRAC_PI_4 } else { 0.0 };
+    let angle = if dot < 0.0 {
+        PI - 2.0 * half
     } else {
-        fast
-    }
+        2.0 * half
+    };
+    angle.copysign(cross)
 }
 
-/// The polygon branch of [`turning_angle`], NaN where it does not apply, without branches
-/// so that loops over it vectorise. The polynomial is evaluated in Estrin's form: its
-/// dependency chain is four multiply-adds deep instead of eleven.
+/// [`turning_angle`] for the turns of a smooth curve, `|θ| ≤ π/4`, and NaN for the
+/// others: there `2 atan t` with `t = tan(θ/2) = (a × b) / (|a||b| + a · b)` needs no
+/// reduction, and on SSE2 the selects of the reductions cost as much as the rest.
 #[inline(always)]
-fn turning_angle_or_nan(ax: f64, ay: f64, bx: f64, by: f64, norms: f64) -> f64 {
+fn smooth_turning_angle_or_nan(ax: f64, ay: f64, bx: f64, by: f64, norms: f64) -> f64 {
     let cross = ax * by - ay * bx;
     let dot = ax * bx + ay * by;
     let t = cross / (norms + dot);
     let s = t * t;
+    // `s <= bound` is false for NaN too (a 180° turn gives 0/0).
+    if s <= TAN_PI_8 * TAN_PI_8 {
+        2.0 * t * atan_over_t(s)
+    } else {
+        f64::NAN
+    }
+}
+
+/// `tan(π/8) = √2 − 1`, where the reduction `π/4 + atan((u − 1)/(u + 1))` takes over.
+const TAN_PI_8: f64 = 0.414_213_562_373_095_05;
+
+/// `atan(√s)/√s` by [`ATAN_OVER_T`], in Estrin's form: the dependency chain is four
+/// multiply-adds deep instead of eleven.
+#[inline(always)]
+fn atan_over_t(s: f64) -> f64 {
     let c = &ATAN_OVER_T;
     let s2 = s * s;
     let s4 = s2 * s2;
@@ -199,13 +251,7 @@ fn turning_angle_or_nan(ax: f64, ay: f64, bx: f64, by: f64, norms: f64) -> f64 {
     let p67 = c[6] + c[7] * s;
     let p89 = c[8] + c[9] * s;
     let p1011 = c[10] + c[11] * s;
-    let p = (p01 + p23 * s2) + (p45 + p67 * s2) * s4 + (p89 + p1011 * s2) * s8;
-    // `s <= bound` is false for NaN too (a 180° turn gives 0/0).
-    if s <= 0.171_572_875_253_809_9 {
-        2.0 * t * p
-    } else {
-        f64::NAN
-    }
+    (p01 + p23 * s2) + (p45 + p67 * s2) * s4 + (p89 + p1011 * s2) * s8
 }
 
 /// Outer node normals of length about the dual-segment length,
@@ -306,11 +352,31 @@ mod tests {
             let (la, lb) = (0.3, 1.7);
             let (ax, ay) = (la * 0.4_f64.cos(), la * 0.4_f64.sin());
             let (bx, by) = (lb * (0.4 + theta).cos(), lb * (0.4 + theta).sin());
-            let fast = turning_angle(ax, ay, bx, by, la * lb);
             let exact = (ax * by - ay * bx).atan2(ax * bx + ay * by);
-            worst = worst.max((fast - exact).abs() / exact.abs());
+            let full = turning_angle(ax, ay, bx, by, la * lb);
+            worst = worst.max((full - exact).abs() / exact.abs());
+            let smooth = smooth_turning_angle_or_nan(ax, ay, bx, by, la * lb);
+            assert_eq!(
+                smooth.is_nan(),
+                exact.abs() > PI / 4.0 + 1e-12,
+                "θ = {exact}"
+            );
+            if !smooth.is_nan() {
+                worst = worst.max((smooth - exact).abs() / exact.abs());
+            }
         }
         assert!(worst < 1e-15, "worst relative error {worst:e}");
+        // Antiparallel, with either sign of zero in the cross product, and NaN.
+        for (ax, ay, bx, by) in [
+            (1.0, 0.0, -2.0, 0.0),
+            (1.0, -0.0, -2.0, 0.0),
+            (0.0, 1.0, 0.0, -1.0),
+        ] {
+            let exact = f64::atan2(ax * by - ay * bx, ax * bx + ay * by);
+            let norms = f64::hypot(ax, ay) * f64::hypot(bx, by);
+            assert_eq!(turning_angle(ax, ay, bx, by, norms), exact);
+        }
+        assert!(turning_angle(f64::NAN, 0.0, 1.0, 0.0, 1.0).is_nan());
     }
 
     #[test]

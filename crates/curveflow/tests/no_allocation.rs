@@ -1,11 +1,15 @@
 //! A time step allocates nothing: every buffer is sized when the stepper is built. This
 //! test binary counts heap allocations with a wrapping global allocator and drives the
-//! steppers by hand (the loop itself allocates only when it saves a state).
+//! steppers by hand (the loop itself allocates only when it saves a state). The count is
+//! per thread: the test harness's own threads allocate at times of their choosing.
 #![allow(unsafe_code)] // a global allocator can only be written with `unsafe impl`
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
+use curveflow::flow::surface_diffusion::{
+    PentadiagonalSolver, SurfaceDiffusionOptions, SurfaceDiffusionStepper,
+};
 use curveflow::{
     shapes, ConstantForce, CurvatureFlow, CurvatureStepper, InitialGuess, Iteration,
     Redistribution, Scheme, StepControl, Stepper, TangentialVelocity,
@@ -13,12 +17,23 @@ use curveflow::{
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // Const-initialised and without a destructor, so reading it never allocates.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
+
+fn count() {
+    ALLOCATIONS.with(|c| c.set(c.get() + 1));
+}
 
 // SAFETY: every call is forwarded unchanged to the system allocator.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.alloc(layout) }
     }
 
@@ -27,7 +42,7 @@ unsafe impl GlobalAlloc for Counting {
     }
 
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -57,17 +72,45 @@ fn no_scheme_allocates_inside_a_step() {
             let mut stepper =
                 CurvatureStepper::new(&shapes::nonconvex(400), flow, alpha, scheme, iteration)
                     .unwrap();
-            let before = ALLOCATIONS.load(Ordering::SeqCst);
+            let before = allocations();
             let mut solves = 0;
             for _ in 0..50 {
                 solves += stepper.step(1e-6, &control).unwrap().solves;
             }
-            let during = ALLOCATIONS.load(Ordering::SeqCst) - before;
+            let during = allocations() - before;
             assert_eq!(
                 during, 0,
                 "{scheme:?} {guess:?} allocated {during} times in 50 steps"
             );
             assert!(scheme == Scheme::Explicit || solves >= 50);
         }
+    }
+}
+
+#[test]
+fn no_surface_diffusion_step_allocates() {
+    let control = StepControl::counting();
+    let redistribution = Redistribution {
+        eps1: 1.0,
+        kappa1: 1.0,
+        kappa2: 0.5,
+        eps2: 0.5,
+    };
+    for solver in [
+        PentadiagonalSolver::Direct,
+        PentadiagonalSolver::paper_gauss_seidel(),
+    ] {
+        let options = SurfaceDiffusionOptions {
+            redistribution,
+            solver,
+        };
+        let mut stepper =
+            SurfaceDiffusionStepper::new(&shapes::ellipse(100, 2.0, 1.0), options).unwrap();
+        let before = allocations();
+        for _ in 0..20 {
+            stepper.step(1e-3, &control).unwrap();
+        }
+        let during = allocations() - before;
+        assert_eq!(during, 0, "{solver:?} allocated {during} times in 20 steps");
     }
 }

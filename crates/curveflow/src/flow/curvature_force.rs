@@ -108,13 +108,12 @@ impl Frame {
         y: &[f64],
     ) -> std::result::Result<(), Cause> {
         let n = x.len();
-        geometry::segments(x, y, &mut self.dx, &mut self.dy, &mut self.h);
         // A NaN anywhere in the nodes shows up in h too, so no separate finiteness pass.
-        let mut valid = true;
-        for (inv, &h) in self.inv_h.iter_mut().zip(&self.h) {
-            valid &= h > 0.0 && h < f64::INFINITY;
-            *inv = 1.0 / h;
-        }
+        let valid = geometry::segments_and_reciprocals(
+            x,
+            y,
+            [&mut self.dx, &mut self.dy, &mut self.h, &mut self.inv_h],
+        );
         let length = numeric::sum(n, |i| self.h[i]);
         if !valid {
             let i = self

@@ -240,21 +240,28 @@ impl Level {
         }
     }
 
-    /// `1/r`, `q` and `1/q` from `r`.
-    fn reciprocals(&mut self) {
-        let n = self.r.len();
-        let (r, inv_r) = (&self.r[..n], &mut self.inv_r[..n]);
+    /// `r = exp η`, `1/r`, `q` and `1/q` from `η`, in one pass (the `exp` call keeps it
+    /// scalar anyway); returns `(min r, max r)`.
+    fn lengths_from_eta(&mut self) -> (f64, f64) {
+        let n = self.eta.len();
+        let (eta, r, inv_r) = (&self.eta[..n], &mut self.r[..n], &mut self.inv_r[..n]);
         let (q, inv_q) = (&mut self.q[..n], &mut self.inv_q[..n]);
-        for i in 0..n {
-            inv_r[i] = 1.0 / r[i];
-        }
-        for i in 0..n - 1 {
-            q[i] = 0.5 * (r[i] + r[i + 1]);
-        }
-        q[n - 1] = 0.5 * (r[n - 1] + r[0]);
-        for i in 0..n {
+        let mut dual = |i: usize, left: f64, right: f64| {
+            q[i] = 0.5 * (left + right);
             inv_q[i] = 1.0 / q[i];
+        };
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
+        for i in 0..n {
+            let ri = eta[i].exp();
+            (r[i], inv_r[i]) = (ri, 1.0 / ri);
+            lo = lo.min(ri);
+            hi = hi.max(ri);
+            if i > 0 {
+                dual(i - 1, r[i - 1], ri);
+            }
         }
+        dual(n - 1, r[n - 1], r[0]);
+        (lo, hi)
     }
 }
 
@@ -330,7 +337,9 @@ impl SurfaceDiffusionStepper {
             k,
             nu,
         };
-        now.reciprocals();
+        // r = exp(ln r) differs from the polygon's lengths only by round-off, and this
+        // way the scheme's invariant r = exp η holds from the start.
+        now.lengths_from_eta();
         Ok(Self {
             redistribution: options.redistribution,
             gauss_seidel,
@@ -464,12 +473,7 @@ impl SurfaceDiffusionStepper {
                 )
                 .map_err(singular)?;
         }
-        let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
-        for (next_r, eta) in self.next.r.iter_mut().zip(&self.next.eta) {
-            *next_r = eta.exp();
-            lo = lo.min(*next_r);
-            hi = hi.max(*next_r);
-        }
+        let (lo, hi) = self.next.lengths_from_eta();
         if !(lo > 0.0 && hi.is_finite()) {
             return Err(Cause::NonFinite);
         }
@@ -479,7 +483,6 @@ impl SurfaceDiffusionStepper {
                 lo / hi
             )));
         }
-        self.next.reciprocals();
         Ok(())
     }
 

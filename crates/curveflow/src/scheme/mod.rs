@@ -195,19 +195,20 @@ impl System {
         extra: impl Fn(usize) -> (f64, f64),
     ) -> Option<usize> {
         let n = x.len();
+        let mut all_dominant = true;
         for i in 0..n - 1 {
-            self.row(eps, implicit, &mass_over_dt, x, y, &extra, i, i + 1);
+            all_dominant &= self.row(eps, implicit, &mass_over_dt, x, y, &extra, i, i + 1);
         }
-        self.row(eps, implicit, &mass_over_dt, x, y, &extra, n - 1, 0);
-        let dominant = |i: usize| self.diag[i] > self.lower[i].abs() + self.upper[i].abs();
-        if (0..n).fold(true, |all, i| all & dominant(i)) {
+        all_dominant &= self.row(eps, implicit, &mass_over_dt, x, y, &extra, n - 1, 0);
+        if all_dominant {
             None
         } else {
-            (0..n).find(|&i| !dominant(i))
+            (0..n).find(|&i| self.diag[i] <= self.lower[i].abs() + self.upper[i].abs())
         }
     }
 
-    /// Row `i` of [`System::assemble`]; forced inline so that the interior loop vectorises.
+    /// Row `i` of [`System::assemble`], and whether it is strictly diagonally dominant;
+    /// forced inline so that the interior loop vectorises.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn row(
@@ -220,15 +221,15 @@ impl System {
         extra: &impl Fn(usize) -> (f64, f64),
         i: usize,
         next: usize,
-    ) {
+    ) -> bool {
         let m = mass_over_dt(i, next);
         let (a, b, c) = implicit.operator_row(eps, i, next);
-        self.lower[i] = -a;
-        self.diag[i] = m - b;
-        self.upper[i] = -c;
+        let (lower, diag, upper) = (-a, m - b, -c);
+        (self.lower[i], self.diag[i], self.upper[i]) = (lower, diag, upper);
         let (ex, ey) = extra(i);
         self.bx[i] = m * x[i] + ex;
         self.by[i] = m * y[i] + ey;
+        diag > lower.abs() + upper.abs()
     }
 
     fn solve(&mut self) -> std::result::Result<(), Cause> {
