@@ -97,17 +97,7 @@ impl Default for SurfaceDiffusionOptions {
 /// would cancel.
 pub fn fourth_order_operator(weight: &[f64], mass: &[f64], m: &mut PentadiagonalMatrix) {
     let n = weight.len();
-    assert!(n >= 4 && mass.len() == n && m.len() == n, "sizes differ");
-    #[inline(always)]
-    fn row([wmm, wm, w, wp]: [f64; 4], [mm, mi, mp]: [f64; 3]) -> [f64; 5] {
-        [
-            (wm * wmm) * mm,
-            -wm * (mm * (wm + wmm) + mi * (wm + w)),
-            w * w * mp + mi * (w + wm) * (w + wm) + wm * wm * mm,
-            -w * (mp * (w + wp) + mi * (w + wm)),
-            (w * wp) * mp,
-        ]
-    }
+    assert_eq!(m.len(), n, "sizes differ");
     let PentadiagonalMatrix { a, b, c, d, e } = m;
     let (a, b, c, d, e) = (
         &mut a[..n],
@@ -116,31 +106,54 @@ pub fn fourth_order_operator(weight: &[f64], mass: &[f64], m: &mut Pentadiagonal
         &mut d[..n],
         &mut e[..n],
     );
-    let mut put = |i: usize, [ai, bi, ci, di, ei]: [f64; 5]| {
-        (a[i], b[i], c[i], d[i], e[i]) = (ai, bi, ci, di, ei);
-    };
-    // The rows without wrapped neighbours in one branch-free loop (it vectorises), then
-    // the three that wrap.
-    for i in 2..n - 1 {
-        put(
-            i,
-            row(
-                [weight[i - 2], weight[i - 1], weight[i], weight[i + 1]],
-                [mass[i - 1], mass[i], mass[i + 1]],
-            ),
-        );
-    }
-    for i in [0, 1, n - 1] {
-        let at = |offset: usize| (i + n + offset - 2) % n;
-        put(
-            i,
-            row(
-                [weight[at(0)], weight[at(1)], weight[i], weight[at(3)]],
-                [mass[at(1)], mass[i], mass[at(3)]],
-            ),
-        );
-    }
+    for_each_fourth_order_row!(weight, mass, |i, row| {
+        [a[i], b[i], c[i], d[i], e[i]] = row;
+    });
 }
+
+/// Row `i` of [`fourth_order_operator`] from `weight[i−2..=i+1]` and `mass[i−1..=i+1]`.
+#[inline(always)]
+fn fourth_order_row([wmm, wm, w, wp]: [f64; 4], [mm, mi, mp]: [f64; 3]) -> [f64; 5] {
+    [
+        (wm * wmm) * mm,
+        -wm * (mm * (wm + wmm) + mi * (wm + w)),
+        w * w * mp + mi * (w + wm) * (w + wm) + wm * wm * mm,
+        -w * (mp * (w + wp) + mi * (w + wm)),
+        (w * wp) * mp,
+    ]
+}
+
+/// Runs `body` for every row `i` of [`fourth_order_operator`] with `row` bound to its
+/// five diagonals, so that a system adds its own terms and stores the row in the same
+/// pass (one pass over the matrix instead of two; it counts once the arrays leave the
+/// cache). The rows without wrapped neighbours come in one branch-free loop, which
+/// vectorises, then the three that wrap. A macro rather than a function taking a
+/// closure: the body is pasted into both loops, where a closure called from two places
+/// was not inlined and the loops stopped vectorising.
+macro_rules! for_each_fourth_order_row {
+    ($weight:expr, $mass:expr, |$i:ident, $row:ident| $body:block) => {{
+        let (weight, mass): (&[f64], &[f64]) = ($weight, $mass);
+        let n = weight.len();
+        assert!(n >= 4 && mass.len() == n, "sizes differ");
+        let (weight, mass) = (&weight[..n], &mass[..n]);
+        for $i in 2..n - 1 {
+            let $row = fourth_order_row(
+                [weight[$i - 2], weight[$i - 1], weight[$i], weight[$i + 1]],
+                [mass[$i - 1], mass[$i], mass[$i + 1]],
+            );
+            $body
+        }
+        for $i in [0, 1, n - 1] {
+            let at = |offset: usize| ($i + n + offset - 2) % n;
+            let $row = fourth_order_row(
+                [weight[at(0)], weight[at(1)], weight[$i], weight[at(3)]],
+                [mass[at(1)], mass[$i], mass[at(3)]],
+            );
+            $body
+        }
+    }};
+}
+use for_each_fourth_order_row;
 
 /// State and workspace of a surface-diffusion run (β = −∂s²k), Mikula & Ševčovič 2005.
 ///
@@ -492,14 +505,20 @@ impl SurfaceDiffusionStepper {
         let (now, next) = (&self.now, &mut self.next);
         // r_i ∂s⁴ (its b_i has the first term 1/(r_i q_i q_{i−1}) of NOTES item 3), the
         // central −∂s(αk), and the reaction −k(kβ − ∂sα) with the old r, k, β: (4.2).
-        fourth_order_operator(&next.inv_q, &next.inv_r, &mut self.matrix);
         let m = &mut self.matrix;
         let inv_dt = 1.0 / dt;
         let [rhs_k, rhs_nu] = &mut self.rhs;
         {
             // Local slices: no store can then alias another array's pointer, so the loop
             // vectorises.
-            let (b, c, d) = (&mut m.b[..n], &mut m.c[..n], &mut m.d[..n]);
+            let PentadiagonalMatrix { a, b, c, d, e } = m;
+            let (a, b, c, d, e) = (
+                &mut a[..n],
+                &mut b[..n],
+                &mut c[..n],
+                &mut d[..n],
+                &mut e[..n],
+            );
             let (diag_nu, rhs_k, rhs_nu) =
                 (&mut self.diag_nu[..n], &mut rhs_k[..n], &mut rhs_nu[..n]);
             // α_{i−1}, rotated into place so that the loop reads one index.
@@ -509,17 +528,17 @@ impl SurfaceDiffusionStepper {
             let alpha_left = &self.neighbour[..n];
             let (alpha, beta, next_r) = (&self.alpha[..n], &self.beta[..n], &next.r[..n]);
             let (r, k, nu) = (&now.r[..n], &now.k[..n], &now.nu[..n]);
-            for i in 0..n {
+            for_each_fourth_order_row!(&next.inv_q, &next.inv_r, |i, row| {
+                let [ai, bi, ci, di, ei] = row;
                 let (alpha, alpha_m) = (0.5 * alpha[i], 0.5 * alpha_left[i]);
                 let mass = next_r[i] * inv_dt;
-                b[i] += alpha_m;
-                d[i] -= alpha;
-                let c_nu = c[i] + mass + alpha - alpha_m;
+                (a[i], b[i], d[i], e[i]) = (ai, bi + alpha_m, di - alpha, ei);
+                let c_nu = ci + mass + alpha - alpha_m;
                 diag_nu[i] = c_nu;
                 c[i] = c_nu - r[i] * k[i] * beta[i];
                 rhs_k[i] = mass * k[i];
                 rhs_nu[i] = mass * nu[i];
-            }
+            });
         }
         // The ν-system differs only in the diagonal (no reaction term) and in the period
         // shift ν_{j±n} = ν_j ± 2πI, which moves the wrapped neighbours' shares to the
@@ -556,13 +575,19 @@ impl SurfaceDiffusionStepper {
         let (now, next) = (&self.now, &mut self.next);
         self.weight[..n - 1].copy_from_slice(&next.inv_r[1..]);
         self.weight[n - 1] = next.inv_r[0];
-        fourth_order_operator(&self.weight, &next.inv_q, &mut self.matrix);
         let m = &mut self.matrix;
         let inv_dt = 1.0 / dt;
         let [rhs_x, rhs_y] = &mut self.rhs;
         {
             // Local slices, as in the angle step.
-            let (b, c, d) = (&mut m.b[..n], &mut m.c[..n], &mut m.d[..n]);
+            let PentadiagonalMatrix { a, b, c, d, e } = m;
+            let (a, b, c, d, e) = (
+                &mut a[..n],
+                &mut b[..n],
+                &mut c[..n],
+                &mut d[..n],
+                &mut e[..n],
+            );
             let (rhs_x, rhs_y) = (&mut rhs_x[..n], &mut rhs_y[..n]);
             // k_{i+1} and 1/r_{i+1}, rotated into place so that the loop reads one index.
             let k_right = &mut self.neighbour[..n];
@@ -576,21 +601,24 @@ impl SurfaceDiffusionStepper {
                 &next.inv_q[..n],
             );
             let (alpha, x, y) = (&self.alpha[..n], &now.x[..n], &now.y[..n]);
-            for i in 0..n {
+            for_each_fourth_order_row!(inv_r_right, inv_q, |i, row| {
+                let [ai, bi, ci, di, ei] = row;
                 let (k2, k2p) = (k[i] * k[i], k_right[i] * k_right[i]);
                 let mean_k2 = 0.5 * (k2 + k2p);
                 let (left, right) = (mean_k2 * inv_r[i], mean_k2 * inv_r_right[i]);
                 // −(3/2) ∂s(k²) ∂s x, centred: 3 (k²_{i+1} − k²_i) / (4 q_i) (NOTES item 4).
                 let gradient = 0.75 * (k2p - k2) * inv_q[i];
                 let alpha = 0.5 * alpha[i];
-                b[i] += left + alpha - gradient;
-                d[i] += right - alpha + gradient;
                 let mass = q[i] * inv_dt;
+                a[i] = ai;
+                b[i] = bi + (left + alpha - gradient);
                 // 𝒞 = q/τ − (𝒜 + 𝓑 + 𝒟 + 𝓔), without cancelling the fourth-order part.
-                c[i] += mass - (left + right);
+                c[i] = ci + (mass - (left + right));
+                d[i] = di + (right - alpha + gradient);
+                e[i] = ei;
                 rhs_x[i] = mass * x[i];
                 rhs_y[i] = mass * y[i];
-            }
+            });
         }
         let system = m.bands();
         match self.gauss_seidel {
