@@ -24,18 +24,19 @@ pub fn segments_and_reciprocals(x: &[f64], y: &[f64], [dx, dy, h, inv_h]: [&mut 
     let n = x.len();
     let (x, y) = (&x[..n], &y[..n]);
     let (dx, dy, h, inv_h) = (&mut dx[..n], &mut dy[..n], &mut h[..n], &mut inv_h[..n]);
-    let mut valid = true;
-    let mut segment = |i: usize, prev: usize| {
-        let (sx, sy) = (x[i] - x[prev], y[i] - y[prev]);
-        let len = (sx * sx + sy * sy).sqrt();
-        (dx[i], dy[i], h[i], inv_h[i]) = (sx, sy, len, 1.0 / len);
-        valid &= len > 0.0 && len < f64::INFINITY;
-    };
-    segment(0, n - 1);
+    let valid = |len: f64| len > 0.0 && len < f64::INFINITY;
+    let (sx, sy) = (x[0] - x[n - 1], y[0] - y[n - 1]);
+    (dx[0], dy[0], h[0]) = (sx, sy, (sx * sx + sy * sy).sqrt());
+    inv_h[0] = 1.0 / h[0];
+    let mut all_valid = valid(h[0]);
+    // The same formulas as for segment 0, without the cyclic index, so that it vectorises.
     for i in 1..n {
-        segment(i, i - 1);
+        let (sx, sy) = (x[i] - x[i - 1], y[i] - y[i - 1]);
+        (dx[i], dy[i], h[i]) = (sx, sy, (sx * sx + sy * sy).sqrt());
+        inv_h[i] = 1.0 / h[i];
+        all_valid &= valid(h[i]);
     }
-    valid
+    all_valid
 }
 
 /// Length of the polygon.

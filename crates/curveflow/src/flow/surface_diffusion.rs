@@ -106,7 +106,7 @@ pub fn fourth_order_operator(weight: &[f64], mass: &[f64], m: &mut Pentadiagonal
         &mut d[..n],
         &mut e[..n],
     );
-    for_each_fourth_order_row!(weight, mass, |i, row| {
+    for_each_fourth_order_row!(weight, mass, |i, row, _neighbours| {
         [a[i], b[i], c[i], d[i], e[i]] = row;
     });
 }
@@ -124,14 +124,14 @@ fn fourth_order_row([wmm, wm, w, wp]: [f64; 4], [mm, mi, mp]: [f64; 3]) -> [f64;
 }
 
 /// Runs `body` for every row `i` of [`fourth_order_operator`] with `row` bound to its
-/// five diagonals, so that a system adds its own terms and stores the row in the same
+/// five diagonals and `neighbours` to `[i − 1, i + 1]` (cyclic), so that a system adds its own terms and stores the row in the same
 /// pass (one pass over the matrix instead of two; it counts once the arrays leave the
 /// cache). The rows without wrapped neighbours come in one branch-free loop, which
 /// vectorises, then the three that wrap. A macro rather than a function taking a
 /// closure: the body is pasted into both loops, where a closure called from two places
 /// was not inlined and the loops stopped vectorising.
 macro_rules! for_each_fourth_order_row {
-    ($weight:expr, $mass:expr, |$i:ident, $row:ident| $body:block) => {{
+    ($weight:expr, $mass:expr, |$i:ident, $row:ident, $neighbours:pat_param| $body:block) => {{
         let (weight, mass): (&[f64], &[f64]) = ($weight, $mass);
         let n = weight.len();
         assert!(n >= 4 && mass.len() == n, "sizes differ");
@@ -141,6 +141,7 @@ macro_rules! for_each_fourth_order_row {
                 [weight[$i - 2], weight[$i - 1], weight[$i], weight[$i + 1]],
                 [mass[$i - 1], mass[$i], mass[$i + 1]],
             );
+            let $neighbours: [usize; 2] = [$i - 1, $i + 1];
             $body
         }
         for $i in [0, 1, n - 1] {
@@ -149,6 +150,7 @@ macro_rules! for_each_fourth_order_row {
                 [weight[at(0)], weight[at(1)], weight[$i], weight[at(3)]],
                 [mass[at(1)], mass[$i], mass[at(3)]],
             );
+            let $neighbours: [usize; 2] = [at(1), at(3)];
             $body
         }
     }};
@@ -184,9 +186,9 @@ use for_each_fourth_order_row;
 /// k- and ν-systems are independent, so their back substitutions run interleaved
 /// ([`CyclicPentadiagonal::solve_pair`]), as do those of the x and y coordinates. The
 /// reciprocals `1/r` and `1/q` of a level are computed once, when it is made, and serve
-/// its systems and the next step's β and α; a step divides only there. Values a row
-/// needs from its neighbour (α_{i−1}, k_{i+1}, 1/r_{i+1}) are first copied into line, so
-/// that every assembly loop reads one index and vectorises.
+/// its systems and the next step's β and α; a step divides only there. Each system is
+/// assembled in one vectorised pass that computes the fourth-order rows and adds the
+/// system's own terms ([`for_each_fourth_order_row`]).
 pub struct SurfaceDiffusionStepper {
     redistribution: Redistribution,
     gauss_seidel: Option<GaussSeidel>,
@@ -201,10 +203,8 @@ pub struct SurfaceDiffusionStepper {
     beta: Vec<f64>,
     /// Right-hand sides, solved in place and then swapped into `next` (direct solver).
     rhs: [Vec<f64>; 2],
-    /// The x-system's weights `1/r_{i+1}`, a neighbour's values rotated into line with
-    /// the node's (see the assembly loops), and the ν-system's diagonal.
+    /// The x-system's weights `1/r_{i+1}`, and the ν-system's diagonal.
     weight: Vec<f64>,
-    neighbour: Vec<f64>,
     diag_nu: Vec<f64>,
     matrix: PentadiagonalMatrix,
     penta: [CyclicPentadiagonal; 2],
@@ -363,7 +363,6 @@ impl SurfaceDiffusionStepper {
             beta: z(),
             rhs: [z(), z()],
             weight: z(),
-            neighbour: z(),
             diag_nu: z(),
             matrix: PentadiagonalMatrix::zeros(n),
             penta: [CyclicPentadiagonal::new(n), CyclicPentadiagonal::new(n)],
@@ -521,16 +520,11 @@ impl SurfaceDiffusionStepper {
             );
             let (diag_nu, rhs_k, rhs_nu) =
                 (&mut self.diag_nu[..n], &mut rhs_k[..n], &mut rhs_nu[..n]);
-            // α_{i−1}, rotated into place so that the loop reads one index.
-            let alpha_left = &mut self.neighbour[..n];
-            alpha_left[0] = self.alpha[n - 1];
-            alpha_left[1..].copy_from_slice(&self.alpha[..n - 1]);
-            let alpha_left = &self.neighbour[..n];
             let (alpha, beta, next_r) = (&self.alpha[..n], &self.beta[..n], &next.r[..n]);
             let (r, k, nu) = (&now.r[..n], &now.k[..n], &now.nu[..n]);
-            for_each_fourth_order_row!(&next.inv_q, &next.inv_r, |i, row| {
+            for_each_fourth_order_row!(&next.inv_q, &next.inv_r, |i, row, [im1, _]| {
                 let [ai, bi, ci, di, ei] = row;
-                let (alpha, alpha_m) = (0.5 * alpha[i], 0.5 * alpha_left[i]);
+                let (alpha, alpha_m) = (0.5 * alpha[i], 0.5 * alpha[im1]);
                 let mass = next_r[i] * inv_dt;
                 (a[i], b[i], d[i], e[i]) = (ai, bi + alpha_m, di - alpha, ei);
                 let c_nu = ci + mass + alpha - alpha_m;
@@ -589,11 +583,7 @@ impl SurfaceDiffusionStepper {
                 &mut e[..n],
             );
             let (rhs_x, rhs_y) = (&mut rhs_x[..n], &mut rhs_y[..n]);
-            // k_{i+1} and 1/r_{i+1}, rotated into place so that the loop reads one index.
-            let k_right = &mut self.neighbour[..n];
-            k_right[..n - 1].copy_from_slice(&next.k[1..]);
-            k_right[n - 1] = next.k[0];
-            let (k_right, inv_r_right) = (&self.neighbour[..n], &self.weight[..n]);
+            let inv_r_right = &self.weight[..n];
             let (k, q, inv_r, inv_q) = (
                 &next.k[..n],
                 &next.q[..n],
@@ -601,9 +591,9 @@ impl SurfaceDiffusionStepper {
                 &next.inv_q[..n],
             );
             let (alpha, x, y) = (&self.alpha[..n], &now.x[..n], &now.y[..n]);
-            for_each_fourth_order_row!(inv_r_right, inv_q, |i, row| {
+            for_each_fourth_order_row!(inv_r_right, inv_q, |i, row, [_, ip1]| {
                 let [ai, bi, ci, di, ei] = row;
-                let (k2, k2p) = (k[i] * k[i], k_right[i] * k_right[i]);
+                let (k2, k2p) = (k[i] * k[i], k[ip1] * k[ip1]);
                 let mean_k2 = 0.5 * (k2 + k2p);
                 let (left, right) = (mean_k2 * inv_r[i], mean_k2 * inv_r_right[i]);
                 // −(3/2) ∂s(k²) ∂s x, centred: 3 (k²_{i+1} − k²_i) / (4 q_i) (NOTES item 4).
