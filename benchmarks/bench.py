@@ -73,11 +73,16 @@ def main() -> None:
         per = seconds / (n * sol.stats.solves) * 1e9
         base = base or per
         print(f"  n = {n:6d}: {per:6.1f} ns  ({per / base:4.2f} x the n = 400 cost)")
-    print("surface diffusion, Tables 5.1-5.3 runs (n = 100, 2000 steps), best of 5")
+    print("surface diffusion, Tables 5.1-5.3 runs (n = 100, 2000 steps), best of 5 (Gauss-Seidel: one run)")
     for number in ("5.1", "5.2", "5.3"):
-        for name, solver in (("direct", cf.SurfaceDiffusion()), ("gauss-seidel", cf.SurfaceDiffusion(solver="gauss-seidel"))):
+        for name, solver in (
+            ("direct", cf.SurfaceDiffusion()),
+            ("gauss-seidel", cf.SurfaceDiffusion(solver="gauss-seidel")),
+        ):
             repeats = 5 if name == "direct" else 1
-            seconds, sol = min((ellipse_table_run(number, solver) for _ in range(repeats)), key=lambda r: r[0])
+            seconds, sol = min(
+                (ellipse_table_run(number, solver) for _ in range(repeats)), key=lambda r: r[0]
+            )
             print(
                 f"  Table {number} {name:<12} {seconds:8.4f} s   L = {sol.length[-1]:.6f}   "
                 f"A = {sol.polygon_area[-1]:.6f}"
