@@ -42,8 +42,8 @@ test: build test-rust lint test-python  ## build everything and run all the test
 test-slow: build  ## the full reproductions of every table of both papers
 	$(PY) -m pytest -q -m slow
 
-bench: build  ## criterion benchmarks of the core and the Python benchmark script
-	cargo bench -p curveflow
+bench: build  ## the criterion benches (best of 3 runs, with the target ratios) and the Python benchmarks
+	$(PY) benchmarks/ratios.py
 	$(PY) benchmarks/bench.py
 
 clean:  ## remove build outputs and the venv
