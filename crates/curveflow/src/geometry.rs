@@ -139,7 +139,8 @@ pub fn segment_curvatures(dx: &[f64], dy: &[f64], h: &[f64], k: &mut [f64]) {
 ///
 /// The pass over all segments takes the cheaper angle of a smooth turn; the sharp turns
 /// it leaves are redone one by one. (A second branch-free pass over all segments with
-/// [`turning_angle`] instead, where many turns are sharp, measured no faster.)
+/// [`turning_angle`] instead, where many turns are sharp, measured slower: on SSE2 its
+/// selects cost about as much as the rest.)
 pub fn segment_turning_angles(dx: &[f64], dy: &[f64], h: &[f64], turn: &mut [f64]) {
     let n = dx.len();
     let (dx, dy, h, turn) = (&dx[..n], &dy[..n], &h[..n], &mut turn[..n]);
