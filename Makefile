@@ -24,9 +24,10 @@ build: setup  ## build the Rust core and install the Python package (editable) i
 demo: build  ## build everything and run the demo (nonconvex curve, f = 10, writes ./curveflow-out/)
 	curveflow demo
 
-test-rust:  ## formatting, lints and tests of the Rust crates
+test-rust:  ## formatting, lints, API docs and tests of the Rust crates
 	cargo fmt --all --check
 	cargo clippy --workspace --all-targets -- -D warnings
+	RUSTDOCFLAGS="-D warnings" cargo doc -p curveflow --no-deps
 	cargo test -p curveflow --release
 
 lint: build  ## ruff, and the .pyi stubs checked against the compiled extension

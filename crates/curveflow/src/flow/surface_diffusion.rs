@@ -188,7 +188,7 @@ use for_each_fourth_order_row;
 /// reciprocals `1/r` and `1/q` of a level are computed once, when it is made, and serve
 /// its systems and the next step's β and α; a step divides only there. Each system is
 /// assembled in one vectorised pass that computes the fourth-order rows and adds the
-/// system's own terms ([`for_each_fourth_order_row`]).
+/// system's own terms in the same loop.
 pub struct SurfaceDiffusionStepper {
     redistribution: Redistribution,
     gauss_seidel: Option<GaussSeidel>,
