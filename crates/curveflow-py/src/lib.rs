@@ -114,8 +114,14 @@ fn segment_curvatures<'py>(
 ) -> PyResult<ArrayPair<'py>> {
     let curve = curve_from(py, &x, &y)?;
     let n = curve.len();
-    let (mut dx, mut dy, mut h, mut k) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    geometry::segments(curve.x(), curve.y(), &mut dx, &mut dy, &mut h);
+    let z = || vec![0.0; n];
+    let (mut dx, mut dy, mut h, mut inv_h, mut k) = (z(), z(), z(), z(), z());
+    // `curve_from` has rejected coincident nodes, so every length is positive.
+    geometry::segments_and_reciprocals(
+        curve.x(),
+        curve.y(),
+        [&mut dx, &mut dy, &mut h, &mut inv_h],
+    );
     geometry::segment_curvatures(&dx, &dy, &h, &mut k);
     Ok((PyArray1::from_vec(py, h), PyArray1::from_vec(py, k)))
 }

@@ -5,21 +5,9 @@
 use crate::numeric;
 use std::f64::consts::{FRAC_PI_4, PI};
 
-/// Writes the segment vectors `(dx[i], dy[i]) = r_i - r_{i-1}` and their lengths `h[i]`.
-pub fn segments(x: &[f64], y: &[f64], dx: &mut [f64], dy: &mut [f64], h: &mut [f64]) {
-    let n = x.len();
-    dx[0] = x[0] - x[n - 1];
-    dy[0] = y[0] - y[n - 1];
-    h[0] = (dx[0] * dx[0] + dy[0] * dy[0]).sqrt();
-    for i in 1..n {
-        dx[i] = x[i] - x[i - 1];
-        dy[i] = y[i] - y[i - 1];
-        h[i] = (dx[i] * dx[i] + dy[i] * dy[i]).sqrt();
-    }
-}
-
-/// [`segments`] and the reciprocal lengths `inv_h = 1/h` in one pass; returns whether
-/// every length is positive and finite (NaN in the nodes makes it false too).
+/// Writes the segment vectors `(dx[i], dy[i]) = r_i - r_{i-1}`, their lengths `h[i]` and
+/// the reciprocals `inv_h[i] = 1/h[i]`, in one pass; returns whether every length is
+/// positive and finite (NaN in the nodes makes it false too).
 pub fn segments_and_reciprocals(x: &[f64], y: &[f64], [dx, dy, h, inv_h]: [&mut [f64]; 4]) -> bool {
     let n = x.len();
     let (x, y) = (&x[..n], &y[..n]);
@@ -127,7 +115,7 @@ pub fn fourth_order_area(x: &[f64], y: &[f64]) -> f64 {
 /// Curvature (2.3) of every segment, `k[i] = angle(h_{i-1}, h_{i+1}) / (2 h_i)`: the turn
 /// between the two neighbouring segments spread over the segment and its two half
 /// neighbours, positive where a counter-clockwise curve turns left. Takes the output of
-/// [`segments`].
+/// [`segments_and_reciprocals`].
 pub fn segment_curvatures(dx: &[f64], dy: &[f64], h: &[f64], k: &mut [f64]) {
     segment_turning_angles(dx, dy, h, k);
     for (k, h) in k.iter_mut().zip(h) {
@@ -335,9 +323,18 @@ mod tests {
     #[test]
     fn curvature_of_a_counter_clockwise_circle_is_the_inverse_radius() {
         let c = shapes::circle(64, 2.0);
-        let (mut dx, mut dy, mut h, mut k) =
-            (vec![0.0; 64], vec![0.0; 64], vec![0.0; 64], vec![0.0; 64]);
-        segments(c.x(), c.y(), &mut dx, &mut dy, &mut h);
+        let (mut dx, mut dy, mut h, mut inv_h, mut k) = (
+            vec![0.0; 64],
+            vec![0.0; 64],
+            vec![0.0; 64],
+            vec![0.0; 64],
+            vec![0.0; 64],
+        );
+        assert!(segments_and_reciprocals(
+            c.x(),
+            c.y(),
+            [&mut dx, &mut dy, &mut h, &mut inv_h]
+        ));
         segment_curvatures(&dx, &dy, &h, &mut k);
         // The turn over two segments is 2φ and the segment is 2R sin(φ/2), φ = 2π/n.
         let phi = 2.0 * PI / 64.0;

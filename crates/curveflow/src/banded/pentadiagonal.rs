@@ -52,6 +52,21 @@ impl PentadiagonalMatrix {
         self.c.is_empty()
     }
 
+    /// The diagonals `[a, b, c, d, e]`, mutably, as separate slices of one length: loops
+    /// that write several of them through these vectorise, where writes through the
+    /// struct's fields make the compiler reload every pointer after each store.
+    pub fn bands_mut(&mut self) -> [&mut [f64]; 5] {
+        let n = self.len();
+        let Self { a, b, c, d, e } = self;
+        [
+            &mut a[..n],
+            &mut b[..n],
+            &mut c[..n],
+            &mut d[..n],
+            &mut e[..n],
+        ]
+    }
+
     /// The diagonals, borrowed, as the solvers take them.
     pub fn bands(&self) -> Bands<'_> {
         Bands {

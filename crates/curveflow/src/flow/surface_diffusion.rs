@@ -98,14 +98,7 @@ impl Default for SurfaceDiffusionOptions {
 pub fn fourth_order_operator(weight: &[f64], mass: &[f64], m: &mut PentadiagonalMatrix) {
     let n = weight.len();
     assert_eq!(m.len(), n, "sizes differ");
-    let PentadiagonalMatrix { a, b, c, d, e } = m;
-    let (a, b, c, d, e) = (
-        &mut a[..n],
-        &mut b[..n],
-        &mut c[..n],
-        &mut d[..n],
-        &mut e[..n],
-    );
+    let [a, b, c, d, e] = m.bands_mut();
     for_each_fourth_order_row!(weight, mass, |i, row, _neighbours| {
         [a[i], b[i], c[i], d[i], e[i]] = row;
     });
@@ -510,14 +503,7 @@ impl SurfaceDiffusionStepper {
         {
             // Local slices: no store can then alias another array's pointer, so the loop
             // vectorises.
-            let PentadiagonalMatrix { a, b, c, d, e } = m;
-            let (a, b, c, d, e) = (
-                &mut a[..n],
-                &mut b[..n],
-                &mut c[..n],
-                &mut d[..n],
-                &mut e[..n],
-            );
+            let [a, b, c, d, e] = m.bands_mut();
             let (diag_nu, rhs_k, rhs_nu) =
                 (&mut self.diag_nu[..n], &mut rhs_k[..n], &mut rhs_nu[..n]);
             let (alpha, beta, next_r) = (&self.alpha[..n], &self.beta[..n], &next.r[..n]);
@@ -574,14 +560,7 @@ impl SurfaceDiffusionStepper {
         let [rhs_x, rhs_y] = &mut self.rhs;
         {
             // Local slices, as in the angle step.
-            let PentadiagonalMatrix { a, b, c, d, e } = m;
-            let (a, b, c, d, e) = (
-                &mut a[..n],
-                &mut b[..n],
-                &mut c[..n],
-                &mut d[..n],
-                &mut e[..n],
-            );
+            let [a, b, c, d, e] = m.bands_mut();
             let (rhs_x, rhs_y) = (&mut rhs_x[..n], &mut rhs_y[..n]);
             let inv_r_right = &self.weight[..n];
             let (k, q, inv_r, inv_q) = (
