@@ -53,11 +53,11 @@ def table(
     """Prints ns per node of ``columns`` (label, benchmark prefix) and the ``ratios`` (label,
     numerator, denominator) for every size."""
     print(title)
-    print("  n        " + "".join(f"{label:>14}" for label, _ in columns + [(r[0], "") for r in ratios]))
+    print("  n        " + "".join(f"{label:>18}" for label, _ in columns + [(r[0], "") for r in ratios]))
     for n in SIZES:
         per_node = {label: t[f"{prefix}/{n}"] / n for label, prefix in columns}
-        cells = [f"{per_node[label]:14.1f}" for label, _ in columns]
-        cells += [f"{per_node[num] / per_node[den]:14.2f}" for _, num, den in ratios]
+        cells = [f"{per_node[label]:18.1f}" for label, _ in columns]
+        cells += [f"{per_node[num] / per_node[den]:18.2f}" for _, num, den in ratios]
         print(f"  {n:<9}" + "".join(cells))
 
 
@@ -68,7 +68,12 @@ def main() -> None:
     solvers = best_times("solvers", args.runs)
     table(
         "paper 1, ns per node (target (b)/(a) <= 2.5)",
-        [("(a) solve", "tridiagonal_solve2"), ("(b) iteration", "higher_order_iteration")],
+        [
+            ("(a) solve", "tridiagonal_solve2"),
+            ("(b) iteration", "higher_order_iteration"),
+            ("step/solve, prev", "higher_order_step_per_solve/previous"),
+            ("step/solve, extr", "higher_order_step_per_solve/extrapolate"),
+        ],
         [("(b)/(a)", "(b) iteration", "(a) solve")],
         solvers,
     )

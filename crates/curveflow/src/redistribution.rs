@@ -107,13 +107,14 @@ impl TangentialVelocity {
 }
 
 /// Per-segment inputs of [`tangential_velocity`]; segment `i` joins node `i-1` to node `i`.
+///
+/// The curvature and the normal velocity enter only as the product `r_i k_i β_i`, so the
+/// flows store that one array rather than `k` and `β` apart (less to write and read back).
 pub struct SegmentData<'a> {
     /// Segment (finite-volume) lengths `r_i`.
     pub len: &'a [f64],
-    /// Segment curvatures `k_i`.
-    pub curvature: &'a [f64],
-    /// Inner-normal velocity `β_i` of the segment.
-    pub beta_inner: &'a [f64],
+    /// `r_i k_i β_i`: length, curvature and inner-normal velocity of the segment.
+    pub rkb: &'a [f64],
     /// `η_i = ln r_i` for the locally diffusive term; only read when `eps2 > 0`.
     pub eta: &'a [f64],
 }
@@ -137,15 +138,28 @@ impl Averages {
     /// The averages of `s` for the weights `w`, in one pass.
     pub fn of(w: &Redistribution, s: &SegmentData<'_>) -> Self {
         let n = s.len.len();
-        let (r, k, beta) = (&s.len[..n], &s.curvature[..n], &s.beta_inner[..n]);
-        let (length, kb) = numeric::sum2(n, |i| (r[i], r[i] * k[i] * beta[i]));
-        let mean_kb = kb / length;
+        let (r, rkb) = (&s.len[..n], &s.rkb[..n]);
+        let (length, rkb) = numeric::sum2(n, |i| (r[i], rkb[i]));
+        Self::from_sums(w, n, length, rkb)
+    }
+
+    /// The averages from `L = Σ r_i` and `Σ r_i k_i β_i` over `n` segments, for a caller
+    /// that has the sums from a pass of its own (paper 2 takes them while computing β).
+    pub fn from_sums(w: &Redistribution, n: usize, length: f64, rkb: f64) -> Self {
+        let mean_kb = rkb / length;
         Self {
             length,
             mean_kb,
             omega: w.kappa1 + w.kappa2 * mean_kb,
             mean_len: length / n as f64,
         }
+    }
+
+    /// `α_i − α_{i−1}` of (4.1) without the locally diffusive term, from `r_i` and
+    /// `r_i k_i β_i`: `ε1 (r_i k_i β_i − r_i ⟨kβ⟩) + ω (L/n − r_i)`.
+    #[inline(always)]
+    pub fn increment(&self, w: &Redistribution, r: f64, rkb: f64) -> f64 {
+        w.eps1 * (rkb - r * self.mean_kb) + self.omega * (self.mean_len - r)
     }
 }
 
@@ -162,11 +176,11 @@ pub fn tangential_velocity(
     alpha: &mut [f64],
 ) {
     let n = s.len.len();
-    let (r, k, beta) = (&s.len[..n], &s.curvature[..n], &s.beta_inner[..n]);
+    let (r, rkb) = (&s.len[..n], &s.rkb[..n]);
     // The increments first (independent, so the loop vectorises), then their running sum.
     alpha[0] = 0.0;
     for i in 1..n {
-        alpha[i] = w.eps1 * r[i] * (k[i] * beta[i] - a.mean_kb) + a.omega * (a.mean_len - r[i]);
+        alpha[i] = a.increment(w, r[i], rkb[i]);
     }
     if w.eps2 != 0.0 {
         let eta = &s.eta[..n];
@@ -187,7 +201,7 @@ mod tests {
     #[test]
     fn uniform_spacing_with_constant_curvature_gives_no_tangential_motion() {
         let n = 8;
-        let (len, k, b) = (vec![0.5; n], vec![2.0; n], vec![-3.0; n]);
+        let (len, rkb) = (vec![0.5; n], vec![0.5 * 2.0 * -3.0; n]);
         let eta: Vec<f64> = len.iter().map(|r: &f64| r.ln()).collect();
         let mut alpha = vec![1.0; n];
         let w = Redistribution {
@@ -198,8 +212,7 @@ mod tests {
         };
         let s = SegmentData {
             len: &len,
-            curvature: &k,
-            beta_inner: &b,
+            rkb: &rkb,
             eta: &eta,
         };
         tangential_velocity(&w, &s, &Averages::of(&w, &s), &mut alpha);
@@ -214,8 +227,7 @@ mod tests {
         let mut alpha = [0.0; 4];
         let s = SegmentData {
             len: &len,
-            curvature: &zeros,
-            beta_inner: &zeros,
+            rkb: &zeros,
             eta: &zeros,
         };
         let w = Redistribution::with_relaxation(1.0);

@@ -652,11 +652,13 @@ fn initial_quantities_follow_the_polygon() {
     let s = stepper(&curve, NONE);
     let (x, y) = (curve.x(), curve.y());
     let r = s.lengths();
-    // r is the polygon's segment lengths, η = ln r, and Σ r k = 2π I exactly.
+    // r is the polygon's segment lengths, η = ln r (r = exp η to the 1 ulp of the
+    // scheme's exp, so ln r is η to 2 ulp), and Σ r k = 2π I exactly.
     for i in 0..40 {
         let p = (i + 39) % 40;
         assert!((r[i] - (x[i] - x[p]).hypot(y[i] - y[p])).abs() < 1e-15);
-        assert_eq!(s.log_lengths()[i], r[i].ln());
+        let eta = s.log_lengths()[i];
+        assert!((eta - r[i].ln()).abs() <= 2.0 * f64::EPSILON * eta.abs().max(1.0));
     }
     let total_turn: f64 = r.iter().zip(s.curvature()).map(|(r, k)| r * k).sum();
     assert!((total_turn - 2.0 * PI).abs() < 1e-13);

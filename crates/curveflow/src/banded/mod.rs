@@ -5,7 +5,8 @@ mod pentadiagonal;
 mod tridiagonal;
 
 pub use pentadiagonal::{
-    Bands, CyclicPentadiagonal, GaussSeidel, GaussSeidelFailure, PentadiagonalMatrix,
+    Bands, CyclicPentadiagonal, GaussSeidel, GaussSeidelFailure, PentadiagonalMatrix, Rows,
+    BLOCK_ROWS,
 };
 pub use tridiagonal::CyclicTridiagonal;
 

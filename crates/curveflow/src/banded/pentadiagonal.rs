@@ -9,6 +9,8 @@
 //! 2×2 Schur complement. Row interchanges widen the upper band from two to four entries,
 //! which is all the fill there is.
 
+use std::ops::Range;
+
 use super::SingularPivot;
 
 /// A cyclic pentadiagonal matrix: row `i` is
@@ -133,16 +135,52 @@ impl<'a> Bands<'a> {
         }
     }
 
-    #[inline(always)]
-    fn row(&self, i: usize) -> [f64; 5] {
-        [self.a[i], self.b[i], self.c[i], self.d[i], self.e[i]]
-    }
-
     fn assert_square(&self) {
         let n = self.len();
         for band in [self.a, self.b, self.d, self.e] {
             assert_eq!(band.len(), n, "the five bands must have one length");
         }
+    }
+}
+
+/// The rows of a cyclic pentadiagonal matrix as the direct solver reads them: the
+/// interior rows in consecutive blocks of at most [`BLOCK_ROWS`] ([`Rows::block`]), and
+/// the few rows at the corners one at a time ([`Rows::row`]).
+///
+/// Stored [`Bands`] are one source. A scheme can be another and compute its rows a short
+/// block at a time, when the elimination reaches them: the matrix then never goes
+/// through memory. At large n, writing the five bands and reading them back is a large
+/// part of a step's traffic (the surface-diffusion stepper does this).
+pub trait Rows {
+    /// Order of the matrix.
+    fn order(&self) -> usize;
+
+    /// Row `i` as its diagonals `[a, b, c, d, e]` (see [`PentadiagonalMatrix`]).
+    fn row(&self, i: usize) -> [f64; 5];
+
+    /// Rows `rows` as bands holding row `i` at index `i − offset`, and `offset`. The
+    /// elimination asks for consecutive blocks from row 3 up to row `n − 5`, in
+    /// increasing order, each at most [`BLOCK_ROWS`] long (possibly empty).
+    fn block(&mut self, rows: Range<usize>) -> (Bands<'_>, usize);
+}
+
+/// Longest block of rows the elimination asks a [`Rows`] for at once.
+pub const BLOCK_ROWS: usize = 256;
+
+impl Rows for Bands<'_> {
+    /// The order, after checking that the five bands have it.
+    fn order(&self) -> usize {
+        self.assert_square();
+        self.len()
+    }
+
+    #[inline(always)]
+    fn row(&self, i: usize) -> [f64; 5] {
+        [self.a[i], self.b[i], self.c[i], self.d[i], self.e[i]]
+    }
+
+    fn block(&mut self, _: Range<usize>) -> (Bands<'_>, usize) {
+        (*self, 0)
     }
 }
 
@@ -205,6 +243,11 @@ impl Row {
 /// run interleaved in one loop. Two eliminations interleaved were slower than two in
 /// sequence: their windows of five rows spill out of the registers. One and two
 /// right-hand sides, and one or two systems at a time, give bit-identical solutions.
+///
+/// The matrix comes as [`Rows`], read in blocks of [`BLOCK_ROWS`] rows, so a caller can
+/// compute its rows just in time instead of storing them; [`Bands`] are the stored case.
+/// The rows the last columns need from the end of the matrix are taken before the
+/// elimination starts, which keeps the column loop free of edge cases.
 #[derive(Debug, Clone)]
 pub struct CyclicPentadiagonal {
     /// Row `j` of U: `1 / pivot` in slot 0, then the coefficients of columns `j+1..=j+4`.
@@ -237,7 +280,7 @@ impl CyclicPentadiagonal {
     }
 
     /// Solves `A u = f` in place: `u` holds `f` on entry and the solution on return.
-    pub fn solve(&mut self, m: Bands<'_>, u: &mut [f64]) -> Result<(), SingularPivot> {
+    pub fn solve(&mut self, m: impl Rows, u: &mut [f64]) -> Result<(), SingularPivot> {
         let [border] = self.eliminate(m, [u])?;
         self.back_substitute(border, u);
         Ok(())
@@ -246,7 +289,7 @@ impl CyclicPentadiagonal {
     /// Solves `A u = f` and `A v = g` with one elimination, in place like [`Self::solve`].
     pub fn solve2(
         &mut self,
-        m: Bands<'_>,
+        m: impl Rows,
         u: &mut [f64],
         v: &mut [f64],
     ) -> Result<(), SingularPivot> {
@@ -261,8 +304,8 @@ impl CyclicPentadiagonal {
     pub fn solve_pair(
         &mut self,
         other: &mut Self,
-        (a, u): (Bands<'_>, &mut [f64]),
-        (b, v): (Bands<'_>, &mut [f64]),
+        (a, u): (impl Rows, &mut [f64]),
+        (b, v): (impl Rows, &mut [f64]),
     ) -> Result<(), SingularPivot> {
         assert_eq!(
             other.len(),
@@ -280,12 +323,11 @@ impl CyclicPentadiagonal {
     /// unknowns of each right-hand side.
     fn eliminate<const K: usize>(
         &mut self,
-        m: Bands<'_>,
+        mut m: impl Rows,
         mut rhs: [&mut [f64]; K],
     ) -> Result<[[f64; 2]; K], SingularPivot> {
         let n = self.len();
-        m.assert_square();
-        assert_eq!(m.len(), n, "matrix order differs from the solver's");
+        assert_eq!(m.order(), n, "matrix order differs from the solver's");
         for r in &rhs {
             assert_eq!(
                 r.len(),
@@ -294,11 +336,22 @@ impl CyclicPentadiagonal {
             );
         }
         let Window([mut w0, mut w1, mut w2, mut top, mut bottom]) = Window::start(&m);
+        let tail = Tail::of(&m, n);
         let mut windows = rhs.each_ref().map(|r| rhs_window(r));
         let mut regular = true;
-        for j in 0..n - 2 {
-            let rows = [&mut w0, &mut w1, &mut w2, &mut top, &mut bottom];
-            regular &= eliminate_column(j, &m, self, rows, &mut rhs, &mut windows);
+        let interior = n - 2;
+        let mut j = 0;
+        while j < interior {
+            let end = (j + BLOCK_ROWS).min(interior);
+            // Column j takes in row j + 3; the rows from n − 4 on are the tail's.
+            let entering = (j + 3).min(n - 4)..(end + 3).min(n - 4);
+            let (block, offset) = m.block(entering);
+            for col in j..end {
+                let rows = [&mut w0, &mut w1, &mut w2, &mut top, &mut bottom];
+                let matrix = (&block, offset, &tail);
+                regular &= eliminate_column(col, n, matrix, self, rows, &mut rhs, &mut windows);
+            }
+            j = end;
         }
         if !regular {
             self.first_singular_pivot()?;
@@ -351,15 +404,40 @@ fn back_substitute_pair(
 struct Window([Row; 5]);
 
 impl Window {
-    fn start(m: &Bands<'_>) -> Self {
-        let n = m.len();
+    fn start(m: &impl Rows) -> Self {
+        let n = m.order();
         Self([
-            edge_row(m, 0),
-            edge_row(m, 1),
-            edge_row(m, 2),
-            border_row(m, n - 2),
-            border_row(m, n - 1),
+            edge_row(m.row(0), n, 0),
+            edge_row(m.row(1), n, 1),
+            edge_row(m.row(2), n, 2),
+            border_row(m.row(n - 2), n, n - 2),
+            border_row(m.row(n - 1), n, n - 1),
         ])
+    }
+}
+
+/// What the elimination needs from the last rows, taken before it starts: rows `n − 4`
+/// and `n − 3` as they enter, and the two border rows.
+struct Tail {
+    entering: [Row; 2],
+    border: [[f64; 5]; 2],
+}
+
+impl Tail {
+    fn of(m: &impl Rows, n: usize) -> Self {
+        Self {
+            entering: [n - 4, n - 3].map(|i| edge_row(m.row(i), n, i)),
+            border: [m.row(n - 2), m.row(n - 1)],
+        }
+    }
+
+    /// Row `i ≥ n − 4` as it enters (rows past the interior are zero).
+    fn entering(&self, n: usize, i: usize) -> Row {
+        match i + 4 - n {
+            0 => self.entering[0],
+            1 => self.entering[1],
+            _ => Row::ZERO,
+        }
     }
 }
 
@@ -380,15 +458,16 @@ fn rhs_window(r: &[f64]) -> [f64; 5] {
 /// the elimination (the branch would cost as much as the check); the steps after it are
 /// garbage that [`CyclicPentadiagonal::first_singular_pivot`] keeps from being used.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn eliminate_column<const K: usize>(
     j: usize,
-    m: &Bands<'_>,
+    n: usize,
+    (block, offset, tail): (&Bands<'_>, usize, &Tail),
     out: &mut CyclicPentadiagonal,
     [w0, w1, w2, top, bottom]: [&mut Row; 5],
     rhs: &mut [&mut [f64]; K],
     windows: &mut [[f64; 5]; K],
 ) -> bool {
-    let n = m.len();
     let interior = n - 2;
     if w1.band[0].abs() > w0.band[0].abs() {
         std::mem::swap(w0, w1);
@@ -432,11 +511,11 @@ fn eliminate_column<const K: usize>(
     *w2 = if i + 2 < interior {
         // Every row but the first two and the last two: the whole band is interior.
         Row {
-            band: m.row(i),
+            band: block.row(i - offset),
             border: [0.0; 2],
         }
     } else {
-        edge_row(m, i)
+        tail.entering(n, i)
     };
     *top = top.shifted();
     *bottom = bottom.shifted();
@@ -444,8 +523,8 @@ fn eliminate_column<const K: usize>(
     // in the window, the last two enter here.
     let entering = j + 5;
     if entering < interior && entering + 4 >= n {
-        top.band[4] = border_coefficient(m, n - 2, entering);
-        bottom.band[4] = border_coefficient(m, n - 1, entering);
+        top.band[4] = border_coefficient(tail.border[0], n, n - 2, entering);
+        bottom.band[4] = border_coefficient(tail.border[1], n, n - 1, entering);
     }
     regular
 }
@@ -554,15 +633,14 @@ fn drop_below<const W: usize>(values: &mut [f64; W], floor: f64) {
 /// as pivot because the comparison is strict, and never changes): entries in interior
 /// columns land in `band`, the wrapped ones and those in the border columns in `border`.
 #[cold]
-fn edge_row(m: &Bands<'_>, i: usize) -> Row {
-    let n = m.len();
+fn edge_row(coefficients: [f64; 5], n: usize, i: usize) -> Row {
     let interior = n - 2;
     let mut row = Row::ZERO;
     if i >= interior {
         return row;
     }
     let base = i.saturating_sub(2);
-    for (offset, coef) in m.row(i).into_iter().enumerate() {
+    for (offset, coef) in coefficients.into_iter().enumerate() {
         // Interior rows never wrap past n − 1; only rows 0 and 1 wrap below zero.
         let col = (i + n + offset - 2) % n;
         if col < interior {
@@ -575,22 +653,21 @@ fn edge_row(m: &Bands<'_>, i: usize) -> Row {
 }
 
 /// Border row `i ∈ {n − 2, n − 1}` seen from column 0: its entries in columns 0..5.
-fn border_row(m: &Bands<'_>, i: usize) -> Row {
-    let interior = m.len() - 2;
+fn border_row(coefficients: [f64; 5], n: usize, i: usize) -> Row {
+    let interior = n - 2;
     let mut row = Row::ZERO;
     for col in 0..interior.min(5) {
-        row.band[col] = border_coefficient(m, i, col);
+        row.band[col] = border_coefficient(coefficients, n, i, col);
     }
     for c in 0..2 {
-        row.border[c] = border_coefficient(m, i, interior + c);
+        row.border[c] = border_coefficient(coefficients, n, i, interior + c);
     }
     row
 }
 
 /// Entry `(i, col)` of the matrix, summing the diagonals that land on `col`.
-fn border_coefficient(m: &Bands<'_>, i: usize, col: usize) -> f64 {
-    let n = m.len();
-    m.row(i)
+fn border_coefficient(coefficients: [f64; 5], n: usize, i: usize, col: usize) -> f64 {
+    coefficients
         .into_iter()
         .enumerate()
         .filter(|&(offset, _)| (i + n + offset - 2) % n == col)

@@ -72,8 +72,10 @@ pub struct Frame {
     pub length: f64,
     nx: Vec<f64>,
     ny: Vec<f64>,
-    curvature: Vec<f64>,
-    beta_inner: Vec<f64>,
+    /// The turning angles of (2.3), then in place `h_i k_i β_i` for α (also scratch for
+    /// the unit normals a callable force sees, with `scratch`).
+    rkb: Vec<f64>,
+    scratch: Vec<f64>,
     eta: Vec<f64>,
 }
 
@@ -93,8 +95,8 @@ impl Frame {
             length: 0.0,
             nx: z(),
             ny: z(),
-            curvature: z(),
-            beta_inner: z(),
+            rkb: z(),
+            scratch: z(),
             eta: z(),
         }
     }
@@ -136,27 +138,23 @@ impl Frame {
             TangentialVelocity::None => self.alpha.fill(0.0),
             TangentialVelocity::Prescribed(values) => self.alpha.copy_from_slice(values),
             TangentialVelocity::Redistribution(weights) => {
-                geometry::segment_turning_angles(&self.dx, &self.dy, &self.h, &mut self.curvature);
+                geometry::segment_turning_angles(&self.dx, &self.dy, &self.h, &mut self.rkb);
+                // k_i = turn_i / (2 h_i) (2.3) and β_i = εk_i − f at the segment, so
+                // h_i k_i β_i = (turn_i / 2) β_i.
+                let (turn, inv) = (&mut self.rkb[..n], &self.inv_h[..n]);
                 match flow.force.constant() {
                     Some(c) => {
-                        let (k, b, inv) = (
-                            &mut self.curvature[..n],
-                            &mut self.beta_inner[..n],
-                            &self.inv_h[..n],
-                        );
                         for i in 0..n {
-                            k[i] *= 0.5 * inv[i];
-                            b[i] = flow.eps * k[i] - c;
+                            let k = turn[i] * 0.5 * inv[i];
+                            turn[i] *= 0.5 * (flow.eps * k - c);
                         }
                     }
                     None => {
-                        for (k, inv) in self.curvature.iter_mut().zip(&self.inv_h) {
-                            *k *= 0.5 * inv;
-                        }
                         let mut f_prev = self.f[n - 1];
                         for i in 0..n {
+                            let k = turn[i] * 0.5 * inv[i];
                             let f_mid = 0.5 * (f_prev + self.f[i]);
-                            self.beta_inner[i] = flow.eps * self.curvature[i] - f_mid;
+                            turn[i] *= 0.5 * (flow.eps * k - f_mid);
                             f_prev = self.f[i];
                         }
                     }
@@ -168,8 +166,7 @@ impl Frame {
                 }
                 let segments = SegmentData {
                     len: &self.h,
-                    curvature: &self.curvature,
-                    beta_inner: &self.beta_inner,
+                    rkb: &self.rkb,
                     eta: &self.eta,
                 };
                 let averages = Averages::of(weights, &segments);
@@ -193,7 +190,7 @@ impl Frame {
         }
         geometry::scaled_node_normals(x, y, 1.0, &mut self.nx, &mut self.ny);
         // The callable sees unit normals; the frame keeps the unnormalised ones.
-        let (ux, uy) = (&mut self.curvature, &mut self.beta_inner);
+        let (ux, uy) = (&mut self.rkb, &mut self.scratch);
         for i in 0..x.len() {
             let norm = (self.nx[i] * self.nx[i] + self.ny[i] * self.ny[i]).sqrt();
             ux[i] = self.nx[i] / norm;

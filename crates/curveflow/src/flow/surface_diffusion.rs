@@ -20,9 +20,10 @@
 
 use std::f64::consts::PI;
 
+use super::fourth_order::{Block, SystemRows, Terms};
 use crate::banded::{
     Bands, CyclicPentadiagonal, CyclicTridiagonal, GaussSeidel, GaussSeidelFailure,
-    PentadiagonalMatrix, SingularPivot,
+    PentadiagonalMatrix, Rows, SingularPivot,
 };
 use crate::curve::Curve;
 use crate::error::{Cause, Error, Result};
@@ -85,70 +86,7 @@ impl Default for SurfaceDiffusionOptions {
     }
 }
 
-/// Writes the five diagonals of `Δ diag(mass) Δ`, where
-/// `(Δu)_i = weight_i (u_{i+1} − u_i) − weight_{i−1} (u_i − u_{i−1})` (cyclic): the
-/// fourth-order part of every system of the scheme, multiplied by its control length.
-///
-/// With `weight_i = 1/q_i` and `mass_i = 1/r_i` it is `r_i ∂s⁴` on the finite volumes
-/// (the k- and ν-systems); with `weight_i = 1/r_{i+1}` and `mass_i = 1/q_i` it is
-/// `q_i ∂s⁴` on the dual volumes (the x-system). The operator is symmetric — bit for bit,
-/// by the order of the products — and its rows sum to zero up to round-off. The diagonal
-/// is assembled from its positive terms rather than as minus the off-diagonal sum, which
-/// would cancel.
-pub fn fourth_order_operator(weight: &[f64], mass: &[f64], m: &mut PentadiagonalMatrix) {
-    let n = weight.len();
-    assert_eq!(m.len(), n, "sizes differ");
-    let [a, b, c, d, e] = m.bands_mut();
-    for_each_fourth_order_row!(weight, mass, |i, row, _neighbours| {
-        [a[i], b[i], c[i], d[i], e[i]] = row;
-    });
-}
-
-/// Row `i` of [`fourth_order_operator`] from `weight[i−2..=i+1]` and `mass[i−1..=i+1]`.
-#[inline(always)]
-fn fourth_order_row([wmm, wm, w, wp]: [f64; 4], [mm, mi, mp]: [f64; 3]) -> [f64; 5] {
-    [
-        (wm * wmm) * mm,
-        -wm * (mm * (wm + wmm) + mi * (wm + w)),
-        w * w * mp + mi * (w + wm) * (w + wm) + wm * wm * mm,
-        -w * (mp * (w + wp) + mi * (w + wm)),
-        (w * wp) * mp,
-    ]
-}
-
-/// Runs `body` for every row `i` of [`fourth_order_operator`] with `row` bound to its
-/// five diagonals and `neighbours` to `[i − 1, i + 1]` (cyclic), so that a system adds its own terms and stores the row in the same
-/// pass (one pass over the matrix instead of two; it counts once the arrays leave the
-/// cache). The rows without wrapped neighbours come in one branch-free loop, which
-/// vectorises, then the three that wrap. A macro rather than a function taking a
-/// closure: the body is pasted into both loops, where a closure called from two places
-/// was not inlined and the loops stopped vectorising.
-macro_rules! for_each_fourth_order_row {
-    ($weight:expr, $mass:expr, |$i:ident, $row:ident, $neighbours:pat_param| $body:block) => {{
-        let (weight, mass): (&[f64], &[f64]) = ($weight, $mass);
-        let n = weight.len();
-        assert!(n >= 4 && mass.len() == n, "sizes differ");
-        let (weight, mass) = (&weight[..n], &mass[..n]);
-        for $i in 2..n - 1 {
-            let $row = fourth_order_row(
-                [weight[$i - 2], weight[$i - 1], weight[$i], weight[$i + 1]],
-                [mass[$i - 1], mass[$i], mass[$i + 1]],
-            );
-            let $neighbours: [usize; 2] = [$i - 1, $i + 1];
-            $body
-        }
-        for $i in [0, 1, n - 1] {
-            let at = |offset: usize| ($i + n + offset - 2) % n;
-            let $row = fourth_order_row(
-                [weight[at(0)], weight[at(1)], weight[$i], weight[at(3)]],
-                [mass[at(1)], mass[$i], mass[at(3)]],
-            );
-            let $neighbours: [usize; 2] = [at(1), at(3)];
-            $body
-        }
-    }};
-}
-use for_each_fourth_order_row;
+pub use super::fourth_order::fourth_order_operator;
 
 /// State and workspace of a surface-diffusion run (β = −∂s²k), Mikula & Ševčovič 2005.
 ///
@@ -179,9 +117,10 @@ use for_each_fourth_order_row;
 /// k- and ν-systems are independent, so their back substitutions run interleaved
 /// ([`CyclicPentadiagonal::solve_pair`]), as do those of the x and y coordinates. The
 /// reciprocals `1/r` and `1/q` of a level are computed once, when it is made, and serve
-/// its systems and the next step's β and α; a step divides only there. Each system is
-/// assembled in one vectorised pass that computes the fourth-order rows and adds the
-/// system's own terms in the same loop.
+/// its systems and the next step's β and α; a step divides only there. The direct solver
+/// never sees a stored matrix: it asks [`SystemRows`] for blocks of rows, which computes
+/// the fourth-order rows and the system's own terms in one vectorised loop into a block
+/// that stays in the first-level cache (only Gauss–Seidel gets the matrix written out).
 pub struct SurfaceDiffusionStepper {
     redistribution: Redistribution,
     gauss_seidel: Option<GaussSeidel>,
@@ -192,13 +131,14 @@ pub struct SurfaceDiffusionStepper {
     next: Level,
     /// Tangential velocity of the last step (at the nodes).
     alpha: Vec<f64>,
-    /// Old-level β of the step being taken.
-    beta: Vec<f64>,
+    /// `r_i k_i β_i` of the old level in the step being taken, β the scheme's `−∂s²k`:
+    /// all that α, η and the k-system's reaction take from β.
+    rkb: Vec<f64>,
     /// Right-hand sides, solved in place and then swapped into `next` (direct solver).
     rhs: [Vec<f64>; 2],
-    /// The x-system's weights `1/r_{i+1}`, and the ν-system's diagonal.
-    weight: Vec<f64>,
-    diag_nu: Vec<f64>,
+    /// Where the systems' rows are computed for the direct solver, and the matrix
+    /// Gauss–Seidel sweeps.
+    blocks: [Block; 2],
     matrix: PentadiagonalMatrix,
     penta: [CyclicPentadiagonal; 2],
     /// The η-system (ε2 > 0) and its unused second right-hand side.
@@ -246,28 +186,23 @@ impl Level {
         }
     }
 
-    /// `r = exp η`, `1/r`, `q` and `1/q` from `η`, in one pass (the `exp` call keeps it
-    /// scalar anyway); returns `(min r, max r)`.
+    /// `r = exp η`, `1/r`, `q` and `1/q` from `η`; returns `(min r, max r)`. Each loop
+    /// vectorises ([`numeric::exp`] is branch-free).
     fn lengths_from_eta(&mut self) -> (f64, f64) {
         let n = self.eta.len();
         let (eta, r, inv_r) = (&self.eta[..n], &mut self.r[..n], &mut self.inv_r[..n]);
         let (q, inv_q) = (&mut self.q[..n], &mut self.inv_q[..n]);
-        let mut dual = |i: usize, left: f64, right: f64| {
-            q[i] = 0.5 * (left + right);
-            inv_q[i] = 1.0 / q[i];
-        };
-        let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
         for i in 0..n {
-            let ri = eta[i].exp();
-            (r[i], inv_r[i]) = (ri, 1.0 / ri);
-            lo = lo.min(ri);
-            hi = hi.max(ri);
-            if i > 0 {
-                dual(i - 1, r[i - 1], ri);
-            }
+            r[i] = numeric::exp(eta[i]);
+            inv_r[i] = 1.0 / r[i];
         }
-        dual(n - 1, r[n - 1], r[0]);
-        (lo, hi)
+        for i in 0..n - 1 {
+            q[i] = 0.5 * (r[i] + r[i + 1]);
+            inv_q[i] = 1.0 / q[i];
+        }
+        q[n - 1] = 0.5 * (r[n - 1] + r[0]);
+        inv_q[n - 1] = 1.0 / q[n - 1];
+        numeric::min_max(r)
     }
 }
 
@@ -353,10 +288,9 @@ impl SurfaceDiffusionStepper {
             now,
             next: Level::zeros(n),
             alpha: z(),
-            beta: z(),
+            rkb: z(),
             rhs: [z(), z()],
-            weight: z(),
-            diag_nu: z(),
+            blocks: [Block::new(), Block::new()],
             matrix: PentadiagonalMatrix::zeros(n),
             penta: [CyclicPentadiagonal::new(n), CyclicPentadiagonal::new(n)],
             tri_lower: z(),
@@ -410,6 +344,10 @@ impl SurfaceDiffusionStepper {
     }
 
     /// Steps 1–2: α and the new η, r, 1/r, 1/q.
+    ///
+    /// Two passes over the volumes when ε2 = 0: β with the sums of the averages, then α,
+    /// η, r and the dual volumes together. The η equation (4.4) is `r (η − η^old)/τ =
+    /// (α_i − α_{i−1}) − r k β + ε2 Δη`, so its source is the increment of α less `r k β`.
     fn lengths_step(&mut self, dt: f64) -> std::result::Result<(), Cause> {
         let n = self.now.r.len();
         let Level {
@@ -421,43 +359,39 @@ impl SurfaceDiffusionStepper {
             ..
         } = &self.now;
         let (r, inv_r, inv_q, k, eta) = (&r[..n], &inv_r[..n], &inv_q[..n], &k[..n], &eta[..n]);
-        let beta = &mut self.beta[..n];
-        let beta_at = |im1: usize, i: usize, ip1: usize| {
-            -((k[ip1] - k[i]) * inv_q[i] - (k[i] - k[im1]) * inv_q[im1]) * inv_r[i]
+        let rkb = &mut self.rkb[..n];
+        let rkb_at = |im1: usize, i: usize, ip1: usize| {
+            let beta = -((k[ip1] - k[i]) * inv_q[i] - (k[i] - k[im1]) * inv_q[im1]) * inv_r[i];
+            r[i] * k[i] * beta
         };
-        beta[0] = beta_at(n - 1, 0, 1);
-        for i in 1..n - 1 {
-            beta[i] = beta_at(i - 1, i, i + 1);
-        }
-        beta[n - 1] = beta_at(n - 2, n - 1, 0);
-        let beta = &self.beta[..n];
         let w = self.redistribution;
-        let segments = SegmentData {
-            len: r,
-            curvature: k,
-            beta_inner: beta,
-            eta,
-        };
-        let averages = Averages::of(&w, &segments);
-        tangential_velocity(&w, &segments, &averages, &mut self.alpha);
-        let Averages {
-            mean_kb,
-            omega,
-            mean_len,
-            ..
-        } = averages;
-
-        // (4.4): r_i (η_i − η_i^old)/τ = (ε1−1) r k β − ε1 r ⟨kβ⟩ + ω (L/n − r) + ε2 Δη.
-        let source = |i: usize| {
-            (w.eps1 - 1.0) * r[i] * k[i] * beta[i] - w.eps1 * r[i] * mean_kb
-                + omega * (mean_len - r[i])
-        };
-        let next_eta = &mut self.next.eta[..n];
-        if w.eps2 == 0.0 {
+        (rkb[0], rkb[n - 1]) = (rkb_at(n - 1, 0, 1), rkb_at(n - 2, n - 1, 0));
+        // The interior rows without a cyclic index, so that the pass vectorises.
+        let (length, rkb_sum) = numeric::sum2(n - 2, |j| {
+            let i = j + 1;
+            rkb[i] = rkb_at(i - 1, i, i + 1);
+            (r[i], rkb[i])
+        });
+        let (length, rkb_sum) = (length + r[0] + r[n - 1], rkb_sum + rkb[0] + rkb[n - 1]);
+        let averages = Averages::from_sums(&w, n, length, rkb_sum);
+        let rkb = &self.rkb[..n];
+        let source = |i: usize| averages.increment(&w, r[i], rkb[i]) - rkb[i];
+        let next = &mut self.next;
+        let (lo, hi) = if w.eps2 == 0.0 {
+            // The increments of α and the new η (vectorised), then the running sum of α.
+            let (alpha, next_eta) = (&mut self.alpha[..n], &mut next.eta[..n]);
             for i in 0..n {
-                next_eta[i] = eta[i] + dt * source(i) * inv_r[i];
+                let increment = averages.increment(&w, r[i], rkb[i]);
+                alpha[i] = increment;
+                next_eta[i] = eta[i] + dt * (increment - rkb[i]) * inv_r[i];
             }
+            alpha[0] = 0.0;
+            numeric::prefix_sum(alpha);
+            next.lengths_from_eta()
         } else {
+            let segments = SegmentData { len: r, rkb, eta };
+            tangential_velocity(&w, &segments, &averages, &mut self.alpha);
+            let next_eta = &mut next.eta[..n];
             let mut im1 = n - 1;
             for i in 0..n {
                 let (left, right) = (w.eps2 * inv_q[im1], w.eps2 * inv_q[i]);
@@ -477,8 +411,8 @@ impl SurfaceDiffusionStepper {
                     &mut self.tri_scratch,
                 )
                 .map_err(singular)?;
-        }
-        let (lo, hi) = self.next.lengths_from_eta();
+            next.lengths_from_eta()
+        };
         if !(lo > 0.0 && hi.is_finite()) {
             return Err(Cause::NonFinite);
         }
@@ -495,41 +429,36 @@ impl SurfaceDiffusionStepper {
     fn angle_step(&mut self, dt: f64) -> std::result::Result<u32, Cause> {
         let n = self.now.r.len();
         let (now, next) = (&self.now, &mut self.next);
-        // r_i ∂s⁴ (its b_i has the first term 1/(r_i q_i q_{i−1}) of NOTES item 3), the
-        // central −∂s(αk), and the reaction −k(kβ − ∂sα) with the old r, k, β: (4.2).
-        let m = &mut self.matrix;
         let inv_dt = 1.0 / dt;
+        let terms = AngleTerms {
+            alpha: &self.alpha[..n],
+            next_r: &next.r[..n],
+            inv_dt,
+            rkb: &self.rkb[..n],
+        };
         let [rhs_k, rhs_nu] = &mut self.rhs;
         {
-            // Local slices: no store can then alias another array's pointer, so the loop
-            // vectorises.
-            let [a, b, c, d, e] = m.bands_mut();
-            let (diag_nu, rhs_k, rhs_nu) =
-                (&mut self.diag_nu[..n], &mut rhs_k[..n], &mut rhs_nu[..n]);
-            let (alpha, beta, next_r) = (&self.alpha[..n], &self.beta[..n], &next.r[..n]);
-            let (r, k, nu) = (&now.r[..n], &now.k[..n], &now.nu[..n]);
-            for_each_fourth_order_row!(&next.inv_q, &next.inv_r, |i, row, [im1, _]| {
-                let [ai, bi, ci, di, ei] = row;
-                let (alpha, alpha_m) = (0.5 * alpha[i], 0.5 * alpha[im1]);
+            let (rhs_k, rhs_nu, next_r) = (&mut rhs_k[..n], &mut rhs_nu[..n], &next.r[..n]);
+            let (k, nu) = (&now.k[..n], &now.nu[..n]);
+            for i in 0..n {
                 let mass = next_r[i] * inv_dt;
-                (a[i], b[i], d[i], e[i]) = (ai, bi + alpha_m, di - alpha, ei);
-                let c_nu = ci + mass + alpha - alpha_m;
-                diag_nu[i] = c_nu;
-                c[i] = c_nu - r[i] * k[i] * beta[i];
                 rhs_k[i] = mass * k[i];
                 rhs_nu[i] = mass * nu[i];
-            });
+            }
         }
-        // The ν-system differs only in the diagonal (no reaction term) and in the period
-        // shift ν_{j±n} = ν_j ± 2πI, which moves the wrapped neighbours' shares to the
-        // right-hand side.
+        let [block_k, block_nu] = &mut self.blocks;
+        let (weight, mass) = (&next.inv_q[..], &next.inv_r[..]);
+        let k_system = SystemRows::new(weight, 0, mass, terms.with_reaction(), block_k);
+        let nu_system = SystemRows::new(weight, 0, mass, terms, block_nu);
+        // The ν-system's period shift ν_{j±n} = ν_j ± 2πI moves the wrapped neighbours'
+        // shares to the right-hand side.
         let shift = 2.0 * PI * self.rotation_index as f64;
-        rhs_nu[0] += shift * (m.a[0] + m.b[0]);
-        rhs_nu[1] += shift * m.a[1];
-        rhs_nu[n - 2] -= shift * m.e[n - 2];
-        rhs_nu[n - 1] -= shift * (m.d[n - 1] + m.e[n - 1]);
-        let k_system = m.bands();
-        let nu_system = k_system.with_diagonal(&self.diag_nu);
+        let ([a0, b0, ..], [a1, ..]) = (nu_system.row(0), nu_system.row(1));
+        let ([.., e2], [.., d1, e1]) = (nu_system.row(n - 2), nu_system.row(n - 1));
+        rhs_nu[0] += shift * (a0 + b0);
+        rhs_nu[1] += shift * a1;
+        rhs_nu[n - 2] -= shift * e2;
+        rhs_nu[n - 1] -= shift * (d1 + e1);
         match self.gauss_seidel {
             None => {
                 let [penta_k, penta_nu] = &mut self.penta;
@@ -541,10 +470,13 @@ impl SurfaceDiffusionStepper {
                 Ok(0)
             }
             Some(gs) => {
+                let m = &mut self.matrix;
                 next.k.copy_from_slice(&now.k);
                 next.nu.copy_from_slice(&now.nu);
-                Ok(gauss_seidel(gs, k_system, rhs_k, &mut next.k)?
-                    + gauss_seidel(gs, nu_system, rhs_nu, &mut next.nu)?)
+                k_system.write(m);
+                let sweeps = gauss_seidel(gs, m.bands(), rhs_k, &mut next.k)?;
+                nu_system.write(m);
+                Ok(sweeps + gauss_seidel(gs, m.bands(), rhs_nu, &mut next.nu)?)
             }
         }
     }
@@ -553,43 +485,26 @@ impl SurfaceDiffusionStepper {
     fn position_step(&mut self, dt: f64) -> std::result::Result<u32, Cause> {
         let n = self.now.r.len();
         let (now, next) = (&self.now, &mut self.next);
-        self.weight[..n - 1].copy_from_slice(&next.inv_r[1..]);
-        self.weight[n - 1] = next.inv_r[0];
-        let m = &mut self.matrix;
         let inv_dt = 1.0 / dt;
+        let terms = PositionTerms {
+            k: &next.k[..n],
+            inv_r: &next.inv_r[..n],
+            inv_q: &next.inv_q[..n],
+            q: &next.q[..n],
+            alpha: &self.alpha[..n],
+            inv_dt,
+        };
         let [rhs_x, rhs_y] = &mut self.rhs;
         {
-            // Local slices, as in the angle step.
-            let [a, b, c, d, e] = m.bands_mut();
-            let (rhs_x, rhs_y) = (&mut rhs_x[..n], &mut rhs_y[..n]);
-            let inv_r_right = &self.weight[..n];
-            let (k, q, inv_r, inv_q) = (
-                &next.k[..n],
-                &next.q[..n],
-                &next.inv_r[..n],
-                &next.inv_q[..n],
-            );
-            let (alpha, x, y) = (&self.alpha[..n], &now.x[..n], &now.y[..n]);
-            for_each_fourth_order_row!(inv_r_right, inv_q, |i, row, [_, ip1]| {
-                let [ai, bi, ci, di, ei] = row;
-                let (k2, k2p) = (k[i] * k[i], k[ip1] * k[ip1]);
-                let mean_k2 = 0.5 * (k2 + k2p);
-                let (left, right) = (mean_k2 * inv_r[i], mean_k2 * inv_r_right[i]);
-                // −(3/2) ∂s(k²) ∂s x, centred: 3 (k²_{i+1} − k²_i) / (4 q_i) (NOTES item 4).
-                let gradient = 0.75 * (k2p - k2) * inv_q[i];
-                let alpha = 0.5 * alpha[i];
+            let (rhs_x, rhs_y, q) = (&mut rhs_x[..n], &mut rhs_y[..n], &next.q[..n]);
+            let (x, y) = (&now.x[..n], &now.y[..n]);
+            for i in 0..n {
                 let mass = q[i] * inv_dt;
-                a[i] = ai;
-                b[i] = bi + (left + alpha - gradient);
-                // 𝒞 = q/τ − (𝒜 + 𝓑 + 𝒟 + 𝓔), without cancelling the fourth-order part.
-                c[i] = ci + (mass - (left + right));
-                d[i] = di + (right - alpha + gradient);
-                e[i] = ei;
                 rhs_x[i] = mass * x[i];
                 rhs_y[i] = mass * y[i];
-            });
+            }
         }
-        let system = m.bands();
+        let system = SystemRows::new(&next.inv_r, 1, &next.inv_q, terms, &mut self.blocks[0]);
         match self.gauss_seidel {
             None => {
                 self.penta[0]
@@ -600,12 +515,97 @@ impl SurfaceDiffusionStepper {
                 Ok(0)
             }
             Some(gs) => {
+                let m = &mut self.matrix;
+                system.write(m);
                 next.x.copy_from_slice(&now.x);
                 next.y.copy_from_slice(&now.y);
-                Ok(gauss_seidel(gs, system, rhs_x, &mut next.x)?
-                    + gauss_seidel(gs, system, rhs_y, &mut next.y)?)
+                Ok(gauss_seidel(gs, m.bands(), rhs_x, &mut next.x)?
+                    + gauss_seidel(gs, m.bands(), rhs_y, &mut next.y)?)
             }
         }
+    }
+}
+
+/// The k- and ν-systems' own terms (4.2): the mass `r_i/τ` of the new level and the
+/// central −∂s(αk); the k-system (`REACTION`) also has the reaction −k(kβ − ∂sα) with the
+/// old r, k, β. Their fourth-order part is `r_i ∂s⁴` (its b_i has the first term
+/// 1/(r_i q_i q_{i−1}) of NOTES item 3).
+#[derive(Clone, Copy)]
+struct AngleTerms<'a, const REACTION: bool = false> {
+    alpha: &'a [f64],
+    next_r: &'a [f64],
+    inv_dt: f64,
+    rkb: &'a [f64],
+}
+
+impl<'a> AngleTerms<'a> {
+    fn with_reaction(self) -> AngleTerms<'a, true> {
+        let Self {
+            alpha,
+            next_r,
+            inv_dt,
+            rkb,
+        } = self;
+        AngleTerms {
+            alpha,
+            next_r,
+            inv_dt,
+            rkb,
+        }
+    }
+}
+
+impl<const REACTION: bool> Terms for AngleTerms<'_, REACTION> {
+    fn assert_len(&self, n: usize) {
+        for v in [self.alpha, self.next_r, self.rkb] {
+            assert_eq!(v.len(), n, "sizes differ");
+        }
+    }
+
+    #[inline(always)]
+    fn row(&self, i: usize, [im1, _]: [usize; 2], [a, b, c, d, e]: [f64; 5]) -> [f64; 5] {
+        let (alpha, alpha_m) = (0.5 * self.alpha[i], 0.5 * self.alpha[im1]);
+        let c = c + self.next_r[i] * self.inv_dt + alpha - alpha_m;
+        let c = if REACTION { c - self.rkb[i] } else { c };
+        [a, b + alpha_m, c, d - alpha, e]
+    }
+}
+
+/// The x-system's own terms on the dual volumes: the mass `q_i/τ`, the advection by α,
+/// the `k²` diffusion and `−(3/2) ∂s(k²) ∂s x`, centred as `3 (k²_{i+1} − k²_i) / (4 q_i)`
+/// (NOTES item 4).
+struct PositionTerms<'a> {
+    k: &'a [f64],
+    inv_r: &'a [f64],
+    inv_q: &'a [f64],
+    q: &'a [f64],
+    alpha: &'a [f64],
+    inv_dt: f64,
+}
+
+impl Terms for PositionTerms<'_> {
+    fn assert_len(&self, n: usize) {
+        for v in [self.k, self.inv_r, self.inv_q, self.q, self.alpha] {
+            assert_eq!(v.len(), n, "sizes differ");
+        }
+    }
+
+    #[inline(always)]
+    fn row(&self, i: usize, [_, ip1]: [usize; 2], [a, b, c, d, e]: [f64; 5]) -> [f64; 5] {
+        let (k2, k2p) = (self.k[i] * self.k[i], self.k[ip1] * self.k[ip1]);
+        let mean_k2 = 0.5 * (k2 + k2p);
+        let (left, right) = (mean_k2 * self.inv_r[i], mean_k2 * self.inv_r[ip1]);
+        let gradient = 0.75 * (k2p - k2) * self.inv_q[i];
+        let alpha = 0.5 * self.alpha[i];
+        let mass = self.q[i] * self.inv_dt;
+        [
+            a,
+            b + (left + alpha - gradient),
+            // 𝒞 = q/τ − (𝒜 + 𝓑 + 𝒟 + 𝓔), without cancelling the fourth-order part.
+            c + (mass - (left + right)),
+            d + (right - alpha + gradient),
+            e,
+        ]
     }
 }
 
