@@ -268,9 +268,7 @@ pub fn scaled_node_normals(x: &[f64], y: &[f64], scale: f64, nx: &mut [f64], ny:
 
 /// Ratio of the shortest to the longest segment: 1 for uniform spacing.
 pub fn spacing_ratio(h: &[f64]) -> f64 {
-    let (lo, hi) = h.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), &v| {
-        (lo.min(v), hi.max(v))
-    });
+    let (lo, hi) = numeric::min_max(h);
     lo / hi
 }
 

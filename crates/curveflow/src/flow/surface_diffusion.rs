@@ -345,9 +345,10 @@ impl SurfaceDiffusionStepper {
 
     /// Steps 1–2: α and the new η, r, 1/r, 1/q.
     ///
-    /// Two passes over the volumes when ε2 = 0: β with the sums of the averages, then α,
-    /// η, r and the dual volumes together. The η equation (4.4) is `r (η − η^old)/τ =
-    /// (α_i − α_{i−1}) − r k β + ε2 Δη`, so its source is the increment of α less `r k β`.
+    /// β (kept as `r k β`) comes in one pass with the sums of the averages, then α's
+    /// increments and η in another (when ε2 = 0). The η equation (4.4) is
+    /// `r (η − η^old)/τ = (α_i − α_{i−1}) − r k β + ε2 Δη`, so its source is the increment
+    /// of α less `r k β`.
     fn lengths_step(&mut self, dt: f64) -> std::result::Result<(), Cause> {
         let n = self.now.r.len();
         let Level {
@@ -381,9 +382,8 @@ impl SurfaceDiffusionStepper {
             // The increments of α and the new η (vectorised), then the running sum of α.
             let (alpha, next_eta) = (&mut self.alpha[..n], &mut next.eta[..n]);
             for i in 0..n {
-                let increment = averages.increment(&w, r[i], rkb[i]);
-                alpha[i] = increment;
-                next_eta[i] = eta[i] + dt * (increment - rkb[i]) * inv_r[i];
+                alpha[i] = averages.increment(&w, r[i], rkb[i]);
+                next_eta[i] = eta[i] + dt * source(i) * inv_r[i];
             }
             alpha[0] = 0.0;
             numeric::prefix_sum(alpha);
@@ -437,15 +437,7 @@ impl SurfaceDiffusionStepper {
             rkb: &self.rkb[..n],
         };
         let [rhs_k, rhs_nu] = &mut self.rhs;
-        {
-            let (rhs_k, rhs_nu, next_r) = (&mut rhs_k[..n], &mut rhs_nu[..n], &next.r[..n]);
-            let (k, nu) = (&now.k[..n], &now.nu[..n]);
-            for i in 0..n {
-                let mass = next_r[i] * inv_dt;
-                rhs_k[i] = mass * k[i];
-                rhs_nu[i] = mass * nu[i];
-            }
-        }
+        mass_terms(&next.r, inv_dt, [&now.k, &now.nu], [rhs_k, rhs_nu]);
         let [block_k, block_nu] = &mut self.blocks;
         let (weight, mass) = (&next.inv_q[..], &next.inv_r[..]);
         let k_system = SystemRows::new(weight, 0, mass, terms.with_reaction(), block_k);
@@ -495,15 +487,7 @@ impl SurfaceDiffusionStepper {
             inv_dt,
         };
         let [rhs_x, rhs_y] = &mut self.rhs;
-        {
-            let (rhs_x, rhs_y, q) = (&mut rhs_x[..n], &mut rhs_y[..n], &next.q[..n]);
-            let (x, y) = (&now.x[..n], &now.y[..n]);
-            for i in 0..n {
-                let mass = q[i] * inv_dt;
-                rhs_x[i] = mass * x[i];
-                rhs_y[i] = mass * y[i];
-            }
-        }
+        mass_terms(&next.q, inv_dt, [&now.x, &now.y], [rhs_x, rhs_y]);
         let system = SystemRows::new(&next.inv_r, 1, &next.inv_q, terms, &mut self.blocks[0]);
         match self.gauss_seidel {
             None => {
@@ -523,6 +507,18 @@ impl SurfaceDiffusionStepper {
                     + gauss_seidel(gs, m.bands(), rhs_y, &mut next.y)?)
             }
         }
+    }
+}
+
+/// The right-hand sides `(length_i/τ) u_i` of two systems of the step: the mass term of
+/// the old level `u` on the new control lengths (`r` for k and ν, `q` for x and y).
+fn mass_terms(length: &[f64], inv_dt: f64, [u, v]: [&[f64]; 2], [fu, fv]: [&mut [f64]; 2]) {
+    let n = length.len();
+    let (length, u, v, fu, fv) = (&length[..n], &u[..n], &v[..n], &mut fu[..n], &mut fv[..n]);
+    for i in 0..n {
+        let mass = length[i] * inv_dt;
+        fu[i] = mass * u[i];
+        fv[i] = mass * v[i];
     }
 }
 
