@@ -115,14 +115,9 @@ fn segment_curvatures<'py>(
     let curve = curve_from(py, &x, &y)?;
     let n = curve.len();
     let z = || vec![0.0; n];
-    let (mut dx, mut dy, mut h, mut inv_h, mut k) = (z(), z(), z(), z(), z());
+    let (mut h, mut k) = (z(), z());
     // `curve_from` has rejected coincident nodes, so every length is positive.
-    geometry::segments_and_reciprocals(
-        curve.x(),
-        curve.y(),
-        [&mut dx, &mut dy, &mut h, &mut inv_h],
-    );
-    geometry::segment_curvatures(&dx, &dy, &h, &mut k);
+    geometry::segment_curvatures(curve.x(), curve.y(), &mut h, &mut k);
     Ok((PyArray1::from_vec(py, h), PyArray1::from_vec(py, k)))
 }
 

@@ -7,8 +7,9 @@ use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use curveflow::{
-    banded::CyclicTridiagonal, shapes, Cause, ConstantForce, CurvatureFlow, CurvatureStepper,
-    InitialGuess, Iteration, Redistribution, Scheme, StepControl, Stepper, TangentialVelocity,
+    banded::{CyclicTridiagonal, Tridiagonal},
+    shapes, Cause, ConstantForce, CurvatureFlow, CurvatureStepper, InitialGuess, Iteration,
+    Redistribution, Scheme, StepControl, Stepper, TangentialVelocity,
 };
 
 const SIZES: [usize; 5] = [100, 1_000, 10_000, 100_000, 1_000_000];
@@ -29,9 +30,12 @@ fn tridiagonal(c: &mut Criterion) {
             b.iter(|| {
                 u.fill(1.0);
                 v.fill(2.0);
-                solver
-                    .solve2(&lower, &diag, &upper, &mut u, &mut v)
-                    .unwrap();
+                let m = Tridiagonal {
+                    lower: &lower,
+                    diag: &diag,
+                    upper: &upper,
+                };
+                solver.solve2(m, &mut u, &mut v).unwrap();
                 black_box((&u, &v));
             })
         });

@@ -5,26 +5,164 @@
 use crate::numeric;
 use std::f64::consts::{FRAC_PI_4, PI};
 
-/// Writes the segment vectors `(dx[i], dy[i]) = r_i - r_{i-1}`, their lengths `h[i]` and
-/// the reciprocals `inv_h[i] = 1/h[i]`, in one pass; returns whether every length is
-/// positive and finite (NaN in the nodes makes it false too).
-pub fn segments_and_reciprocals(x: &[f64], y: &[f64], [dx, dy, h, inv_h]: [&mut [f64]; 4]) -> bool {
+/// The arrays [`segment_frame`] fills, each of the curve's length.
+pub struct SegmentFrame<'a> {
+    /// Segment lengths `h[i] = |r_i − r_{i−1}|`.
+    pub h: &'a mut [f64],
+    /// Their reciprocals.
+    pub inv_h: &'a mut [f64],
+    /// The signed turn `angle(h_{i−1}, h_{i+1})` of (2.3) at every segment `i`; skipped
+    /// when `None`.
+    pub turn: Option<&'a mut [f64]>,
+    /// Outer node normals times a scale, see [`segment_frame`].
+    pub nx: &'a mut [f64],
+    /// See `nx`.
+    pub ny: &'a mut [f64],
+    /// Workspace for the segment vectors of one block.
+    pub buffers: &'a mut SegmentBuffers,
+}
+
+/// The segment vectors and lengths of one block of [`segment_frame`], kept by the caller
+/// so that a call neither allocates nor clears 6 KiB of stack.
+#[derive(Debug, Clone)]
+pub struct SegmentBuffers {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    len: Vec<f64>,
+}
+
+impl SegmentBuffers {
+    /// Buffers for one block and a segment either side.
+    pub fn new() -> Self {
+        let z = || vec![0.0; SEGMENT_BLOCK + 2];
+        Self {
+            x: z(),
+            y: z(),
+            len: z(),
+        }
+    }
+}
+
+impl Default for SegmentBuffers {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Nodes per block of [`segment_frame`]: its [`SegmentBuffers`], 3 × 258 values, stay in L1.
+const SEGMENT_BLOCK: usize = 256;
+
+/// Everything the curvature–force discretisation takes from the nodes, in one pass over
+/// them: segment lengths and reciprocals, the turns of (2.3), and the outer node normals
+/// `scale · ((y_{i+1} − y_{i−1}) / 2, (x_{i−1} − x_{i+1}) / 2)`, of length about the
+/// dual-segment length for counter-clockwise nodes (NOTES item 1: the printed formula has
+/// the opposite sign and points inward). Returns the length `Σ h_i`, or `None` if a
+/// segment length is zero, infinite or NaN (NaN in the nodes shows there too); `h` then
+/// says which.
+///
+/// The nodes are taken a block at a time, and the segment vectors of a block, which the
+/// turns need, live only in small buffers: written out and read back, they were a large
+/// part of an iteration's memory traffic at large n. The turns are the cheaper angle of a
+/// smooth turn; the sharp turns it leaves are redone one by one with [`turning_angle`]
+/// (running that over every segment measured slower: on SSE2 its selects cost about as
+/// much as the rest).
+pub fn segment_frame(x: &[f64], y: &[f64], scale: f64, out: SegmentFrame<'_>) -> Option<f64> {
     let n = x.len();
     let (x, y) = (&x[..n], &y[..n]);
-    let (dx, dy, h, inv_h) = (&mut dx[..n], &mut dy[..n], &mut h[..n], &mut inv_h[..n]);
-    let valid = |len: f64| len > 0.0 && len < f64::INFINITY;
-    let (sx, sy) = (x[0] - x[n - 1], y[0] - y[n - 1]);
-    (dx[0], dy[0], h[0]) = (sx, sy, (sx * sx + sy * sy).sqrt());
-    inv_h[0] = 1.0 / h[0];
-    let mut all_valid = valid(h[0]);
-    // The same formulas as for segment 0, without the cyclic index, so that it vectorises.
-    for i in 1..n {
-        let (sx, sy) = (x[i] - x[i - 1], y[i] - y[i - 1]);
-        (dx[i], dy[i], h[i]) = (sx, sy, (sx * sx + sy * sy).sqrt());
-        inv_h[i] = 1.0 / h[i];
-        all_valid &= valid(h[i]);
+    let SegmentFrame {
+        h,
+        inv_h,
+        mut turn,
+        nx,
+        ny,
+        buffers,
+    } = out;
+    let (h, inv_h, nx, ny) = (&mut h[..n], &mut inv_h[..n], &mut nx[..n], &mut ny[..n]);
+    let segment = |j: usize| {
+        let p = if j == 0 { n - 1 } else { j - 1 };
+        (x[j] - x[p], y[j] - y[p])
+    };
+    let normal_scale = 0.5 * scale;
+    let normal = |prev: usize, next: usize| {
+        (
+            normal_scale * (y[next] - y[prev]),
+            normal_scale * (x[prev] - x[next]),
+        )
+    };
+    // Entry k holds segment start − 1 + k: the block's own segments and one either side.
+    let (sx, sy, sh) = (
+        &mut buffers.x[..SEGMENT_BLOCK + 2],
+        &mut buffers.y[..SEGMENT_BLOCK + 2],
+        &mut buffers.len[..SEGMENT_BLOCK + 2],
+    );
+    let (mut length, mut valid, mut sharp) = (0.0, true, false);
+    for start in (0..n).step_by(SEGMENT_BLOCK) {
+        let end = (start + SEGMENT_BLOCK).min(n);
+        let m = end - start;
+        (sx[0], sy[0]) = segment(if start == 0 { n - 1 } else { start - 1 });
+        (sx[m + 1], sy[m + 1]) = segment(if end == n { 0 } else { end });
+        let first = if start == 0 {
+            (sx[1], sy[1]) = segment(0);
+            2
+        } else {
+            1
+        };
+        // The loops run over slices of equal lengths, with no cyclic index and no branch,
+        // so that they vectorise without bounds checks.
+        let own = first..m + 1;
+        let nodes = start + first - 1..end;
+        let (xa, xb) = (&x[nodes.start - 1..end - 1], &x[nodes.clone()]);
+        let (ya, yb) = (&y[nodes.start - 1..end - 1], &y[nodes]);
+        let (dx, dy, dh) = (&mut sx[own.clone()], &mut sy[own.clone()], &mut sh[own]);
+        for k in 0..dx.len() {
+            (dx[k], dy[k]) = (xb[k] - xa[k], yb[k] - ya[k]);
+            dh[k] = (dx[k] * dx[k] + dy[k] * dy[k]).sqrt();
+        }
+        for k in [0, first - 1, m + 1] {
+            sh[k] = (sx[k] * sx[k] + sy[k] * sy[k]).sqrt();
+        }
+        let (h, inv_h, own_h) = (&mut h[start..end], &mut inv_h[start..end], &sh[1..m + 1]);
+        length += numeric::sum(m, |k| {
+            h[k] = own_h[k];
+            inv_h[k] = 1.0 / own_h[k];
+            valid &= (own_h[k] > 0.0) & (own_h[k] < f64::INFINITY);
+            own_h[k]
+        });
+        let (sx, sy, sh) = (&sx[..m + 2], &sy[..m + 2], &sh[..m + 2]);
+        if let Some(turn) = turn.as_deref_mut() {
+            let turn = &mut turn[start..end];
+            let (ax, ay, ah) = (&sx[..m], &sy[..m], &sh[..m]);
+            let (bx, by, bh) = (&sx[2..], &sy[2..], &sh[2..]);
+            for k in 0..m {
+                let v = smooth_turning_angle_or_nan(ax[k], ay[k], bx[k], by[k], ah[k] * bh[k]);
+                turn[k] = v;
+                sharp |= v.is_nan();
+            }
+        }
+        let interior = start.max(1)..end.min(n - 1);
+        let len = interior.len();
+        let (prev, next) = (interior.start - 1, interior.start + 1);
+        let (xp, xn) = (&x[prev..prev + len], &x[next..next + len]);
+        let (yp, yn) = (&y[prev..prev + len], &y[next..next + len]);
+        let (nx, ny) = (&mut nx[interior.clone()], &mut ny[interior]);
+        for k in 0..len {
+            nx[k] = normal_scale * (yn[k] - yp[k]);
+            ny[k] = normal_scale * (xp[k] - xn[k]);
+        }
     }
-    all_valid
+    (nx[0], ny[0]) = normal(n - 1, 1);
+    (nx[n - 1], ny[n - 1]) = normal(n - 2, 0);
+    if let (Some(turn), true) = (turn, sharp) {
+        for i in 0..n {
+            if turn[i].is_nan() {
+                let prev = if i == 0 { n - 1 } else { i - 1 };
+                let next = if i + 1 == n { 0 } else { i + 1 };
+                let ((ax, ay), (bx, by)) = (segment(prev), segment(next));
+                turn[i] = turning_angle(ax, ay, bx, by, h[prev] * h[next]);
+            }
+        }
+    }
+    valid.then_some(length)
 }
 
 /// Length of the polygon.
@@ -112,53 +250,27 @@ pub fn fourth_order_area(x: &[f64], y: &[f64]) -> f64 {
     total / 8.0
 }
 
-/// Curvature (2.3) of every segment, `k[i] = angle(h_{i-1}, h_{i+1}) / (2 h_i)`: the turn
-/// between the two neighbouring segments spread over the segment and its two half
-/// neighbours, positive where a counter-clockwise curve turns left. Takes the output of
-/// [`segments_and_reciprocals`].
-pub fn segment_curvatures(dx: &[f64], dy: &[f64], h: &[f64], k: &mut [f64]) {
-    segment_turning_angles(dx, dy, h, k);
-    for (k, h) in k.iter_mut().zip(h) {
+/// Segment lengths `h[i]` and the curvature (2.3) of every segment,
+/// `k[i] = angle(h_{i-1}, h_{i+1}) / (2 h_i)`: the turn between the two neighbouring
+/// segments spread over the segment and its two half neighbours, positive where a
+/// counter-clockwise curve turns left. Returns false if a segment length is zero or not
+/// finite. Allocates its scratch: it is for diagnostics, not for the time step.
+pub fn segment_curvatures(x: &[f64], y: &[f64], h: &mut [f64], k: &mut [f64]) -> bool {
+    let n = x.len();
+    let (mut inv_h, mut nx, mut ny) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let frame = SegmentFrame {
+        h,
+        inv_h: &mut inv_h,
+        turn: Some(&mut *k),
+        nx: &mut nx,
+        ny: &mut ny,
+        buffers: &mut SegmentBuffers::new(),
+    };
+    let valid = segment_frame(x, y, 1.0, frame).is_some();
+    for (k, h) in k.iter_mut().zip(h.iter()) {
         *k /= 2.0 * h;
     }
-}
-
-/// The signed turn `angle(h_{i-1}, h_{i+1})` of (2.3) at every segment `i`.
-///
-/// The pass over all segments takes the cheaper angle of a smooth turn; the sharp turns
-/// it leaves are redone one by one. (A second branch-free pass over all segments with
-/// [`turning_angle`] instead, where many turns are sharp, measured slower: on SSE2 its
-/// selects cost about as much as the rest.)
-pub fn segment_turning_angles(dx: &[f64], dy: &[f64], h: &[f64], turn: &mut [f64]) {
-    let n = dx.len();
-    let (dx, dy, h, turn) = (&dx[..n], &dy[..n], &h[..n], &mut turn[..n]);
-    let at = |prev: usize, next: usize| {
-        smooth_turning_angle_or_nan(dx[prev], dy[prev], dx[next], dy[next], h[prev] * h[next])
-    };
-    turn[0] = at(n - 1, 1);
-    turn[n - 1] = at(n - 2, 0);
-    // The interior loop has no branch and no cyclic index, so that it vectorises.
-    let mut sharp = turn[0].is_nan() | turn[n - 1].is_nan();
-    for i in 1..n - 1 {
-        let v = smooth_turning_angle_or_nan(
-            dx[i - 1],
-            dy[i - 1],
-            dx[i + 1],
-            dy[i + 1],
-            h[i - 1] * h[i + 1],
-        );
-        turn[i] = v;
-        sharp |= v.is_nan();
-    }
-    if sharp {
-        for i in 0..n {
-            if turn[i].is_nan() {
-                let prev = if i == 0 { n - 1 } else { i - 1 };
-                let next = if i + 1 == n { 0 } else { i + 1 };
-                turn[i] = turning_angle(dx[prev], dy[prev], dx[next], dy[next], h[prev] * h[next]);
-            }
-        }
-    }
+    valid
 }
 
 /// `atan(√s)/√s` on `s ∈ [0, tan²(π/8)]`: a Chebyshev interpolant of degree 11 in `s`,
@@ -244,28 +356,6 @@ fn atan_over_t(s: f64) -> f64 {
     (p01 + p23 * s2) + (p45 + p67 * s2) * s4 + (p89 + p1011 * s2) * s8
 }
 
-/// Outer node normals of length about the dual-segment length,
-/// `n_i = ((y_{i+1} - y_{i-1}) / 2, (x_{i-1} - x_{i+1}) / 2)` for counter-clockwise nodes
-/// (NOTES item 1: the printed formula has the opposite sign and points inward).
-pub fn node_normals(x: &[f64], y: &[f64], nx: &mut [f64], ny: &mut [f64]) {
-    scaled_node_normals(x, y, 1.0, nx, ny);
-}
-
-/// `scale` times [`node_normals`], in one pass (a constant force times the normals is the
-/// whole force term of (2.1)).
-pub fn scaled_node_normals(x: &[f64], y: &[f64], scale: f64, nx: &mut [f64], ny: &mut [f64]) {
-    let n = x.len();
-    let s = 0.5 * scale;
-    nx[0] = s * (y[1] - y[n - 1]);
-    ny[0] = s * (x[n - 1] - x[1]);
-    for i in 1..n - 1 {
-        nx[i] = s * (y[i + 1] - y[i - 1]);
-        ny[i] = s * (x[i - 1] - x[i + 1]);
-    }
-    nx[n - 1] = s * (y[0] - y[n - 2]);
-    ny[n - 1] = s * (x[n - 2] - x[0]);
-}
-
 /// Ratio of the shortest to the longest segment: 1 for uniform spacing.
 pub fn spacing_ratio(h: &[f64]) -> f64 {
     let (lo, hi) = numeric::min_max(h);
@@ -321,19 +411,8 @@ mod tests {
     #[test]
     fn curvature_of_a_counter_clockwise_circle_is_the_inverse_radius() {
         let c = shapes::circle(64, 2.0);
-        let (mut dx, mut dy, mut h, mut inv_h, mut k) = (
-            vec![0.0; 64],
-            vec![0.0; 64],
-            vec![0.0; 64],
-            vec![0.0; 64],
-            vec![0.0; 64],
-        );
-        assert!(segments_and_reciprocals(
-            c.x(),
-            c.y(),
-            [&mut dx, &mut dy, &mut h, &mut inv_h]
-        ));
-        segment_curvatures(&dx, &dy, &h, &mut k);
+        let (mut h, mut k) = (vec![0.0; 64], vec![0.0; 64]);
+        assert!(segment_curvatures(c.x(), c.y(), &mut h, &mut k));
         // The turn over two segments is 2φ and the segment is 2R sin(φ/2), φ = 2π/n.
         let phi = 2.0 * PI / 64.0;
         let exact = phi / (2.0 * 2.0 * (phi / 2.0).sin());
@@ -376,13 +455,79 @@ mod tests {
         assert!(turning_angle(f64::NAN, 0.0, 1.0, 0.0, 1.0).is_nan());
     }
 
+    /// [`segment_frame`] into fresh arrays: the length, then h, 1/h, turns, nx, ny.
+    fn frame_of(x: &[f64], y: &[f64], scale: f64) -> (Option<f64>, [Vec<f64>; 5]) {
+        let z = || vec![0.0; x.len()];
+        let mut out = [z(), z(), z(), z(), z()];
+        let [h, inv_h, turn, nx, ny] = &mut out;
+        let frame = SegmentFrame {
+            h,
+            inv_h,
+            turn: Some(turn),
+            nx,
+            ny,
+            buffers: &mut SegmentBuffers::new(),
+        };
+        (segment_frame(x, y, scale, frame), out)
+    }
+
     #[test]
     fn normals_point_outward_for_counter_clockwise_nodes() {
         let c = shapes::circle(16, 1.0);
-        let (mut nx, mut ny) = (vec![0.0; 16], vec![0.0; 16]);
-        node_normals(c.x(), c.y(), &mut nx, &mut ny);
+        let (length, [h, inv_h, _, nx, ny]) = frame_of(c.x(), c.y(), 2.0);
+        assert!((length.unwrap() - super::length(c.x(), c.y())).abs() < 1e-15);
+        // Scaled by 2, a normal is as long as the chord r_{i+1} − r_{i−1}.
+        let chord = 2.0 * (2.0 * PI / 16.0).sin();
         for i in 0..16 {
-            assert!(nx[i] * c.x()[i] + ny[i] * c.y()[i] > 0.0);
+            let (x, y) = (c.x()[i], c.y()[i]);
+            assert!((nx[i] - chord * x).abs() < 1e-15 && (ny[i] - chord * y).abs() < 1e-15);
+            assert!((h[i] * inv_h[i] - 1.0).abs() < 1e-15);
         }
+    }
+
+    #[test]
+    fn segment_frame_matches_its_definitions_across_blocks_and_sharp_turns() {
+        // Several blocks, a sharp turn in every 7th segment, one at a block boundary.
+        let n = 2 * SEGMENT_BLOCK + 37;
+        let (mut x, mut y) = (vec![0.0; n], vec![0.0; n]);
+        for i in 0..n {
+            let t = 2.0 * PI * i as f64 / n as f64;
+            let wobble = if i % 7 == 0 || i == SEGMENT_BLOCK {
+                0.3
+            } else {
+                0.0
+            };
+            (x[i], y[i]) = ((1.0 + wobble) * t.cos(), (1.0 + wobble) * t.sin());
+        }
+        let (length, [h, inv_h, turn, nx, ny]) = frame_of(&x, &y, 3.0);
+        let seg = |j: usize| {
+            let p = (j + n - 1) % n;
+            (x[j] - x[p], y[j] - y[p])
+        };
+        let mut sharp = 0;
+        for i in 0..n {
+            let (dx, dy) = seg(i);
+            assert_eq!(h[i], (dx * dx + dy * dy).sqrt(), "h at {i}");
+            assert_eq!(inv_h[i], 1.0 / h[i]);
+            let ((ax, ay), (bx, by)) = (seg((i + n - 1) % n), seg((i + 1) % n));
+            let exact = (ax * by - ay * bx).atan2(ax * bx + ay * by);
+            assert!(
+                (turn[i] - exact).abs() <= 1e-15 * exact.abs().max(1e-300),
+                "turn at {i}"
+            );
+            sharp += usize::from(exact.abs() > PI / 4.0);
+            let (prev, next) = ((i + n - 1) % n, (i + 1) % n);
+            assert_eq!(nx[i], 1.5 * (y[next] - y[prev]));
+            assert_eq!(ny[i], 1.5 * (x[prev] - x[next]));
+        }
+        assert!(sharp > 50, "{sharp} sharp turns");
+        let length = length.unwrap();
+        assert!((length - h.iter().sum::<f64>()).abs() < 1e-13 * length);
+        // A repeated node is reported, and so is NaN.
+        (x[5], y[5]) = (x[4], y[4]);
+        let (length, [h, ..]) = frame_of(&x, &y, 1.0);
+        assert_eq!((length, h[5]), (None, 0.0));
+        x[9] = f64::NAN;
+        assert_eq!(frame_of(&x, &y, 1.0).0, None);
     }
 }

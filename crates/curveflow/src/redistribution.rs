@@ -177,21 +177,28 @@ pub fn tangential_velocity(
 ) {
     let n = s.len.len();
     let (r, rkb) = (&s.len[..n], &s.rkb[..n]);
-    // The increments first (independent, so the loop vectorises), then their running sum.
-    alpha[0] = 0.0;
-    for i in 1..n {
-        alpha[i] = a.increment(w, r[i], rkb[i]);
-    }
-    if w.eps2 != 0.0 {
+    // α_0 = 0, and each α_i the running sum of the increments, which are never stored.
+    if w.eps2 == 0.0 {
+        numeric::prefix_sum(alpha, |i, _| {
+            if i == 0 {
+                0.0
+            } else {
+                a.increment(w, r[i], rkb[i])
+            }
+        });
+    } else {
         let eta = &s.eta[..n];
-        for i in 1..n {
+        numeric::prefix_sum(alpha, |i, _| {
+            if i == 0 {
+                return 0.0;
+            }
             let ip1 = if i + 1 == n { 0 } else { i + 1 };
             let q_right = 0.5 * (r[i] + r[ip1]);
             let q_left = 0.5 * (r[i - 1] + r[i]);
-            alpha[i] += w.eps2 * ((eta[ip1] - eta[i]) / q_right - (eta[i] - eta[i - 1]) / q_left);
-        }
+            a.increment(w, r[i], rkb[i])
+                + w.eps2 * ((eta[ip1] - eta[i]) / q_right - (eta[i] - eta[i - 1]) / q_left)
+        });
     }
-    numeric::prefix_sum(alpha);
 }
 
 #[cfg(test)]

@@ -6,9 +6,13 @@ mod tridiagonal;
 
 pub use pentadiagonal::{
     Bands, CyclicPentadiagonal, GaussSeidel, GaussSeidelFailure, PentadiagonalMatrix, Rows,
-    BLOCK_ROWS,
 };
-pub use tridiagonal::CyclicTridiagonal;
+pub use tridiagonal::{CyclicTridiagonal, Tridiagonal, TridiagonalRows};
+
+/// Longest block of rows the direct eliminations ask a [`Rows`] or a [`TridiagonalRows`]
+/// for at once: 256 rows of five bands take 10 KiB, so a block computed just in time stays
+/// in the L1 cache until the elimination has read it.
+pub const BLOCK_ROWS: usize = 256;
 
 /// A pivot that vanished or overflowed: the row where elimination broke.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -11,7 +11,7 @@
 
 use std::ops::Range;
 
-use super::SingularPivot;
+use super::{SingularPivot, BLOCK_ROWS};
 
 /// A cyclic pentadiagonal matrix: row `i` is
 /// `a[i] u[i−2] + b[i] u[i−1] + c[i] u[i] + d[i] u[i+1] + e[i] u[i+2]`, indices mod n.
@@ -163,9 +163,6 @@ pub trait Rows {
     /// increasing order, each at most [`BLOCK_ROWS`] long (possibly empty).
     fn block(&mut self, rows: Range<usize>) -> (Bands<'_>, usize);
 }
-
-/// Longest block of rows the elimination asks a [`Rows`] for at once.
-pub const BLOCK_ROWS: usize = 256;
 
 impl Rows for Bands<'_> {
     /// The order, after checking that the five bands have it.

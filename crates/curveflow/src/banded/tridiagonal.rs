@@ -1,7 +1,88 @@
 //! Cyclic tridiagonal systems: Sherman–Morrison reduction to a tridiagonal system, solved
-//! by a twisted (two-sided) elimination.
+//! by a twisted (two-sided) elimination that reads its rows a block at a time.
 
-use super::SingularPivot;
+use std::ops::Range;
+
+use super::{SingularPivot, BLOCK_ROWS};
+
+/// The diagonals of a cyclic tridiagonal matrix, or of a block of its rows: row `i` is
+/// `lower[i] u[i−1] + diag[i] u[i] + upper[i] u[i+1]`, indices mod n.
+#[derive(Debug, Clone, Copy)]
+pub struct Tridiagonal<'a> {
+    /// Coefficients of `u[i−1]`.
+    pub lower: &'a [f64],
+    /// Diagonal.
+    pub diag: &'a [f64],
+    /// Coefficients of `u[i+1]`.
+    pub upper: &'a [f64],
+}
+
+/// Where [`CyclicTridiagonal::solve2`] gets the rows of its matrix and right-hand sides.
+///
+/// Stored [`Tridiagonal`] diagonals are one source, with the right-hand sides already in
+/// place. A scheme can be another and assemble each block of rows when the elimination
+/// reaches it, so that neither the matrix nor the right-hand sides go through memory (the
+/// curvature–force schemes do this).
+pub trait TridiagonalRows {
+    /// Order of the matrix.
+    fn order(&self) -> usize;
+
+    /// Rows `top` and rows `bottom` as diagonals holding row `i` at index
+    /// `i − range.start`, with their right-hand sides written into `u[i]` and `v[i]`. The
+    /// elimination asks for blocks of at most [`BLOCK_ROWS`] rows, from both ends at once:
+    /// `top` climbs from row 0 to row `n / 2`, `bottom` descends from row `n − 1`, each
+    /// call continuing where the last stopped (`bottom` may be empty).
+    fn blocks(
+        &mut self,
+        top: Range<usize>,
+        bottom: Range<usize>,
+        u: &mut [f64],
+        v: &mut [f64],
+    ) -> [Tridiagonal<'_>; 2];
+}
+
+impl<T: TridiagonalRows> TridiagonalRows for &mut T {
+    fn order(&self) -> usize {
+        (**self).order()
+    }
+
+    fn blocks(
+        &mut self,
+        top: Range<usize>,
+        bottom: Range<usize>,
+        u: &mut [f64],
+        v: &mut [f64],
+    ) -> [Tridiagonal<'_>; 2] {
+        (**self).blocks(top, bottom, u, v)
+    }
+}
+
+impl TridiagonalRows for Tridiagonal<'_> {
+    /// The order, after checking that the three diagonals have it.
+    fn order(&self) -> usize {
+        let n = self.diag.len();
+        assert!(
+            self.lower.len() == n && self.upper.len() == n,
+            "the three diagonals differ in length"
+        );
+        n
+    }
+
+    fn blocks(
+        &mut self,
+        top: Range<usize>,
+        bottom: Range<usize>,
+        _: &mut [f64],
+        _: &mut [f64],
+    ) -> [Tridiagonal<'_>; 2] {
+        let rows = |r: Range<usize>| Tridiagonal {
+            lower: &self.lower[r.clone()],
+            diag: &self.diag[r.clone()],
+            upper: &self.upper[r],
+        };
+        [rows(top), rows(bottom)]
+    }
+}
 
 /// Solves `lower[i] u[i-1] + diag[i] u[i] + upper[i] u[i+1] = rhs[i]` with cyclic indices,
 /// for two right-hand sides at once (the x and y coordinates share one matrix).
@@ -43,63 +124,77 @@ impl CyclicTridiagonal {
         self.w.is_empty()
     }
 
-    /// Solves in place: `u` and `v` hold the right-hand sides on entry and the solutions
-    /// on return. The coefficient slices are read only. A vanishing pivot shows as a
-    /// non-finite solution and is reported with the first row where it appears.
+    /// Solves in place: `u` and `v` receive the right-hand sides from `rows` (stored
+    /// diagonals leave what they hold) and return the solutions. A vanishing pivot shows
+    /// as a non-finite solution and is reported with the first row where it appears.
     pub fn solve2(
         &mut self,
-        lower: &[f64],
-        diag: &[f64],
-        upper: &[f64],
+        mut rows: impl TridiagonalRows,
         u: &mut [f64],
         v: &mut [f64],
     ) -> Result<(), SingularPivot> {
         let n = self.w.len();
+        assert!(
+            rows.order() == n && u.len() == n && v.len() == n,
+            "sizes differ"
+        );
         let (w, z) = (&mut self.w[..n], &mut self.z[..n]);
-        let (lower, diag, upper) = (&lower[..n], &diag[..n], &upper[..n]);
-        let (u, v) = (&mut u[..n], &mut v[..n]);
-        let (alpha, beta) = (upper[n - 1], lower[0]);
-        let gamma = -diag[0];
-        // T = A without its corners, with diag[0] − γ and diag[n−1] − αβ/γ, so that
-        // A = T + (γ, 0, …, 0, α)ᵀ (1, 0, …, 0, β/γ).
-        let d_first = diag[0] - gamma;
-        let d_last = diag[n - 1] - alpha * beta / gamma;
         let mid = n / 2;
-
-        // Forward from the top (rows 0..mid) and backward from the bottom (rows n−1..mid+1).
-        let inv = 1.0 / d_first;
-        w[0] = upper[0] * inv;
-        u[0] *= inv;
-        v[0] *= inv;
-        z[0] = gamma * inv;
-        let inv = 1.0 / d_last;
-        w[n - 1] = lower[n - 1] * inv;
-        u[n - 1] *= inv;
-        v[n - 1] *= inv;
-        z[n - 1] = alpha * inv;
+        // Rows mid+1..n are eliminated from the bottom, row n−1−k alongside row k.
         let bottom_rows = n - 1 - mid;
-        for k in 1..mid {
-            let i = k;
-            let inv = 1.0 / (diag[i] - lower[i] * w[i - 1]);
-            w[i] = upper[i] * inv;
-            u[i] = (u[i] - lower[i] * u[i - 1]) * inv;
-            v[i] = (v[i] - lower[i] * v[i - 1]) * inv;
-            z[i] = flush(-lower[i] * z[i - 1] * inv);
-            if k < bottom_rows {
-                let j = n - 1 - k;
-                let inv = 1.0 / (diag[j] - upper[j] * w[j + 1]);
-                w[j] = lower[j] * inv;
-                u[j] = (u[j] - upper[j] * u[j + 1]) * inv;
-                v[j] = (v[j] - upper[j] * v[j + 1]) * inv;
-                z[j] = flush(-upper[j] * z[j + 1] * inv);
+        // The corners (A = T + (γ, 0, …, 0, α)ᵀ (1, 0, …, 0, β/γ)), known from the first block.
+        let (mut beta, mut gamma) = (0.0, 1.0);
+        let mut start = 0;
+        while start <= mid {
+            let end = (start + BLOCK_ROWS).min(mid + 1);
+            let first_bottom = n - end.min(bottom_rows);
+            let bottom = first_bottom..n - start.min(bottom_rows);
+            let [top, bot] = rows.blocks(start..end, bottom, u, v);
+            let mut first = start;
+            if start == 0 {
+                // T is A without its corners, with diag[0] − γ and diag[n−1] − αβ/γ.
+                let last = n - 1 - first_bottom;
+                let alpha = bot.upper[last];
+                (beta, gamma) = (top.lower[0], -top.diag[0]);
+                let inv = 1.0 / (top.diag[0] - gamma);
+                w[0] = top.upper[0] * inv;
+                u[0] *= inv;
+                v[0] *= inv;
+                z[0] = gamma * inv;
+                let inv = 1.0 / (bot.diag[last] - alpha * beta / gamma);
+                w[n - 1] = bot.lower[last] * inv;
+                u[n - 1] *= inv;
+                v[n - 1] *= inv;
+                z[n - 1] = alpha * inv;
+                first = 1;
             }
+            for k in first..end.min(mid) {
+                let (i, t) = (k, k - start);
+                let inv = 1.0 / (top.diag[t] - top.lower[t] * w[i - 1]);
+                w[i] = top.upper[t] * inv;
+                u[i] = (u[i] - top.lower[t] * u[i - 1]) * inv;
+                v[i] = (v[i] - top.lower[t] * v[i - 1]) * inv;
+                z[i] = flush(-top.lower[t] * z[i - 1] * inv);
+                if k < bottom_rows {
+                    let (j, b) = (n - 1 - k, n - 1 - k - first_bottom);
+                    let inv = 1.0 / (bot.diag[b] - bot.upper[b] * w[j + 1]);
+                    w[j] = bot.lower[b] * inv;
+                    u[j] = (u[j] - bot.upper[b] * u[j + 1]) * inv;
+                    v[j] = (v[j] - bot.upper[b] * v[j + 1]) * inv;
+                    z[j] = flush(-bot.upper[b] * z[j + 1] * inv);
+                }
+            }
+            if end == mid + 1 {
+                // The middle row meets both eliminations.
+                let t = mid - start;
+                let (a, c) = (top.lower[t], top.upper[t]);
+                let pivot = top.diag[t] - a * w[mid - 1] - c * w[mid + 1];
+                u[mid] = (u[mid] - a * u[mid - 1] - c * u[mid + 1]) / pivot;
+                v[mid] = (v[mid] - a * v[mid - 1] - c * v[mid + 1]) / pivot;
+                z[mid] = (-a * z[mid - 1] - c * z[mid + 1]) / pivot;
+            }
+            start = end;
         }
-        // The middle row meets both eliminations.
-        let (a, c) = (lower[mid], upper[mid]);
-        let pivot = diag[mid] - a * w[mid - 1] - c * w[mid + 1];
-        u[mid] = (u[mid] - a * u[mid - 1] - c * u[mid + 1]) / pivot;
-        v[mid] = (v[mid] - a * v[mid - 1] - c * v[mid + 1]) / pivot;
-        z[mid] = (-a * z[mid - 1] - c * z[mid + 1]) / pivot;
         // Back substitution outwards from the middle, both halves at once.
         for k in 1..=mid {
             let i = mid - k;
@@ -162,7 +257,20 @@ mod tests {
 
     #[test]
     fn solves_nonsymmetric_cyclic_systems_to_round_off() {
-        for n in [3, 4, 5, 6, 7, 100, 101] {
+        // Above 2 BLOCK_ROWS + 1 the elimination reads several blocks from each end.
+        for n in [
+            3,
+            4,
+            5,
+            6,
+            7,
+            100,
+            101,
+            2 * BLOCK_ROWS + 1,
+            2 * BLOCK_ROWS + 2,
+            1500,
+            1501,
+        ] {
             let lower: Vec<f64> = (0..n).map(|i| -1.0 - 0.1 * (i as f64).sin()).collect();
             let upper: Vec<f64> = (0..n).map(|i| -0.7 + 0.2 * (i as f64).cos()).collect();
             let diag: Vec<f64> = (0..n).map(|i| 3.0 + (i % 3) as f64).collect();
@@ -171,9 +279,12 @@ mod tests {
             let mut u = apply(&lower, &diag, &upper, &xs);
             let mut v = apply(&lower, &diag, &upper, &ys);
             let mut solver = CyclicTridiagonal::new(n);
-            solver
-                .solve2(&lower, &diag, &upper, &mut u, &mut v)
-                .unwrap();
+            let m = Tridiagonal {
+                lower: &lower,
+                diag: &diag,
+                upper: &upper,
+            };
+            solver.solve2(m, &mut u, &mut v).unwrap();
             for i in 0..n {
                 assert!((u[i] - xs[i]).abs() < 1e-13, "n={n} i={i}");
                 assert!((v[i] - ys[i]).abs() < 1e-12 * n as f64, "n={n} i={i}");
@@ -187,7 +298,12 @@ mod tests {
         let n = 5;
         let mut solver = CyclicTridiagonal::new(n);
         let (mut u, mut v) = (vec![1.0; n], vec![1.0; n]);
-        let r = solver.solve2(&[-1.0; 5], &[2.0; 5], &[-1.0; 5], &mut u, &mut v);
+        let m = Tridiagonal {
+            lower: &[-1.0; 5],
+            diag: &[2.0; 5],
+            upper: &[-1.0; 5],
+        };
+        let r = solver.solve2(m, &mut u, &mut v);
         assert!(r.is_err() || u.iter().any(|x| x.abs() > 1e12), "{u:?}");
     }
 }

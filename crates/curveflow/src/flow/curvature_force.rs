@@ -58,8 +58,6 @@ pub struct Frame {
     /// Segment lengths `h_i = |r_i − r_{i−1}|`.
     pub h: Vec<f64>,
     inv_h: Vec<f64>,
-    dx: Vec<f64>,
-    dy: Vec<f64>,
     /// Tangential velocity at the nodes.
     pub alpha: Vec<f64>,
     /// Force term `f_i n_i` (unnormalised normal, as in (2.1)).
@@ -72,11 +70,13 @@ pub struct Frame {
     pub length: f64,
     nx: Vec<f64>,
     ny: Vec<f64>,
-    /// The turning angles of (2.3), then in place `h_i k_i β_i` for α (also scratch for
-    /// the unit normals a callable force sees, with `scratch`).
+    /// The turning angles of (2.3), then in place `h_i k_i β_i` for α.
     rkb: Vec<f64>,
-    scratch: Vec<f64>,
+    /// `ln h_i` for the locally diffusive term of α; before that, with `scratch`, the unit
+    /// normals a callable force sees.
     eta: Vec<f64>,
+    scratch: Vec<f64>,
+    segment_buffers: geometry::SegmentBuffers,
 }
 
 impl Frame {
@@ -86,8 +86,6 @@ impl Frame {
         Self {
             h: z(),
             inv_h: z(),
-            dx: z(),
-            dy: z(),
             alpha: z(),
             fnx: z(),
             fny: z(),
@@ -97,6 +95,7 @@ impl Frame {
             ny: z(),
             rkb: z(),
             scratch: z(),
+            segment_buffers: geometry::SegmentBuffers::new(),
             eta: z(),
         }
     }
@@ -110,14 +109,22 @@ impl Frame {
         y: &[f64],
     ) -> std::result::Result<(), Cause> {
         let n = x.len();
-        // A NaN anywhere in the nodes shows up in h too, so no separate finiteness pass.
-        let valid = geometry::segments_and_reciprocals(
-            x,
-            y,
-            [&mut self.dx, &mut self.dy, &mut self.h, &mut self.inv_h],
-        );
-        let length = numeric::sum(n, |i| self.h[i]);
-        if !valid {
+        let constant = flow.force.constant();
+        let redistributed = matches!(tangential, TangentialVelocity::Redistribution(_));
+        // A constant force times the normals is the whole force term of (2.1).
+        let (scale, nx, ny) = match constant {
+            Some(c) => (c, &mut self.fnx, &mut self.fny),
+            None => (1.0, &mut self.nx, &mut self.ny),
+        };
+        let segments = geometry::SegmentFrame {
+            h: &mut self.h,
+            inv_h: &mut self.inv_h,
+            turn: redistributed.then_some(&mut self.rkb[..]),
+            nx,
+            ny,
+            buffers: &mut self.segment_buffers,
+        };
+        let Some(length) = geometry::segment_frame(x, y, scale, segments) else {
             let i = self
                 .h
                 .iter()
@@ -131,34 +138,37 @@ impl Frame {
             } else {
                 Cause::NonFinite
             });
-        }
+        };
         self.length = length;
-        self.evaluate_force(flow, x, y)?;
+        if constant.is_none() {
+            self.evaluate_force(flow, x, y)?;
+        }
         match tangential {
             TangentialVelocity::None => self.alpha.fill(0.0),
             TangentialVelocity::Prescribed(values) => self.alpha.copy_from_slice(values),
             TangentialVelocity::Redistribution(weights) => {
-                geometry::segment_turning_angles(&self.dx, &self.dy, &self.h, &mut self.rkb);
                 // k_i = turn_i / (2 h_i) (2.3) and β_i = εk_i − f at the segment, so
-                // h_i k_i β_i = (turn_i / 2) β_i.
+                // h_i k_i β_i = (turn_i / 2) β_i; the sum is the one the averages need.
                 let (turn, inv) = (&mut self.rkb[..n], &self.inv_h[..n]);
-                match flow.force.constant() {
-                    Some(c) => {
-                        for i in 0..n {
-                            let k = turn[i] * 0.5 * inv[i];
-                            turn[i] *= 0.5 * (flow.eps * k - c);
-                        }
-                    }
+                let eps = flow.eps;
+                let rkb_sum = match constant {
+                    Some(c) => numeric::sum(n, |i| {
+                        let k = turn[i] * 0.5 * inv[i];
+                        turn[i] *= 0.5 * (eps * k - c);
+                        turn[i]
+                    }),
                     None => {
-                        let mut f_prev = self.f[n - 1];
-                        for i in 0..n {
+                        let f = &self.f[..n];
+                        let mut f_prev = f[n - 1];
+                        numeric::sum(n, |i| {
                             let k = turn[i] * 0.5 * inv[i];
-                            let f_mid = 0.5 * (f_prev + self.f[i]);
-                            turn[i] *= 0.5 * (flow.eps * k - f_mid);
-                            f_prev = self.f[i];
-                        }
+                            let f_mid = 0.5 * (f_prev + f[i]);
+                            turn[i] *= 0.5 * (eps * k - f_mid);
+                            f_prev = f[i];
+                            turn[i]
+                        })
                     }
-                }
+                };
                 if weights.eps2 != 0.0 {
                     for (e, h) in self.eta.iter_mut().zip(&self.h) {
                         *e = h.ln();
@@ -169,28 +179,23 @@ impl Frame {
                     rkb: &self.rkb,
                     eta: &self.eta,
                 };
-                let averages = Averages::of(weights, &segments);
+                let averages = Averages::from_sums(weights, n, length, rkb_sum);
                 tangential_velocity(weights, &segments, &averages, &mut self.alpha);
             }
         }
         Ok(())
     }
 
-    /// Writes `f_i n_i`; a constant force needs neither the per-node values nor the
-    /// normals on their own, which keeps the frame small in cache.
+    /// Writes `f_i n_i` for a force that is not constant, from the normals in `nx`, `ny`.
+    /// The callable sees unit normals (in `scratch` and `eta`, which are free until α
+    /// needs `eta`); the frame keeps the unnormalised ones.
     fn evaluate_force(
         &mut self,
         flow: &mut CurvatureFlow,
         x: &[f64],
         y: &[f64],
     ) -> std::result::Result<(), Cause> {
-        if let Some(c) = flow.force.constant() {
-            geometry::scaled_node_normals(x, y, c, &mut self.fnx, &mut self.fny);
-            return Ok(());
-        }
-        geometry::scaled_node_normals(x, y, 1.0, &mut self.nx, &mut self.ny);
-        // The callable sees unit normals; the frame keeps the unnormalised ones.
-        let (ux, uy) = (&mut self.rkb, &mut self.scratch);
+        let (ux, uy) = (&mut self.scratch, &mut self.eta);
         for i in 0..x.len() {
             let norm = (self.nx[i] * self.nx[i] + self.ny[i] * self.ny[i]).sqrt();
             ux[i] = self.nx[i] / norm;

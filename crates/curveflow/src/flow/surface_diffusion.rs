@@ -23,7 +23,7 @@ use std::f64::consts::PI;
 use super::fourth_order::{Block, SystemRows, Terms};
 use crate::banded::{
     Bands, CyclicPentadiagonal, CyclicTridiagonal, GaussSeidel, GaussSeidelFailure,
-    PentadiagonalMatrix, Rows, SingularPivot,
+    PentadiagonalMatrix, Rows, SingularPivot, Tridiagonal,
 };
 use crate::curve::Curve;
 use crate::error::{Cause, Error, Result};
@@ -386,7 +386,7 @@ impl SurfaceDiffusionStepper {
                 next_eta[i] = eta[i] + dt * source(i) * inv_r[i];
             }
             alpha[0] = 0.0;
-            numeric::prefix_sum(alpha);
+            numeric::prefix_sum(alpha, |_, a| a);
             next.lengths_from_eta()
         } else {
             let segments = SegmentData { len: r, rkb, eta };
@@ -404,9 +404,11 @@ impl SurfaceDiffusionStepper {
             self.tri_scratch.fill(0.0);
             self.tri
                 .solve2(
-                    &self.tri_lower,
-                    &self.tri_diag,
-                    &self.tri_upper,
+                    Tridiagonal {
+                        lower: &self.tri_lower,
+                        diag: &self.tri_diag,
+                        upper: &self.tri_upper,
+                    },
                     next_eta,
                     &mut self.tri_scratch,
                 )

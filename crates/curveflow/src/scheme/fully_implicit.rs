@@ -10,14 +10,14 @@ pub(super) fn step(
     dt: f64,
     control: &StepControl,
 ) -> Result<StepReport, Cause> {
-    iteration::iterate(s, dt, control, |system, eps, _old, it, x, y| {
-        system.assemble(
+    iteration::iterate(s, dt, control, |system, eps, _old, it, state, out| {
+        system.solve(
             eps,
             it,
             |i, next| 0.5 * it.dual(i, next) / dt,
-            x,
-            y,
+            state,
             |i| (it.fnx[i], it.fny[i]),
+            out,
         )
     })
 }

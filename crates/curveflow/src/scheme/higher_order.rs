@@ -14,14 +14,14 @@ pub(super) fn step(
     // The explicit half, L^m r^m + f^m n^m, does not change within the step.
     s.old.velocity(s.flow.eps, &s.x, &s.y, &mut s.ex, &mut s.ey);
     let (ex, ey) = (std::mem::take(&mut s.ex), std::mem::take(&mut s.ey));
-    let result = iteration::iterate(s, dt, control, |system, eps, old, it, x, y| {
-        system.assemble(
+    let result = iteration::iterate(s, dt, control, |system, eps, old, it, state, out| {
+        system.solve(
             eps,
             it,
             |i, next| 0.5 * (old.dual(i, next) + it.dual(i, next)) / dt,
-            x,
-            y,
+            state,
             |i| (ex[i] + it.fnx[i], ey[i] + it.fny[i]),
+            out,
         )
     });
     s.ex = ex;

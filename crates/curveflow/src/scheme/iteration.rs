@@ -1,19 +1,25 @@
 //! The semi-implicit iterations shared by the fully implicit and the higher-order scheme.
 
-use super::{CurvatureStepper, InitialGuess, System};
+use super::{CurvatureStepper, InitialGuess, Solved, System};
 use crate::error::Cause;
 use crate::evolve::{StepControl, StepReport};
 use crate::flow::curvature_force::Frame;
 
-/// Iterates `assemble` → solve with coefficients from the latest iterate until the
-/// length test of (3.9) holds, then solves once more and leaves that solution in the
-/// system's right-hand-side buffers (NOTES item 7: this lagged acceptance, what a
+/// Iterates `solve` with coefficients from the latest iterate until the length test of
+/// (3.9) holds, then solves once more and leaves that solution as the iterate (NOTES item 7: this lagged acceptance, what a
 /// do-while loop computing L with the coefficients does, is what reproduces the tables).
 pub(super) fn iterate(
     s: &mut CurvatureStepper,
     dt: f64,
     control: &StepControl,
-    assemble: impl Fn(&mut System, f64, &Frame, &Frame, &[f64], &[f64]) -> Option<usize>,
+    solve: impl Fn(
+        &mut System,
+        f64,
+        &Frame,
+        &Frame,
+        (&[f64], &[f64]),
+        (&mut [f64], &mut [f64]),
+    ) -> Solved,
 ) -> Result<StepReport, Cause> {
     // With the paper's first iterate r^m the frame of r^m already is that of the iterate.
     let mut iterate_is_old = true;
@@ -42,17 +48,13 @@ pub(super) fn iterate(
     let mut converged = false;
     loop {
         let it = if iterate_is_old { &s.old } else { &s.iterate };
-        let violation = assemble(&mut s.system, s.flow.eps, &s.old, it, &s.x, &s.y);
-        control.check_condition(violation, dt, &mut report)?;
-        s.system.solve()?;
-        report.solves += 1;
+        let state = (&s.x[..], &s.y[..]);
+        let out = (&mut s.ix[..], &mut s.iy[..]);
+        solve(&mut s.system, s.flow.eps, &s.old, it, state, out).check(control, dt, &mut report)?;
         if converged {
             s.system_h.copy_from_slice(&it.h);
             return Ok(report);
         }
-        // The solution becomes the next iterate; the system buffers are rewritten anyway.
-        std::mem::swap(&mut s.ix, &mut s.system.bx);
-        std::mem::swap(&mut s.iy, &mut s.system.by);
         s.iterate
             .evaluate(&mut s.flow, &s.tangential, &s.ix, &s.iy)?;
         iterate_is_old = false;

@@ -19,7 +19,9 @@ mod higher_order;
 mod iteration;
 mod semi_implicit;
 
-use crate::banded::CyclicTridiagonal;
+use std::ops::Range;
+
+use crate::banded::{CyclicTridiagonal, Tridiagonal, TridiagonalRows, BLOCK_ROWS};
 use crate::error::{Cause, Error, Result};
 use crate::evolve::{StepControl, StepReport, Stepper};
 use crate::flow::curvature_force::{CurvatureFlow, Frame};
@@ -159,89 +161,199 @@ impl Iteration {
     }
 }
 
-/// Coefficients and right-hand sides of one cyclic tridiagonal solve.
+/// The cyclic tridiagonal solve of the implicit schemes. Its rows are assembled a block at
+/// a time while the solver eliminates (see [`TridiagonalRows`]), so that the three
+/// diagonals and two right-hand sides never go through memory: at large n, writing them
+/// and reading them back was a fifth of an iteration's traffic.
 #[derive(Debug, Clone)]
 struct System {
+    blocks: [RowBlock; 2],
+    solver: CyclicTridiagonal,
+}
+
+/// Storage of one block of assembled rows, reused from solve to solve.
+#[derive(Debug, Clone)]
+struct RowBlock {
     lower: Vec<f64>,
     diag: Vec<f64>,
     upper: Vec<f64>,
-    bx: Vec<f64>,
-    by: Vec<f64>,
-    solver: CyclicTridiagonal,
+}
+
+impl RowBlock {
+    fn new() -> Self {
+        let z = || vec![0.0; BLOCK_ROWS];
+        Self {
+            lower: z(),
+            diag: z(),
+            upper: z(),
+        }
+    }
+
+    fn rows(&self, len: usize) -> Tridiagonal<'_> {
+        Tridiagonal {
+            lower: &self.lower[..len],
+            diag: &self.diag[..len],
+            upper: &self.upper[..len],
+        }
+    }
+}
+
+/// The system `(mass_i/Δt) r_i − (L r)_i = (mass_i/Δt) r^m_i + extra_i`, with L from
+/// `implicit`, row by row.
+struct Assembly<'a, M, E> {
+    eps: f64,
+    implicit: &'a Frame,
+    mass_over_dt: M,
+    x: &'a [f64],
+    y: &'a [f64],
+    extra: E,
+}
+
+impl<M: Fn(usize, usize) -> f64, E: Fn(usize) -> (f64, f64)> Assembly<'_, M, E> {
+    /// Row `i` as (lower, diagonal, upper, right-hand side for x, for y); `next` is `i + 1`
+    /// taken cyclically.
+    #[inline(always)]
+    fn row(&self, i: usize, next: usize) -> (f64, f64, f64, f64, f64) {
+        let m = (self.mass_over_dt)(i, next);
+        let (a, b, c) = self.implicit.operator_row(self.eps, i, next);
+        let (ex, ey) = (self.extra)(i);
+        (-a, m - b, -c, m * self.x[i] + ex, m * self.y[i] + ey)
+    }
+
+    /// Assembles `rows` into `block` and their right-hand sides into `u` and `v`; returns
+    /// the first of them that is not strictly diagonally dominant, which is the condition
+    /// (3.6)/(3.15) in the form the solver needs. The interior loop has no cyclic index and
+    /// no branch, so that it vectorises.
+    fn fill(
+        &self,
+        rows: Range<usize>,
+        block: &mut RowBlock,
+        u: &mut [f64],
+        v: &mut [f64],
+    ) -> Option<usize> {
+        let (start, n) = (rows.start, self.x.len());
+        let len = rows.len();
+        let (lower, diag, upper) = (
+            &mut block.lower[..len],
+            &mut block.diag[..len],
+            &mut block.upper[..len],
+        );
+        let (u, v) = (&mut u[rows.clone()], &mut v[rows.clone()]);
+        let mut all_dominant = true;
+        let mut put = |k: usize, (l, d, c, bu, bv): (f64, f64, f64, f64, f64)| {
+            (lower[k], diag[k], upper[k], u[k], v[k]) = (l, d, c, bu, bv);
+            d > l.abs() + c.abs()
+        };
+        for i in start..rows.end.min(n - 1) {
+            all_dominant &= put(i - start, self.row(i, i + 1));
+        }
+        if rows.end == n {
+            all_dominant &= put(n - 1 - start, self.row(n - 1, 0));
+        }
+        if all_dominant {
+            None
+        } else {
+            (0..len)
+                .find(|&k| diag[k] <= lower[k].abs() + upper[k].abs())
+                .map(|k| start + k)
+        }
+    }
+}
+
+/// An [`Assembly`] as the solver reads it, remembering the first row that failed the
+/// dominance test.
+struct AssembledRows<'a, M, E> {
+    assembly: Assembly<'a, M, E>,
+    blocks: &'a mut [RowBlock; 2],
+    violation: Option<usize>,
+}
+
+impl<M: Fn(usize, usize) -> f64, E: Fn(usize) -> (f64, f64)> TridiagonalRows
+    for AssembledRows<'_, M, E>
+{
+    fn order(&self) -> usize {
+        self.assembly.x.len()
+    }
+
+    fn blocks(
+        &mut self,
+        top: Range<usize>,
+        bottom: Range<usize>,
+        u: &mut [f64],
+        v: &mut [f64],
+    ) -> [Tridiagonal<'_>; 2] {
+        let (top_len, bottom_len) = (top.len(), bottom.len());
+        let [a, b] = &mut *self.blocks;
+        for (rows, block) in [(top, &mut *a), (bottom, &mut *b)] {
+            if let Some(i) = self.assembly.fill(rows, block, u, v) {
+                self.violation = Some(self.violation.map_or(i, |j| j.min(i)));
+            }
+        }
+        [a.rows(top_len), b.rows(bottom_len)]
+    }
+}
+
+/// What [`System::solve`] found: the first row violating (3.6)/(3.15), and whether the
+/// solve succeeded. The violation is reported first, as the cause of a failed solve.
+struct Solved {
+    violation: Option<usize>,
+    result: std::result::Result<(), Cause>,
+}
+
+impl Solved {
+    /// Counts or raises the violation as `control` says, then passes on the solve's error.
+    fn check(
+        self,
+        control: &StepControl,
+        dt: f64,
+        report: &mut StepReport,
+    ) -> std::result::Result<(), Cause> {
+        control.check_condition(self.violation, dt, report)?;
+        report.solves += 1;
+        self.result
+    }
 }
 
 impl System {
     fn new(n: usize) -> Self {
         Self {
-            lower: vec![0.0; n],
-            diag: vec![0.0; n],
-            upper: vec![0.0; n],
-            bx: vec![0.0; n],
-            by: vec![0.0; n],
+            blocks: [RowBlock::new(), RowBlock::new()],
             solver: CyclicTridiagonal::new(n),
         }
     }
 
-    /// Writes `(mass_i/Δt) r_i − (L r)_i` with L from `implicit`, and the right-hand side
-    /// `(mass_i/Δt) r^m_i + extra_i`. Returns whether every row is strictly diagonally
-    /// dominant, which is the condition (3.6)/(3.15) in the form the solver needs.
-    fn assemble(
+    /// Solves `(mass_i/Δt) r_i − (L r)_i = (mass_i/Δt) r^m_i + extra_i` with L from
+    /// `implicit` for `r = (u, v)`; `(x, y)` is r^m.
+    #[allow(clippy::too_many_arguments)]
+    fn solve(
         &mut self,
         eps: f64,
         implicit: &Frame,
         mass_over_dt: impl Fn(usize, usize) -> f64,
-        x: &[f64],
-        y: &[f64],
+        (x, y): (&[f64], &[f64]),
         extra: impl Fn(usize) -> (f64, f64),
-    ) -> Option<usize> {
-        let n = x.len();
-        let mut all_dominant = true;
-        for i in 0..n - 1 {
-            all_dominant &= self.row(eps, implicit, &mass_over_dt, x, y, &extra, i, i + 1);
+        (u, v): (&mut [f64], &mut [f64]),
+    ) -> Solved {
+        let mut rows = AssembledRows {
+            assembly: Assembly {
+                eps,
+                implicit,
+                mass_over_dt,
+                x,
+                y,
+                extra,
+            },
+            blocks: &mut self.blocks,
+            violation: None,
+        };
+        let result = self
+            .solver
+            .solve2(&mut rows, u, v)
+            .map_err(|p| Cause::SingularSystem { row: p.row });
+        Solved {
+            violation: rows.violation,
+            result,
         }
-        all_dominant &= self.row(eps, implicit, &mass_over_dt, x, y, &extra, n - 1, 0);
-        if all_dominant {
-            None
-        } else {
-            (0..n).find(|&i| self.diag[i] <= self.lower[i].abs() + self.upper[i].abs())
-        }
-    }
-
-    /// Row `i` of [`System::assemble`], and whether it is strictly diagonally dominant;
-    /// forced inline so that the interior loop vectorises.
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    fn row(
-        &mut self,
-        eps: f64,
-        implicit: &Frame,
-        mass_over_dt: &impl Fn(usize, usize) -> f64,
-        x: &[f64],
-        y: &[f64],
-        extra: &impl Fn(usize) -> (f64, f64),
-        i: usize,
-        next: usize,
-    ) -> bool {
-        let m = mass_over_dt(i, next);
-        let (a, b, c) = implicit.operator_row(eps, i, next);
-        let (lower, diag, upper) = (-a, m - b, -c);
-        (self.lower[i], self.diag[i], self.upper[i]) = (lower, diag, upper);
-        let (ex, ey) = extra(i);
-        self.bx[i] = m * x[i] + ex;
-        self.by[i] = m * y[i] + ey;
-        diag > lower.abs() + upper.abs()
-    }
-
-    fn solve(&mut self) -> std::result::Result<(), Cause> {
-        self.solver
-            .solve2(
-                &self.lower,
-                &self.diag,
-                &self.upper,
-                &mut self.bx,
-                &mut self.by,
-            )
-            .map_err(|p| Cause::SingularSystem { row: p.row })
     }
 }
 
@@ -261,7 +373,7 @@ pub struct CurvatureStepper {
     /// Frame of r^m; `None` until evaluated after a commit.
     old: Frame,
     old_valid: bool,
-    /// Iterate r^{m(l)} and its frame.
+    /// Iterate r^{m(l)} and its frame; every solve writes its solution into the iterate.
     ix: Vec<f64>,
     iy: Vec<f64>,
     iterate: Frame,
@@ -338,16 +450,12 @@ impl CurvatureStepper {
         Ok(())
     }
 
-    /// Accepts `(nx, ny)` as r^{m+1} after checking that it is finite and that no node
-    /// crossed a neighbour. A crossing shows as a fold: two consecutive segments pointing
+    /// Accepts the iterate `(ix, iy)` as r^{m+1} after checking that it is finite and that
+    /// no node crossed a neighbour. A crossing shows as a fold: two consecutive segments pointing
     /// (nearly) opposite ways, or a segment of zero length. The test is geometric, so a
     /// rigid rotation by any angle per step (Theorem 3.2) passes it.
-    fn commit(&mut self, dt: f64, from_system: bool) -> std::result::Result<(), Cause> {
-        let (nx, ny) = if from_system {
-            (&mut self.system.bx, &mut self.system.by)
-        } else {
-            (&mut self.ix, &mut self.iy)
-        };
+    fn commit(&mut self, dt: f64) -> std::result::Result<(), Cause> {
+        let (nx, ny) = (&mut self.ix, &mut self.iy);
         let n = nx.len();
         let (mut ax, mut ay) = (nx[n - 1] - nx[n - 2], ny[n - 1] - ny[n - 2]);
         let mut j = n - 1;
@@ -409,7 +517,7 @@ impl Stepper for CurvatureStepper {
             Scheme::FullyImplicit => fully_implicit::step(self, dt, control)?,
             Scheme::HigherOrder => higher_order::step(self, dt, control)?,
         };
-        self.commit(dt, self.scheme != Scheme::Explicit)?;
+        self.commit(dt)?;
         Ok(report)
     }
 

@@ -11,18 +11,17 @@ pub(super) fn step(
     control: &StepControl,
 ) -> Result<StepReport, Cause> {
     let old = &s.old;
-    let violation = s.system.assemble(
-        s.flow.eps,
-        old,
-        |i, next| 0.5 * old.dual(i, next) / dt,
-        &s.x,
-        &s.y,
-        |i| (old.fnx[i], old.fny[i]),
-    );
     let mut report = StepReport::default();
-    control.check_condition(violation, dt, &mut report)?;
-    s.system.solve()?;
-    report.solves = 1;
+    s.system
+        .solve(
+            s.flow.eps,
+            old,
+            |i, next| 0.5 * old.dual(i, next) / dt,
+            (&s.x, &s.y),
+            |i| (old.fnx[i], old.fny[i]),
+            (&mut s.ix, &mut s.iy),
+        )
+        .check(control, dt, &mut report)?;
     s.system_h.copy_from_slice(&s.old.h);
     Ok(report)
 }
