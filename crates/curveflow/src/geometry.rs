@@ -122,12 +122,12 @@ pub fn segment_frame(x: &[f64], y: &[f64], scale: f64, out: SegmentFrame<'_>) ->
             sh[k] = (sx[k] * sx[k] + sy[k] * sy[k]).sqrt();
         }
         let (h, inv_h, own_h) = (&mut h[start..end], &mut inv_h[start..end], &sh[1..m + 1]);
-        length += numeric::sum(m, |k| {
+        for k in 0..m {
             h[k] = own_h[k];
             inv_h[k] = 1.0 / own_h[k];
             valid &= (own_h[k] > 0.0) & (own_h[k] < f64::INFINITY);
-            own_h[k]
-        });
+        }
+        length += numeric::sum(m, |k| own_h[k]);
         let (sx, sy, sh) = (&sx[..m + 2], &sy[..m + 2], &sh[..m + 2]);
         if let Some(turn) = turn.as_deref_mut() {
             let turn = &mut turn[start..end];

@@ -64,25 +64,28 @@ pub fn min_max(v: &[f64]) -> (f64, f64) {
     )
 }
 
-/// Inclusive prefix sums of `term`: `v[i] ← term(0, v[0]) + … + term(i, v[i])`, where
-/// `term` gets the old value of `v` at its index, so `|_, x| x` sums `v` in place, and a
-/// term computed on the way is never stored on its own.
+/// Replaces `v` by its inclusive prefix sums, `v[i] ← v[0] + … + v[i]`.
 ///
 /// The slice is cut into four blocks whose running sums advance together, then each
 /// block is shifted by the totals of the blocks before it.
-pub fn prefix_sum(v: &mut [f64], mut term: impl FnMut(usize, f64) -> f64) {
+pub fn prefix_sum(v: &mut [f64]) {
     let n = v.len();
     let m = n / 4;
+    if m == 0 {
+        for i in 1..n {
+            v[i] += v[i - 1];
+        }
+        return;
+    }
     let mut acc = [0.0; 4];
     for j in 0..m {
         for (b, a) in acc.iter_mut().enumerate() {
-            let i = b * m + j;
-            *a += term(i, v[i]);
-            v[i] = *a;
+            *a += v[b * m + j];
+            v[b * m + j] = *a;
         }
     }
     for i in 4 * m..n {
-        acc[3] += term(i, v[i]);
+        acc[3] += v[i];
         v[i] = acc[3];
     }
     let mut offset = 0.0;
@@ -174,15 +177,11 @@ mod tests {
                 assert_eq!(min_max(&v), (lo, hi), "n = {n}");
             }
             let mut p = v.clone();
-            prefix_sum(&mut p, |_, x| x);
-            // The term form: each term from its index and the old value there.
-            let mut q = vec![1.0; n];
-            prefix_sum(&mut q, |i, x| x * v[i]);
+            prefix_sum(&mut p);
             let mut acc = 0.0;
             for i in 0..n {
                 acc += v[i];
                 assert_eq!(p[i], acc, "n = {n}, i = {i}");
-                assert_eq!(q[i], acc, "n = {n}, i = {i}");
             }
         }
     }

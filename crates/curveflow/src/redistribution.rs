@@ -177,28 +177,21 @@ pub fn tangential_velocity(
 ) {
     let n = s.len.len();
     let (r, rkb) = (&s.len[..n], &s.rkb[..n]);
-    // α_0 = 0, and each α_i the running sum of the increments, which are never stored.
-    if w.eps2 == 0.0 {
-        numeric::prefix_sum(alpha, |i, _| {
-            if i == 0 {
-                0.0
-            } else {
-                a.increment(w, r[i], rkb[i])
-            }
-        });
-    } else {
+    // The increments first (independent, so the loop vectorises), then their running sum.
+    alpha[0] = 0.0;
+    for i in 1..n {
+        alpha[i] = a.increment(w, r[i], rkb[i]);
+    }
+    if w.eps2 != 0.0 {
         let eta = &s.eta[..n];
-        numeric::prefix_sum(alpha, |i, _| {
-            if i == 0 {
-                return 0.0;
-            }
+        for i in 1..n {
             let ip1 = if i + 1 == n { 0 } else { i + 1 };
             let q_right = 0.5 * (r[i] + r[ip1]);
             let q_left = 0.5 * (r[i - 1] + r[i]);
-            a.increment(w, r[i], rkb[i])
-                + w.eps2 * ((eta[ip1] - eta[i]) / q_right - (eta[i] - eta[i - 1]) / q_left)
-        });
+            alpha[i] += w.eps2 * ((eta[ip1] - eta[i]) / q_right - (eta[i] - eta[i - 1]) / q_left);
+        }
     }
+    numeric::prefix_sum(alpha);
 }
 
 #[cfg(test)]

@@ -386,7 +386,7 @@ impl SurfaceDiffusionStepper {
                 next_eta[i] = eta[i] + dt * source(i) * inv_r[i];
             }
             alpha[0] = 0.0;
-            numeric::prefix_sum(alpha, |_, a| a);
+            numeric::prefix_sum(alpha);
             next.lengths_from_eta()
         } else {
             let segments = SegmentData { len: r, rkb, eta };
