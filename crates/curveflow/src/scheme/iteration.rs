@@ -6,8 +6,9 @@ use crate::evolve::{StepControl, StepReport};
 use crate::flow::curvature_force::Frame;
 
 /// Iterates `solve` with coefficients from the latest iterate until the length test of
-/// (3.9) holds, then solves once more and leaves that solution as the iterate (NOTES item 7: this lagged acceptance, what a
-/// do-while loop computing L with the coefficients does, is what reproduces the tables).
+/// (3.9) holds, then solves once more and leaves that solution as the iterate (NOTES
+/// item 7: this lagged acceptance, what a do-while loop computing L with the coefficients
+/// does, is what reproduces the tables).
 pub(super) fn iterate(
     s: &mut CurvatureStepper,
     dt: f64,

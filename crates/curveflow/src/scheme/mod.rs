@@ -301,7 +301,8 @@ struct Solved {
 }
 
 impl Solved {
-    /// Counts or raises the violation as `control` says, then passes on the solve's error.
+    /// Counts or raises the violation as `control` says, then passes on the solve's error
+    /// or counts the solve.
     fn check(
         self,
         control: &StepControl,
@@ -309,8 +310,9 @@ impl Solved {
         report: &mut StepReport,
     ) -> std::result::Result<(), Cause> {
         control.check_condition(self.violation, dt, report)?;
+        self.result?;
         report.solves += 1;
-        self.result
+        Ok(())
     }
 }
 
@@ -324,7 +326,6 @@ impl System {
 
     /// Solves `(mass_i/Δt) r_i − (L r)_i = (mass_i/Δt) r^m_i + extra_i` with L from
     /// `implicit` for `r = (u, v)`; `(x, y)` is r^m.
-    #[allow(clippy::too_many_arguments)]
     fn solve(
         &mut self,
         eps: f64,
