@@ -29,6 +29,8 @@ pub struct SegmentBuffers {
     x: Vec<f64>,
     y: Vec<f64>,
     len: Vec<f64>,
+    /// Places of the sharp turns in the block.
+    sharp: Vec<usize>,
 }
 
 impl SegmentBuffers {
@@ -39,6 +41,7 @@ impl SegmentBuffers {
             x: z(),
             y: z(),
             len: z(),
+            sharp: vec![0; SEGMENT_BLOCK],
         }
     }
 }
@@ -95,7 +98,7 @@ pub fn segment_frame(x: &[f64], y: &[f64], scale: f64, out: SegmentFrame<'_>) ->
         &mut buffers.y[..SEGMENT_BLOCK + 2],
         &mut buffers.len[..SEGMENT_BLOCK + 2],
     );
-    let (mut length, mut valid, mut sharp) = (0.0, true, false);
+    let (mut length, mut valid) = (0.0, true);
     for start in (0..n).step_by(SEGMENT_BLOCK) {
         let end = (start + SEGMENT_BLOCK).min(n);
         let m = end - start;
@@ -133,10 +136,23 @@ pub fn segment_frame(x: &[f64], y: &[f64], scale: f64, out: SegmentFrame<'_>) ->
             let turn = &mut turn[start..end];
             let (ax, ay, ah) = (&sx[..m], &sy[..m], &sh[..m]);
             let (bx, by, bh) = (&sx[2..], &sy[2..], &sh[2..]);
+            let mut sharp = false;
             for k in 0..m {
                 let v = smooth_turning_angle_or_nan(ax[k], ay[k], bx[k], by[k], ah[k] * bh[k]);
                 turn[k] = v;
                 sharp |= v.is_nan();
+            }
+            if sharp {
+                // The sharp turns' places first, without a branch (on a coarse curve they
+                // are too many and too irregular for the branch predictor), then each.
+                let (sharp, mut count) = (&mut buffers.sharp[..m], 0);
+                for k in 0..m {
+                    sharp[count] = k;
+                    count += usize::from(turn[k].is_nan());
+                }
+                for &k in &sharp[..count] {
+                    turn[k] = turning_angle(ax[k], ay[k], bx[k], by[k], ah[k] * bh[k]);
+                }
             }
         }
         let interior = start.max(1)..end.min(n - 1);
@@ -152,16 +168,6 @@ pub fn segment_frame(x: &[f64], y: &[f64], scale: f64, out: SegmentFrame<'_>) ->
     }
     (nx[0], ny[0]) = normal(n - 1, 1);
     (nx[n - 1], ny[n - 1]) = normal(n - 2, 0);
-    if let (Some(turn), true) = (turn, sharp) {
-        for i in 0..n {
-            if turn[i].is_nan() {
-                let prev = if i == 0 { n - 1 } else { i - 1 };
-                let next = if i + 1 == n { 0 } else { i + 1 };
-                let ((ax, ay), (bx, by)) = (segment(prev), segment(next));
-                turn[i] = turning_angle(ax, ay, bx, by, h[prev] * h[next]);
-            }
-        }
-    }
     valid.then_some(length)
 }
 
