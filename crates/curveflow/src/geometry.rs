@@ -493,8 +493,14 @@ mod tests {
 
     #[test]
     fn segment_frame_matches_its_definitions_across_blocks_and_sharp_turns() {
-        // Several blocks, a sharp turn in every 7th segment, one at a block boundary.
-        let n = 2 * SEGMENT_BLOCK + 37;
+        // The smallest curve, a last block of one node, and several blocks with a sharp
+        // turn in every 7th segment, one at a block boundary.
+        for n in [4, 5, SEGMENT_BLOCK + 1, 2 * SEGMENT_BLOCK + 37] {
+            check_segment_frame(n);
+        }
+    }
+
+    fn check_segment_frame(n: usize) {
         let (mut x, mut y) = (vec![0.0; n], vec![0.0; n]);
         for i in 0..n {
             let t = 2.0 * PI * i as f64 / n as f64;
@@ -526,14 +532,14 @@ mod tests {
             assert_eq!(nx[i], 1.5 * (y[next] - y[prev]));
             assert_eq!(ny[i], 1.5 * (x[prev] - x[next]));
         }
-        assert!(sharp > 50, "{sharp} sharp turns");
+        assert!(sharp > n / 20, "{sharp} sharp turns");
         let length = length.unwrap();
         assert!((length - h.iter().sum::<f64>()).abs() < 1e-13 * length);
         // A repeated node is reported, and so is NaN.
-        (x[5], y[5]) = (x[4], y[4]);
+        (x[n - 1], y[n - 1]) = (x[n - 2], y[n - 2]);
         let (length, [h, ..]) = frame_of(&x, &y, 1.0);
-        assert_eq!((length, h[5]), (None, 0.0));
-        x[9] = f64::NAN;
+        assert_eq!((length, h[n - 1]), (None, 0.0));
+        x[n - 1] = f64::NAN;
         assert_eq!(frame_of(&x, &y, 1.0).0, None);
     }
 }
