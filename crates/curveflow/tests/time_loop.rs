@@ -227,6 +227,39 @@ fn the_condition_policy_counts_raises_or_halves() {
 }
 
 #[test]
+fn the_first_row_violating_the_condition_is_reported_from_either_end_of_the_solver() {
+    // n = 1200: the solver takes rows 0..=600 from the top and 601..1200 from the bottom,
+    // in blocks of 256 from each end. A tangential velocity of 100 at a node breaks
+    // diagonal dominance there (|ε/h − α/2| + ε/h + α/2 = α ≫ h/Δt + 2ε/h ≈ 38) and
+    // nowhere else; the reported node is the first one, wherever the blocks met it.
+    let n = 1200;
+    let first_violation = |nodes: &[usize]| {
+        let mut alpha = vec![0.0; n];
+        for &i in nodes {
+            alpha[i] = 100.0;
+        }
+        let curve = shapes::circle(n, 1.0);
+        let prescribed = TangentialVelocity::Prescribed(alpha);
+        let mut s = stepper(&curve, 0.1, 0.0, prescribed, Scheme::SemiImplicit);
+        let options = RunOptions {
+            condition: ConditionPolicy::Raise,
+            ..RunOptions::new(0.05, 0.05)
+        };
+        match evolve(&mut s, &options, &mut NoObserver) {
+            Err(Error::Breakdown(b)) => match b.cause {
+                Cause::ConditionViolated { node, .. } => node,
+                other => panic!("expected a violation, got {other}"),
+            },
+            other => panic!("expected a breakdown, got {other:?}"),
+        }
+    };
+    assert_eq!(first_violation(&[1150, 300]), 300);
+    assert_eq!(first_violation(&[1150, 700]), 700);
+    assert_eq!(first_violation(&[1199, 0]), 0);
+    assert_eq!(first_violation(&[600, 601]), 600);
+}
+
+#[test]
 fn a_clockwise_curve_is_reoriented_by_the_caller_and_evolves_the_same() {
     let ccw = shapes::ellipse(64, 2.0, 1.0);
     let (back, reversed) = ccw.reversed().into_counter_clockwise();
