@@ -121,6 +121,8 @@ pub fn segment_frame(x: &[f64], y: &[f64], scale: f64, out: SegmentFrame<'_>) ->
             (dx[k], dy[k]) = (xb[k] - xa[k], yb[k] - ya[k]);
             dh[k] = (dx[k] * dx[k] + dy[k] * dy[k]).sqrt();
         }
+        // The segments the loop did not take: one either side, and segment 0 in the first
+        // block.
         for k in [0, first - 1, m + 1] {
             sh[k] = (sx[k] * sx[k] + sy[k] * sy[k]).sqrt();
         }
@@ -306,8 +308,8 @@ const ATAN_OVER_T: [f64; 12] = [
 /// the reduction `atan(u) = π/4 + atan((u − 1)/(u + 1))` brings it to the polynomial's
 /// range. The angle is `θ'` or `π − θ'`, with the sign of the cross product. The
 /// reductions are selects on the operands of the one division, so there is no branch.
-/// Antiparallel vectors give `±π` with the sign of the
-/// cross product's zero, as `atan2` does; NaN in, NaN out.
+/// Antiparallel vectors give `±π` with the sign of the cross product's zero, as `atan2`
+/// does; NaN in, NaN out.
 #[inline(always)]
 pub fn turning_angle(ax: f64, ay: f64, bx: f64, by: f64, norms: f64) -> f64 {
     let cross = ax * by - ay * bx;

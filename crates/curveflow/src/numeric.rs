@@ -98,9 +98,9 @@ pub fn prefix_sum(v: &mut [f64]) {
     }
 }
 
-/// `eˣ` within 1 ulp of libm's (tested), branch-free, so that a loop calling it vectorises (libm's `exp` is a
-/// call that keeps a loop scalar; in a surface-diffusion step `r = exp η` was the largest
-/// cost outside the solves).
+/// `eˣ` within 1 ulp of libm's (tested), branch-free, so that a loop calling it vectorises
+/// (libm's `exp` is a call that keeps a loop scalar; in a surface-diffusion step
+/// `r = exp η` was the largest cost outside the solves).
 ///
 /// `x = k ln 2 + t` with `k` the nearest integer to `x / ln 2`, so `|t| ≤ ln 2 / 2`; `eᵗ`
 /// is its Taylor polynomial of degree 13 (remainder below 4e-18 relative), and `2ᵏ` is
@@ -110,8 +110,9 @@ pub fn prefix_sum(v: &mut [f64]) {
 /// overflows from 709.78 on); NaN gives NaN.
 #[inline(always)]
 pub fn exp(x: f64) -> f64 {
-    const SHIFTER: f64 = 6_755_399_441_055_744.0; // 1.5·2⁵²
-                                                  // ln 2 in two parts, the first with trailing zero bits so that k · LN2_HI is exact.
+    // 1.5·2⁵²; and ln 2 in two parts, the first with trailing zero bits so that k · LN2_HI
+    // is exact.
+    const SHIFTER: f64 = 6_755_399_441_055_744.0;
     const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
     const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
     let shifted = x * std::f64::consts::LOG2_E + SHIFTER;

@@ -82,11 +82,7 @@ impl PentadiagonalMatrix {
 }
 
 /// The five diagonals of a cyclic pentadiagonal matrix, borrowed (the layout of
-/// [`PentadiagonalMatrix`]).
-///
-/// Systems that differ only in their diagonal share the other four bands: the
-/// surface-diffusion k- and ν-systems are one [`PentadiagonalMatrix`] and a second
-/// diagonal, see [`Bands::with_diagonal`].
+/// [`PentadiagonalMatrix`]): the stored source of [`Rows`].
 #[derive(Debug, Clone, Copy)]
 pub struct Bands<'a> {
     /// Coefficients of `u[i−2]`.
@@ -110,16 +106,6 @@ impl<'a> Bands<'a> {
     /// Whether the matrix has no rows.
     pub fn is_empty(&self) -> bool {
         self.c.is_empty()
-    }
-
-    /// The same off-diagonal bands with the diagonal `c`.
-    pub fn with_diagonal(self, c: &'a [f64]) -> Self {
-        assert_eq!(
-            c.len(),
-            self.len(),
-            "diagonal length differs from the matrix's"
-        );
-        Self { c, ..self }
     }
 
     /// `out = A u` (cyclic), for residuals and tests.
@@ -953,20 +939,6 @@ mod tests {
             assert_eq!(u, alone_u);
             assert_eq!(v, alone_v);
         }
-    }
-
-    #[test]
-    fn a_second_diagonal_shares_the_other_bands() {
-        let mut rng = Rng(5);
-        let m = random_matrix(&mut rng, 12, true);
-        let c: Vec<f64> = m.c.iter().map(|c| 2.0 * c).collect();
-        let mut doubled = m.clone();
-        doubled.c.clone_from(&c);
-        let u: Vec<f64> = (0..12).map(|i| i as f64).collect();
-        let (mut expected, mut got) = (vec![0.0; 12], vec![0.0; 12]);
-        doubled.bands().mul_vec(&u, &mut expected);
-        m.bands().with_diagonal(&c).mul_vec(&u, &mut got);
-        assert_eq!(got, expected);
     }
 
     #[test]

@@ -41,22 +41,6 @@ pub trait TridiagonalRows {
     ) -> [Tridiagonal<'_>; 2];
 }
 
-impl<T: TridiagonalRows> TridiagonalRows for &mut T {
-    fn order(&self) -> usize {
-        (**self).order()
-    }
-
-    fn blocks(
-        &mut self,
-        top: Range<usize>,
-        bottom: Range<usize>,
-        u: &mut [f64],
-        v: &mut [f64],
-    ) -> [Tridiagonal<'_>; 2] {
-        (**self).blocks(top, bottom, u, v)
-    }
-}
-
 impl TridiagonalRows for Tridiagonal<'_> {
     /// The order, after checking that the three diagonals have it.
     fn order(&self) -> usize {

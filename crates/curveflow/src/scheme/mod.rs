@@ -260,12 +260,12 @@ impl<M: Fn(usize, usize) -> f64, E: Fn(usize) -> (f64, f64)> Assembly<'_, M, E> 
     }
 }
 
-/// An [`Assembly`] as the solver reads it, remembering the first row that failed the
-/// dominance test.
+/// An [`Assembly`] as the solver reads it, recording in `violation` the first row that
+/// failed the dominance test.
 struct AssembledRows<'a, M, E> {
     assembly: Assembly<'a, M, E>,
     blocks: &'a mut [RowBlock; 2],
-    violation: Option<usize>,
+    violation: &'a mut Option<usize>,
 }
 
 impl<M: Fn(usize, usize) -> f64, E: Fn(usize) -> (f64, f64)> TridiagonalRows
@@ -286,7 +286,7 @@ impl<M: Fn(usize, usize) -> f64, E: Fn(usize) -> (f64, f64)> TridiagonalRows
         let [a, b] = &mut *self.blocks;
         for (rows, block) in [(top, &mut *a), (bottom, &mut *b)] {
             if let Some(i) = self.assembly.fill(rows, block, u, v) {
-                self.violation = Some(self.violation.map_or(i, |j| j.min(i)));
+                *self.violation = Some(self.violation.map_or(i, |j| j.min(i)));
             }
         }
         [a.rows(top_len), b.rows(bottom_len)]
@@ -335,7 +335,8 @@ impl System {
         extra: impl Fn(usize) -> (f64, f64),
         (u, v): (&mut [f64], &mut [f64]),
     ) -> Solved {
-        let mut rows = AssembledRows {
+        let mut violation = None;
+        let rows = AssembledRows {
             assembly: Assembly {
                 eps,
                 implicit,
@@ -345,16 +346,13 @@ impl System {
                 extra,
             },
             blocks: &mut self.blocks,
-            violation: None,
+            violation: &mut violation,
         };
         let result = self
             .solver
-            .solve2(&mut rows, u, v)
+            .solve2(rows, u, v)
             .map_err(|p| Cause::SingularSystem { row: p.row });
-        Solved {
-            violation: rows.violation,
-            result,
-        }
+        Solved { violation, result }
     }
 }
 
@@ -452,9 +450,9 @@ impl CurvatureStepper {
     }
 
     /// Accepts the iterate `(ix, iy)` as r^{m+1} after checking that it is finite and that
-    /// no node crossed a neighbour. A crossing shows as a fold: two consecutive segments pointing
-    /// (nearly) opposite ways, or a segment of zero length. The test is geometric, so a
-    /// rigid rotation by any angle per step (Theorem 3.2) passes it.
+    /// no node crossed a neighbour. A crossing shows as a fold: two consecutive segments
+    /// pointing (nearly) opposite ways, or a segment of zero length. The test is geometric,
+    /// so a rigid rotation by any angle per step (Theorem 3.2) passes it.
     fn commit(&mut self, dt: f64) -> std::result::Result<(), Cause> {
         let (nx, ny) = (&mut self.ix, &mut self.iy);
         let n = nx.len();
