@@ -20,27 +20,29 @@ pub fn sum(n: usize, mut term: impl FnMut(usize) -> f64) -> f64 {
     (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
 }
 
-/// Two sums `(Σ_i first(i), Σ_i second(i))` in one pass, four partial sums each. `term`
-/// may store what it computes on the way (it is called once per `i`, in increasing order).
+/// `N` sums `[Σ_i term(i)[0], …]` in one pass, four partial sums each, added up as
+/// [`sum`] adds its own. `term` may store what it computes on the way (it is called once
+/// per `i`, in increasing order).
 #[inline]
-pub fn sum2(n: usize, mut term: impl FnMut(usize) -> (f64, f64)) -> (f64, f64) {
-    let mut lanes = [[0.0; 2]; 4];
+pub fn sums<const N: usize>(n: usize, mut term: impl FnMut(usize) -> [f64; N]) -> [f64; N] {
+    let mut lanes = [[0.0; N]; 4];
     let full = n - n % 4;
     for i in (0..full).step_by(4) {
         for (l, lane) in lanes.iter_mut().enumerate() {
-            let (a, b) = term(i + l);
-            lane[0] += a;
-            lane[1] += b;
+            let t = term(i + l);
+            for k in 0..N {
+                lane[k] += t[k];
+            }
         }
     }
-    let mut tail = [0.0; 2];
+    let mut tail = [0.0; N];
     for i in full..n {
-        let (a, b) = term(i);
-        tail[0] += a;
-        tail[1] += b;
+        let t = term(i);
+        for k in 0..N {
+            tail[k] += t[k];
+        }
     }
-    let total = |k: usize| (lanes[0][k] + lanes[1][k]) + (lanes[2][k] + lanes[3][k]) + tail[k];
-    (total(0), total(1))
+    std::array::from_fn(|k| (lanes[0][k] + lanes[1][k]) + (lanes[2][k] + lanes[3][k]) + tail[k])
 }
 
 /// `(min v, max v)` of a non-empty slice, in four lanes so that the loop vectorises; NaN
@@ -169,8 +171,8 @@ mod tests {
             let sequential: f64 = v.iter().sum();
             assert_eq!(sum(n, |i| v[i]), sequential, "n = {n}");
             assert_eq!(
-                sum2(n, |i| (v[i], 2.0 * v[i])),
-                (sequential, 2.0 * sequential)
+                sums(n, |i| [v[i], 2.0 * v[i], -v[i]]),
+                [sequential, 2.0 * sequential, -sequential]
             );
             if n > 0 {
                 let lo = v.iter().copied().fold(f64::INFINITY, f64::min);

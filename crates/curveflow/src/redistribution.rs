@@ -139,7 +139,7 @@ impl Averages {
     pub fn of(w: &Redistribution, s: &SegmentData<'_>) -> Self {
         let n = s.len.len();
         let (r, rkb) = (&s.len[..n], &s.rkb[..n]);
-        let (length, rkb) = numeric::sum2(n, |i| (r[i], rkb[i]));
+        let [length, rkb] = numeric::sums(n, |i| [r[i], rkb[i]]);
         Self::from_sums(w, n, length, rkb)
     }
 

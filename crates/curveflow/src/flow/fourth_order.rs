@@ -161,11 +161,17 @@ impl<T: Terms> System<'_, T> {
         }
     }
 
-    /// Any row, with cyclic indices.
+    /// Any row, with cyclic indices (wrapped by comparison: the rows at the corners are
+    /// few, but a division per index showed at n = 100).
     fn row(&self, i: usize) -> [f64; 5] {
         let n = self.weight.len();
-        let at = |offset: usize| (i + n + offset - 2) % n;
-        let w = |offset: usize| self.weight[(i + n + offset + self.shift - 2) % n];
+        // Index `i + offset − 2` mod n, for `offset ≤ 5` (`n ≥ 4`).
+        let at = |offset: usize| match i + offset {
+            j if j < 2 => j + n - 2,
+            j if j - 2 >= n => j - 2 - n,
+            j => j - 2,
+        };
+        let w = |offset: usize| self.weight[at(offset + self.shift)];
         let operator = fourth_order_row(
             [w(0), w(1), w(2), w(3)],
             [self.mass[at(1)], self.mass[i], self.mass[at(3)]],

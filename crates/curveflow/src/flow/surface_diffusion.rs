@@ -19,11 +19,12 @@
 //! the systems add mass, advection and reaction terms to its five diagonals.
 
 use std::f64::consts::PI;
+use std::ops::Range;
 
 use super::fourth_order::{Block, SystemRows, Terms};
 use crate::banded::{
     Bands, CyclicPentadiagonal, CyclicTridiagonal, GaussSeidel, GaussSeidelFailure,
-    PentadiagonalMatrix, Rows, SingularPivot, Tridiagonal,
+    PentadiagonalMatrix, Rows, SingularPivot, Tridiagonal, BLOCK_ROWS,
 };
 use crate::curve::Curve;
 use crate::error::{Cause, Error, Result};
@@ -131,9 +132,6 @@ pub struct SurfaceDiffusionStepper {
     next: Level,
     /// Tangential velocity of the last step (at the nodes).
     alpha: Vec<f64>,
-    /// `r_i k_i β_i` of the old level in the step being taken, β the scheme's `−∂s²k`:
-    /// all that α, η and the k-system's reaction take from β.
-    rkb: Vec<f64>,
     /// Right-hand sides, solved in place and then swapped into `next` (direct solver).
     rhs: [Vec<f64>; 2],
     /// Where the systems' rows are computed for the direct solver, and the matrix
@@ -157,6 +155,11 @@ pub struct SurfaceDiffusionStepper {
 }
 
 /// One time level of the scheme.
+///
+/// A level is made in two passes besides the systems: the lengths, as soon as η is known
+/// ([`Level::set_lengths`]), and `r k β` with the sums of the averages once k is
+/// ([`Level::finish`]), which also checks the angles. The next step then starts from its
+/// averages without a pass of its own.
 struct Level {
     x: Vec<f64>,
     y: Vec<f64>,
@@ -168,6 +171,11 @@ struct Level {
     inv_q: Vec<f64>,
     k: Vec<f64>,
     nu: Vec<f64>,
+    /// `r_i k_i β_i`, β the scheme's `−∂s²k`: all that α, η and the k-system's reaction
+    /// of the next step take from β.
+    rkb: Vec<f64>,
+    /// `L = Σ r_i` and `Σ r_i k_i β_i`, for the averages of (4.1).
+    sums: [f64; 2],
 }
 
 impl Level {
@@ -183,26 +191,62 @@ impl Level {
             inv_q: z(),
             k: z(),
             nu: z(),
+            rkb: z(),
+            sums: [0.0; 2],
         }
     }
 
-    /// `r = exp η`, `1/r`, `q` and `1/q` from `η`; returns `(min r, max r)`. Each loop
-    /// vectorises ([`numeric::exp`] is branch-free).
-    fn lengths_from_eta(&mut self) -> (f64, f64) {
+    /// Fills η block by block (`eta_block(rows, η[rows])`) and, right after each block,
+    /// `r = exp η`, `1/r`, `q` and `1/q` on it while it is in the first-level cache;
+    /// returns `(min r, max r)`. Each loop vectorises ([`numeric::exp`] is branch-free).
+    fn set_lengths(&mut self, mut eta_block: impl FnMut(Range<usize>, &mut [f64])) -> (f64, f64) {
         let n = self.eta.len();
-        let (eta, r, inv_r) = (&self.eta[..n], &mut self.r[..n], &mut self.inv_r[..n]);
+        let (eta, r, inv_r) = (&mut self.eta[..n], &mut self.r[..n], &mut self.inv_r[..n]);
         let (q, inv_q) = (&mut self.q[..n], &mut self.inv_q[..n]);
-        for i in 0..n {
-            r[i] = numeric::exp(eta[i]);
-            inv_r[i] = 1.0 / r[i];
-        }
-        for i in 0..n - 1 {
-            q[i] = 0.5 * (r[i] + r[i + 1]);
-            inv_q[i] = 1.0 / q[i];
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for start in (0..n).step_by(BLOCK_ROWS) {
+            let rows = start..(start + BLOCK_ROWS).min(n);
+            let m = rows.len();
+            eta_block(rows.clone(), &mut eta[rows.clone()]);
+            let (block_eta, block_r) = (&eta[rows.clone()][..m], &mut r[rows.clone()][..m]);
+            let block_inv_r = &mut inv_r[rows][..m];
+            for j in 0..m {
+                block_r[j] = numeric::exp(block_eta[j]);
+                block_inv_r[j] = 1.0 / block_r[j];
+            }
+            let (block_lo, block_hi) = numeric::min_max(block_r);
+            (lo, hi) = (lo.min(block_lo), hi.max(block_hi));
+            // q_i needs r_{i+1}: each block completes the dual volume its predecessor left.
+            for i in start.saturating_sub(1)..start + m - 1 {
+                q[i] = 0.5 * (r[i] + r[i + 1]);
+                inv_q[i] = 1.0 / q[i];
+            }
         }
         q[n - 1] = 0.5 * (r[n - 1] + r[0]);
         inv_q[n - 1] = 1.0 / q[n - 1];
-        numeric::min_max(r)
+        (lo, hi)
+    }
+
+    /// `r k β` and the sums of the averages from the level's k and lengths, in one pass
+    /// that also adds up `k + ν`: returns that sum, non-finite if any k or ν is (finite
+    /// values that overflow it are past any use too).
+    fn finish(&mut self) -> f64 {
+        let n = self.r.len();
+        let (r, inv_r, inv_q) = (&self.r[..n], &self.inv_r[..n], &self.inv_q[..n]);
+        let (k, nu, rkb) = (&self.k[..n], &self.nu[..n], &mut self.rkb[..n]);
+        let rkb_at = |im1: usize, i: usize, ip1: usize| {
+            let beta = -((k[ip1] - k[i]) * inv_q[i] - (k[i] - k[im1]) * inv_q[im1]) * inv_r[i];
+            r[i] * k[i] * beta
+        };
+        (rkb[0], rkb[n - 1]) = (rkb_at(n - 1, 0, 1), rkb_at(n - 2, n - 1, 0));
+        // The interior volumes without a cyclic index, so that the pass vectorises.
+        let [length, rkb_sum, angles] = numeric::sums(n - 2, |j| {
+            let i = j + 1;
+            rkb[i] = rkb_at(i - 1, i, i + 1);
+            [r[i], rkb[i], k[i] + nu[i]]
+        });
+        self.sums = [length + r[0] + r[n - 1], rkb_sum + rkb[0] + rkb[n - 1]];
+        angles + k[0] + k[n - 1] + nu[0] + nu[n - 1]
     }
 }
 
@@ -277,10 +321,13 @@ impl SurfaceDiffusionStepper {
             inv_q: z(),
             k,
             nu,
+            rkb: z(),
+            sums: [0.0; 2],
         };
         // r = exp(ln r) differs from the polygon's lengths only by round-off, and this
         // way the scheme's invariant r = exp η holds from the start.
-        now.lengths_from_eta();
+        now.set_lengths(|_, _| {});
+        now.finish();
         Ok(Self {
             redistribution: options.redistribution,
             gauss_seidel,
@@ -288,7 +335,6 @@ impl SurfaceDiffusionStepper {
             now,
             next: Level::zeros(n),
             alpha: z(),
-            rkb: z(),
             rhs: [z(), z()],
             blocks: [Block::new(), Block::new()],
             matrix: PentadiagonalMatrix::zeros(n),
@@ -345,8 +391,9 @@ impl SurfaceDiffusionStepper {
 
     /// Steps 1–2: α and the new η, r, 1/r, 1/q.
     ///
-    /// β (kept as `r k β`) comes in one pass with the sums of the averages, then α's
-    /// increments and η in another (when ε2 = 0). The η equation (4.4) is
+    /// β (kept as `r k β`) and the sums of the averages come with the old level
+    /// ([`Level::finish`]); α's increments, η and the lengths take one blocked pass (when
+    /// ε2 = 0), α's running sum another. The η equation (4.4) is
     /// `r (η − η^old)/τ = (α_i − α_{i−1}) − r k β + ε2 Δη`, so its source is the increment
     /// of α less `r k β`.
     fn lengths_step(&mut self, dt: f64) -> std::result::Result<(), Cause> {
@@ -355,39 +402,35 @@ impl SurfaceDiffusionStepper {
             r,
             inv_r,
             inv_q,
-            k,
             eta,
+            rkb,
+            sums: [length, rkb_sum],
             ..
         } = &self.now;
-        let (r, inv_r, inv_q, k, eta) = (&r[..n], &inv_r[..n], &inv_q[..n], &k[..n], &eta[..n]);
-        let rkb = &mut self.rkb[..n];
-        let rkb_at = |im1: usize, i: usize, ip1: usize| {
-            let beta = -((k[ip1] - k[i]) * inv_q[i] - (k[i] - k[im1]) * inv_q[im1]) * inv_r[i];
-            r[i] * k[i] * beta
-        };
+        let (r, inv_r, inv_q, eta, rkb) = (&r[..n], &inv_r[..n], &inv_q[..n], &eta[..n], &rkb[..n]);
         let w = self.redistribution;
-        (rkb[0], rkb[n - 1]) = (rkb_at(n - 1, 0, 1), rkb_at(n - 2, n - 1, 0));
-        // The interior rows without a cyclic index, so that the pass vectorises.
-        let (length, rkb_sum) = numeric::sum2(n - 2, |j| {
-            let i = j + 1;
-            rkb[i] = rkb_at(i - 1, i, i + 1);
-            (r[i], rkb[i])
-        });
-        let (length, rkb_sum) = (length + r[0] + r[n - 1], rkb_sum + rkb[0] + rkb[n - 1]);
-        let averages = Averages::from_sums(&w, n, length, rkb_sum);
-        let rkb = &self.rkb[..n];
+        let averages = Averages::from_sums(&w, n, *length, *rkb_sum);
         let source = |i: usize| averages.increment(&w, r[i], rkb[i]) - rkb[i];
         let next = &mut self.next;
         let (lo, hi) = if w.eps2 == 0.0 {
-            // The increments of α and the new η (vectorised), then the running sum of α.
-            let (alpha, next_eta) = (&mut self.alpha[..n], &mut next.eta[..n]);
-            for i in 0..n {
-                alpha[i] = averages.increment(&w, r[i], rkb[i]);
-                next_eta[i] = eta[i] + dt * source(i) * inv_r[i];
-            }
+            // The increments of α and the new η with its lengths, then the running sum of α.
+            let alpha = &mut self.alpha[..n];
+            let range = next.set_lengths(|rows, next_eta| {
+                let m = next_eta.len();
+                let (alpha, r, rkb) = (
+                    &mut alpha[rows.clone()][..m],
+                    &r[rows.clone()][..m],
+                    &rkb[rows.clone()][..m],
+                );
+                let (eta, inv_r) = (&eta[rows.clone()][..m], &inv_r[rows][..m]);
+                for j in 0..m {
+                    alpha[j] = averages.increment(&w, r[j], rkb[j]);
+                    next_eta[j] = eta[j] + dt * (alpha[j] - rkb[j]) * inv_r[j];
+                }
+            });
             alpha[0] = 0.0;
             numeric::prefix_sum(alpha);
-            next.lengths_from_eta()
+            range
         } else {
             let segments = SegmentData { len: r, rkb, eta };
             tangential_velocity(&w, &segments, &averages, &mut self.alpha);
@@ -413,7 +456,7 @@ impl SurfaceDiffusionStepper {
                     &mut self.tri_scratch,
                 )
                 .map_err(singular)?;
-            next.lengths_from_eta()
+            next.set_lengths(|_, _| {})
         };
         if !(lo > 0.0 && hi.is_finite()) {
             return Err(Cause::NonFinite);
@@ -436,7 +479,7 @@ impl SurfaceDiffusionStepper {
             alpha: &self.alpha[..n],
             next_r: &next.r[..n],
             inv_dt,
-            rkb: &self.rkb[..n],
+            rkb: &now.rkb[..n],
         };
         let [rhs_k, rhs_nu] = &mut self.rhs;
         mass_terms(&next.r, inv_dt, [&now.k, &now.nu], [rhs_k, rhs_nu]);
@@ -640,11 +683,8 @@ impl Stepper for SurfaceDiffusionStepper {
         self.lengths_step(dt)?;
         let mut sweeps = self.angle_step(dt)?;
         sweeps += self.position_step(dt)?;
-        let next = &self.next;
-        // A non-finite value anywhere makes these sums non-finite (finite values that
-        // overflow them are past any use too).
-        let angles = numeric::sum(next.k.len(), |i| next.k[i] + next.nu[i]);
-        let length = geometry::length(&next.x, &next.y);
+        let angles = self.next.finish();
+        let length = geometry::length(&self.next.x, &self.next.y);
         if !(angles.is_finite() && length.is_finite()) {
             return Err(Cause::NonFinite);
         }
