@@ -410,12 +410,11 @@ impl SurfaceDiffusionStepper {
         let (r, inv_r, inv_q, eta, rkb) = (&r[..n], &inv_r[..n], &inv_q[..n], &eta[..n], &rkb[..n]);
         let w = self.redistribution;
         let averages = Averages::from_sums(&w, n, *length, *rkb_sum);
-        let source = |i: usize| averages.increment(&w, r[i], rkb[i]) - rkb[i];
         let next = &mut self.next;
         let (lo, hi) = if w.eps2 == 0.0 {
             // The increments of α and the new η with its lengths, then the running sum of α.
             let alpha = &mut self.alpha[..n];
-            let range = next.set_lengths(|rows, next_eta| {
+            let extremes = next.set_lengths(|rows, next_eta| {
                 let m = next_eta.len();
                 let (alpha, r, rkb) = (
                     &mut alpha[rows.clone()][..m],
@@ -430,8 +429,9 @@ impl SurfaceDiffusionStepper {
             });
             alpha[0] = 0.0;
             numeric::prefix_sum(alpha);
-            range
+            extremes
         } else {
+            let source = |i: usize| averages.increment(&w, r[i], rkb[i]) - rkb[i];
             let segments = SegmentData { len: r, rkb, eta };
             tangential_velocity(&w, &segments, &averages, &mut self.alpha);
             let next_eta = &mut next.eta[..n];
