@@ -5,24 +5,17 @@
 //! floating-point sums. With four independent partial sums, the additions overlap. The
 //! results differ from the sequential ones only in rounding.
 
-/// `Σ_i term(i)` for `i` in `0..n`, in four interleaved partial sums. `term` may store
-/// what it computes on the way (it is called once per `i`, in increasing order).
+/// `Σ_i term(i)` for `i` in `0..n`, in four interleaved partial sums ([`sums`] with one
+/// sum). `term` may store what it computes on the way (it is called once per `i`, in
+/// increasing order).
 #[inline]
 pub fn sum(n: usize, mut term: impl FnMut(usize) -> f64) -> f64 {
-    let mut lanes = [0.0; 4];
-    let full = n - n % 4;
-    for i in (0..full).step_by(4) {
-        for (l, lane) in lanes.iter_mut().enumerate() {
-            *lane += term(i + l);
-        }
-    }
-    let tail: f64 = (full..n).map(&mut term).sum();
-    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
+    let [total] = sums(n, |i| [term(i)]);
+    total
 }
 
-/// `N` sums `[Σ_i term(i)[0], …]` in one pass, four partial sums each, added up as
-/// [`sum`] adds its own. `term` may store what it computes on the way (it is called once
-/// per `i`, in increasing order).
+/// `N` sums `[Σ_i term(i)[0], …]` in one pass, four partial sums each. `term` may store
+/// what it computes on the way (it is called once per `i`, in increasing order).
 #[inline]
 pub fn sums<const N: usize>(n: usize, mut term: impl FnMut(usize) -> [f64; N]) -> [f64; N] {
     let mut lanes = [[0.0; N]; 4];

@@ -441,7 +441,6 @@ fn rhs_window(r: &[f64]) -> [f64; 5] {
 /// the elimination (the branch would cost as much as the check); the steps after it are
 /// garbage that [`CyclicPentadiagonal::first_singular_pivot`] keeps from being used.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn eliminate_column<const K: usize>(
     j: usize,
     n: usize,
