@@ -31,6 +31,11 @@ pub struct SegmentBuffers {
     len: Vec<f64>,
     /// Places of the sharp turns in the block.
     sharp: Vec<usize>,
+    /// Whether the last call found so many sharp turns that [`turning_angle`] over every
+    /// segment is cheaper than the smooth angle and redoing the sharp ones (the curves of
+    /// successive calls are successive states of one run, so the last call predicts this
+    /// one).
+    full_range: bool,
 }
 
 impl SegmentBuffers {
@@ -42,6 +47,7 @@ impl SegmentBuffers {
             y: z(),
             len: z(),
             sharp: vec![0; SEGMENT_BLOCK],
+            full_range: false,
         }
     }
 }
@@ -55,6 +61,11 @@ impl Default for SegmentBuffers {
 /// Nodes per block of [`segment_frame`]: its [`SegmentBuffers`], 3 × 258 values, stay in L1.
 const SEGMENT_BLOCK: usize = 256;
 
+/// Above this share of sharp turns [`segment_frame`] takes [`turning_angle`] everywhere.
+/// On SSE2 the full-range angle costs about 1.5 ns per segment more than the smooth one
+/// and a sharp turn redone costs about 9 ns, so they break even near one turn in six.
+const FULL_RANGE_SHARE: f64 = 1.0 / 6.0;
+
 /// Everything the curvature–force discretisation takes from the nodes, in one pass over
 /// them: segment lengths and reciprocals, the turns of (2.3), and the outer node normals
 /// `scale · ((y_{i+1} − y_{i−1}) / 2, (x_{i−1} − x_{i+1}) / 2)`, of length about the
@@ -66,9 +77,10 @@ const SEGMENT_BLOCK: usize = 256;
 /// The nodes are taken a block at a time, and the segment vectors of a block, which the
 /// turns need, live only in small buffers: written out and read back, they were a large
 /// part of an iteration's memory traffic at large n. The turns are the cheaper angle of a
-/// smooth turn; the sharp turns it leaves are redone one by one with [`turning_angle`]
-/// (running that over every segment measured slower: on SSE2 its selects cost about as
-/// much as the rest).
+/// smooth turn, and the sharp turns it leaves are redone one by one with
+/// [`turning_angle`]; on a coarse curve with many sharp turns (more than
+/// [`FULL_RANGE_SHARE`] of them in the last call), `turning_angle` is taken for every turn
+/// instead.
 pub fn segment_frame(x: &[f64], y: &[f64], scale: f64, out: SegmentFrame<'_>) -> Option<f64> {
     let n = x.len();
     let (x, y) = (&x[..n], &y[..n]);
@@ -98,7 +110,8 @@ pub fn segment_frame(x: &[f64], y: &[f64], scale: f64, out: SegmentFrame<'_>) ->
         &mut buffers.y[..SEGMENT_BLOCK + 2],
         &mut buffers.len[..SEGMENT_BLOCK + 2],
     );
-    let (mut length, mut valid) = (0.0, true);
+    let (mut length, mut valid, mut sharp_turns) = (0.0, true, 0);
+    let full_range = buffers.full_range;
     for start in (0..n).step_by(SEGMENT_BLOCK) {
         let end = (start + SEGMENT_BLOCK).min(n);
         let m = end - start;
@@ -139,10 +152,18 @@ pub fn segment_frame(x: &[f64], y: &[f64], scale: f64, out: SegmentFrame<'_>) ->
             let (ax, ay, ah) = (&sx[..m], &sy[..m], &sh[..m]);
             let (bx, by, bh) = (&sx[2..], &sy[2..], &sh[2..]);
             let mut sharp = false;
-            for k in 0..m {
-                let v = smooth_turning_angle_or_nan(ax[k], ay[k], bx[k], by[k], ah[k] * bh[k]);
-                turn[k] = v;
-                sharp |= v.is_nan();
+            if full_range {
+                for k in 0..m {
+                    let v = turning_angle(ax[k], ay[k], bx[k], by[k], ah[k] * bh[k]);
+                    turn[k] = v;
+                    sharp_turns += usize::from(v.abs() > FRAC_PI_4);
+                }
+            } else {
+                for k in 0..m {
+                    let v = smooth_turning_angle_or_nan(ax[k], ay[k], bx[k], by[k], ah[k] * bh[k]);
+                    turn[k] = v;
+                    sharp |= v.is_nan();
+                }
             }
             if sharp {
                 // The sharp turns' places first, without a branch (on a coarse curve they
@@ -155,6 +176,7 @@ pub fn segment_frame(x: &[f64], y: &[f64], scale: f64, out: SegmentFrame<'_>) ->
                 for &k in &sharp[..count] {
                     turn[k] = turning_angle(ax[k], ay[k], bx[k], by[k], ah[k] * bh[k]);
                 }
+                sharp_turns += count;
             }
         }
         let interior = start.max(1)..end.min(n - 1);
@@ -170,6 +192,9 @@ pub fn segment_frame(x: &[f64], y: &[f64], scale: f64, out: SegmentFrame<'_>) ->
     }
     (nx[0], ny[0]) = normal(n - 1, 1);
     (nx[n - 1], ny[n - 1]) = normal(n - 2, 0);
+    if turn.is_some() {
+        buffers.full_range = sharp_turns as f64 > FULL_RANGE_SHARE * n as f64;
+    }
     valid.then_some(length)
 }
 
@@ -465,6 +490,16 @@ mod tests {
 
     /// [`segment_frame`] into fresh arrays: the length, then h, 1/h, turns, nx, ny.
     fn frame_of(x: &[f64], y: &[f64], scale: f64) -> (Option<f64>, [Vec<f64>; 5]) {
+        frame_with(x, y, scale, &mut SegmentBuffers::new())
+    }
+
+    /// [`frame_of`] with the caller's buffers, which remember the last call.
+    fn frame_with(
+        x: &[f64],
+        y: &[f64],
+        scale: f64,
+        buffers: &mut SegmentBuffers,
+    ) -> (Option<f64>, [Vec<f64>; 5]) {
         let z = || vec![0.0; x.len()];
         let mut out = [z(), z(), z(), z(), z()];
         let [h, inv_h, turn, nx, ny] = &mut out;
@@ -474,7 +509,7 @@ mod tests {
             turn: Some(turn),
             nx,
             ny,
-            buffers: &mut SegmentBuffers::new(),
+            buffers,
         };
         (segment_frame(x, y, scale, frame), out)
     }
@@ -495,25 +530,41 @@ mod tests {
 
     #[test]
     fn segment_frame_matches_its_definitions_across_blocks_and_sharp_turns() {
-        // The smallest curve, a last block of one node, and several blocks with a sharp
-        // turn in every 7th segment, one at a block boundary.
+        // The smallest curve, a last block of one node, and several blocks with a node
+        // pushed out every `period` nodes, and one at a block boundary: each push makes
+        // up to four sharp turns around it: a share below FULL_RANGE_SHARE for period 30,
+        // above it for period 3.
+        let mut paths = [false; 2];
         for n in [4, 5, SEGMENT_BLOCK + 1, 2 * SEGMENT_BLOCK + 37] {
-            check_segment_frame(n);
+            for period in [30, 3] {
+                paths[usize::from(check_segment_frame(n, period))] = true;
+            }
         }
+        assert_eq!(
+            paths, [true; 2],
+            "both ways of taking the turns were checked"
+        );
     }
 
-    fn check_segment_frame(n: usize) {
+    /// Checks two calls with the same buffers: the second takes the full-range angle
+    /// everywhere if the first found more than [`FULL_RANGE_SHARE`] of the turns sharp;
+    /// returns whether it did.
+    fn check_segment_frame(n: usize, period: usize) -> bool {
         let (mut x, mut y) = (vec![0.0; n], vec![0.0; n]);
         for i in 0..n {
             let t = 2.0 * PI * i as f64 / n as f64;
-            let wobble = if i % 7 == 0 || i == SEGMENT_BLOCK {
+            let wobble = if i % period == 0 || i == SEGMENT_BLOCK {
                 0.3
             } else {
                 0.0
             };
             (x[i], y[i]) = ((1.0 + wobble) * t.cos(), (1.0 + wobble) * t.sin());
         }
-        let (length, [h, inv_h, turn, nx, ny]) = frame_of(&x, &y, 3.0);
+        let mut buffers = SegmentBuffers::new();
+        frame_with(&x, &y, 3.0, &mut buffers);
+        let full_range = buffers.full_range;
+        let (length, [h, inv_h, turn, nx, ny]) = frame_with(&x, &y, 3.0, &mut buffers);
+        assert_eq!(buffers.full_range, full_range, "the share did not change");
         let seg = |j: usize| {
             let p = (j + n - 1) % n;
             (x[j] - x[p], y[j] - y[p])
@@ -535,6 +586,8 @@ mod tests {
             assert_eq!(ny[i], 1.5 * (x[prev] - x[next]));
         }
         assert!(sharp > n / 20, "{sharp} sharp turns");
+        let share = sharp as f64 / n as f64;
+        assert_eq!(full_range, share > FULL_RANGE_SHARE, "share {share}");
         let length = length.unwrap();
         assert!((length - h.iter().sum::<f64>()).abs() < 1e-13 * length);
         // A repeated node is reported, and so is NaN.
@@ -543,5 +596,6 @@ mod tests {
         assert_eq!((length, h[n - 1]), (None, 0.0));
         x[n - 1] = f64::NAN;
         assert_eq!(frame_of(&x, &y, 1.0).0, None);
+        full_range
     }
 }
