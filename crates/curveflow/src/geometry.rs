@@ -78,8 +78,8 @@ const FULL_RANGE_SHARE: f64 = 1.0 / 6.0;
 /// turns need, live only in small buffers: written out and read back, they were a large
 /// part of an iteration's memory traffic at large n. The turns are the cheaper angle of a
 /// smooth turn, and the sharp turns it leaves are redone one by one with
-/// [`turning_angle`]; on a coarse curve with many sharp turns (more than
-/// [`FULL_RANGE_SHARE`] of them in the last call), `turning_angle` is taken for every turn
+/// [`turning_angle`]; on a coarse curve with many sharp turns (more than a sixth of them
+/// in the last call with the same buffers), `turning_angle` is taken for every turn
 /// instead.
 pub fn segment_frame(x: &[f64], y: &[f64], scale: f64, out: SegmentFrame<'_>) -> Option<f64> {
     let n = x.len();
