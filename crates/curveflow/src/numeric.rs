@@ -59,20 +59,30 @@ pub fn min_max(v: &[f64]) -> (f64, f64) {
     )
 }
 
-/// Replaces `v` by its inclusive prefix sums, `v[i] ← v[0] + … + v[i]`.
+/// Elements per block of a running sum taken block by block with [`prefix_sum`]: 8 KiB,
+/// so that its second pass reads the block from the first-level cache.
+pub const PREFIX_BLOCK: usize = 1024;
+
+/// Replaces `v` by its inclusive prefix sums continued from `carry`,
+/// `v[i] ← carry + v[0] + … + v[i]`, and returns the last (`carry` for an empty slice):
+/// the carry of the block that follows, for a long array taken [`PREFIX_BLOCK`] values
+/// at a time.
 ///
-/// The slice is cut into four blocks whose running sums advance together, then each
-/// block is shifted by the totals of the blocks before it.
-pub fn prefix_sum(v: &mut [f64]) {
+/// The slice is cut into four parts whose running sums advance together (one chain of
+/// dependent additions would take four times as long), then each part is shifted by the
+/// totals of the parts before it.
+pub fn prefix_sum(carry: f64, v: &mut [f64]) -> f64 {
     let n = v.len();
     let m = n / 4;
     if m == 0 {
-        for i in 1..n {
-            v[i] += v[i - 1];
+        let mut acc = carry;
+        for x in v.iter_mut() {
+            acc += *x;
+            *x = acc;
         }
-        return;
+        return acc;
     }
-    let mut acc = [0.0; 4];
+    let mut acc = [carry, 0.0, 0.0, 0.0];
     for j in 0..m {
         for (b, a) in acc.iter_mut().enumerate() {
             *a += v[b * m + j];
@@ -91,6 +101,7 @@ pub fn prefix_sum(v: &mut [f64]) {
             *x += offset;
         }
     }
+    v[n - 1]
 }
 
 /// `eˣ` within 1 ulp of libm's (tested), branch-free, so that a loop calling it vectorises
@@ -172,13 +183,22 @@ mod tests {
                 let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                 assert_eq!(min_max(&v), (lo, hi), "n = {n}");
             }
+            // Integers: every order of summation gives the same sums, exactly.
             let mut p = v.clone();
-            prefix_sum(&mut p);
+            assert_eq!(prefix_sum(0.0, &mut p), sequential);
             let mut acc = 0.0;
             for i in 0..n {
                 acc += v[i];
                 assert_eq!(p[i], acc, "n = {n}, i = {i}");
             }
+            // In blocks, each continuing from the last.
+            let mut q = v.clone();
+            let mut carry = 5.0;
+            for block in q.chunks_mut(3) {
+                carry = prefix_sum(carry, block);
+            }
+            assert_eq!(carry, 5.0 + sequential);
+            assert!(q.iter().zip(&p).all(|(q, p)| *q == 5.0 + p), "n = {n}");
         }
     }
 

@@ -176,22 +176,29 @@ pub fn tangential_velocity(
     alpha: &mut [f64],
 ) {
     let n = s.len.len();
-    let (r, rkb) = (&s.len[..n], &s.rkb[..n]);
-    // The increments first (independent, so the loop vectorises), then their running sum.
+    let (r, rkb, alpha) = (&s.len[..n], &s.rkb[..n], &mut alpha[..n]);
+    // A block at a time, the increments first (independent, so the loop vectorises), then
+    // their running sum while the block is in the first-level cache.
     alpha[0] = 0.0;
-    for i in 1..n {
-        alpha[i] = a.increment(w, r[i], rkb[i]);
-    }
-    if w.eps2 != 0.0 {
-        let eta = &s.eta[..n];
-        for i in 1..n {
-            let ip1 = if i + 1 == n { 0 } else { i + 1 };
-            let q_right = 0.5 * (r[i] + r[ip1]);
-            let q_left = 0.5 * (r[i - 1] + r[i]);
-            alpha[i] += w.eps2 * ((eta[ip1] - eta[i]) / q_right - (eta[i] - eta[i - 1]) / q_left);
+    let mut carry = 0.0;
+    for start in (0..n).step_by(numeric::PREFIX_BLOCK) {
+        let end = (start + numeric::PREFIX_BLOCK).min(n);
+        let first = start.max(1);
+        for i in first..end {
+            alpha[i] = a.increment(w, r[i], rkb[i]);
         }
+        if w.eps2 != 0.0 {
+            let eta = &s.eta[..n];
+            for i in first..end {
+                let ip1 = if i + 1 == n { 0 } else { i + 1 };
+                let q_right = 0.5 * (r[i] + r[ip1]);
+                let q_left = 0.5 * (r[i - 1] + r[i]);
+                alpha[i] +=
+                    w.eps2 * ((eta[ip1] - eta[i]) / q_right - (eta[i] - eta[i - 1]) / q_left);
+            }
+        }
+        carry = numeric::prefix_sum(carry, &mut alpha[start..end]);
     }
-    numeric::prefix_sum(alpha);
 }
 
 #[cfg(test)]

@@ -392,8 +392,8 @@ impl SurfaceDiffusionStepper {
     /// Steps 1–2: α and the new η, r, 1/r, 1/q.
     ///
     /// β (kept as `r k β`) and the sums of the averages come with the old level
-    /// ([`Level::finish`]); α's increments, η and the lengths take one blocked pass (when
-    /// ε2 = 0), α's running sum another. The η equation (4.4) is
+    /// ([`Level::finish`]); α's increments and running sum, η and the lengths take one
+    /// blocked pass when ε2 = 0. The η equation (4.4) is
     /// `r (η − η^old)/τ = (α_i − α_{i−1}) − r k β + ε2 Δη`, so its source is the increment
     /// of α less `r k β`.
     fn lengths_step(&mut self, dt: f64) -> std::result::Result<(), Cause> {
@@ -412,24 +412,26 @@ impl SurfaceDiffusionStepper {
         let averages = Averages::from_sums(&w, n, *length, *rkb_sum);
         let next = &mut self.next;
         let (lo, hi) = if w.eps2 == 0.0 {
-            // The increments of α and the new η with its lengths, then the running sum of α.
+            // The increments of α, the new η with its lengths, and the running sum of α.
             let alpha = &mut self.alpha[..n];
-            let extremes = next.set_lengths(|rows, next_eta| {
+            let mut carry = 0.0;
+            next.set_lengths(|rows, next_eta| {
                 let m = next_eta.len();
                 let (alpha, r, rkb) = (
                     &mut alpha[rows.clone()][..m],
                     &r[rows.clone()][..m],
                     &rkb[rows.clone()][..m],
                 );
-                let (eta, inv_r) = (&eta[rows.clone()][..m], &inv_r[rows][..m]);
+                let (eta, inv_r) = (&eta[rows.clone()][..m], &inv_r[rows.clone()][..m]);
                 for j in 0..m {
                     alpha[j] = averages.increment(&w, r[j], rkb[j]);
                     next_eta[j] = eta[j] + dt * (alpha[j] - rkb[j]) * inv_r[j];
                 }
-            });
-            alpha[0] = 0.0;
-            numeric::prefix_sum(alpha);
-            extremes
+                if rows.start == 0 {
+                    alpha[0] = 0.0;
+                }
+                carry = numeric::prefix_sum(carry, alpha);
+            })
         } else {
             let source = |i: usize| averages.increment(&w, r[i], rkb[i]) - rkb[i];
             let segments = SegmentData { len: r, rkb, eta };
