@@ -34,7 +34,8 @@ pub struct SegmentBuffers {
     /// Whether the last call found so many sharp turns that [`turning_angle`] over every
     /// segment is cheaper than the smooth angle and redoing the sharp ones (the curves of
     /// successive calls are successive states of one run, so the last call predicts this
-    /// one).
+    /// one). Both ways are within 1e-15 relative of `atan2`, so this history changes the
+    /// cost and nothing above round-off.
     full_range: bool,
 }
 
