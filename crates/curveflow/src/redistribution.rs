@@ -227,6 +227,45 @@ mod tests {
     }
 
     #[test]
+    fn blocked_running_sum_matches_the_definition_across_blocks() {
+        // Three blocks, the last one short, all four weights; the reference adds one
+        // increment after the other.
+        let n = 2 * numeric::PREFIX_BLOCK + 37;
+        let len: Vec<f64> = (0..n)
+            .map(|i| 1.0 + 0.5 * (i as f64 * 0.01).sin())
+            .collect();
+        let rkb: Vec<f64> = (0..n).map(|i| (i as f64 * 0.003).cos()).collect();
+        let eta: Vec<f64> = len.iter().map(|r| r.ln()).collect();
+        let w = Redistribution {
+            eps1: 1.0,
+            kappa1: 2.0,
+            kappa2: 0.5,
+            eps2: 0.3,
+        };
+        let s = SegmentData {
+            len: &len,
+            rkb: &rkb,
+            eta: &eta,
+        };
+        let a = Averages::of(&w, &s);
+        let mut alpha = vec![f64::NAN; n];
+        tangential_velocity(&w, &s, &a, &mut alpha);
+        let q = |i: usize| 0.5 * (len[i] + len[(i + 1) % n]);
+        let mut expected = vec![0.0; n];
+        for i in 1..n {
+            let next = (i + 1) % n;
+            let diffusion = (eta[next] - eta[i]) / q(i) - (eta[i] - eta[i - 1]) / q(i - 1);
+            expected[i] = expected[i - 1] + a.increment(&w, len[i], rkb[i]) + w.eps2 * diffusion;
+        }
+        let scale = expected.iter().fold(0.0_f64, |m, e| m.max(e.abs()));
+        assert!(scale > 1.0, "{scale}");
+        for i in 0..n {
+            let error = (alpha[i] - expected[i]).abs();
+            assert!(error <= 1e-13 * scale, "i = {i}: {error:e} of {scale}");
+        }
+    }
+
+    #[test]
     fn relaxation_pulls_nodes_towards_long_segments() {
         // Segment 1 is long: node 1 must move backwards (α_1 < 0) to shorten it.
         let len = [1.0, 3.0, 1.0, 1.0];

@@ -694,3 +694,52 @@ fn built_in_surface_diffusion_shapes() {
     );
     assert_eq!(q.x()[0], 1.0);
 }
+
+/// α of a step is the running sum of (4.1)'s increments from the old level,
+/// `α_0 = 0`, `α_i = α_{i−1} + ε1 (r_i k_i β_i − r_i ⟨kβ⟩) + ω (L/n − r_i)`, with the
+/// scheme's `β_i = −(1/r_i)((k_{i+1} − k_i)/q_i − (k_i − k_{i−1})/q_{i−1})`: recomputed
+/// here one node after the other, on curves of one block of the lengths pass and of
+/// several, the last one short (the running sum is taken a block at a time).
+#[test]
+fn tangential_velocity_of_a_step_is_the_running_sum_of_its_increments() {
+    let weights = Redistribution {
+        eps1: 1.0,
+        kappa1: 2.0,
+        kappa2: 0.5,
+        eps2: 0.0,
+    };
+    for n in [100, 600] {
+        let mut s = stepper(&shapes::ellipse(n, 2.0, 1.0), weights);
+        let (r, k) = (s.lengths().to_vec(), s.curvature().to_vec());
+        let q = |i: usize| 0.5 * (r[i] + r[(i + 1) % n]);
+        let rkb: Vec<f64> = (0..n)
+            .map(|i| {
+                let (im1, ip1) = ((i + n - 1) % n, (i + 1) % n);
+                let beta = -((k[ip1] - k[i]) / q(i) - (k[i] - k[im1]) / q(im1)) / r[i];
+                r[i] * k[i] * beta
+            })
+            .collect();
+        let length: f64 = r.iter().sum();
+        let mean_kb = rkb.iter().sum::<f64>() / length;
+        let omega = weights.kappa1 + weights.kappa2 * mean_kb;
+        let mut expected = vec![0.0; n];
+        for i in 1..n {
+            let increment =
+                weights.eps1 * (rkb[i] - r[i] * mean_kb) + omega * (length / n as f64 - r[i]);
+            expected[i] = expected[i - 1] + increment;
+        }
+        s.step(1e-5, &StepControl::counting()).unwrap();
+        let alpha = s.tangential_velocity();
+        let scale = expected.iter().fold(0.0_f64, |m, a| m.max(a.abs()));
+        assert!(scale > 1e-3, "n = {n}: α is not trivially zero ({scale:e})");
+        assert_eq!(alpha[0], 0.0);
+        for i in 0..n {
+            assert!(
+                (alpha[i] - expected[i]).abs() <= 1e-12 * scale,
+                "n = {n}, i = {i}: {} against {}",
+                alpha[i],
+                expected[i]
+            );
+        }
+    }
+}
