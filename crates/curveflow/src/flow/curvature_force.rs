@@ -222,20 +222,22 @@ impl Frame {
             .unwrap_or_else(|| self.f.iter().sum::<f64>() / self.f.len() as f64)
     }
 
+    /// Reciprocals `1/h_i` of the segment lengths.
+    pub fn inv_h(&self) -> &[f64] {
+        &self.inv_h
+    }
+
     /// Dual length `h_i + h_{i+1}` around node `i` (twice the finite-volume length);
     /// `next` is `i + 1` taken cyclically.
     #[inline]
     pub fn dual(&self, i: usize, next: usize) -> f64 {
-        self.h[i] + self.h[next]
+        dual_length(self.h[i], self.h[next])
     }
 
     /// Row `i` of the operator L as (coefficient of r_{i−1}, of r_i, of r_{i+1}).
     #[inline]
     pub fn operator_row(&self, eps: f64, i: usize, next: usize) -> (f64, f64, f64) {
-        let left = eps * self.inv_h[i];
-        let right = eps * self.inv_h[next];
-        let adv = 0.5 * self.alpha[i];
-        (left - adv, -(left + right), right + adv)
+        operator_coefficients(eps, self.inv_h[i], self.inv_h[next], self.alpha[i])
     }
 
     /// Writes `(L r)_i + f_i n_i`, the semidiscrete right-hand side of (2.1), at every node.
@@ -250,6 +252,23 @@ impl Frame {
             prev = i;
         }
     }
+}
+
+/// Dual length `h_i + h_{i+1}` from the segments either side of a node.
+#[inline(always)]
+pub fn dual_length(h: f64, h_next: f64) -> f64 {
+    h + h_next
+}
+
+/// A row of the operator L, `ε((r_{i+1} − r_i)/h_{i+1} − (r_i − r_{i−1})/h_i)
+/// + α_i (r_{i+1} − r_{i−1})/2`, as (coefficient of r_{i−1}, of r_i, of r_{i+1}), from
+/// `1/h_i`, `1/h_{i+1}` and `α_i`.
+#[inline(always)]
+pub fn operator_coefficients(eps: f64, inv_h: f64, inv_h_next: f64, alpha: f64) -> (f64, f64, f64) {
+    let left = eps * inv_h;
+    let right = eps * inv_h_next;
+    let adv = 0.5 * alpha;
+    (left - adv, -(left + right), right + adv)
 }
 
 /// `i + 1` modulo `n` without a division (the loops run over `0..n`).

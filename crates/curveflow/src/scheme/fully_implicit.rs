@@ -1,7 +1,7 @@
 //! Backward Euler (3.7)–(3.12): every coefficient at the new time level, found by the
 //! semi-implicit iterations (3.9) with coefficients from the last iterate.
 
-use super::{iteration, CurvatureStepper};
+use super::{iteration, Assembly, CurvatureStepper};
 use crate::error::Cause;
 use crate::evolve::{StepControl, StepReport};
 
@@ -11,13 +11,6 @@ pub(super) fn step(
     control: &StepControl,
 ) -> Result<StepReport, Cause> {
     iteration::iterate(s, dt, control, |system, eps, _old, it, state, out| {
-        system.solve(
-            eps,
-            it,
-            |i, next| 0.5 * it.dual(i, next) / dt,
-            state,
-            |i| (it.fnx[i], it.fny[i]),
-            out,
-        )
+        system.solve(Assembly::new(eps, dt, it, state), out)
     })
 }

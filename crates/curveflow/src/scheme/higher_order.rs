@@ -2,7 +2,7 @@
 //! implicit right-hand sides, with the mass averaged the same way (the first factor of
 //! (3.13) is `h^m_{i+1} + h^m_i + h^{m+1}_{i+1} + h^{m+1}_i`, NOTES item 4).
 
-use super::{iteration, CurvatureStepper};
+use super::{iteration, Assembly, CurvatureStepper};
 use crate::error::Cause;
 use crate::evolve::{StepControl, StepReport};
 
@@ -15,14 +15,8 @@ pub(super) fn step(
     s.old.velocity(s.flow.eps, &s.x, &s.y, &mut s.ex, &mut s.ey);
     let (ex, ey) = (std::mem::take(&mut s.ex), std::mem::take(&mut s.ey));
     let result = iteration::iterate(s, dt, control, |system, eps, old, it, state, out| {
-        system.solve(
-            eps,
-            it,
-            |i, next| 0.5 * (old.dual(i, next) + it.dual(i, next)) / dt,
-            state,
-            |i| (ex[i] + it.fnx[i], ey[i] + it.fny[i]),
-            out,
-        )
+        let assembly = Assembly::new(eps, dt, it, state).with_explicit_half(old, (&ex, &ey));
+        system.solve(assembly, out)
     });
     s.ex = ex;
     s.ey = ey;

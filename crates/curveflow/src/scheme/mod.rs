@@ -24,7 +24,7 @@ use std::ops::Range;
 use crate::banded::{CyclicTridiagonal, Tridiagonal, TridiagonalRows, BLOCK_ROWS};
 use crate::error::{Cause, Error, Result};
 use crate::evolve::{StepControl, StepReport, Stepper};
-use crate::flow::curvature_force::{CurvatureFlow, Frame};
+use crate::flow::curvature_force::{dual_length, operator_coefficients, CurvatureFlow, Frame};
 use crate::geometry;
 use crate::redistribution::TangentialVelocity;
 
@@ -198,32 +198,68 @@ impl RowBlock {
     }
 }
 
-/// The system `(mass_i/Δt) r_i − (L r)_i = (mass_i/Δt) r^m_i + extra_i`, with L from
-/// `implicit`, row by row.
-struct Assembly<'a, M, E> {
+/// The system `(m_i/Δt) r_i − (L r)_i = (m_i/Δt) r^m_i + e_i` of an implicit step, row by
+/// row: `m_i = H_i/2` and `e_i = f_i n_i` from the implicit frame (L's frame), or for the
+/// higher-order scheme `m_i = (H^m_i + H_i)/4` and `e_i = (L^m r^m + f^m n^m)_i + f_i n_i`
+/// with the explicit half.
+///
+/// Everything is held as slices and handed to [`assemble_rows`] as its arguments: that is
+/// what tells the compiler that the rows it writes overlap none of its inputs. Read
+/// through the frames and closures instead, it guarded every block with some 500
+/// instructions of run-time overlap checks, 5 % of an iteration at n = 100.
+struct Assembly<'a> {
     eps: f64,
-    implicit: &'a Frame,
-    mass_over_dt: M,
+    dt: f64,
+    /// The implicit frame: lengths, their reciprocals, α and the force term.
+    h: &'a [f64],
+    inv_h: &'a [f64],
+    alpha: &'a [f64],
+    fx: &'a [f64],
+    fy: &'a [f64],
+    /// r^m.
     x: &'a [f64],
     y: &'a [f64],
-    extra: E,
+    explicit: Option<ExplicitHalf<'a>>,
 }
 
-impl<M: Fn(usize, usize) -> f64, E: Fn(usize) -> (f64, f64)> Assembly<'_, M, E> {
-    /// Row `i` as (lower, diagonal, upper, right-hand side for x, for y); `next` is `i + 1`
-    /// taken cyclically.
-    #[inline(always)]
-    fn row(&self, i: usize, next: usize) -> (f64, f64, f64, f64, f64) {
-        let m = (self.mass_over_dt)(i, next);
-        let (a, b, c) = self.implicit.operator_row(self.eps, i, next);
-        let (ex, ey) = (self.extra)(i);
-        (-a, m - b, -c, m * self.x[i] + ex, m * self.y[i] + ey)
+/// The explicit half of the higher-order scheme: the old frame's lengths, averaged into the
+/// mass, and `L^m r^m + f^m n^m`, added to the right-hand side.
+struct ExplicitHalf<'a> {
+    h: &'a [f64],
+    vx: &'a [f64],
+    vy: &'a [f64],
+}
+
+impl<'a> Assembly<'a> {
+    /// The rows with L, f and the mass from `implicit`, and r^m = `(x, y)`.
+    fn new(eps: f64, dt: f64, implicit: &'a Frame, (x, y): (&'a [f64], &'a [f64])) -> Self {
+        Self {
+            eps,
+            dt,
+            h: &implicit.h,
+            inv_h: implicit.inv_h(),
+            alpha: &implicit.alpha,
+            fx: &implicit.fnx,
+            fy: &implicit.fny,
+            x,
+            y,
+            explicit: None,
+        }
+    }
+
+    /// The same rows with the higher-order scheme's explicit half.
+    fn with_explicit_half(self, old: &'a Frame, (vx, vy): (&'a [f64], &'a [f64])) -> Self {
+        Self {
+            explicit: Some(ExplicitHalf { h: &old.h, vx, vy }),
+            ..self
+        }
     }
 
     /// Assembles `rows` into `block` and their right-hand sides into `u` and `v`; returns
     /// the first of them that is not strictly diagonally dominant, which is the condition
-    /// (3.6)/(3.15) in the form the solver needs. The interior loop has no cyclic index and
-    /// no branch, so that it vectorises.
+    /// (3.6)/(3.15) in the form the solver needs. All but the last row of the curve go to
+    /// [`assemble_rows`] as one run of slices without a cyclic index, so that its loop
+    /// vectorises; the last row, whose right neighbour is node 0, is made on its own.
     fn fill(
         &self,
         rows: Range<usize>,
@@ -233,44 +269,204 @@ impl<M: Fn(usize, usize) -> f64, E: Fn(usize) -> (f64, f64)> Assembly<'_, M, E> 
     ) -> Option<usize> {
         let (start, n) = (rows.start, self.x.len());
         let len = rows.len();
-        let (lower, diag, upper) = (
-            &mut block.lower[..len],
-            &mut block.diag[..len],
-            &mut block.upper[..len],
-        );
-        let (u, v) = (&mut u[rows.clone()], &mut v[rows.clone()]);
-        let mut all_dominant = true;
-        let mut put = |k: usize, (l, d, c, bu, bv): (f64, f64, f64, f64, f64)| {
-            (lower[k], diag[k], upper[k], u[k], v[k]) = (l, d, c, bu, bv);
-            d > l.abs() + c.abs()
+        let run = start..rows.end.min(n - 1);
+        let out = [
+            &mut block.lower[..run.len()],
+            &mut block.diag[..run.len()],
+            &mut block.upper[..run.len()],
+            &mut u[run.clone()],
+            &mut v[run.clone()],
+        ];
+        let mut all_dominant = if self.explicit.is_some() {
+            self.assemble::<true>(run, out)
+        } else {
+            self.assemble::<false>(run, out)
         };
-        for i in start..rows.end.min(n - 1) {
-            all_dominant &= put(i - start, self.row(i, i + 1));
-        }
         if rows.end == n {
-            all_dominant &= put(n - 1 - start, self.row(n - 1, 0));
+            let (i, k) = (n - 1, n - 1 - start);
+            let row = match &self.explicit {
+                None => system_row::<false>(self.at(i, 0), RowInputs::default(), self.eps, self.dt),
+                Some(e) => system_row::<true>(self.at(i, 0), e.at(i, 0), self.eps, self.dt),
+            };
+            [block.lower[k], block.diag[k], block.upper[k], u[i], v[i]] = row;
+            all_dominant &= dominant(row[0], row[1], row[2]);
         }
         if all_dominant {
             None
         } else {
             (0..len)
-                .find(|&k| diag[k] <= lower[k].abs() + upper[k].abs())
+                .find(|&k| !dominant(block.lower[k], block.diag[k], block.upper[k]))
                 .map(|k| start + k)
+        }
+    }
+
+    /// [`assemble_rows`] on `run` into `out` (lower, diagonal, upper, right-hand sides).
+    fn assemble<const EXPLICIT_HALF: bool>(&self, run: Range<usize>, out: [&mut [f64]; 5]) -> bool {
+        let [lower, diag, upper, u, v] = out;
+        // The segments the run reads: its own and the right neighbour of its last.
+        let segments = run.start..run.end + 1;
+        let (old_h, vx, vy) = match &self.explicit {
+            Some(e) => (e.h, e.vx, e.vy),
+            None => (self.h, self.fx, self.fy),
+        };
+        assemble_rows::<EXPLICIT_HALF>(
+            lower,
+            diag,
+            upper,
+            u,
+            v,
+            &self.h[segments.clone()],
+            &self.inv_h[segments.clone()],
+            &self.alpha[run.clone()],
+            &self.fx[run.clone()],
+            &self.fy[run.clone()],
+            &self.x[run.clone()],
+            &self.y[run.clone()],
+            &old_h[segments],
+            &vx[run.clone()],
+            &vy[run],
+            self.eps,
+            self.dt,
+        )
+    }
+
+    /// What row `i` takes from the implicit frame and r^m; `next` is `i + 1` cyclically.
+    #[inline(always)]
+    fn at(&self, i: usize, next: usize) -> RowInputs {
+        RowInputs {
+            h: [self.h[i], self.h[next]],
+            inv_h: [self.inv_h[i], self.inv_h[next]],
+            alpha: self.alpha[i],
+            f: [self.fx[i], self.fy[i]],
+            r: [self.x[i], self.y[i]],
         }
     }
 }
 
+/// Whether a row is strictly diagonally dominant.
+#[inline(always)]
+fn dominant(lower: f64, diag: f64, upper: f64) -> bool {
+    diag > lower.abs() + upper.abs()
+}
+
+impl ExplicitHalf<'_> {
+    /// What row `i` takes from the explicit half: the old lengths and `L^m r^m + f^m n^m`.
+    #[inline(always)]
+    fn at(&self, i: usize, next: usize) -> RowInputs {
+        RowInputs {
+            h: [self.h[i], self.h[next]],
+            f: [self.vx[i], self.vy[i]],
+            ..RowInputs::default()
+        }
+    }
+}
+
+/// The values one row of the system is made of: the lengths and reciprocals of the
+/// segments either side of the node, α, a force-like term added to the right-hand side,
+/// and the node.
+#[derive(Debug, Clone, Copy, Default)]
+struct RowInputs {
+    h: [f64; 2],
+    inv_h: [f64; 2],
+    alpha: f64,
+    f: [f64; 2],
+    r: [f64; 2],
+}
+
+/// A row as (lower, diagonal, upper, right-hand side for x, for y), from the implicit
+/// frame's `own` inputs and, with `EXPLICIT_HALF`, the explicit half's (only its `h` and
+/// `f` are read): the single definition [`assemble_rows`] and the last row share.
+#[inline(always)]
+fn system_row<const EXPLICIT_HALF: bool>(
+    own: RowInputs,
+    explicit: RowInputs,
+    eps: f64,
+    dt: f64,
+) -> [f64; 5] {
+    let dual = dual_length(own.h[0], own.h[1]);
+    let (mass, ex, ey) = if EXPLICIT_HALF {
+        let mean = dual_length(explicit.h[0], explicit.h[1]) + dual;
+        (
+            0.5 * mean / dt,
+            explicit.f[0] + own.f[0],
+            explicit.f[1] + own.f[1],
+        )
+    } else {
+        (0.5 * dual / dt, own.f[0], own.f[1])
+    };
+    let (a, b, c) = operator_coefficients(eps, own.inv_h[0], own.inv_h[1], own.alpha);
+    [-a, mass - b, -c, mass * own.r[0] + ex, mass * own.r[1] + ey]
+}
+
+/// Rows `k` of the system into `lower`, `diag`, `upper` and the right-hand sides into `u`,
+/// `v`, for a run of consecutive rows: `h` and `inv_h` hold one segment more than there are
+/// rows (each row also takes its right neighbour), the rest one value per row. With
+/// `EXPLICIT_HALF` the mass averages `old_h`'s duals in and the right-hand side adds `vx`,
+/// `vy`; without, those three are not read (the caller passes any slices of the right
+/// lengths). Returns whether every row is strictly diagonally dominant.
+///
+/// Not inlined, so that its slice parameters keep the compiler's knowledge that they do
+/// not overlap (see [`Assembly`]).
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn assemble_rows<const EXPLICIT_HALF: bool>(
+    lower: &mut [f64],
+    diag: &mut [f64],
+    upper: &mut [f64],
+    u: &mut [f64],
+    v: &mut [f64],
+    h: &[f64],
+    inv_h: &[f64],
+    alpha: &[f64],
+    fx: &[f64],
+    fy: &[f64],
+    x: &[f64],
+    y: &[f64],
+    old_h: &[f64],
+    vx: &[f64],
+    vy: &[f64],
+    eps: f64,
+    dt: f64,
+) -> bool {
+    let m = lower.len();
+    let (diag, upper, u, v) = (&mut diag[..m], &mut upper[..m], &mut u[..m], &mut v[..m]);
+    let (h, inv_h, alpha) = (&h[..m + 1], &inv_h[..m + 1], &alpha[..m]);
+    let (fx, fy, x, y) = (&fx[..m], &fy[..m], &x[..m], &y[..m]);
+    let (old_h, vx, vy) = if EXPLICIT_HALF {
+        (&old_h[..m + 1], &vx[..m], &vy[..m])
+    } else {
+        (h, fx, fy)
+    };
+    let mut all_dominant = true;
+    for k in 0..m {
+        let own = RowInputs {
+            h: [h[k], h[k + 1]],
+            inv_h: [inv_h[k], inv_h[k + 1]],
+            alpha: alpha[k],
+            f: [fx[k], fy[k]],
+            r: [x[k], y[k]],
+        };
+        let explicit = RowInputs {
+            h: [old_h[k], old_h[k + 1]],
+            f: [vx[k], vy[k]],
+            ..RowInputs::default()
+        };
+        let row = system_row::<EXPLICIT_HALF>(own, explicit, eps, dt);
+        [lower[k], diag[k], upper[k], u[k], v[k]] = row;
+        all_dominant &= dominant(row[0], row[1], row[2]);
+    }
+    all_dominant
+}
+
 /// An [`Assembly`] as the solver reads it, recording in `violation` the first row that
 /// failed the dominance test.
-struct AssembledRows<'a, M, E> {
-    assembly: Assembly<'a, M, E>,
+struct AssembledRows<'a> {
+    assembly: Assembly<'a>,
     blocks: &'a mut [RowBlock; 2],
     violation: &'a mut Option<usize>,
 }
 
-impl<M: Fn(usize, usize) -> f64, E: Fn(usize) -> (f64, f64)> TridiagonalRows
-    for AssembledRows<'_, M, E>
-{
+impl TridiagonalRows for AssembledRows<'_> {
     fn order(&self) -> usize {
         self.assembly.x.len()
     }
@@ -324,27 +520,11 @@ impl System {
         }
     }
 
-    /// Solves `(mass_i/Δt) r_i − (L r)_i = (mass_i/Δt) r^m_i + extra_i` with L from
-    /// `implicit` for `r = (u, v)`; `(x, y)` is r^m.
-    fn solve(
-        &mut self,
-        eps: f64,
-        implicit: &Frame,
-        mass_over_dt: impl Fn(usize, usize) -> f64,
-        (x, y): (&[f64], &[f64]),
-        extra: impl Fn(usize) -> (f64, f64),
-        (u, v): (&mut [f64], &mut [f64]),
-    ) -> Solved {
+    /// Solves the system `assembly` describes for `r = (u, v)`.
+    fn solve(&mut self, assembly: Assembly<'_>, (u, v): (&mut [f64], &mut [f64])) -> Solved {
         let mut violation = None;
         let rows = AssembledRows {
-            assembly: Assembly {
-                eps,
-                implicit,
-                mass_over_dt,
-                x,
-                y,
-                extra,
-            },
+            assembly,
             blocks: &mut self.blocks,
             violation: &mut violation,
         };

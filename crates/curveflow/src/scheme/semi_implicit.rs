@@ -1,7 +1,7 @@
 //! Linearly implicit backward Euler (3.4)–(3.5): coefficients, α and f from r^m, the
 //! operator acting on r^{m+1}; one cyclic tridiagonal solve a step.
 
-use super::CurvatureStepper;
+use super::{Assembly, CurvatureStepper};
 use crate::error::Cause;
 use crate::evolve::{StepControl, StepReport};
 
@@ -10,17 +10,10 @@ pub(super) fn step(
     dt: f64,
     control: &StepControl,
 ) -> Result<StepReport, Cause> {
-    let old = &s.old;
     let mut report = StepReport::default();
+    let assembly = Assembly::new(s.flow.eps, dt, &s.old, (&s.x, &s.y));
     s.system
-        .solve(
-            s.flow.eps,
-            old,
-            |i, next| 0.5 * old.dual(i, next) / dt,
-            (&s.x, &s.y),
-            |i| (old.fnx[i], old.fny[i]),
-            (&mut s.ix, &mut s.iy),
-        )
+        .solve(assembly, (&mut s.ix, &mut s.iy))
         .check(control, dt, &mut report)?;
     s.system_h.copy_from_slice(&s.old.h);
     Ok(report)
