@@ -125,7 +125,8 @@ impl<'a, T: Terms> SystemRows<'a, T> {
         assert_eq!(m.len(), n, "sizes differ");
         let interior = self.system.interior();
         let edges = [0, 1].into_iter().chain(interior.end..n);
-        self.system.interior_rows(interior, 0, m.bands_mut());
+        let [a, b, c, d, e] = m.bands_mut();
+        self.system.interior_rows(interior, 0, a, b, c, d, e);
         for i in edges {
             [m.a[i], m.b[i], m.c[i], m.d[i], m.e[i]] = self.system.row(i);
         }
@@ -138,10 +139,26 @@ impl<T: Terms> System<'_, T> {
         2..self.weight.len() - 1 - self.shift
     }
 
-    /// Rows `rows` (within [`Self::interior`]) into `out`, row `i` at `i − offset`, in one
-    /// branch-free loop that vectorises.
-    #[inline(always)]
-    fn interior_rows(&self, rows: Range<usize>, offset: usize, out: [&mut [f64]; 5]) {
+    /// Rows `rows` (within [`Self::interior`]) into the bands `a`…`e`, row `i` at
+    /// `i − offset`, in one branch-free loop that vectorises.
+    ///
+    /// Not inlined, and each band a parameter of its own: that is what tells the compiler
+    /// that the bands overlap nothing the loop reads. Inlined into the elimination, with
+    /// the bands as one array of slices, it checked for overlap at run time before every
+    /// block (3 % of a step at n = 100).
+    #[inline(never)]
+    #[allow(clippy::too_many_arguments)]
+    fn interior_rows(
+        &self,
+        rows: Range<usize>,
+        offset: usize,
+        a: &mut [f64],
+        b: &mut [f64],
+        c: &mut [f64],
+        d: &mut [f64],
+        e: &mut [f64],
+    ) {
+        let out = [a, b, c, d, e];
         let n = self.weight.len();
         let (weight, mass, shift) = (&self.weight[..n], &self.mass[..n], self.shift);
         assert!(
@@ -196,8 +213,8 @@ impl<T: Terms> Rows for SystemRows<'_, T> {
         );
         let offset = rows.start;
         if !rows.is_empty() {
-            self.system
-                .interior_rows(rows, offset, self.block.0.bands_mut());
+            let [a, b, c, d, e] = self.block.0.bands_mut();
+            self.system.interior_rows(rows, offset, a, b, c, d, e);
         }
         (self.block.0.bands(), offset)
     }
