@@ -342,16 +342,21 @@ pub fn turning_angle(ax: f64, ay: f64, bx: f64, by: f64, norms: f64) -> f64 {
     let dot = ax * bx + ay * by;
     let (p, q) = (cross.abs(), norms + dot.abs());
     let big = p > TAN_PI_8 * q;
-    let (num, den) = if big { (p - q, p + q) } else { (p, q) };
+    // (p − q)/(p + q) or p/q, each select on one operand (an `and`, where selecting
+    // whole pairs takes three instructions each on SSE2).
+    let (num, den) = (p - if big { q } else { 0.0 }, q + if big { p } else { 0.0 });
     let v = num / den;
-    let half = v * atan_over_t(v * v) + if big { FRAC_PI_4 } else { 0.0 };
-    let angle = if dot < 0.0 {
-        PI - 2.0 * half
-    } else {
-        2.0 * half
-    };
-    angle.copysign(cross)
+    let two_half = 2.0 * (v * atan_over_t(v * v) + if big { FRAC_PI_4 } else { 0.0 });
+    // π − 2·half for vectors pointing apart, as π + (−2·half): a sign flip and an added
+    // constant instead of a select. The angle is ≥ 0, so its sign is the cross product's.
+    let apart = dot < 0.0;
+    let flipped = f64::from_bits(two_half.to_bits() ^ (u64::from(apart) << 63));
+    let angle = flipped + if apart { PI } else { 0.0 };
+    f64::from_bits(angle.to_bits() | (cross.to_bits() & SIGN_BIT))
 }
+
+/// The sign bit of an `f64`.
+const SIGN_BIT: u64 = 1 << 63;
 
 /// [`turning_angle`] for the turns of a smooth curve, `|θ| ≤ π/4`, and NaN for the
 /// others: there `2 atan t` with `t = tan(θ/2) = (a × b) / (|a||b| + a · b)` needs no
