@@ -318,8 +318,9 @@ impl CyclicPentadiagonal {
                 "right-hand side length differs from the solver's"
             );
         }
-        let Window([mut w0, mut w1, mut w2, mut top, mut bottom]) = Window::start(&m);
-        let tail = Tail::of(&m, n);
+        let border = [m.row(n - 2), m.row(n - 1)];
+        let Window([mut w0, mut w1, mut w2, mut top, mut bottom]) = Window::start(&m, border);
+        let tail = Tail::of(&m, n, border);
         let mut windows = rhs.each_ref().map(|r| rhs_window(r));
         let mut regular = true;
         let interior = n - 2;
@@ -387,14 +388,17 @@ fn back_substitute_pair(
 struct Window([Row; 5]);
 
 impl Window {
-    fn start(m: &impl Rows) -> Self {
+    /// The first window, with the `border` rows n − 2 and n − 1 (taken once for the
+    /// window and the [`Tail`], since a source may compute its rows).
+    fn start(m: &impl Rows, border: [[f64; 5]; 2]) -> Self {
         let n = m.order();
+        let [before_last, last] = border;
         Self([
             edge_row(m.row(0), n, 0),
             edge_row(m.row(1), n, 1),
             edge_row(m.row(2), n, 2),
-            border_row(m.row(n - 2), n, n - 2),
-            border_row(m.row(n - 1), n, n - 1),
+            border_row(before_last, n, n - 2),
+            border_row(last, n, n - 1),
         ])
     }
 }
@@ -407,10 +411,10 @@ struct Tail {
 }
 
 impl Tail {
-    fn of(m: &impl Rows, n: usize) -> Self {
+    fn of(m: &impl Rows, n: usize, border: [[f64; 5]; 2]) -> Self {
         Self {
             entering: [n - 4, n - 3].map(|i| edge_row(m.row(i), n, i)),
-            border: [m.row(n - 2), m.row(n - 1)],
+            border,
         }
     }
 
