@@ -179,6 +179,7 @@ pub fn tangential_velocity(
     let (r, rkb, alpha) = (&s.len[..n], &s.rkb[..n], &mut alpha[..n]);
     // A block at a time, the increments first (independent, so the loop vectorises), then
     // their running sum while the block is in the first-level cache.
+    let eta = s.eta;
     alpha[0] = 0.0;
     let mut carry = 0.0;
     for start in (0..n).step_by(numeric::PREFIX_BLOCK) {
@@ -188,7 +189,6 @@ pub fn tangential_velocity(
             alpha[i] = a.increment(w, r[i], rkb[i]);
         }
         if w.eps2 != 0.0 {
-            let eta = &s.eta[..n];
             for i in first..end {
                 let ip1 = if i + 1 == n { 0 } else { i + 1 };
                 let q_right = 0.5 * (r[i] + r[ip1]);

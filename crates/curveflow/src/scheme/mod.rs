@@ -277,10 +277,9 @@ impl<'a> Assembly<'a> {
             &mut u[run.clone()],
             &mut v[run.clone()],
         ];
-        let mut all_dominant = if self.explicit.is_some() {
-            self.assemble::<true>(run, out)
-        } else {
-            self.assemble::<false>(run, out)
+        let mut all_dominant = match &self.explicit {
+            Some(e) => self.assemble::<true>(run, out, [e.h, e.vx, e.vy]),
+            None => self.assemble::<false>(run, out, [self.h, self.fx, self.fy]),
         };
         if rows.end == n {
             let (i, k) = (n - 1, n - 1 - start);
@@ -300,15 +299,17 @@ impl<'a> Assembly<'a> {
         }
     }
 
-    /// [`assemble_rows`] on `run` into `out` (lower, diagonal, upper, right-hand sides).
-    fn assemble<const EXPLICIT_HALF: bool>(&self, run: Range<usize>, out: [&mut [f64]; 5]) -> bool {
+    /// [`assemble_rows`] on `run` into `out` (lower, diagonal, upper, right-hand sides),
+    /// with the explicit half's lengths and velocity (any slices without `EXPLICIT_HALF`).
+    fn assemble<const EXPLICIT_HALF: bool>(
+        &self,
+        run: Range<usize>,
+        out: [&mut [f64]; 5],
+        [old_h, vx, vy]: [&[f64]; 3],
+    ) -> bool {
         let [lower, diag, upper, u, v] = out;
         // The segments the run reads: its own and the right neighbour of its last.
         let segments = run.start..run.end + 1;
-        let (old_h, vx, vy) = match &self.explicit {
-            Some(e) => (e.h, e.vx, e.vy),
-            None => (self.h, self.fx, self.fy),
-        };
         assemble_rows::<EXPLICIT_HALF>(
             lower,
             diag,
