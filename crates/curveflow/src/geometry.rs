@@ -11,13 +11,11 @@ pub struct SegmentFrame<'a> {
     pub h: &'a mut [f64],
     /// Their reciprocals.
     pub inv_h: &'a mut [f64],
-    /// The signed turn `angle(h_{i−1}, h_{i+1})` of (2.3) at every segment `i`; skipped
-    /// when `None`.
+    /// The signed turn `angle(h_{i−1}, h_{i+1})` of (2.3) at every segment `i`, weighed
+    /// (see [`segment_frame`]); skipped when `None`.
     pub turn: Option<&'a mut [f64]>,
-    /// Outer node normals times a scale, see [`segment_frame`].
-    pub nx: &'a mut [f64],
-    /// See `nx`.
-    pub ny: &'a mut [f64],
+    /// The outer node normals of [`node_normal`]; skipped when `None`.
+    pub normals: Option<[&'a mut [f64]; 2]>,
     /// Workspace for the segment vectors of one block.
     pub buffers: &'a mut SegmentBuffers,
 }
@@ -69,11 +67,12 @@ const FULL_RANGE_SHARE: f64 = 1.0 / 6.0;
 
 /// Everything the curvature–force discretisation takes from the nodes, in one pass over
 /// them: segment lengths and reciprocals, the turns of (2.3), and the outer node normals
-/// `scale · ((y_{i+1} − y_{i−1}) / 2, (x_{i−1} − x_{i+1}) / 2)`, of length about the
-/// dual-segment length for counter-clockwise nodes (NOTES item 1: the printed formula has
-/// the opposite sign and points inward). Returns the length `Σ h_i`, or `None` if a
-/// segment length is zero, infinite or NaN (NaN in the nodes shows there too); `h` then
-/// says which.
+/// of [`node_normal`]. Each turn is written as `weigh(turn_i, 1/h_i)`,
+/// so that a caller who needs a function of the turns (paper 1's `h_i k_i β_i` for α)
+/// has it while the block is in the first-level cache, not in another pass over memory.
+/// Returns the length `Σ h_i` and the sum of the weighed turns, or `None` if a segment
+/// length is zero, infinite or NaN (NaN in the nodes shows there too); `h` then says
+/// which.
 ///
 /// The nodes are taken a block at a time, and the segment vectors of a block, which the
 /// turns need, live only in small buffers: written out and read back, they were a large
@@ -82,36 +81,34 @@ const FULL_RANGE_SHARE: f64 = 1.0 / 6.0;
 /// [`turning_angle`]; on a coarse curve with many sharp turns (more than a sixth of them
 /// in the last call with the same buffers), `turning_angle` is taken for every turn
 /// instead.
-pub fn segment_frame(x: &[f64], y: &[f64], scale: f64, out: SegmentFrame<'_>) -> Option<f64> {
+pub fn segment_frame(
+    x: &[f64],
+    y: &[f64],
+    out: SegmentFrame<'_>,
+    weigh: impl Fn(f64, f64) -> f64,
+) -> Option<SegmentSums> {
     let n = x.len();
     let (x, y) = (&x[..n], &y[..n]);
     let SegmentFrame {
         h,
         inv_h,
         mut turn,
-        nx,
-        ny,
+        mut normals,
         buffers,
     } = out;
-    let (h, inv_h, nx, ny) = (&mut h[..n], &mut inv_h[..n], &mut nx[..n], &mut ny[..n]);
+    let (h, inv_h) = (&mut h[..n], &mut inv_h[..n]);
     let segment = |j: usize| {
         let p = if j == 0 { n - 1 } else { j - 1 };
         (x[j] - x[p], y[j] - y[p])
     };
-    let normal_scale = 0.5 * scale;
-    let normal = |prev: usize, next: usize| {
-        (
-            normal_scale * (y[next] - y[prev]),
-            normal_scale * (x[prev] - x[next]),
-        )
-    };
+    let normal = |prev: usize, next: usize| node_normal((x[prev], y[prev]), (x[next], y[next]));
     // Entry k holds segment start − 1 + k: the block's own segments and one either side.
     let (sx, sy, sh) = (
         &mut buffers.x[..SEGMENT_BLOCK + 2],
         &mut buffers.y[..SEGMENT_BLOCK + 2],
         &mut buffers.len[..SEGMENT_BLOCK + 2],
     );
-    let (mut length, mut valid, mut sharp_turns) = (0.0, true, 0);
+    let (mut length, mut turns, mut valid, mut sharp_turns) = (0.0, 0.0, true, 0);
     let full_range = buffers.full_range;
     for start in (0..n).step_by(SEGMENT_BLOCK) {
         let end = (start + SEGMENT_BLOCK).min(n);
@@ -152,17 +149,19 @@ pub fn segment_frame(x: &[f64], y: &[f64], scale: f64, out: SegmentFrame<'_>) ->
             let turn = &mut turn[start..end];
             let (ax, ay, ah) = (&sx[..m], &sy[..m], &sh[..m]);
             let (bx, by, bh) = (&sx[2..], &sy[2..], &sh[2..]);
+            let inv_h = &inv_h[..m];
             let mut sharp = false;
             if full_range {
                 for k in 0..m {
                     let v = turning_angle(ax[k], ay[k], bx[k], by[k], ah[k] * bh[k]);
-                    turn[k] = v;
+                    turn[k] = weigh(v, inv_h[k]);
                     sharp_turns += usize::from(v.abs() > FRAC_PI_4);
                 }
             } else {
+                // A sharp turn's NaN goes through the weight and marks it there.
                 for k in 0..m {
                     let v = smooth_turning_angle_or_nan(ax[k], ay[k], bx[k], by[k], ah[k] * bh[k]);
-                    turn[k] = v;
+                    turn[k] = weigh(v, inv_h[k]);
                     sharp |= v.is_nan();
                 }
             }
@@ -175,28 +174,51 @@ pub fn segment_frame(x: &[f64], y: &[f64], scale: f64, out: SegmentFrame<'_>) ->
                     count += usize::from(turn[k].is_nan());
                 }
                 for &k in &sharp[..count] {
-                    turn[k] = turning_angle(ax[k], ay[k], bx[k], by[k], ah[k] * bh[k]);
+                    let v = turning_angle(ax[k], ay[k], bx[k], by[k], ah[k] * bh[k]);
+                    turn[k] = weigh(v, inv_h[k]);
                 }
                 sharp_turns += count;
             }
+            turns += numeric::sum(m, |k| turn[k]);
         }
-        let interior = start.max(1)..end.min(n - 1);
-        let len = interior.len();
-        let (prev, next) = (interior.start - 1, interior.start + 1);
-        let (xp, xn) = (&x[prev..prev + len], &x[next..next + len]);
-        let (yp, yn) = (&y[prev..prev + len], &y[next..next + len]);
-        let (nx, ny) = (&mut nx[interior.clone()], &mut ny[interior]);
-        for k in 0..len {
-            nx[k] = normal_scale * (yn[k] - yp[k]);
-            ny[k] = normal_scale * (xp[k] - xn[k]);
+        if let Some([nx, ny]) = normals.as_mut() {
+            let interior = start.max(1)..end.min(n - 1);
+            let len = interior.len();
+            let (prev, next) = (interior.start - 1, interior.start + 1);
+            let (xp, xn) = (&x[prev..prev + len], &x[next..next + len]);
+            let (yp, yn) = (&y[prev..prev + len], &y[next..next + len]);
+            let (nx, ny) = (&mut nx[interior.clone()], &mut ny[interior]);
+            for k in 0..len {
+                (nx[k], ny[k]) = node_normal((xp[k], yp[k]), (xn[k], yn[k]));
+            }
         }
     }
-    (nx[0], ny[0]) = normal(n - 1, 1);
-    (nx[n - 1], ny[n - 1]) = normal(n - 2, 0);
+    if let Some([nx, ny]) = normals {
+        (nx[0], ny[0]) = normal(n - 1, 1);
+        (nx[n - 1], ny[n - 1]) = normal(n - 2, 0);
+    }
     if turn.is_some() {
         buffers.full_range = sharp_turns as f64 > FULL_RANGE_SHARE * n as f64;
     }
-    valid.then_some(length)
+    valid.then_some(SegmentSums { length, turns })
+}
+
+/// The outer normal at a node from its neighbours `prev` and `next`,
+/// `((y_{i+1} − y_{i−1}) / 2, (x_{i−1} − x_{i+1}) / 2)`, of length about the dual-segment
+/// length for counter-clockwise nodes (NOTES item 1: the printed formula has the opposite
+/// sign and points inward).
+#[inline(always)]
+pub fn node_normal(prev: (f64, f64), next: (f64, f64)) -> (f64, f64) {
+    (0.5 * (next.1 - prev.1), 0.5 * (prev.0 - next.0))
+}
+
+/// What [`segment_frame`] adds up on its way.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SegmentSums {
+    /// The length `Σ h_i`.
+    pub length: f64,
+    /// The sum of the weighed turns (0 when they were skipped).
+    pub turns: f64,
 }
 
 /// Length of the polygon.
@@ -291,16 +313,15 @@ pub fn fourth_order_area(x: &[f64], y: &[f64]) -> f64 {
 /// finite. Allocates its scratch: it is for diagnostics, not for the time step.
 pub fn segment_curvatures(x: &[f64], y: &[f64], h: &mut [f64], k: &mut [f64]) -> bool {
     let n = x.len();
-    let (mut inv_h, mut nx, mut ny) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut inv_h = vec![0.0; n];
     let frame = SegmentFrame {
         h,
         inv_h: &mut inv_h,
         turn: Some(&mut *k),
-        nx: &mut nx,
-        ny: &mut ny,
+        normals: None,
         buffers: &mut SegmentBuffers::new(),
     };
-    let valid = segment_frame(x, y, 1.0, frame).is_some();
+    let valid = segment_frame(x, y, frame, |turn, _| turn).is_some();
     for (k, h) in k.iter_mut().zip(h.iter()) {
         *k /= 2.0 * h;
     }
@@ -494,18 +515,20 @@ mod tests {
         assert!(turning_angle(f64::NAN, 0.0, 1.0, 0.0, 1.0).is_nan());
     }
 
-    /// [`segment_frame`] into fresh arrays: the length, then h, 1/h, turns, nx, ny.
-    fn frame_of(x: &[f64], y: &[f64], scale: f64) -> (Option<f64>, [Vec<f64>; 5]) {
-        frame_with(x, y, scale, &mut SegmentBuffers::new())
+    /// [`segment_frame`] into fresh arrays, the turns unweighed: the length, then h, 1/h,
+    /// turns, nx, ny.
+    fn frame_of(x: &[f64], y: &[f64]) -> (Option<f64>, [Vec<f64>; 5]) {
+        let (sums, out) = frame_with(x, y, &mut SegmentBuffers::new(), |turn, _| turn);
+        (sums.map(|s| s.length), out)
     }
 
-    /// [`frame_of`] with the caller's buffers, which remember the last call.
+    /// [`frame_of`] with the caller's buffers, which remember the last call, and a weight.
     fn frame_with(
         x: &[f64],
         y: &[f64],
-        scale: f64,
         buffers: &mut SegmentBuffers,
-    ) -> (Option<f64>, [Vec<f64>; 5]) {
+        weigh: impl Fn(f64, f64) -> f64,
+    ) -> (Option<SegmentSums>, [Vec<f64>; 5]) {
         let z = || vec![0.0; x.len()];
         let mut out = [z(), z(), z(), z(), z()];
         let [h, inv_h, turn, nx, ny] = &mut out;
@@ -513,20 +536,19 @@ mod tests {
             h,
             inv_h,
             turn: Some(turn),
-            nx,
-            ny,
+            normals: Some([nx, ny]),
             buffers,
         };
-        (segment_frame(x, y, scale, frame), out)
+        (segment_frame(x, y, frame, weigh), out)
     }
 
     #[test]
     fn normals_point_outward_for_counter_clockwise_nodes() {
         let c = shapes::circle(16, 1.0);
-        let (length, [h, inv_h, _, nx, ny]) = frame_of(c.x(), c.y(), 2.0);
+        let (length, [h, inv_h, _, nx, ny]) = frame_of(c.x(), c.y());
         assert!((length.unwrap() - super::length(c.x(), c.y())).abs() < 1e-15);
-        // Scaled by 2, a normal is as long as the chord r_{i+1} − r_{i−1}.
-        let chord = 2.0 * (2.0 * PI / 16.0).sin();
+        // A normal is half as long as the chord r_{i+1} − r_{i−1}.
+        let chord = (2.0 * PI / 16.0).sin();
         for i in 0..16 {
             let (x, y) = (c.x()[i], c.y()[i]);
             assert!((nx[i] - chord * x).abs() < 1e-15 && (ny[i] - chord * y).abs() < 1e-15);
@@ -566,10 +588,12 @@ mod tests {
             };
             (x[i], y[i]) = ((1.0 + wobble) * t.cos(), (1.0 + wobble) * t.sin());
         }
+        // Weighed turns: the turn over the segment length.
+        let weigh = |turn: f64, inv_h: f64| turn * inv_h;
         let mut buffers = SegmentBuffers::new();
-        frame_with(&x, &y, 3.0, &mut buffers);
+        frame_with(&x, &y, &mut buffers, weigh);
         let full_range = buffers.full_range;
-        let (length, [h, inv_h, turn, nx, ny]) = frame_with(&x, &y, 3.0, &mut buffers);
+        let (sums, [h, inv_h, turn, nx, ny]) = frame_with(&x, &y, &mut buffers, weigh);
         assert_eq!(buffers.full_range, full_range, "the share did not change");
         let seg = |j: usize| {
             let p = (j + n - 1) % n;
@@ -582,26 +606,33 @@ mod tests {
             assert_eq!(inv_h[i], 1.0 / h[i]);
             let ((ax, ay), (bx, by)) = (seg((i + n - 1) % n), seg((i + 1) % n));
             let exact = (ax * by - ay * bx).atan2(ax * bx + ay * by);
+            // 1e-15 from the angle, half an ulp more from the weight.
+            let weighed = exact * inv_h[i];
             assert!(
-                (turn[i] - exact).abs() <= 1e-15 * exact.abs().max(1e-300),
+                (turn[i] - weighed).abs() <= 1.2e-15 * weighed.abs().max(1e-300),
                 "turn at {i}"
             );
             sharp += usize::from(exact.abs() > PI / 4.0);
             let (prev, next) = ((i + n - 1) % n, (i + 1) % n);
-            assert_eq!(nx[i], 1.5 * (y[next] - y[prev]));
-            assert_eq!(ny[i], 1.5 * (x[prev] - x[next]));
+            assert_eq!(nx[i], 0.5 * (y[next] - y[prev]));
+            assert_eq!(ny[i], 0.5 * (x[prev] - x[next]));
         }
         assert!(sharp > n / 20, "{sharp} sharp turns");
         let share = sharp as f64 / n as f64;
         assert_eq!(full_range, share > FULL_RANGE_SHARE, "share {share}");
-        let length = length.unwrap();
-        assert!((length - h.iter().sum::<f64>()).abs() < 1e-13 * length);
+        let sums = sums.unwrap();
+        assert!((sums.length - h.iter().sum::<f64>()).abs() < 1e-13 * sums.length);
+        let (total, size) = (
+            turn.iter().sum::<f64>(),
+            turn.iter().map(|t| t.abs()).sum::<f64>(),
+        );
+        assert!((sums.turns - total).abs() < 1e-13 * size);
         // A repeated node is reported, and so is NaN.
         (x[n - 1], y[n - 1]) = (x[n - 2], y[n - 2]);
-        let (length, [h, ..]) = frame_of(&x, &y, 1.0);
+        let (length, [h, ..]) = frame_of(&x, &y);
         assert_eq!((length, h[n - 1]), (None, 0.0));
         x[n - 1] = f64::NAN;
-        assert_eq!(frame_of(&x, &y, 1.0).0, None);
+        assert_eq!(frame_of(&x, &y).0, None);
         full_range
     }
 }

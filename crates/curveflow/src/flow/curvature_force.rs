@@ -3,7 +3,8 @@
 //!
 //! [`Frame`] holds everything the four time discretisations need from one curve state:
 //! the spatial operator `(L r)_i = ε((r_{i+1} − r_i)/h_{i+1} − (r_i − r_{i−1})/h_i)
-//! + α_i (r_{i+1} − r_{i−1})/2`, the force term `f_i n_i` and the dual lengths
+//! + α_i (r_{i+1} − r_{i−1})/2`, the force at the nodes for the force term `f_i n_i`
+//! ([`force_term`], from the nodes the frame was made of) and the dual lengths
 //! `h_i + h_{i+1}`. Each scheme combines frames; none repeats these formulas.
 
 use crate::error::{Cause, Error, Result};
@@ -60,14 +61,13 @@ pub struct Frame {
     inv_h: Vec<f64>,
     /// Tangential velocity at the nodes.
     pub alpha: Vec<f64>,
-    /// Force term `f_i n_i` (unnormalised normal, as in (2.1)).
-    pub fnx: Vec<f64>,
-    /// See `fnx`.
-    pub fny: Vec<f64>,
+    /// The constant driving force, if it is one.
+    constant_force: Option<f64>,
     /// Driving force at the nodes (left untouched for a constant force).
     f: Vec<f64>,
     /// Length `Σ h_i`.
     pub length: f64,
+    /// The node normals a force that is not constant needs.
     nx: Vec<f64>,
     ny: Vec<f64>,
     /// The turning angles of (2.3), then in place `h_i k_i β_i` for α.
@@ -87,8 +87,7 @@ impl Frame {
             h: z(),
             inv_h: z(),
             alpha: z(),
-            fnx: z(),
-            fny: z(),
+            constant_force: None,
             f: z(),
             length: 0.0,
             nx: z(),
@@ -111,20 +110,27 @@ impl Frame {
         let n = x.len();
         let constant = flow.force.constant();
         let redistributed = matches!(tangential, TangentialVelocity::Redistribution(_));
-        // A constant force times the normals is the whole force term of (2.1).
-        let (scale, nx, ny) = match constant {
-            Some(c) => (c, &mut self.fnx, &mut self.fny),
-            None => (1.0, &mut self.nx, &mut self.ny),
-        };
+        // A constant force needs no normals here: the force term takes them from the
+        // nodes where it is used, which saves writing two arrays and reading them back.
+        self.constant_force = constant;
         let segments = geometry::SegmentFrame {
             h: &mut self.h,
             inv_h: &mut self.inv_h,
             turn: redistributed.then_some(&mut self.rkb[..]),
-            nx,
-            ny,
+            normals: constant
+                .is_none()
+                .then_some([&mut self.nx[..], &mut self.ny[..]]),
             buffers: &mut self.segment_buffers,
         };
-        let Some(length) = geometry::segment_frame(x, y, scale, segments) else {
+        // With a constant force the turns become `h_i k_i β_i` for α as they are made.
+        let eps = flow.eps;
+        let sums = match constant.filter(|_| redistributed) {
+            Some(c) => geometry::segment_frame(x, y, segments, |turn, inv_h| {
+                length_curvature_speed(eps, c, turn, inv_h)
+            }),
+            None => geometry::segment_frame(x, y, segments, |turn, _| turn),
+        };
+        let Some(sums) = sums else {
             let i = self
                 .h
                 .iter()
@@ -139,6 +145,7 @@ impl Frame {
                 Cause::NonFinite
             });
         };
+        let length = sums.length;
         self.length = length;
         if constant.is_none() {
             self.evaluate_force(flow, x, y)?;
@@ -147,23 +154,17 @@ impl Frame {
             TangentialVelocity::None => self.alpha.fill(0.0),
             TangentialVelocity::Prescribed(values) => self.alpha.copy_from_slice(values),
             TangentialVelocity::Redistribution(weights) => {
-                // k_i = turn_i / (2 h_i) (2.3) and β_i = εk_i − f at the segment, so
-                // h_i k_i β_i = (turn_i / 2) β_i; the sum is the one the averages need.
-                let (turn, inv) = (&mut self.rkb[..n], &self.inv_h[..n]);
-                let eps = flow.eps;
+                // A force that is not constant is known only now, at the nodes: β at a
+                // segment takes the mean of its ends.
                 let rkb_sum = match constant {
-                    Some(c) => numeric::sum(n, |i| {
-                        let k = turn[i] * 0.5 * inv[i];
-                        turn[i] *= 0.5 * (eps * k - c);
-                        turn[i]
-                    }),
+                    Some(_) => sums.turns,
                     None => {
+                        let (turn, inv) = (&mut self.rkb[..n], &self.inv_h[..n]);
                         let f = &self.f[..n];
                         let mut f_prev = f[n - 1];
                         numeric::sum(n, |i| {
-                            let k = turn[i] * 0.5 * inv[i];
                             let f_mid = 0.5 * (f_prev + f[i]);
-                            turn[i] *= 0.5 * (eps * k - f_mid);
+                            turn[i] = length_curvature_speed(eps, f_mid, turn[i], inv[i]);
                             f_prev = f[i];
                             turn[i]
                         })
@@ -186,9 +187,9 @@ impl Frame {
         Ok(())
     }
 
-    /// Writes `f_i n_i` for a force that is not constant, from the normals in `nx`, `ny`.
-    /// The callable sees unit normals (in `scratch` and `eta`, which are free until α
-    /// needs `eta`); the frame keeps the unnormalised ones.
+    /// Evaluates a force that is not constant at the nodes. The callable sees unit normals
+    /// (in `scratch` and `eta`, which are free until α needs `eta`), made from the
+    /// normals in `nx`, `ny`.
     fn evaluate_force(
         &mut self,
         flow: &mut CurvatureFlow,
@@ -202,17 +203,13 @@ impl Frame {
             uy[i] = self.ny[i] / norm;
         }
         flow.force.evaluate(x, y, ux, uy, &mut self.f)?;
-        if let Some(i) = self.f.iter().position(|v| !v.is_finite()) {
-            return Err(Cause::Force(format!(
+        match self.f.iter().position(|v| !v.is_finite()) {
+            Some(i) => Err(Cause::Force(format!(
                 "the force is {} at node {i} ({}, {}); it must be finite",
                 self.f[i], x[i], y[i]
-            )));
+            ))),
+            None => Ok(()),
         }
-        for i in 0..x.len() {
-            self.fnx[i] = self.f[i] * self.nx[i];
-            self.fny[i] = self.f[i] * self.ny[i];
-        }
-        Ok(())
     }
 
     /// Mean driving force over the nodes.
@@ -220,6 +217,14 @@ impl Frame {
         flow.force
             .constant()
             .unwrap_or_else(|| self.f.iter().sum::<f64>() / self.f.len() as f64)
+    }
+
+    /// The driving force at the nodes: the constant, or one value per node.
+    pub fn force(&self) -> NodeForce<'_> {
+        match self.constant_force {
+            Some(c) => NodeForce::Constant(c),
+            None => NodeForce::Values(&self.f),
+        }
     }
 
     /// Reciprocals `1/h_i` of the segment lengths.
@@ -240,18 +245,58 @@ impl Frame {
         operator_coefficients(eps, self.inv_h[i], self.inv_h[next], self.alpha[i])
     }
 
-    /// Writes `(L r)_i + f_i n_i`, the semidiscrete right-hand side of (2.1), at every node.
+    /// Writes `(L r)_i + f_i n_i`, the semidiscrete right-hand side of (2.1), at every
+    /// node; `(x, y)` are the nodes the frame was made of.
     pub fn velocity(&self, eps: f64, x: &[f64], y: &[f64], vx: &mut [f64], vy: &mut [f64]) {
         let n = x.len();
+        let force = self.force();
         let mut prev = n - 1;
         for i in 0..n {
             let next = cyclic_next(i, n);
             let (a, b, c) = self.operator_row(eps, i, next);
-            vx[i] = a * x[prev] + b * x[i] + c * x[next] + self.fnx[i];
-            vy[i] = a * y[prev] + b * y[i] + c * y[next] + self.fny[i];
+            let (fx, fy) = force_term(force.at(i), (x[prev], y[prev]), (x[next], y[next]));
+            vx[i] = a * x[prev] + b * x[i] + c * x[next] + fx;
+            vy[i] = a * y[prev] + b * y[i] + c * y[next] + fy;
             prev = i;
         }
     }
+}
+
+/// The driving force at the nodes of a [`Frame`].
+#[derive(Debug, Clone, Copy)]
+pub enum NodeForce<'a> {
+    /// The same at every node.
+    Constant(f64),
+    /// One value per node.
+    Values(&'a [f64]),
+}
+
+impl NodeForce<'_> {
+    /// The force at node `i`.
+    #[inline]
+    pub fn at(&self, i: usize) -> f64 {
+        match *self {
+            Self::Constant(c) => c,
+            Self::Values(f) => f[i],
+        }
+    }
+}
+
+/// The force term `f_i n_i` of (2.1) at a node, from the force there and the neighbouring
+/// nodes: `n_i` is the unnormalised outer normal of [`geometry::node_normal`].
+#[inline(always)]
+pub fn force_term(f: f64, prev: (f64, f64), next: (f64, f64)) -> (f64, f64) {
+    let (nx, ny) = geometry::node_normal(prev, next);
+    (f * nx, f * ny)
+}
+
+/// `h_i k_i β_i` of α (2.2) at segment `i`, from its turn of (2.3), `1/h_i` and the
+/// force `f` there: `k_i = turn_i / (2 h_i)` and `β_i = εk_i − f`, so it is
+/// `(turn_i / 2) β_i`.
+#[inline(always)]
+fn length_curvature_speed(eps: f64, f: f64, turn: f64, inv_h: f64) -> f64 {
+    let k = turn * 0.5 * inv_h;
+    turn * 0.5 * (eps * k - f)
 }
 
 /// Dual length `h_i + h_{i+1}` from the segments either side of a node.

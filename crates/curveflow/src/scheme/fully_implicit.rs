@@ -11,6 +11,6 @@ pub(super) fn step(
     control: &StepControl,
 ) -> Result<StepReport, Cause> {
     iteration::iterate(s, dt, control, |system, eps, _old, it, state, out| {
-        system.solve(Assembly::new(eps, dt, it, state), out)
+        system.solve(Assembly::new(eps, dt, it.0, it.1, state), out)
     })
 }

@@ -15,7 +15,8 @@ pub(super) fn step(
     s.old.velocity(s.flow.eps, &s.x, &s.y, &mut s.ex, &mut s.ey);
     let (ex, ey) = (std::mem::take(&mut s.ex), std::mem::take(&mut s.ey));
     let result = iteration::iterate(s, dt, control, |system, eps, old, it, state, out| {
-        let assembly = Assembly::new(eps, dt, it, state).with_explicit_half(old, (&ex, &ey));
+        let assembly =
+            Assembly::new(eps, dt, it.0, it.1, state).with_explicit_half(old, (&ex, &ey));
         system.solve(assembly, out)
     });
     s.ex = ex;

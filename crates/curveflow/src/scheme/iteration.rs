@@ -8,7 +8,8 @@ use crate::flow::curvature_force::Frame;
 /// Iterates `solve` with coefficients from the latest iterate until the length test of
 /// (3.9) holds, then solves once more and leaves that solution as the iterate (NOTES
 /// item 7: this lagged acceptance, what a do-while loop computing L with the coefficients
-/// does, is what reproduces the tables).
+/// does, is what reproduces the tables). `solve` gets the old frame, the iterate's frame
+/// with the nodes it was made of, r^m, and where to write the solution.
 pub(super) fn iterate(
     s: &mut CurvatureStepper,
     dt: f64,
@@ -17,7 +18,7 @@ pub(super) fn iterate(
         &mut System,
         f64,
         &Frame,
-        &Frame,
+        (&Frame, (&[f64], &[f64])),
         (&[f64], &[f64]),
         (&mut [f64], &mut [f64]),
     ) -> Solved,
@@ -48,12 +49,20 @@ pub(super) fn iterate(
     };
     let mut converged = false;
     loop {
-        let it = if iterate_is_old { &s.old } else { &s.iterate };
         let state = (&s.x[..], &s.y[..]);
-        let out = (&mut s.ix[..], &mut s.iy[..]);
-        solve(&mut s.system, s.flow.eps, &s.old, it, state, out).check(control, dt, &mut report)?;
+        let it = if iterate_is_old {
+            (&s.old, state)
+        } else {
+            (&s.iterate, (&s.ix[..], &s.iy[..]))
+        };
+        let out = (&mut s.jx[..], &mut s.jy[..]);
+        let solved = solve(&mut s.system, s.flow.eps, &s.old, it, state, out);
+        std::mem::swap(&mut s.ix, &mut s.jx);
+        std::mem::swap(&mut s.iy, &mut s.jy);
+        solved.check(control, dt, &mut report)?;
         if converged {
-            s.system_h.copy_from_slice(&it.h);
+            let frame = if iterate_is_old { &s.old } else { &s.iterate };
+            s.system_h.copy_from_slice(&frame.h);
             return Ok(report);
         }
         s.iterate

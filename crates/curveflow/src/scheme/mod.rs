@@ -24,7 +24,9 @@ use std::ops::Range;
 use crate::banded::{CyclicTridiagonal, Tridiagonal, TridiagonalRows, BLOCK_ROWS};
 use crate::error::{Cause, Error, Result};
 use crate::evolve::{StepControl, StepReport, Stepper};
-use crate::flow::curvature_force::{dual_length, operator_coefficients, CurvatureFlow, Frame};
+use crate::flow::curvature_force::{
+    dual_length, force_term, operator_coefficients, CurvatureFlow, Frame, NodeForce,
+};
 use crate::geometry;
 use crate::redistribution::TangentialVelocity;
 
@@ -201,7 +203,8 @@ impl RowBlock {
 /// The system `(m_i/Δt) r_i − (L r)_i = (m_i/Δt) r^m_i + e_i` of an implicit step, row by
 /// row: `m_i = H_i/2` and `e_i = f_i n_i` from the implicit frame (L's frame), or for the
 /// higher-order scheme `m_i = (H^m_i + H_i)/4` and `e_i = (L^m r^m + f^m n^m)_i + f_i n_i`
-/// with the explicit half.
+/// with the explicit half. The force term is made here from the nodes of the implicit
+/// frame ([`force_term`]), not read from stored arrays.
 ///
 /// Everything is held as slices and handed to [`assemble_rows`] as its arguments: that is
 /// what tells the compiler that the rows it writes overlap none of its inputs. Read
@@ -210,12 +213,14 @@ impl RowBlock {
 struct Assembly<'a> {
     eps: f64,
     dt: f64,
-    /// The implicit frame: lengths, their reciprocals, α and the force term.
+    /// The implicit frame: lengths, their reciprocals, α and the force.
     h: &'a [f64],
     inv_h: &'a [f64],
     alpha: &'a [f64],
-    fx: &'a [f64],
-    fy: &'a [f64],
+    force: NodeForce<'a>,
+    /// The nodes the implicit frame was made of.
+    px: &'a [f64],
+    py: &'a [f64],
     /// r^m.
     x: &'a [f64],
     y: &'a [f64],
@@ -231,16 +236,24 @@ struct ExplicitHalf<'a> {
 }
 
 impl<'a> Assembly<'a> {
-    /// The rows with L, f and the mass from `implicit`, and r^m = `(x, y)`.
-    fn new(eps: f64, dt: f64, implicit: &'a Frame, (x, y): (&'a [f64], &'a [f64])) -> Self {
+    /// The rows with L, f and the mass from `implicit`, made of the nodes
+    /// `implicit_nodes`, and r^m = `(x, y)`.
+    fn new(
+        eps: f64,
+        dt: f64,
+        implicit: &'a Frame,
+        (px, py): (&'a [f64], &'a [f64]),
+        (x, y): (&'a [f64], &'a [f64]),
+    ) -> Self {
         Self {
             eps,
             dt,
             h: &implicit.h,
             inv_h: implicit.inv_h(),
             alpha: &implicit.alpha,
-            fx: &implicit.fnx,
-            fy: &implicit.fny,
+            force: implicit.force(),
+            px,
+            py,
             x,
             y,
             explicit: None,
@@ -257,9 +270,10 @@ impl<'a> Assembly<'a> {
 
     /// Assembles `rows` into `block` and their right-hand sides into `u` and `v`; returns
     /// the first of them that is not strictly diagonally dominant, which is the condition
-    /// (3.6)/(3.15) in the form the solver needs. All but the last row of the curve go to
-    /// [`assemble_rows`] as one run of slices without a cyclic index, so that its loop
-    /// vectorises; the last row, whose right neighbour is node 0, is made on its own.
+    /// (3.6)/(3.15) in the form the solver needs. All but the first and the last row of
+    /// the curve go to [`assemble_rows`] as one run of slices without a cyclic index, so
+    /// that its loop vectorises; rows 0 and n − 1, whose neighbours wrap around, are made
+    /// on their own.
     fn fill(
         &self,
         rows: Range<usize>,
@@ -269,23 +283,33 @@ impl<'a> Assembly<'a> {
     ) -> Option<usize> {
         let (start, n) = (rows.start, self.x.len());
         let len = rows.len();
-        let run = start..rows.end.min(n - 1);
+        let first = start.max(1);
+        let run = first..rows.end.min(n - 1).max(first);
+        let local = run.start - start..run.end - start;
         let out = [
-            &mut block.lower[..run.len()],
-            &mut block.diag[..run.len()],
-            &mut block.upper[..run.len()],
+            &mut block.lower[local.clone()],
+            &mut block.diag[local.clone()],
+            &mut block.upper[local],
             &mut u[run.clone()],
             &mut v[run.clone()],
         ];
         let mut all_dominant = match &self.explicit {
             Some(e) => self.assemble::<true>(run, out, [e.h, e.vx, e.vy]),
-            None => self.assemble::<false>(run, out, [self.h, self.fx, self.fy]),
+            None => self.assemble::<false>(run, out, [self.h, self.x, self.y]),
         };
-        if rows.end == n {
-            let (i, k) = (n - 1, n - 1 - start);
+        let cyclic = [(0, n - 1, 1), (n - 1, n - 2, 0)];
+        for (i, prev, next) in cyclic.into_iter().filter(|&(i, ..)| rows.contains(&i)) {
+            let k = i - start;
             let row = match &self.explicit {
-                None => system_row::<false>(self.at(i, 0), RowInputs::default(), self.eps, self.dt),
-                Some(e) => system_row::<true>(self.at(i, 0), e.at(i, 0), self.eps, self.dt),
+                None => system_row::<false>(
+                    self.at(i, prev, next),
+                    RowInputs::default(),
+                    self.eps,
+                    self.dt,
+                ),
+                Some(e) => {
+                    system_row::<true>(self.at(i, prev, next), e.at(i, next), self.eps, self.dt)
+                }
             };
             [block.lower[k], block.diag[k], block.upper[k], u[i], v[i]] = row;
             all_dominant &= dominant(row[0], row[1], row[2]);
@@ -308,37 +332,46 @@ impl<'a> Assembly<'a> {
         [old_h, vx, vy]: [&[f64]; 3],
     ) -> bool {
         let [lower, diag, upper, u, v] = out;
-        // The segments the run reads: its own and the right neighbour of its last.
+        // The segments the run reads: its own and the right neighbour of its last; the
+        // nodes of the implicit frame: its own and one either side.
         let segments = run.start..run.end + 1;
-        assemble_rows::<EXPLICIT_HALF>(
-            lower,
-            diag,
-            upper,
-            u,
-            v,
-            &self.h[segments.clone()],
-            &self.inv_h[segments.clone()],
-            &self.alpha[run.clone()],
-            &self.fx[run.clone()],
-            &self.fy[run.clone()],
-            &self.x[run.clone()],
-            &self.y[run.clone()],
-            &old_h[segments],
-            &vx[run.clone()],
-            &vy[run],
-            self.eps,
-            self.dt,
-        )
+        let nodes = run.start - 1..run.end + 1;
+        let rows = RowSlices {
+            h: &self.h[segments.clone()],
+            inv_h: &self.inv_h[segments.clone()],
+            alpha: &self.alpha[run.clone()],
+            px: &self.px[nodes.clone()],
+            py: &self.py[nodes],
+            x: &self.x[run.clone()],
+            y: &self.y[run.clone()],
+            old_h: &old_h[segments],
+            vx: &vx[run.clone()],
+            vy: &vy[run.clone()],
+        };
+        match self.force {
+            NodeForce::Constant(c) => assemble_rows::<EXPLICIT_HALF, f64>(
+                lower, diag, upper, u, v, rows, c, self.eps, self.dt,
+            ),
+            NodeForce::Values(f) => assemble_rows::<EXPLICIT_HALF, &[f64]>(
+                lower, diag, upper, u, v, rows, &f[run], self.eps, self.dt,
+            ),
+        }
     }
 
-    /// What row `i` takes from the implicit frame and r^m; `next` is `i + 1` cyclically.
+    /// What row `i` takes from the implicit frame and r^m; `prev` and `next` are its
+    /// neighbours, taken cyclically.
     #[inline(always)]
-    fn at(&self, i: usize, next: usize) -> RowInputs {
+    fn at(&self, i: usize, prev: usize, next: usize) -> RowInputs {
         RowInputs {
             h: [self.h[i], self.h[next]],
             inv_h: [self.inv_h[i], self.inv_h[next]],
             alpha: self.alpha[i],
-            f: [self.fx[i], self.fy[i]],
+            f: force_term(
+                self.force.at(i),
+                (self.px[prev], self.py[prev]),
+                (self.px[next], self.py[next]),
+            )
+            .into(),
             r: [self.x[i], self.y[i]],
         }
     }
@@ -376,7 +409,7 @@ struct RowInputs {
 
 /// A row as (lower, diagonal, upper, right-hand side for x, for y), from the implicit
 /// frame's `own` inputs and, with `EXPLICIT_HALF`, the explicit half's (only its `h` and
-/// `f` are read): the single definition [`assemble_rows`] and the last row share.
+/// `f` are read): the single definition [`assemble_rows`] and the cyclic rows share.
 #[inline(always)]
 fn system_row<const EXPLICIT_HALF: bool>(
     own: RowInputs,
@@ -399,44 +432,91 @@ fn system_row<const EXPLICIT_HALF: bool>(
     [-a, mass - b, -c, mass * own.r[0] + ex, mass * own.r[1] + ey]
 }
 
+/// The inputs of a run of consecutive rows of [`assemble_rows`]: `h`, `inv_h` and
+/// `old_h` hold one segment more than there are rows (each row also takes its right
+/// neighbour), the implicit frame's nodes `px`, `py` one node either side (its force term
+/// takes both neighbours), the rest one value per row. Without the explicit half `old_h`,
+/// `vx` and `vy` are not read (the caller passes any slices of the right lengths).
+struct RowSlices<'a> {
+    h: &'a [f64],
+    inv_h: &'a [f64],
+    alpha: &'a [f64],
+    px: &'a [f64],
+    py: &'a [f64],
+    x: &'a [f64],
+    y: &'a [f64],
+    old_h: &'a [f64],
+    vx: &'a [f64],
+    vy: &'a [f64],
+}
+
+/// The driving force of [`assemble_rows`]' rows: a constant, or a value per row; one
+/// monomorphised loop each, so that a constant is not read from memory.
+trait RowForce: Copy {
+    /// The first `m` values (a slice is cut so that the loop knows its bounds).
+    fn first(self, m: usize) -> Self;
+    /// The value of row `k`.
+    fn at(self, k: usize) -> f64;
+}
+
+impl RowForce for f64 {
+    #[inline(always)]
+    fn first(self, _: usize) -> Self {
+        self
+    }
+
+    #[inline(always)]
+    fn at(self, _: usize) -> f64 {
+        self
+    }
+}
+
+impl RowForce for &[f64] {
+    #[inline(always)]
+    fn first(self, m: usize) -> Self {
+        &self[..m]
+    }
+
+    #[inline(always)]
+    fn at(self, k: usize) -> f64 {
+        self[k]
+    }
+}
+
 /// Rows `k` of the system into `lower`, `diag`, `upper` and the right-hand sides into `u`,
-/// `v`, for a run of consecutive rows: `h` and `inv_h` hold one segment more than there are
-/// rows (each row also takes its right neighbour), the rest one value per row. With
+/// `v`, for a run of consecutive rows from `rows` and the force `force`. With
 /// `EXPLICIT_HALF` the mass averages `old_h`'s duals in and the right-hand side adds `vx`,
-/// `vy`; without, those three are not read (the caller passes any slices of the right
-/// lengths). Returns whether every row is strictly diagonally dominant.
+/// `vy`. Returns whether every row is strictly diagonally dominant.
 ///
 /// Not inlined, so that its slice parameters keep the compiler's knowledge that they do
 /// not overlap (see [`Assembly`]).
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
-fn assemble_rows<const EXPLICIT_HALF: bool>(
+fn assemble_rows<const EXPLICIT_HALF: bool, F: RowForce>(
     lower: &mut [f64],
     diag: &mut [f64],
     upper: &mut [f64],
     u: &mut [f64],
     v: &mut [f64],
-    h: &[f64],
-    inv_h: &[f64],
-    alpha: &[f64],
-    fx: &[f64],
-    fy: &[f64],
-    x: &[f64],
-    y: &[f64],
-    old_h: &[f64],
-    vx: &[f64],
-    vy: &[f64],
+    rows: RowSlices<'_>,
+    force: F,
     eps: f64,
     dt: f64,
 ) -> bool {
     let m = lower.len();
     let (diag, upper, u, v) = (&mut diag[..m], &mut upper[..m], &mut u[..m], &mut v[..m]);
-    let (h, inv_h, alpha) = (&h[..m + 1], &inv_h[..m + 1], &alpha[..m]);
-    let (fx, fy, x, y) = (&fx[..m], &fy[..m], &x[..m], &y[..m]);
+    let (h, inv_h, alpha) = (&rows.h[..m + 1], &rows.inv_h[..m + 1], &rows.alpha[..m]);
+    let (px, py, x, y) = (
+        &rows.px[..m + 2],
+        &rows.py[..m + 2],
+        &rows.x[..m],
+        &rows.y[..m],
+    );
+    let force = force.first(m);
     let (old_h, vx, vy) = if EXPLICIT_HALF {
-        (&old_h[..m + 1], &vx[..m], &vy[..m])
+        (&rows.old_h[..m + 1], &rows.vx[..m], &rows.vy[..m])
     } else {
-        (h, fx, fy)
+        (h, x, y)
     };
     let mut all_dominant = true;
     for k in 0..m {
@@ -444,7 +524,7 @@ fn assemble_rows<const EXPLICIT_HALF: bool>(
             h: [h[k], h[k + 1]],
             inv_h: [inv_h[k], inv_h[k + 1]],
             alpha: alpha[k],
-            f: [fx[k], fy[k]],
+            f: force_term(force.at(k), (px[k], py[k]), (px[k + 2], py[k + 2])).into(),
             r: [x[k], y[k]],
         };
         let explicit = RowInputs {
@@ -557,6 +637,10 @@ pub struct CurvatureStepper {
     ix: Vec<f64>,
     iy: Vec<f64>,
     iterate: Frame,
+    /// Where the iterated schemes solve, swapped with the iterate after each solve: the
+    /// system's force term is made from the nodes of the iterate while it is solved.
+    jx: Vec<f64>,
+    jy: Vec<f64>,
     /// Explicit part of the right-hand side, fixed within a step.
     ex: Vec<f64>,
     ey: Vec<f64>,
@@ -602,6 +686,8 @@ impl CurvatureStepper {
             ix: z(),
             iy: z(),
             iterate: Frame::new(n),
+            jx: z(),
+            jy: z(),
             ex: z(),
             ey: z(),
             system: System::new(n),

@@ -11,7 +11,8 @@ pub(super) fn step(
     control: &StepControl,
 ) -> Result<StepReport, Cause> {
     let mut report = StepReport::default();
-    let assembly = Assembly::new(s.flow.eps, dt, &s.old, (&s.x, &s.y));
+    let state = (&s.x[..], &s.y[..]);
+    let assembly = Assembly::new(s.flow.eps, dt, &s.old, state, state);
     s.system
         .solve(assembly, (&mut s.ix, &mut s.iy))
         .check(control, dt, &mut report)?;
