@@ -7,7 +7,7 @@ mod tridiagonal;
 pub use pentadiagonal::{
     Bands, CyclicPentadiagonal, GaussSeidel, GaussSeidelFailure, PentadiagonalMatrix, Rows,
 };
-pub use tridiagonal::{CyclicTridiagonal, Tridiagonal, TridiagonalRows};
+pub use tridiagonal::{CyclicTridiagonal, RowBlocks, Tridiagonal, TridiagonalRows};
 
 /// Longest block of rows the direct eliminations ask a [`Rows`] or a [`TridiagonalRows`]
 /// for at once: 256 rows of five bands take 10 KiB, so a block computed just in time stays

@@ -38,7 +38,21 @@ pub trait TridiagonalRows {
         bottom: Range<usize>,
         u: &mut [f64],
         v: &mut [f64],
-    ) -> [Tridiagonal<'_>; 2];
+    ) -> RowBlocks<'_>;
+}
+
+/// What [`TridiagonalRows::blocks`] hands the elimination.
+#[derive(Debug, Clone, Copy)]
+pub struct RowBlocks<'a> {
+    /// The top block.
+    pub top: Tridiagonal<'a>,
+    /// The bottom block.
+    pub bottom: Tridiagonal<'a>,
+    /// The arrays, indexed like the rows, that the source reads to make its blocks (none
+    /// for stored diagonals, which the elimination reads itself). The elimination loads
+    /// the next blocks' part of them while it works through these, so that they are in
+    /// cache when asked for.
+    pub inputs: &'a [&'a [f64]],
 }
 
 impl TridiagonalRows for Tridiagonal<'_> {
@@ -58,13 +72,17 @@ impl TridiagonalRows for Tridiagonal<'_> {
         bottom: Range<usize>,
         _: &mut [f64],
         _: &mut [f64],
-    ) -> [Tridiagonal<'_>; 2] {
+    ) -> RowBlocks<'_> {
         let rows = |r: Range<usize>| Tridiagonal {
             lower: &self.lower[r.clone()],
             diag: &self.diag[r.clone()],
             upper: &self.upper[r],
         };
-        [rows(top), rows(bottom)]
+        RowBlocks {
+            top: rows(top),
+            bottom: rows(bottom),
+            inputs: &[],
+        }
     }
 }
 
@@ -133,7 +151,12 @@ impl CyclicTridiagonal {
             let end = (start + BLOCK_ROWS).min(mid + 1);
             let first_bottom = n - end.min(bottom_rows);
             let bottom = first_bottom..n - start.min(bottom_rows);
-            let [top, bot] = rows.blocks(start..end, bottom, u, v);
+            let RowBlocks {
+                top,
+                bottom: bot,
+                inputs,
+            } = rows.blocks(start..end, bottom, u, v);
+            let mut touched = 0.0;
             let mut first = start;
             if start == 0 {
                 // T is A without its corners, with diag[0] − γ and diag[n−1] − αβ/γ.
@@ -154,6 +177,12 @@ impl CyclicTridiagonal {
             }
             for k in first..end.min(mid) {
                 let (i, t) = (k, k - start);
+                if t % LINE == 0 {
+                    // The next top block starts at `end`, the next bottom block ends
+                    // below `first_bottom` (an index past the start is skipped).
+                    let below = first_bottom.wrapping_sub(1 + t);
+                    touched += touch(inputs, end + t) + touch(inputs, below);
+                }
                 let inv = 1.0 / (top.diag[t] - top.lower[t] * w[i - 1]);
                 w[i] = top.upper[t] * inv;
                 u[i] = (u[i] - top.lower[t] * u[i - 1]) * inv;
@@ -168,6 +197,7 @@ impl CyclicTridiagonal {
                     z[j] = flush(-bot.upper[b] * z[j + 1] * inv);
                 }
             }
+            std::hint::black_box(touched);
             if end == mid + 1 {
                 // The middle row meets both eliminations.
                 let t = mid - start;
@@ -213,6 +243,30 @@ impl CyclicTridiagonal {
             Err(SingularPivot { row })
         }
     }
+}
+
+/// `f64` values in a 64-byte cache line.
+const LINE: usize = 8;
+
+/// Loads `inputs[j][i]` from each array long enough, and returns their sum.
+///
+/// The elimination calls it once per cache line for the arrays a row source reads to make
+/// its next blocks ([`RowBlocks::inputs`]), while it works through the current ones: a
+/// prefetch without `unsafe`. The elimination is a chain of dependent divisions that
+/// leaves the load units idle, so these loads ride along almost free. Without them,
+/// making the next block was a burst of cache misses that nothing overlapped: at
+/// n = 10⁶ the curvature–force assembly took a quarter of an iteration, three times its
+/// share at 10⁴. The caller hands the sums to [`std::hint::black_box`] so that the loads
+/// stay.
+#[inline(always)]
+fn touch(inputs: &[&[f64]], i: usize) -> f64 {
+    let mut sum = 0.0;
+    for input in inputs {
+        if let Some(&value) = input.get(i) {
+            sum += value;
+        }
+    }
+    sum
 }
 
 /// Zero for magnitudes below 1e-200. The rank-one vector decays geometrically away from

@@ -21,7 +21,7 @@ mod semi_implicit;
 
 use std::ops::Range;
 
-use crate::banded::{CyclicTridiagonal, Tridiagonal, TridiagonalRows, BLOCK_ROWS};
+use crate::banded::{CyclicTridiagonal, RowBlocks, Tridiagonal, TridiagonalRows, BLOCK_ROWS};
 use crate::error::{Cause, Error, Result};
 use crate::evolve::{StepControl, StepReport, Stepper};
 use crate::flow::curvature_force::{
@@ -358,6 +358,36 @@ impl<'a> Assembly<'a> {
         }
     }
 
+    /// The arrays indexed like the rows that [`Assembly::fill`] reads (for the solver to
+    /// load ahead, see [`RowBlocks::inputs`]), as a list and its length.
+    fn inputs(&self) -> ([&'a [f64]; 10], usize) {
+        // The semi-implicit scheme's implicit frame is that of r^m.
+        let own_nodes = !std::ptr::eq(self.px, self.x);
+        let force = match self.force {
+            NodeForce::Values(f) => Some(f),
+            NodeForce::Constant(_) => None,
+        };
+        let explicit = self.explicit.as_ref();
+        let candidates = [
+            Some(self.h),
+            Some(self.alpha),
+            Some(self.x),
+            Some(self.y),
+            own_nodes.then_some(self.px),
+            own_nodes.then_some(self.py),
+            force,
+            explicit.map(|e| e.h),
+            explicit.map(|e| e.vx),
+            explicit.map(|e| e.vy),
+        ];
+        let (mut list, mut count) = ([self.h; 10], 0);
+        for input in candidates.into_iter().flatten() {
+            list[count] = input;
+            count += 1;
+        }
+        (list, count)
+    }
+
     /// What row `i` takes from the implicit frame and r^m; `prev` and `next` are its
     /// neighbours, taken cyclically.
     #[inline(always)]
@@ -539,10 +569,11 @@ fn assemble_rows<const EXPLICIT_HALF: bool, F: RowForce>(
     all_dominant
 }
 
-/// An [`Assembly`] as the solver reads it, recording in `violation` the first row that
-/// failed the dominance test.
+/// An [`Assembly`] as the solver reads it, with its inputs for the solver to load ahead,
+/// recording in `violation` the first row that failed the dominance test.
 struct AssembledRows<'a> {
     assembly: Assembly<'a>,
+    inputs: ([&'a [f64]; 10], usize),
     blocks: &'a mut [RowBlock; 2],
     violation: &'a mut Option<usize>,
 }
@@ -558,7 +589,7 @@ impl TridiagonalRows for AssembledRows<'_> {
         bottom: Range<usize>,
         u: &mut [f64],
         v: &mut [f64],
-    ) -> [Tridiagonal<'_>; 2] {
+    ) -> RowBlocks<'_> {
         let (top_len, bottom_len) = (top.len(), bottom.len());
         let [a, b] = &mut *self.blocks;
         for (rows, block) in [(top, &mut *a), (bottom, &mut *b)] {
@@ -566,7 +597,12 @@ impl TridiagonalRows for AssembledRows<'_> {
                 *self.violation = Some(self.violation.map_or(i, |j| j.min(i)));
             }
         }
-        [a.rows(top_len), b.rows(bottom_len)]
+        let (inputs, count) = &self.inputs;
+        RowBlocks {
+            top: a.rows(top_len),
+            bottom: b.rows(bottom_len),
+            inputs: &inputs[..*count],
+        }
     }
 }
 
@@ -605,6 +641,7 @@ impl System {
     fn solve(&mut self, assembly: Assembly<'_>, (u, v): (&mut [f64], &mut [f64])) -> Solved {
         let mut violation = None;
         let rows = AssembledRows {
+            inputs: assembly.inputs(),
             assembly,
             blocks: &mut self.blocks,
             violation: &mut violation,
