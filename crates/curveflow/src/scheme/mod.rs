@@ -360,7 +360,7 @@ impl<'a> Assembly<'a> {
 
     /// The arrays indexed like the rows that [`Assembly::fill`] reads (for the solver to
     /// load ahead, see [`RowBlocks::inputs`]), as a list and its length.
-    fn inputs(&self) -> ([&'a [f64]; 10], usize) {
+    fn inputs(&self) -> ([&'a [f64]; 11], usize) {
         // The semi-implicit scheme's implicit frame is that of r^m.
         let own_nodes = !std::ptr::eq(self.px, self.x);
         let force = match self.force {
@@ -370,6 +370,7 @@ impl<'a> Assembly<'a> {
         let explicit = self.explicit.as_ref();
         let candidates = [
             Some(self.h),
+            Some(self.inv_h),
             Some(self.alpha),
             Some(self.x),
             Some(self.y),
@@ -380,7 +381,7 @@ impl<'a> Assembly<'a> {
             explicit.map(|e| e.vx),
             explicit.map(|e| e.vy),
         ];
-        let (mut list, mut count) = ([self.h; 10], 0);
+        let (mut list, mut count) = ([self.h; 11], 0);
         for input in candidates.into_iter().flatten() {
             list[count] = input;
             count += 1;
@@ -573,7 +574,7 @@ fn assemble_rows<const EXPLICIT_HALF: bool, F: RowForce>(
 /// recording in `violation` the first row that failed the dominance test.
 struct AssembledRows<'a> {
     assembly: Assembly<'a>,
-    inputs: ([&'a [f64]; 10], usize),
+    inputs: ([&'a [f64]; 11], usize),
     blocks: &'a mut [RowBlock; 2],
     violation: &'a mut Option<usize>,
 }
