@@ -70,6 +70,8 @@ const FULL_RANGE_SHARE: f64 = 1.0 / 6.0;
 /// of [`node_normal`]. Each turn is written as `weigh(turn_i, 1/h_i)`,
 /// so that a caller who needs a function of the turns (paper 1's `h_i k_i β_i` for α)
 /// has it while the block is in the first-level cache, not in another pass over memory.
+/// `weigh` must keep a NaN turn NaN (arithmetic does): the sharp turns the smooth angle
+/// leaves are marked NaN and found among the weighed values.
 /// Returns the length `Σ h_i` and the sum of the weighed turns, or `None` if a segment
 /// length is zero, infinite or NaN (NaN in the nodes shows there too); `h` then says
 /// which.
