@@ -70,7 +70,8 @@ pub struct Frame {
     /// The node normals a force that is not constant needs.
     nx: Vec<f64>,
     ny: Vec<f64>,
-    /// The turning angles of (2.3), then in place `h_i k_i β_i` for α.
+    /// `h_i k_i β_i` for α: with a constant force written so by `segment_frame`, with
+    /// another the turning angles of (2.3) first, made into it in place once f is known.
     rkb: Vec<f64>,
     /// `ln h_i` for the locally diffusive term of α; before that, with `scratch`, the unit
     /// normals a callable force sees.
