@@ -140,6 +140,25 @@ def test_a_field_with_values_of_the_wrong_shape_is_rejected() -> None:
         run(flow=cf.CurvatureFlow(force=cf.ScalarField(np.ones((3, 3)), x=x, y=y)))
 
 
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        # Same size as the right shape, so only the constructor can tell (the core sees the values flat).
+        (lambda: cf.ScalarField(np.ones((5, 3)), x=np.arange(5.0), y=np.arange(3.0)), "it looks transposed"),
+        (lambda: cf.ScalarField(np.ones((3, 3)), x=np.ones((3, 3)), y=np.arange(3.0)), "x must be a 1-D"),
+        (lambda: cf.ScalarField(np.ones((1, 3)), x=np.arange(3.0), y=[0.0]), "y must be a 1-D .* at least 2"),
+        (lambda: cf.ScalarField([["a"]], x=[0.0, 1.0], y=[0.0, 1.0]), "values must be an array of numbers"),
+        (
+            lambda: cf.VectorField(np.ones((2, 3)), np.ones((3, 3)), x=np.arange(3.0), y=np.arange(2.0)),
+            r"v has shape \(3, 3\), but the grid needs shape \(len\(y\), len\(x\)\) = \(2, 3\)$",
+        ),
+    ],
+)
+def test_a_field_of_the_wrong_shape_is_rejected_when_made(make: object, message: str) -> None:
+    with pytest.raises(cf.FieldError, match=message):
+        make()  # type: ignore[operator]
+
+
 def test_a_breakdown_keeps_the_solution_up_to_the_last_good_step() -> None:
     # Table 4.1's unstable row: explicit, n = 160, Δt = 6.25e-3 ≫ h²/2.
     with pytest.raises(cf.BreakdownError) as info:

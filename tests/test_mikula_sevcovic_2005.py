@@ -258,12 +258,25 @@ def test_figure_5_4_the_figure_eight_shrinks_to_a_point(figure_runs: dict[str, l
     )
     assert sol.stop_reason == "collapsed" and 0.69 < sol.times[-1] < 0.71
     assert np.max(np.abs(sol.polygon_area)) < 1e-10
+    # L²/(4πA) is not defined at zero area: infinite while |A| ≤ 1e-12 L², which holds at every saved time
+    # but the last two (t ≥ 0.7, L < 2), where the area's round-off is no longer small against L².
+    iso = sol.isoperimetric_ratio
+    assert run.curve().isoperimetric_ratio == np.inf and np.all(iso[:-2] == np.inf)
+    assert np.all(np.abs(iso[-2:]) > 1e8)
     assert sol.length[-1] < 0.05 * sol.length[0]
     late = sol.times >= 0.5
     fit = np.polyfit(sol.times[late], sol.length[late] ** 4, 1)
     assert abs(-fit[1] / fit[0] - sol.times[-1]) < 2e-3
     residual = np.polyval(fit, sol.times[late]) - sol.length[late] ** 4
     assert np.max(np.abs(residual)) < 5e-3 * sol.length[late][0] ** 4
+
+
+@pytest.mark.parametrize(("n", "winding"), [(4, 1), (100, 1), (100, 3)])
+def test_isoperimetric_ratio_of_regular_polygons(n: int, winding: int) -> None:
+    theta = 2 * np.pi * winding * np.arange(n) / n
+    curve = cf.Curve.from_xy(2.0 * np.cos(theta), 2.0 * np.sin(theta))
+    exact = regular_polygon_isoperimetric_ratio(n, winding)
+    assert curve.isoperimetric_ratio == pytest.approx(exact, rel=1e-13)
 
 
 def perturbed_circle(n: int, m: int, delta: float = 1e-3) -> cf.Curve:

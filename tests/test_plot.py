@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+import warnings
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -90,6 +91,16 @@ def test_plot_diagnostics_series(solution: cf.Solution) -> None:
         for line, values in zip(ax.get_lines(), series, strict=True):
             np.testing.assert_array_equal(line.get_xdata(), solution.times)
             np.testing.assert_array_equal(line.get_ydata(), values)
+
+
+def test_plot_diagnostics_says_why_a_figure_eight_has_no_isoperimetric_ratio() -> None:
+    eight = cf.evolve(cf.shapes.figure_eight(64), cf.SurfaceDiffusion(), dt=1e-4, t_end=1e-3)
+    assert np.all(eight.isoperimetric_ratio == np.inf)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        axes = eight.plot_diagnostics().get_axes()
+    assert [t.get_text() for t in axes[2].texts] == ["infinite: the signed area vanishes"]
+    assert all(not ax.texts for i, ax in enumerate(axes) if i != 2)
 
 
 def test_write_pictures(tmp_path: Path, solution: cf.Solution) -> None:

@@ -110,16 +110,17 @@ class Curve:
 
     @property
     def isoperimetric_ratio(self) -> float:
-        """``L² / (4π A)`` with the polygon area: 1 for a circle."""
+        """``L² / (4π A)`` with the signed polygon area: 1 for a circle, the rotation index for
+        a multiply covered one, ``inf`` where the area vanishes to round-off,
+        ``|A| ≤ 1e-12 L²`` (a figure-eight), since the ratio is not defined there."""
         length, area, _ = self._measures()
-        return float(length**2 / (4.0 * np.pi * area))
+        return float(_core.isoperimetric_ratio(np.array([length]), np.array([area]))[0])
 
     @property
     def is_counter_clockwise(self) -> bool:
         """Whether the nodes run counter-clockwise (curveflow's convention); a curve whose
         signed area vanishes to round-off (a figure-eight) counts as counter-clockwise."""
-        length, area, _ = self._measures()
-        return area >= -1e-12 * length * length
+        return _core.is_counter_clockwise(self.x, self.y)
 
     @property
     def segment_lengths(self) -> FloatArray:

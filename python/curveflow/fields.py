@@ -7,7 +7,43 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
+from curveflow.errors import FieldError
+
 __all__ = ["ScalarField", "VectorField"]
+
+
+def _numbers(name: str, a: npt.ArrayLike) -> npt.NDArray[np.float64]:
+    try:
+        return np.ascontiguousarray(a, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise FieldError(f"{name} must be an array of numbers: {e}") from None
+
+
+def _axis(name: str, a: npt.ArrayLike) -> npt.NDArray[np.float64]:
+    """Grid lines; their regularity is checked by the core when a run starts."""
+    lines = _numbers(name, a)
+    if lines.ndim != 1 or lines.size < 2:
+        raise FieldError(f"{name} must be a 1-D array of at least 2 grid lines, got shape {lines.shape}")
+    return lines
+
+
+def _samples(
+    name: str, a: npt.ArrayLike, x: npt.NDArray[np.float64], y: npt.NDArray[np.float64]
+) -> npt.NDArray[np.float64]:
+    """Values of shape ``(len(y), len(x))``, checked here because the core sees them flat and
+    could not tell a transposed array of the same size from the right one."""
+    values = _numbers(name, a)
+    expected = (y.size, x.size)
+    if values.shape != expected:
+        hint = (
+            "; it looks transposed: row j holds the grid line y[j], as in an image"
+            if values.shape == expected[::-1]
+            else ""
+        )
+        raise FieldError(
+            f"{name} has shape {values.shape}, but the grid needs shape (len(y), len(x)) = {expected}{hint}"
+        )
+    return values
 
 
 @dataclass(frozen=True, eq=False)
@@ -15,7 +51,12 @@ class ScalarField:
     """A scalar field ``f(x, y)`` on a regular grid, read at the nodes by bilinear interpolation.
 
     ``values`` has shape ``(len(y), len(x))`` (row ``j`` is the grid line ``y[j]``, as an
-    image). The grid lines must be equally spaced and the field must cover the curve.
+    image). The grid lines must be equally spaced and the field must cover the curve; shapes
+    are checked here, spacing, finiteness and coverage when a run starts
+    (:class:`~curveflow.FieldError` either way).
+
+    >>> ScalarField(np.zeros((3, 2)), x=[0.0, 1.0], y=[0.0, 1.0, 2.0])
+    ScalarField(3x2 grid)
     """
 
     x: npt.NDArray[np.float64] = field(repr=False)
@@ -23,9 +64,10 @@ class ScalarField:
     values: npt.NDArray[np.float64] = field(repr=False)
 
     def __init__(self, values: npt.ArrayLike, x: npt.ArrayLike, y: npt.ArrayLike) -> None:
-        object.__setattr__(self, "values", np.ascontiguousarray(values, dtype=np.float64))
-        object.__setattr__(self, "x", np.ascontiguousarray(x, dtype=np.float64))
-        object.__setattr__(self, "y", np.ascontiguousarray(y, dtype=np.float64))
+        xs, ys = _axis("x", x), _axis("y", y)
+        object.__setattr__(self, "x", xs)
+        object.__setattr__(self, "y", ys)
+        object.__setattr__(self, "values", _samples("values", values, xs, ys))
 
     def _core_spec(self) -> tuple[object, ...]:
         return ("scalar", self.x, self.y, self.values)
@@ -37,7 +79,8 @@ class ScalarField:
 @dataclass(frozen=True, eq=False)
 class VectorField:
     """A vector field ``(u, v)`` on a regular grid; it drives the curve with its outer normal
-    component ``f = (u, v)·n``. ``u`` and ``v`` have shape ``(len(y), len(x))``."""
+    component ``f = (u, v)·n``. ``u`` and ``v`` have shape ``(len(y), len(x))``, checked as
+    for :class:`ScalarField`."""
 
     u: npt.NDArray[np.float64] = field(repr=False)
     v: npt.NDArray[np.float64] = field(repr=False)
@@ -45,8 +88,11 @@ class VectorField:
     y: npt.NDArray[np.float64] = field(repr=False)
 
     def __init__(self, u: npt.ArrayLike, v: npt.ArrayLike, x: npt.ArrayLike, y: npt.ArrayLike) -> None:
-        for name, a in (("u", u), ("v", v), ("x", x), ("y", y)):
-            object.__setattr__(self, name, np.ascontiguousarray(a, dtype=np.float64))
+        xs, ys = _axis("x", x), _axis("y", y)
+        object.__setattr__(self, "x", xs)
+        object.__setattr__(self, "y", ys)
+        object.__setattr__(self, "u", _samples("u", u, xs, ys))
+        object.__setattr__(self, "v", _samples("v", v, xs, ys))
 
     def _core_spec(self) -> tuple[object, ...]:
         return ("vector", self.x, self.y, self.u, self.v)

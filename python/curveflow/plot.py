@@ -186,6 +186,9 @@ def plot_diagnostics(sol: Solution, fig: Figure | None = None) -> Figure:
     for ax, ylabel, series in panels:
         for values, label in series:
             ax.plot(sol.times, values, label=label, **style)
+        if not any(np.isfinite(values).any() for values, _ in series):
+            # Only the isoperimetric ratio can be infinite throughout: a figure-eight's area is 0.
+            ax.text(0.5, 0.5, "infinite: the signed area vanishes", transform=ax.transAxes, ha="center")
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
         if len(series) > 1:

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from curveflow import _core
 from curveflow.curve import Curve
 
 __all__ = ["Solution", "Stats", "StepInfo", "StopReason"]
@@ -103,8 +104,12 @@ class Solution:
 
     @property
     def isoperimetric_ratio(self) -> FloatArray:
-        """``L² / (4π A)`` with the polygon area, per saved state."""
-        return np.asarray(self.length**2 / (4.0 * np.pi * self.polygon_area))
+        """``L² / (4π A)`` with the signed polygon area, per saved state (as
+        :attr:`Curve.isoperimetric_ratio`: ``inf`` where the area vanishes, a figure-eight)."""
+        return _core.isoperimetric_ratio(
+            np.ascontiguousarray(self.length, dtype=np.float64),
+            np.ascontiguousarray(self.polygon_area, dtype=np.float64),
+        )
 
     def __len__(self) -> int:
         return len(self.times)

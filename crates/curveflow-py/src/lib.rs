@@ -105,6 +105,38 @@ fn measures(
     ))
 }
 
+/// Whether a polygon runs counter-clockwise, a figure-eight counting as such.
+#[pyfunction]
+fn is_counter_clockwise(
+    x: PyReadonlyArray1<'_, f64>,
+    y: PyReadonlyArray1<'_, f64>,
+) -> PyResult<bool> {
+    Ok(geometry::is_counter_clockwise(x.as_slice()?, y.as_slice()?))
+}
+
+/// `L² / (4π A)` of each (length, signed area) pair; infinite where the area vanishes.
+#[pyfunction]
+fn isoperimetric_ratio<'py>(
+    py: Python<'py>,
+    lengths: PyReadonlyArray1<'py, f64>,
+    areas: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (lengths, areas) = (lengths.as_slice()?, areas.as_slice()?);
+    if lengths.len() != areas.len() {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "{} lengths but {} areas",
+            lengths.len(),
+            areas.len()
+        )));
+    }
+    let ratios = lengths
+        .iter()
+        .zip(areas)
+        .map(|(&l, &a)| geometry::isoperimetric_ratio(l, a))
+        .collect();
+    Ok(PyArray1::from_vec(py, ratios))
+}
+
 /// Segment lengths and curvatures (2.3); segment `i` joins node `i-1` to node `i`.
 #[pyfunction]
 fn segment_curvatures<'py>(
@@ -267,6 +299,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scalar_error_norm, m)?)?;
     m.add_function(wrap_pyfunction!(eoc, m)?)?;
     m.add_function(wrap_pyfunction!(measures, m)?)?;
+    m.add_function(wrap_pyfunction!(is_counter_clockwise, m)?)?;
+    m.add_function(wrap_pyfunction!(isoperimetric_ratio, m)?)?;
     m.add_function(wrap_pyfunction!(segment_curvatures, m)?)?;
     m.add_function(wrap_pyfunction!(evolve_curvature, m)?)?;
     m.add_function(wrap_pyfunction!(evolve_surface_diffusion, m)?)?;

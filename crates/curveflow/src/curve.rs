@@ -80,12 +80,10 @@ impl Curve {
         (self.x, self.y)
     }
 
-    /// Whether the nodes run counter-clockwise (positive signed area). A curve whose signed
-    /// area vanishes to round-off (`|A| ≤ 1e-12 L²`), such as a symmetric figure-eight, has
-    /// no orientation and counts as counter-clockwise, so it is never reversed.
+    /// Whether the nodes run counter-clockwise: [`geometry::is_counter_clockwise`], so a
+    /// symmetric figure-eight counts as counter-clockwise and is never reversed.
     pub fn is_counter_clockwise(&self) -> bool {
-        let length = geometry::length(&self.x, &self.y);
-        geometry::polygon_area(&self.x, &self.y) >= -1e-12 * length * length
+        geometry::is_counter_clockwise(&self.x, &self.y)
     }
 
     /// The same polygon traversed the other way, keeping node 0 in place so that node

@@ -7,6 +7,22 @@
 
 use crate::solution::Solution;
 
+/// A number as a message shows it: the shortest digits that read back exactly, switching to
+/// exponent form outside [1e-4, 1e15), where `f64`'s `Display` would write out hundreds of
+/// zeros (`1e-300` as `0.000…0001`).
+pub(crate) struct Shown(pub(crate) f64);
+
+impl std::fmt::Display for Shown {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let size = self.0.abs();
+        if size == 0.0 || !size.is_finite() || (1e-4..1e15).contains(&size) {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
+    }
+}
+
 /// Result alias of the crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
@@ -31,7 +47,9 @@ pub enum Error {
         ny: usize,
     },
     /// A coordinate is NaN or infinite.
-    #[error("node {node} has a non-finite coordinate ({x}, {y}): every coordinate must be a finite number")]
+    #[error("node {node} has a non-finite coordinate ({}, {}): every coordinate must be a finite number",
+        Shown(*.x),
+        Shown(*.y))]
     NonFiniteNode {
         /// Index of the node.
         node: usize,
@@ -42,8 +60,10 @@ pub enum Error {
     },
     /// Two consecutive nodes coincide, so the segment between them has no direction.
     #[error(
-        "nodes {node} and {next} coincide at ({x}, {y}): remove the repeated node \
-         (a closed curve must not repeat its first node at the end either)"
+        "nodes {node} and {next} coincide at ({}, {}): remove the repeated node \
+         (a closed curve must not repeat its first node at the end either)",
+        Shown(*.x),
+        Shown(*.y)
     )]
     DuplicateNode {
         /// Index of the first node of the zero-length segment.
@@ -56,7 +76,7 @@ pub enum Error {
         y: f64,
     },
     /// A numeric parameter is outside its allowed range.
-    #[error("{name} = {value} is not allowed: {allowed}")]
+    #[error("{name} = {} is not allowed: {allowed}", Shown(*.value))]
     InvalidParameter {
         /// Parameter name as the user spells it.
         name: &'static str,
@@ -83,8 +103,14 @@ pub enum Error {
     FieldGrid(String),
     /// A node of the initial curve lies outside a sampled field.
     #[error(
-        "node {node} at ({x}, {y}) lies outside the field grid [{x_min}, {x_max}] x [{y_min}, {y_max}]: \
-         extend the grid so that it covers the curve"
+        "node {node} at ({}, {}) lies outside the field grid [{}, {}] x [{}, {}]: \
+         extend the grid so that it covers the curve",
+        Shown(*.x),
+        Shown(*.y),
+        Shown(*.x_min),
+        Shown(*.x_max),
+        Shown(*.y_min),
+        Shown(*.y_max)
     )]
     OutsideField {
         /// Index of the node.
@@ -130,7 +156,7 @@ impl std::fmt::Display for Breakdown {
             "{} in step {} starting at t = {} ({} states saved up to then)",
             self.cause,
             self.step,
-            self.time,
+            Shown(self.time),
             self.solution.times.len()
         )
     }
@@ -180,7 +206,7 @@ pub enum Cause {
         dt: f64,
     },
     /// A node left the grid of a sampled field.
-    #[error("node {node} at ({x}, {y}) left the field grid: extend the grid")]
+    #[error("node {node} at ({}, {}) left the field grid: extend the grid", Shown(*.x), Shown(*.y))]
     OutsideField {
         /// Index of the node.
         node: usize,
@@ -195,4 +221,32 @@ pub enum Cause {
     /// The grid degenerated (a flow-specific quality measure fell below its threshold).
     #[error("the grid degenerated: {0}")]
     Degenerate(String),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_show_tiny_and_huge_numbers_in_exponent_form() {
+        let shown = |v: f64| Shown(v).to_string();
+        assert_eq!(shown(0.0), "0");
+        assert_eq!(shown(-0.25), "-0.25");
+        assert_eq!(shown(1e-4), "0.0001");
+        assert_eq!(shown(3.5e-5), "3.5e-5");
+        assert_eq!(shown(1e-300), "1e-300");
+        assert_eq!(shown(123456.789), "123456.789");
+        assert_eq!(shown(-2e15), "-2e15");
+        assert_eq!(shown(f64::NAN), "NaN");
+        assert_eq!(shown(f64::NEG_INFINITY), "-inf");
+        let duplicate = Error::DuplicateNode {
+            node: 0,
+            next: 1,
+            x: 3.5e-104,
+            y: 0.0,
+        };
+        assert!(duplicate
+            .to_string()
+            .starts_with("nodes 0 and 1 coincide at (3.5e-104, 0): "));
+    }
 }

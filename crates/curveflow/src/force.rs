@@ -1,6 +1,6 @@
 //! Driving force f: the part of the normal velocity that does not come from curvature.
 
-use crate::error::{Cause, Error, Result};
+use crate::error::{Cause, Error, Result, Shown};
 
 /// A scalar driving force evaluated at all nodes at once.
 ///
@@ -171,8 +171,8 @@ fn regular_axis(name: &str, v: &[f64]) -> Result<(f64, f64)> {
     if let Some(i) = (0..v.len()).find(|&i| (v[i] - (v[0] + step * i as f64)).abs() > tol) {
         return Err(Error::FieldGrid(format!(
             "the {name} grid is not regular: line {i} is at {} but equal spacing puts it at {}",
-            v[i],
-            v[0] + step * i as f64
+            Shown(v[i]),
+            Shown(v[0] + step * i as f64)
         )));
     }
     Ok((v[0], step))

@@ -424,9 +424,30 @@ pub fn spacing_ratio(h: &[f64]) -> f64 {
     lo / hi
 }
 
-/// Isoperimetric ratio `L² / (4π A)`: 1 for a circle, larger for every other simple curve.
+/// Whether a signed area is zero to round-off for a curve of this length, `|A| ≤ 1e-12 L²`:
+/// a symmetric figure-eight's polygon area is a sum of terms of size L² that cancel.
+pub fn area_vanishes(length: f64, area: f64) -> bool {
+    area.abs() <= 1e-12 * length * length
+}
+
+/// Whether the nodes run counter-clockwise (positive signed area). A curve whose signed
+/// area vanishes to round-off has no orientation and counts as counter-clockwise, so that
+/// it is never reversed.
+pub fn is_counter_clockwise(x: &[f64], y: &[f64]) -> bool {
+    let (length, area) = (length(x, y), polygon_area(x, y));
+    area > 0.0 || area_vanishes(length, area)
+}
+
+/// Isoperimetric ratio `L² / (4π A)` with the signed area: 1 for a circle, larger for every
+/// other simple curve, the rotation index for a multiply covered circle. Infinite where the
+/// area vanishes to round-off (a figure-eight), since the quotient would be round-off noise
+/// of either sign there.
 pub fn isoperimetric_ratio(length: f64, area: f64) -> f64 {
-    length * length / (4.0 * PI * area)
+    if area_vanishes(length, area) {
+        f64::INFINITY
+    } else {
+        length * length / (4.0 * PI * area)
+    }
 }
 
 #[cfg(test)]
@@ -636,5 +657,40 @@ mod tests {
         x[n - 1] = f64::NAN;
         assert_eq!(frame_of(&x, &y).0, None);
         full_range
+    }
+
+    #[test]
+    fn isoperimetric_ratio_of_regular_polygons_multiple_circles_and_a_figure_eight() {
+        // A regular n-gon: L = 2n sin(π/n), A = (n/2) sin(2π/n), so L²/(4πA) = n tan(π/n)/π.
+        for n in [4, 16, 256] {
+            let c = shapes::circle(n, 3.0);
+            let ratio = isoperimetric_ratio(length(c.x(), c.y()), polygon_area(c.x(), c.y()));
+            let exact = n as f64 * (PI / n as f64).tan() / PI;
+            assert!(
+                (ratio - exact).abs() < 1e-13 * exact,
+                "n = {n}: {ratio} vs {exact}"
+            );
+        }
+        // The same circle traversed three times: L = 3L₁, A = 3A₁, so the ratio triples.
+        let once = shapes::circle(64, 1.0);
+        let x: Vec<f64> = once.x().repeat(3);
+        let y: Vec<f64> = once.y().repeat(3);
+        let single =
+            isoperimetric_ratio(length(once.x(), once.y()), polygon_area(once.x(), once.y()));
+        let triple = isoperimetric_ratio(length(&x, &y), polygon_area(&x, &y));
+        assert!((triple - 3.0 * single).abs() < 1e-12);
+        // A symmetric figure-eight: its area cancels to round-off, of either sign.
+        let eight = shapes::figure_eight(101, 1.0);
+        let (l, a) = (
+            length(eight.x(), eight.y()),
+            polygon_area(eight.x(), eight.y()),
+        );
+        assert!(area_vanishes(l, a), "{a}");
+        assert_eq!(isoperimetric_ratio(l, a), f64::INFINITY);
+        assert!(is_counter_clockwise(eight.x(), eight.y()));
+        let reversed = eight.reversed();
+        assert!(is_counter_clockwise(reversed.x(), reversed.y()));
+        let cw = once.reversed();
+        assert!(!is_counter_clockwise(cw.x(), cw.y()));
     }
 }

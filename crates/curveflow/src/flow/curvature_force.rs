@@ -7,7 +7,7 @@
 //! ([`force_term`], from the nodes the frame was made of) and the dual lengths
 //! `h_i + h_{i+1}`. Each scheme combines frames; none repeats these formulas.
 
-use crate::error::{Cause, Error, Result};
+use crate::error::{Cause, Error, Result, Shown};
 use crate::force::DrivingForce;
 use crate::geometry;
 use crate::numeric;
@@ -207,7 +207,9 @@ impl Frame {
         match self.f.iter().position(|v| !v.is_finite()) {
             Some(i) => Err(Cause::Force(format!(
                 "the force is {} at node {i} ({}, {}); it must be finite",
-                self.f[i], x[i], y[i]
+                self.f[i],
+                Shown(x[i]),
+                Shown(y[i])
             ))),
             None => Ok(()),
         }
