@@ -43,11 +43,12 @@ formats = ["npz", "csv"]
 """
 
 
-def curveflow(*args: str | Path, cwd: Path) -> subprocess.CompletedProcess[str]:
+def curveflow(*args: str | Path, cwd: Path, home: Path | None = None) -> subprocess.CompletedProcess[str]:
+    """Runs the command (``home``: the home folder ``~`` stands for)."""
     return subprocess.run(
         [sys.executable, "-m", "curveflow.cli", *map(str, args)],
         cwd=cwd,
-        env=ENV,
+        env=ENV if home is None else {**ENV, "HOME": str(home)},
         capture_output=True,
         text=True,
         timeout=120,
@@ -246,10 +247,91 @@ BAD_INPUTS = {
     "SVG without a closed path": (["--set", "curve={file='open.svg'}"], "no closed path among its 1 path"),
     "image without a contour at the level": (
         ["--set", "curve={file='square.png', level=2.0}"],
-        "square.png: no closed contour at level 2 (grey values scaled to [0, 1] span 0..1",
+        "square.png: no closed contour at level 2 (grey values",
     ),
     "output directory cannot be written": (["--out", "a-file/sub"], "cannot write there"),
     "mp4 without ffmpeg": (["--set", "output.formats=['mp4']"], "mp4 needs ffmpeg"),
+    "node count beyond the machine's integers": (
+        ["--set", "curve.n=99999999999999999999"],
+        "--set curve.n: [curve] n = 99999999999999999999: expected an integer >= 4 and <= 100_000_000 "
+        "(the most nodes a curve may have)",
+    ),
+    "node count above the cap": (
+        ["--set", "curve.n=1000000000000", "--dry-run"],
+        "[curve] n = 1000000000000: expected an integer >= 4 and <= 100_000_000",
+    ),
+    "resample above the cap": (
+        ["--set", "curve.resample=1000000000000"],
+        "[curve] resample = 1000000000000: expected an integer >= 4 and <= 100_000_000",
+    ),
+    "SVG sampling above the cap": (
+        ["--set", "curve={file='open.svg', n=1000000000000}"],
+        "[curve] n = 1000000000000: expected an integer >= 4 and <= 100_000_000",
+    ),
+    "save_every beyond the machine's integers": (
+        ["--set", "solver.save_every=99999999999999999999"],
+        "[solver] save_every = 99999999999999999999: expected an integer >= 1 and <= 1_000_000_000",
+    ),
+    "max_iter beyond the machine's integers": (
+        ["--set", "solver.max_iter=99999999999999999999"],
+        "[solver] max_iter = 99999999999999999999: expected an integer >= 2 and <= 1_000_000_000",
+    ),
+    "max_iter below 2": (["--set", "solver.max_iter=1"], "[solver] max_iter = 1: expected an integer >= 2"),
+    "max_sweeps beyond the machine's integers": (
+        ["--set", "flow={kind='surface-diffusion', max_sweeps=99999999999999999999}"],
+        "[flow] max_sweeps = 99999999999999999999: expected an integer >= 1 and <= 1_000_000_000",
+    ),
+    "frames beyond the machine's integers": (
+        ["--set", "output.frames=99999999999999999999"],
+        "[output] frames = 99999999999999999999: expected an integer >= 1 and <= 1_000_000_000",
+    ),
+    "a boolean for a node count": (
+        ["--set", "curve.n=true"],
+        "[curve] n = true: expected an integer >= 4 and <= 100_000_000",
+    ),
+    "a boolean for a number": (["--set", "solver.dt=true"], "[solver] dt = true: expected a number > 0"),
+    "a table for a number": (["--set", "flow.force={a=1}"], "[flow] force = { a = 1 }: expected a number"),
+    "an integer beyond the floats": (
+        ["--set", "flow.force=" + "9" * 400],
+        f"[flow] force = {'9' * 60}... (400 characters): expected a finite number",
+    ),
+    "an integer of more than 4300 digits": (
+        ["--set", "curve.n=" + "9" * 5000],
+        "--set curve.n: an integer of more than 4300 digits",
+    ),
+    "complex alpha": (
+        ["--set", "redistribution.alpha=(-1)**0.5", "--dry-run"],
+        '--set redistribution.alpha: [redistribution] alpha = "(-1)**0.5": alpha must be real',
+    ),
+    "a function as alpha": (
+        ["--set", "redistribution={alpha='sin'}"],
+        "alpha = \"sin\": 'sin': sin is a function; call it: sin(theta)",
+    ),
+    "an alpha nested too deeply": (
+        ["--set", "redistribution={alpha='" + "-" * 100_000 + "1'}"],
+        "too long or too deeply nested for an expression",
+    ),
+    "steps beyond the cap": (
+        ["--set", "solver.dt=1e-300"],
+        "[solver] dt = 1e-300: t_end / dt = 5e+297 steps, more than a run may take (1e+09): "
+        "choose a larger dt or a smaller t_end",
+    ),
+    "output name too long": (
+        ["--set", "output.name=" + "a" * 300],
+        "is 304 bytes, more than the 255 that the file system of [output] dir takes: choose a shorter name",
+    ),
+    "NUL in the output name": (
+        ["--set", 'output.name="a\\u0000b"'],
+        "expected a file name without a directory (the directory is [output] dir) or NUL character",
+    ),
+    "NUL in the output folder": (
+        ["--set", 'output.dir="a\\u0000b"'],
+        'dir = "a\\u0000b": expected a path, without the NUL character',
+    ),
+    "home folder of an unknown user": (
+        ["--set", "output.dir=~no-such-user-cf/runs"],
+        'dir = "~no-such-user-cf/runs": cannot expand ~no-such-user-cf',
+    ),
 }
 
 
@@ -442,3 +524,69 @@ def test_figures_writes_a_paper_figure(tmp_path: Path) -> None:
     unknown = curveflow("figures", "mikula-sevcovic-2004", cwd=tmp_path)
     assert unknown.returncode == 2
     assert 'did you mean "mikula-sevcovic-2005"' in unknown.stderr
+
+
+def test_tilde_is_the_home_folder(tmp_path: Path) -> None:
+    """``~`` in the run file's path, its curve file, ``[output] dir`` and ``--out`` is the home folder
+    (no shell expands it inside quotes or after ``=``); no folder named ``~`` is made."""
+    home, work = tmp_path / "home", tmp_path / "work"
+    home.mkdir()
+    work.mkdir()
+    curve = cf.shapes.nonconvex(60)
+    write_curve(curve, home / "curve.csv")
+    run_file(home, BASE_RUN.replace('shape = "ellipse"\nn = 32', 'file = "~/curve.csv"'))
+    result = curveflow("run", "~/run.toml", "--set", "output.dir=~/runs", cwd=work, home=home)
+    assert result.returncode == 0, result.stderr
+    assert read_solution(home / "runs" / "run.npz").curves[0] == curve
+    assert sorted(p.name for p in (home / "runs").iterdir()) == ["run.csv", "run.npz"]
+    dry = curveflow("run", "~/run.toml", "--out", "~/other", "--dry-run", cwd=work, home=home)
+    assert dry.returncode == 0, dry.stderr
+    resolved = tomllib.loads(dry.stdout)
+    assert resolved["output"]["dir"] == str(home / "other")
+    assert resolved["curve"]["file"] == str(home / "curve.csv")
+    assert list(work.iterdir()) == []
+    unknown = curveflow("run", "~no-such-user-cf/run.toml", cwd=work, home=home)
+    assert unknown.returncode == 2
+    assert "~no-such-user-cf/run.toml: no such run file" in unknown.stderr
+
+
+def test_figures_out_expands_the_home_folder(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from curveflow import cli, papers
+
+    received: list[object] = []
+
+    def figures(paper: str, figure: str | None = None, *, out: str | Path = ".") -> list[Path]:
+        received.append(out)
+        return []
+
+    monkeypatch.setenv("HOME", str(tmp_path))
+    monkeypatch.setattr(papers, "figures", figures)
+    assert cli.main(["figures", "mikula-sevcovic-2005", "--out", "~/figures"]) == 0
+    assert received == [str(tmp_path / "figures")]
+
+
+def test_too_long_output_name_fails_before_anything_is_computed(tmp_path: Path) -> None:
+    for extra in ([], ["--dry-run"]):
+        args = ["--set", "output.name=" + "a" * 300, *extra]
+        result = curveflow("run", run_file(tmp_path), *args, cwd=tmp_path)
+        assert result.returncode == 2, (result.stdout, result.stderr)
+        assert "--set output.name: [output] name = " in result.stderr
+        assert "choose a shorter name" in result.stderr and "Traceback" not in result.stderr
+        assert result.stdout == ""
+    assert not (tmp_path / "curveflow-out").exists()
+
+
+def test_output_file_that_cannot_be_written_fails_before_the_run(tmp_path: Path) -> None:
+    """Each output file is tried before the first step: a folder in the way of ``run.csv`` stops the
+    run at once; the file tried before it is removed again, an existing one is left as it was."""
+    out = tmp_path / "out"
+    (out / "run.csv").mkdir(parents=True)
+    (out / "run.geojson").write_text("kept")
+    text = BASE_RUN.replace('formats = ["npz", "csv"]', 'formats = ["npz", "geojson", "csv"]')
+    result = curveflow("run", run_file(tmp_path, text), "--out", out, cwd=tmp_path)
+    assert result.returncode == 2, (result.stdout, result.stderr)
+    assert f'[output] name = "run": cannot write {out / "run.csv"}: Is a directory' in result.stderr
+    assert "choose another [output] name or dir" in result.stderr
+    assert "stopped:" not in result.stdout and "Traceback" not in result.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["run.csv", "run.geojson"]
+    assert (out / "run.geojson").read_text() == "kept"

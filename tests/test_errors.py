@@ -32,6 +32,15 @@ def square_with(node: list[float], index: int) -> np.ndarray:
         (square_with([0.0, 0.0], 4), "nodes 4 and 0 coincide"),
         (np.zeros((5, 3)), "(n, 2) array"),
         (np.zeros(8), "(n, 2) array"),
+        ("abcd", "a curve must be an array of real numbers, got an array of dtype <U4"),
+        ([[0, 0], [1, 0], [1]], "a curve must be an array of real numbers: setting an array element"),
+        (
+            np.ones((4, 2)) * (1 + 1j),
+            "a curve must be an array of real numbers, got an array of dtype complex128",
+        ),
+        # Squared lengths must neither overflow nor underflow (Curve::MAX_COORDINATE, MIN_SEPARATION).
+        (square_with([2e150, 0.0], 1), "node 1 at (2e150, 0) is too far out: coordinates beyond ±1e150"),
+        (1e-151 * square_with([1.0, 0.0], 1), "nodes 0 and 1 are only 1e-151 apart: below 1e-150"),
     ],
 )
 def test_invalid_curves_are_rejected_with_the_offending_node(xy: object, message: str) -> None:
@@ -52,13 +61,73 @@ def test_invalid_curves_are_rejected_with_the_offending_node(xy: object, message
         ({"tol": -1e-8}, "tol = -1e-08 is not allowed"),
         ({"save_every": 0}, "save_every = 0"),
         ({"max_iter": 1}, "max_iter"),
+        ({"dt": "1e-3"}, "dt = '1e-3' is not allowed: it must be a finite number > 0"),
+        ({"dt": True}, "dt = True is not allowed: it must be a finite number > 0"),
+        ({"dt": 1e-300}, "t_end / dt = 1e298 is not allowed: a run takes at most 1e9 steps"),
+        ({"save_every": 2.5}, "save_every = 2.5 is not allowed: it must be an integer >= 1"),
+        # Beyond the core's 64-bit counters: an error, not an OverflowError from the conversion.
+        (
+            {"save_every": 10**30},
+            "save_every = 10{30} is not allowed: it must be an integer from 1 to 9223372036854775807",
+        ),
+        ({"max_iter": 10**30}, "max_iter = 10{30} is not allowed: it must be an integer from 2 to"),
         ({"condition": "ignore"}, 'unknown condition policy "ignore"'),
         ({"initial_guess": "zero"}, 'unknown initial guess "zero"'),
     ],
 )
 def test_invalid_run_options_are_rejected(kwargs: dict[str, object], message: str) -> None:
-    with pytest.raises(cf.InvalidParameterError, match=message):
+    with pytest.raises(cf.InvalidParameterError, match=message.replace("10{30}", str(10**30))):
         run(**kwargs)
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        # 10¹² nodes used to abort the process in the allocation; the bound comes first.
+        (
+            lambda: cf.shapes.circle(10**12),
+            "n = 1000000000000 is not allowed: it must be an integer from 4 to 100000000",
+        ),
+        (lambda: cf.shapes.circle(-1), "n = -1 is not allowed: it must be an integer from 4 to 100000000"),
+        (lambda: cf.shapes.circle(4.5), "n = 4.5 is not allowed: it must be an integer from 4 to 100000000"),
+        (lambda: cf.shapes.circle(True), "n = True is not allowed: it must be an integer from 4"),
+        (
+            lambda: cf.shapes.circle(8, radius="2"),
+            "radius = '2' is not allowed: it must be a real number",
+        ),
+        (lambda: cf.shapes.circle(8).resample(10**12), "n = 1000000000000 is not allowed"),
+        (lambda: cf.shapes.circle(8).resample("8"), "n = '8' is not allowed: it must be an integer from 4"),
+        (lambda: cf.CurvatureFlow(eps="1"), "eps = '1' is not allowed: it must be a finite number >= 0"),
+        (
+            lambda: cf.CurvatureFlow(force=[1.0, 2.0]),
+            r"force = \[1.0, 2.0\] is not allowed: it must be a real number",
+        ),
+        (lambda: cf.SurfaceDiffusion(max_sweeps=2**32), "max_sweeps = 4294967296 is not allowed"),
+        (lambda: cf.Redistribution(omega=1j), "omega = 1j is not allowed: it must be a real number"),
+        (lambda: cf.TangentialVelocity(1j).values(4), "alpha = 1j is not allowed"),
+        (
+            lambda: cf.TangentialVelocity(["a"] * 4).values(4),
+            "the tangential velocity must be an array of real",
+        ),
+    ],
+)
+def test_numbers_and_counts_of_the_wrong_type_or_size_are_rejected(make: object, message: str) -> None:
+    with pytest.raises(cf.InvalidParameterError, match=message):
+        make()  # type: ignore[operator]
+
+
+def test_shapes_out_of_the_curve_scale_are_rejected() -> None:
+    with pytest.raises(cf.InvalidCurveError, match="node 0 at \\(1e200, 0\\) is too far out"):
+        cf.shapes.circle(8, radius=1e200)
+    with pytest.raises(cf.InvalidCurveError, match=r"nodes 0 and 1 are only 7\.65366864730179\de-301 apart"):
+        cf.shapes.circle(8, radius=1e-300)
+
+
+def test_a_curvature_flow_figure_eight_is_evolved_not_declared_collapsed() -> None:
+    # Its signed area is 0 and stays 0 (rotation index 0), so the area cannot signal a collapse.
+    sol = cf.evolve(cf.shapes.figure_eight(64), cf.CurvatureFlow(), dt=1e-4, t_end=0.05)
+    assert sol.stop_reason == "t_end" and sol.stats.steps == 500
+    assert sol.length[-1] < sol.length[0]
 
 
 def test_an_unknown_scheme_lists_the_valid_ones() -> None:
@@ -94,12 +163,36 @@ def test_a_force_of_the_wrong_shape_or_with_nan_is_a_force_error() -> None:
         run(flow=cf.CurvatureFlow(force=lambda x, y: np.where(y == 0.0, np.nan, 1.0)))
 
 
-def test_a_force_that_raises_surfaces_the_users_own_exception() -> None:
+def test_a_force_that_raises_is_the_cause_of_a_force_error() -> None:
     def force(x: np.ndarray, y: np.ndarray) -> np.ndarray:
         raise KeyError("no such material")
 
-    with pytest.raises(KeyError, match="no such material"):
+    with pytest.raises(cf.ForceError, match="the force callable raised KeyError: 'no such material'") as info:
         run(flow=cf.CurvatureFlow(force=force))
+    assert isinstance(info.value.__cause__, KeyError) and info.value.solution is None
+
+
+def test_a_force_that_raises_mid_run_keeps_the_states_computed_before() -> None:
+    calls = 0
+
+    def force(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        nonlocal calls
+        calls += 1
+        if calls > 5:
+            raise ZeroDivisionError("material table ran out")
+        return np.zeros_like(x)
+
+    with pytest.raises(
+        cf.ForceError,
+        match=r"raised ZeroDivisionError: material table ran out in step 6 starting at t = 0\.005",
+    ) as info:
+        run(flow=cf.CurvatureFlow(force=force), scheme="semi-implicit", t_end=1.0)
+    error = info.value
+    assert isinstance(error.__cause__, ZeroDivisionError)
+    # The run's set-up makes the first evaluation, which serves step 1; each later semi-implicit
+    # step makes one at its start, so the sixth call fails in step 6, at t = 5Δt.
+    assert error.step == 6 and error.time == pytest.approx(5e-3)
+    assert error.solution is not None and len(error.solution.times) == 6
 
 
 def test_the_force_callable_is_called_once_per_evaluation_with_all_nodes() -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import sys
 from pathlib import Path
@@ -115,6 +116,13 @@ def test_json_forms(tmp_path: Path) -> None:
     assert read_curve(path).xy.tolist() == SQUARE
 
 
+def assert_refused(path: Path, content: str, message: str) -> None:
+    """``content`` written to ``path`` is refused by ``read_curve`` with ``message``."""
+    path.write_text(content)
+    with pytest.raises(CurveFileError, match=message):
+        read_curve(path)
+
+
 @pytest.mark.parametrize(
     ("content", "message"),
     [
@@ -127,10 +135,7 @@ def test_json_forms(tmp_path: Path) -> None:
     ],
 )
 def test_malformed_json(tmp_path: Path, content: str, message: str) -> None:
-    path = tmp_path / "c.json"
-    path.write_text(content)
-    with pytest.raises(CurveFileError, match=message):
-        read_curve(path)
+    assert_refused(tmp_path / "c.json", content, message)
 
 
 def ring(xy: list[list[float]]) -> list[list[float]]:
@@ -239,10 +244,7 @@ def test_svg_curved_path_is_sampled_by_arc_length(tmp_path: Path) -> None:
     ],
 )
 def test_svg_errors(tmp_path: Path, content: str, message: str) -> None:
-    path = tmp_path / "c.svg"
-    path.write_text(content)
-    with pytest.raises(CurveFileError, match=message):
-        read_curve(path)
+    assert_refused(tmp_path / "c.svg", content, message)
 
 
 def test_numpy_files(tmp_path: Path) -> None:
@@ -403,3 +405,443 @@ def test_solution_write_needs_a_known_extension(tmp_path: Path, solution: cf.Sol
     np.savez(tmp_path / "curve.npz", x=np.zeros(4), y=np.ones(4))
     with pytest.raises(CurveFileError, match="not a curveflow solution"):
         read_solution(tmp_path / "curve.npz")
+
+
+SQUARE_LINES = "0 0\n2 0\n2 1\n0 1\n"
+
+
+@pytest.mark.parametrize(
+    ("first", "nodes"),
+    [
+        ("\ufeff5 5\n", [[5.0, 5.0], *SQUARE]),
+        ("\ufeffx,y\n", SQUARE),
+        ("-x -y\n", SQUARE),
+        ("# a comment first\nx y\n", SQUARE),
+    ],
+    ids=["bom-data", "bom-header", "signed-words-header", "header-after-comment"],
+)
+def test_csv_first_line_is_a_header_only_when_it_does_not_start_with_a_number(
+    tmp_path: Path, first: str, nodes: list[list[float]]
+) -> None:
+    path = tmp_path / "c.csv"
+    path.write_bytes((first + SQUARE_LINES).encode("utf-8"))
+    assert read_curve(path).xy.tolist() == nodes
+
+
+@pytest.mark.parametrize(
+    ("first", "message"),
+    [
+        ("5 5 # first point", r"line 1: a comment after the numbers \(comments go on a line of their own\)"),
+        ("0x1 0", r"line 1: '0x1' is not a number"),
+        ("0,,0", r"line 1: an empty field"),
+        (",0,0", r"line 1: an empty field"),
+        ("1_000 0", r"line 1: '1_000' is not a number"),
+        ("nan 0", r"line 1: coordinates must be finite"),
+    ],
+)
+def test_csv_first_line_starting_with_a_number_is_checked_as_data(
+    tmp_path: Path, first: str, message: str
+) -> None:
+    path = tmp_path / "c.csv"
+    path.write_text(first + "\n" + SQUARE_LINES)
+    with pytest.raises(CurveFileError, match=message) as info:
+        read_curve(path)
+    if "finite" not in message:
+        assert "a first line that starts with a number is data, not a header" in str(info.value)
+    path.write_text("x y\n" + SQUARE_LINES + first + "\n")
+    with pytest.raises(CurveFileError, match=message.replace("line 1", "line 6")):
+        read_curve(path)
+
+
+@pytest.mark.parametrize(
+    ("document", "message"),
+    [
+        ({"type": "Polygon", "coordinates": 5}, r"""the Polygon's "coordinates" must be a list, got int"""),
+        (
+            {"type": "Polygon", "coordinates": {"a": 1}},
+            r"""Polygon's "coordinates" must be a list, got dict""",
+        ),
+        (
+            {"type": "Polygon", "coordinates": [5]},
+            r"coordinates\[0\] \(a Polygon's exterior ring\) must be a list",
+        ),
+        (
+            {"type": "MultiPolygon", "coordinates": 5},
+            r"""MultiPolygon's "coordinates" must be a list, got int""",
+        ),
+        (
+            {"type": "MultiPolygon", "coordinates": [5]},
+            r"coordinates\[0\]: a MultiPolygon's polygons must be",
+        ),
+        ({"type": "LineString", "coordinates": 5}, r"""LineString's "coordinates" must be a list, got int"""),
+        ({"type": "FeatureCollection", "features": 5}, r""""features" must be a list, got int"""),
+        ({"type": "FeatureCollection"}, r""""features" must be a list, got nothing"""),
+        ({"type": "GeometryCollection", "geometries": 5}, r""""geometries" must be a list, got int"""),
+        (
+            {
+                "type": "FeatureCollection",
+                "features": [
+                    {"type": "Feature", "geometry": {"type": "Point", "coordinates": [0, 0]}},
+                    {
+                        "type": "Feature",
+                        "geometry": {"type": "Polygon", "coordinates": [ring([[0, 0], [1, "a"]])]},
+                    },
+                ],
+            },
+            r"features\[1\]\.geometry\.coordinates\[0\] \(a Polygon's exterior ring\), point 1, y is 'a'",
+        ),
+    ],
+)
+def test_geojson_of_the_wrong_structure_names_the_member(
+    tmp_path: Path, document: dict[str, object], message: str
+) -> None:
+    path = tmp_path / "c.geojson"
+    path.write_text(json.dumps(document))
+    with pytest.raises(CurveFileError, match=message) as info:
+        read_curve(path)
+    assert str(info.value).startswith(str(path))
+
+
+def test_geojson_positions_may_carry_an_altitude_plain_json_pairs_may_not(tmp_path: Path) -> None:
+    path = tmp_path / "c.geojson"
+    path.write_text(json.dumps({"type": "Polygon", "coordinates": [ring([[*p, 7.0] for p in SQUARE])]}))
+    assert read_curve(path).xy.tolist() == SQUARE
+    path = tmp_path / "c.json"
+    path.write_text(json.dumps([[*p, 7.0] for p in SQUARE]))
+    with pytest.raises(CurveFileError, match=r"the list, point 0 is \[0\.0, 0\.0, 7\.0\]: expected \[x, y\]"):
+        read_curve(path)
+
+
+@pytest.mark.parametrize(
+    ("content", "message"),
+    [
+        ("[[0, 0], [" + "9" * 400 + ", 0], [1, 1], [0, 1]]", r"point 1, x is an integer of about 400 digits"),
+        ("[" * 100_000 + "]" * 100_000, r"invalid JSON: arrays or objects are nested too deeply"),
+        ("[[0, 0], [" + "9" * 5000 + ", 0], [1, 1], [0, 1]]", r"invalid JSON: Exceeds the limit"),
+    ],
+    ids=["huge-integer", "deep", "too-many-digits"],
+)
+def test_json_overflow_and_nesting(tmp_path: Path, content: str, message: str) -> None:
+    assert_refused(tmp_path / "c.json", content, message)
+
+
+def test_deeply_nested_geojson_collections(tmp_path: Path) -> None:
+    depth = sys.getrecursionlimit() + 10
+    polygon = json.dumps({"type": "Polygon", "coordinates": [ring(SQUARE)]})
+    path = tmp_path / "c.geojson"
+    path.write_text('{"type": "GeometryCollection", "geometries": [' * depth + polygon + "]}" * depth)
+    with pytest.raises(CurveFileError, match="nested too deeply"):
+        read_curve(path)
+
+
+def test_deeply_nested_geojson_that_parsed_is_refused_too() -> None:
+    """JSON decoders may nest deeper than Python calls (3.12 counts C levels apart)."""
+    from curveflow.io import _geojson_points
+
+    document: dict[str, object] = {"type": "Polygon", "coordinates": [ring(SQUARE)]}
+    for _ in range(sys.getrecursionlimit() + 10):
+        document = {"type": "GeometryCollection", "geometries": [document]}
+    with pytest.raises(CurveFileError, match="collections are nested too deeply"):
+        _geojson_points(document, 0)
+
+
+def write_zip(path: Path, members: dict[str, bytes]) -> Path:
+    import zipfile
+
+    with zipfile.ZipFile(path, "w") as archive:
+        for name, data in members.items():
+            archive.writestr(name, data)
+    return path
+
+
+def test_numpy_files_that_are_not_coordinate_arrays(tmp_path: Path) -> None:
+    (tmp_path / "empty.npy").write_bytes(b"")
+    (tmp_path / "empty.npz").write_bytes(b"")
+    (tmp_path / "text.npy").write_text("0 0\n1 0\n")
+    np.save(tmp_path / "complex.npy", np.array(SQUARE) * (1 + 1j))
+    np.save(tmp_path / "void.npy", np.zeros((4, 2), dtype="V8"))
+    np.save(tmp_path / "records.npy", np.zeros(4, dtype=[("x", float), ("y", float)]))
+    with (tmp_path / "renamed.npy").open("wb") as fh:
+        np.savez(fh, xy=np.array(SQUARE))
+    np.savez(tmp_path / "text.npz", x=np.array(list("abcd")), y=np.array(list("abcd")))
+    np.savez(tmp_path / "objects.npz", x=np.array([0, 2, 2, 0], dtype=object), y=np.zeros(4))
+    write_zip(tmp_path / "readme.npz", {"readme.txt": b"hello"})
+    write_zip(tmp_path / "garbage.npz", {"x.npy": b"\x93NUMPY garbage", "y.npy": b"\x93NUMPY garbage"})
+    cases = {
+        "empty.npy": "the file is empty",
+        "empty.npz": "the file is empty",
+        "text.npy": r"not a NumPy \.npy file \(it does not start with the \.npy header\)",
+        "complex.npy": r"the array holds complex numbers \(dtype complex128\), not real numbers",
+        "void.npy": r"the array holds records or raw bytes \(dtype \|V8\)",
+        "records.npy": r"the array holds records or raw bytes",
+        "renamed.npy": r"this is an \.npz archive, not an \.npy array: rename it to \.npz",
+        "text.npz": r"member 'x' holds text \(dtype <U1\), not real numbers",
+        "objects.npz": r"member 'x' cannot be read as a NumPy array: Object arrays cannot be loaded",
+        "readme.npz": r"member 'readme.txt' is not a NumPy array \(\.npy\)",
+        "garbage.npz": r"member 'x' cannot be read as a NumPy array",
+    }
+    for name, message in cases.items():
+        with pytest.raises(CurveFileError, match=f"{name}: {message}"):
+            read_curve(tmp_path / name)
+
+
+def test_index_other_than_0_for_a_file_of_one_curve(tmp_path: Path) -> None:
+    (tmp_path / "list.json").write_text(json.dumps(SQUARE))
+    (tmp_path / "xy.json").write_text(json.dumps({"x": [0, 2, 2, 0], "y": [0, 0, 1, 1]}))
+    np.savez(tmp_path / "flat.npz", x=np.array([0.0, 2, 2, 0]), y=np.array([0.0, 0, 1, 1]))
+    np.savez(tmp_path / "xy.npz", xy=np.array(SQUARE))
+    for name in ("list.json", "xy.json", "flat.npz", "xy.npz"):
+        assert read_curve(tmp_path / name, index=-1).xy.tolist() == SQUARE
+        with pytest.raises(
+            CurveFileError, match=rf"{name}: index 1 is out of range: the file holds one curve"
+        ):
+            read_curve(tmp_path / name, index=1)
+
+
+def test_tiny_images_are_refused(tmp_path: Path) -> None:
+    with pytest.raises(
+        cf.InvalidParameterError, match=r"the image is 1 × 50 pixels: a contour needs at least 2 × 2"
+    ):
+        curve_from_image(np.zeros((1, 50)))
+    skimage_io = pytest.importorskip("skimage.io")
+    skimage_io.imsave(tmp_path / "dot.png", np.zeros((1, 1), dtype=np.uint8), check_contrast=False)
+    with pytest.raises(CurveFileError, match=r"dot.png: the image is 1 × 1 pixels"):
+        read_curve(tmp_path / "dot.png")
+
+
+def test_integer_images_of_any_type_give_the_picture_s_contour() -> None:
+    reference = curve_from_image(disk_image(30.0))
+    mask = disk_image(30.0) > 0
+    for image in (mask, mask.astype(int), mask.astype(np.int64) * 255, mask.astype(np.int16) - 1):
+        assert curve_from_image(image) == reference
+    with pytest.raises(
+        cf.InvalidCurveError,
+        match=r"grey values, int64 values scaled from their range 0\.\.255 to \[0, 1\], span 0\.\.1",
+    ):
+        curve_from_image(mask.astype(np.int64) * 255, level=2.0)
+    with pytest.raises(
+        cf.InvalidCurveError, match=r"grey values, floating-point values as given, span 0\.\.3"
+    ):
+        curve_from_image(mask * 3.0, level=5.0)
+    with pytest.raises(cf.InvalidParameterError, match="NaN or infinite values"):
+        curve_from_image(np.where(mask, np.nan, 0.0))
+
+
+def test_unreadable_image_leaves_no_file_open(tmp_path: Path) -> None:
+    import gc
+    import warnings
+
+    pytest.importorskip("imageio")
+    (tmp_path / "empty.png").write_bytes(b"")
+    (tmp_path / "junk.png").write_bytes(b"not a picture at all")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        with pytest.raises(CurveFileError, match=r"empty.png: the file is empty"):
+            read_curve(tmp_path / "empty.png")
+        with pytest.raises(
+            CurveFileError, match=r"junk.png: cannot read the image: damaged, or not a \.png image"
+        ):
+            read_curve(tmp_path / "junk.png")
+        gc.collect()
+    assert [w for w in caught if issubclass(w.category, ResourceWarning)] == []
+
+
+@pytest.fixture()
+def saved_run(tmp_path: Path, solution: cf.Solution) -> dict[str, np.ndarray]:
+    with np.load(solution.write(tmp_path / "run.npz")) as archive:
+        return {key: archive[key] for key in archive}
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"times": None}, r"not a curveflow solution \(missing times\)"),
+        (
+            {"stop": np.array("bogus")},
+            r"member 'stop' is 'bogus': expected one of t_end, collapsed, callback",
+        ),
+        ({"steps": np.array([1, 2])}, r"member 'steps' must be a single integer, got int64 of shape \(2,\)"),
+        ({"steps": np.array(-3)}, r"member 'steps' is -3: a count is not negative"),
+        ({"times": np.array([0.0, 1.0])}, r"member 'x' holds 5 saved states but 'times' has 2"),
+        ({"times": np.array([[0.0]])}, r"member 'times' has shape \(1, 1\), expected \(n,\)"),
+        ({"area": np.zeros(3)}, r"member 'area' has shape \(3,\), expected \(5,\)"),
+        ({"length": np.full(5, np.nan)}, r"member 'length' has NaN or infinite values"),
+        ({"x": np.array(list("abcde"))}, r"member 'x' holds text \(dtype <U1\), not real numbers"),
+        ({"y": np.zeros((5, 3))}, r"member 'y' has shape \(5, 3\), expected \(5, 48\)"),
+        ({"solves": np.full(5, 1.5)}, r"member 'solves' must be \(5,\) integers, got float64"),
+        ({"step_solves": np.array([1, 2])}, r"member 'step_solves' has 2 entries but 'steps' is 20"),
+        ({"reoriented": np.array(2)}, r"member 'reoriented' is 2: expected true or false"),
+        ({"scheme": np.array(3)}, r"member 'scheme' must be a single text, got int64"),
+        ({"times": np.array([], dtype=float)}, r"member 'times' is empty"),
+        (
+            {"x": np.zeros((5, 48)), "y": np.zeros((5, 48))},
+            r"members 'x' and 'y' hold a state that is not a valid curve",
+        ),
+    ],
+)
+def test_read_solution_checks_every_member(
+    tmp_path: Path, saved_run: dict[str, np.ndarray], change: dict[str, object], message: str
+) -> None:
+    members = {**saved_run, **change}
+    path = tmp_path / "bad.npz"
+    np.savez(path, **{k: v for k, v in members.items() if v is not None})
+    with pytest.raises(CurveFileError, match=message) as info:
+        read_solution(path)
+    assert str(info.value).startswith(str(path))
+
+
+def test_read_solution_needs_only_the_arrays(tmp_path: Path, saved_run: dict[str, np.ndarray]) -> None:
+    required = ("times", "x", "y", "area", "polygon_area", "length", "spacing_ratio", "solves")
+    np.savez(tmp_path / "bare.npz", **{k: saved_run[k] for k in required})
+    back = read_solution(tmp_path / "bare.npz")
+    np.testing.assert_array_equal(back.times, saved_run["times"])
+    assert (back.stats.steps, back.stats.solves, back.stats.halvings, back.stats.sweeps) == (0, 0, 0, 0)
+    assert (back.reoriented, back.stop_reason, back.scheme, back.flow) == (False, None, "", None)
+    np.savez(tmp_path / "steps.npz", **{k: saved_run[k] for k in (*required, "step_solves")})
+    back = read_solution(tmp_path / "steps.npz")
+    assert back.stats.steps == len(saved_run["step_solves"]) == 20
+    assert back.stats.solves == int(saved_run["step_solves"].sum())
+
+
+def test_read_solution_of_files_that_are_not_archives(tmp_path: Path) -> None:
+    (tmp_path / "text.npz").write_text("times,x\n")
+    with pytest.raises(CurveFileError, match=r"text.npz: not a NumPy \.npz archive \(it is not a zip file\)"):
+        read_solution(tmp_path / "text.npz")
+    write_zip(tmp_path / "readme.npz", {"readme.txt": b"hello"})
+    with pytest.raises(CurveFileError, match=r"readme.npz: not a curveflow solution \(missing area, length"):
+        read_solution(tmp_path / "readme.npz")
+
+
+@pytest.fixture(scope="module")
+def figure_eight_run() -> cf.Solution:
+    """A run whose signed area vanishes: its isoperimetric ratio is infinite."""
+    return cf.evolve(
+        cf.shapes.figure_eight(100),
+        cf.SurfaceDiffusion(),
+        redistribution=cf.Redistribution(eps1=1, kappa1=1, kappa2=1),
+        dt=1e-5,
+        t_end=1e-3,
+        save_every=50,
+    )
+
+
+def strict_json(text: str) -> object:
+    """RFC 8259 JSON: the NaN and Infinity that Python writes by default are refused."""
+
+    def refuse(constant: str) -> object:
+        raise ValueError(f"{constant} is not JSON")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_geojson_run_writes_null_for_non_finite_numbers(
+    tmp_path: Path, figure_eight_run: cf.Solution
+) -> None:
+    assert np.all(np.isinf(figure_eight_run.isoperimetric_ratio))
+    path = figure_eight_run.write(tmp_path / "f8.geojson")
+    features = strict_json(path.read_text())["features"]  # type: ignore[index]
+    assert [f["properties"]["isoperimetric_ratio"] for f in features] == [None] * len(figure_eight_run)
+    assert [f["properties"]["length"] for f in features] == figure_eight_run.length.tolist()
+    assert read_curve(path, index=-1) == figure_eight_run.curves[-1]
+
+
+def test_npz_run_of_a_figure_eight_reads_back(tmp_path: Path, figure_eight_run: cf.Solution) -> None:
+    back = read_solution(figure_eight_run.write(tmp_path / "f8.npz"))
+    assert back.curves == figure_eight_run.curves
+    assert np.all(np.isinf(back.isoperimetric_ratio))
+
+
+def test_csv_run_writes_inf(tmp_path: Path, figure_eight_run: cf.Solution) -> None:
+    path = figure_eight_run.write(tmp_path / "f8.csv")
+    assert path.read_text().splitlines()[1].split(",")[4] == "inf"
+    table = np.genfromtxt(path, delimiter=",", names=True)
+    np.testing.assert_array_equal(table["isoperimetric_ratio"], figure_eight_run.isoperimetric_ratio)
+
+
+def test_svg_circle_sampling_is_equally_spaced_and_on_the_circle(tmp_path: Path) -> None:
+    path = tmp_path / "c.svg"
+    path.write_text(SVG.format('<circle cx="1" cy="-2" r="2"/>'))
+    curve = read_curve(path, n=2000)
+    assert curve.n == 2000
+    np.testing.assert_allclose(np.hypot(curve.x - 1.0, curve.y - 2.0), 2.0, rtol=1e-14)
+    np.testing.assert_allclose(curve.segment_lengths, curve.segment_lengths.mean(), rtol=1e-10)
+    np.testing.assert_allclose(curve.xy[0], [-1.0, 2.0], atol=1e-15)
+
+
+def test_svg_ellipse_sampling_is_equally_spaced_in_arc_length(tmp_path: Path) -> None:
+    integrate = pytest.importorskip("scipy.integrate")
+    path = tmp_path / "e.svg"
+    path.write_text(SVG.format('<ellipse cx="0" cy="0" rx="3" ry="1"/>'))
+    curve = read_curve(path, n=50)
+    np.testing.assert_allclose((curve.x / 3.0) ** 2 + curve.y**2, 1.0, rtol=1e-14)
+    angle = np.unwrap(np.arctan2(curve.y, curve.x / 3.0))
+    angle = np.append(angle, angle[0] + 2 * np.pi * np.sign(angle[1] - angle[0]))
+
+    def arc(a: float, b: float) -> float:
+        return integrate.quad(lambda s: np.hypot(3.0 * np.sin(s), np.cos(s)), a, b, epsabs=1e-14)[0]
+
+    pieces = np.abs([arc(a, b) for a, b in itertools.pairwise(angle)])
+    np.testing.assert_allclose(pieces, arc(0.0, 2 * np.pi) / 50, rtol=1e-10)
+
+
+def test_svg_mixed_path_matches_svgpathtools_arc_length_inversion(tmp_path: Path) -> None:
+    svgpathtools = pytest.importorskip("svgpathtools")
+    d = "M 0 0 C 1 2 3 -1 4 0 Q 5 3 2 4 A 2 1 30 0 1 0 0 Z"
+    path = tmp_path / "m.svg"
+    path.write_text(SVG.format(f'<path d="{d}"/>'))
+    curve = read_curve(path, n=12)
+    reference = svgpathtools.parse_path(d)
+    total = reference.length(error=1e-14)
+    expected = [
+        reference.point(reference.ilength(k * total / 12, s_tol=1e-13, error=1e-14)) for k in range(12)
+    ]
+    np.testing.assert_allclose(curve.x, np.real(expected), atol=1e-10)
+    np.testing.assert_allclose(curve.y, -np.imag(expected), atol=1e-10)
+
+
+def test_svg_shapes_are_taken_in_document_order(tmp_path: Path) -> None:
+    path = tmp_path / "c.svg"
+    path.write_text(
+        SVG.format(
+            '<rect width="0" height="5"/><circle cx="0" cy="0" r="1"/><path d="M 0 0 L 2 0 L 2 -1 L 0 -1 Z"/>'
+        )
+    )
+    circle = read_curve(path)
+    assert circle.n == 200
+    np.testing.assert_allclose(np.hypot(circle.x, circle.y), 1.0, rtol=1e-14)
+    assert read_curve(path, index=1).xy.tolist() == SQUARE
+    with pytest.raises(CurveFileError, match="index 2 is out of range: there are 2 closed paths"):
+        read_curve(path, index=2)
+
+
+@pytest.mark.parametrize(
+    ("element", "message"),
+    [
+        ('<circle cx="0" cy="0" r="-1"/>', r"<circle> number 1: r='-1' is negative"),
+        ('<ellipse rx="2" ry="-1"/>', r"<ellipse> number 1: ry='-1' is negative"),
+        ('<rect width="-2" height="1"/>', r"<rect> number 1: width='-2' is negative"),
+        ('<circle r="5mm"/>', r"<circle> number 1: r='5mm' is not a number \(lengths in units other than px"),
+        ('<circle r="1e999"/>', r"<circle> number 1: r='1e999' is not finite"),
+        (
+            '<path d="M 0 0 L 1 0 Z"/><path id="blob" d="M 0 0 L nan 0 L 1 1 Z"/>',
+            r'<path id="blob">: malformed path data \'M 0 0 L nan 0 L 1 1 Z\' \(expected SVG path commands',
+        ),
+        ('<path d="M 0 0 L 1e999 0 L 1 1 Z"/>', r"<path> number 1: the path data has a number too large"),
+        ('<path d="M 0 0 A 1e999 1 0 0 1 5 0 Z"/>', r"<path> number 1: the path data has a number too large"),
+        ('<polygon points="0,0 1,0 nan,1"/>', r"<polygon> number 1: points='0,0 1,0 nan,1' is malformed"),
+        ('<polygon points="0,0 1,0 1"/>', r"<polygon> number 1: points has an odd count of numbers \(5\)"),
+    ],
+)
+def test_svg_bad_elements_are_named(tmp_path: Path, element: str, message: str) -> None:
+    assert_refused(tmp_path / "c.svg", SVG.format(element), message)
+
+
+def test_grey_and_alpha_images() -> None:
+    grey = disk_image(30.0)
+    reference = curve_from_image(grey)
+    opaque = np.full_like(grey, 255)
+    assert curve_from_image(grey[..., None]) == reference
+    assert curve_from_image(np.stack([grey, opaque], axis=2)) == reference
+    assert curve_from_image(np.stack([opaque, grey], axis=2)) == reference
+    with pytest.raises(cf.InvalidParameterError, match=r"got shape \(101, 101, 5\)"):
+        curve_from_image(np.zeros((101, 101, 5)))

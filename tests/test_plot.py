@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import copy
+import math
+import re
 import subprocess
 import sys
 import warnings
@@ -18,6 +21,11 @@ matplotlib = pytest.importorskip("matplotlib")
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from PIL import Image  # noqa: E402
+
+
+def exactly(message: str) -> str:
+    """A ``match=`` pattern for the whole of ``message``, taken literally."""
+    return f"^{re.escape(message)}$"
 
 
 @pytest.fixture(autouse=True)
@@ -52,8 +60,13 @@ def test_snapshot_indices_spread_in_time() -> None:
     assert plot.snapshot_indices(times, 5) == [0, 25, 50, 75, 100]
     assert plot.snapshot_indices(times[:3], 5) == [0, 1, 2]
     assert plot.snapshot_indices([0.0, 0.01, 0.02, 1.0], 2) == [0, 3]
-    with pytest.raises(cf.InvalidParameterError, match="snapshots = 0"):
+    expected = exactly("snapshots = 0 is not allowed: it must be an integer >= 1")
+    with pytest.raises(cf.InvalidParameterError, match=expected):
         plot.snapshot_indices(times, 0)
+    with pytest.raises(
+        cf.InvalidParameterError, match=exactly("frames = -1 is not allowed: it must be an integer >= 1")
+    ):
+        plot.snapshot_indices(times, -1, name="frames")
 
 
 def test_plot_draws_the_chosen_snapshots(solution: cf.Solution) -> None:
@@ -101,6 +114,12 @@ def test_plot_diagnostics_says_why_a_figure_eight_has_no_isoperimetric_ratio() -
         axes = eight.plot_diagnostics().get_axes()
     assert [t.get_text() for t in axes[2].texts] == ["infinite: the signed area vanishes"]
     assert all(not ax.texts for i, ax in enumerate(axes) if i != 2)
+    # No invented y range: the panel has neither y ticks nor y tick labels, only its label and the text.
+    assert list(axes[2].get_yticks()) == []
+    assert axes[2].get_yticklabels() == []
+    assert axes[2].get_ylabel() == "L² / (4πA)"
+    assert (axes[2].texts[0].get_ha(), axes[2].texts[0].get_va()) == ("center", "center")
+    assert all(len(ax.get_yticks()) > 0 for i, ax in enumerate(axes) if i != 2)
 
 
 def test_write_pictures(tmp_path: Path, solution: cf.Solution) -> None:
@@ -123,8 +142,19 @@ def test_animate_gif(tmp_path: Path, solution: cf.Solution) -> None:
 def test_animate_formats(tmp_path: Path, solution: cf.Solution) -> None:
     from matplotlib import animation
 
-    with pytest.raises(cf.InvalidParameterError, match=r"cannot animate to 'run.avi'.*\.gif or \.mp4"):
+    with pytest.raises(
+        cf.InvalidParameterError, match=r"cannot animate to 'run.avi'.*path must be \.gif or \.mp4"
+    ):
         solution.animate(tmp_path / "run.avi")
+    with pytest.raises(
+        cf.InvalidParameterError, match=r"cannot animate to 'run'.*path must be \.gif or \.mp4"
+    ):
+        solution.animate(tmp_path / "run")
+    # Pillow reads "..gif" as a name without an extension (os.path.splitext), as we do.
+    with pytest.raises(
+        cf.InvalidParameterError, match=r"cannot animate to '\.\.gif'.*path must be \.gif or \.mp4"
+    ):
+        solution.animate(tmp_path / "..gif")
     if animation.writers.is_available("ffmpeg"):
         assert solution.animate(tmp_path / "run.mp4", frames=3, dpi=40).stat().st_size > 0
     else:
@@ -138,3 +168,150 @@ def test_one_state_solution_can_be_drawn(tmp_path: Path) -> None:
     assert len(sol.plot_diagnostics().get_axes()) == 4
     with Image.open(sol.animate(tmp_path / "one.gif", dpi=30)) as gif:
         assert gif.n_frames == 1
+
+
+def test_animate_takes_a_fractional_fps(tmp_path: Path, solution: cf.Solution) -> None:
+    with Image.open(solution.animate(tmp_path / "slow.gif", frames=2, dpi=20, fps=2.5)) as gif:
+        assert gif.info["duration"] == 400
+
+
+@pytest.mark.parametrize("fps", [0, -1, math.nan, math.inf, "12", True])
+def test_animate_refuses_an_fps_that_is_not_a_positive_finite_number(
+    tmp_path: Path, solution: cf.Solution, fps: object
+) -> None:
+    expected = exactly(f"fps = {fps!r} is not allowed: it must be a finite number > 0")
+    with pytest.raises(cf.InvalidParameterError, match=expected):
+        solution.animate(tmp_path / "run.gif", fps=fps, frames=2)
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("frames", [0, -3, 2.5])
+def test_animate_names_frames_when_refusing_a_frame_count(
+    tmp_path: Path, solution: cf.Solution, frames: object
+) -> None:
+    expected = exactly(f"frames = {frames!r} is not allowed: it must be an integer >= 1")
+    with pytest.raises(cf.InvalidParameterError, match=expected):
+        solution.animate(tmp_path / "run.gif", frames=frames)
+    assert not list(tmp_path.iterdir())
+
+
+def test_plot_refuses_an_unknown_colormap(solution: cf.Solution) -> None:
+    how = "give a registered name such as 'viridis' (sorted(matplotlib.colormaps) lists them all)"
+    with pytest.raises(
+        cf.InvalidParameterError, match=exactly(f"cmap = 12 is not a matplotlib colormap: {how}")
+    ):
+        solution.plot(cmap=12)
+    with pytest.raises(cf.InvalidParameterError, match=r"^cmap = 'virdis' is not .*: did you mean 'viridis'"):
+        solution.plot(cmap="virdis")
+    with pytest.raises(cf.InvalidParameterError, match=re.escape(how)):
+        solution.plot(cmap="nope")
+    assert plt.get_fignums() == [], "a figure was made before the arguments were checked"
+    first = solution.plot(cmap="plasma", snapshots=2).get_lines()[0]
+    np.testing.assert_allclose(
+        matplotlib.colors.to_rgba(first.get_color()), matplotlib.colormaps["plasma"](0.0)
+    )
+
+
+@pytest.mark.parametrize("snapshots", [0, -2, 2.5, [0, 99], True])
+def test_plot_refuses_a_snapshot_count_that_is_not_a_positive_integer(
+    tmp_path: Path, solution: cf.Solution, snapshots: object
+) -> None:
+    expected = exactly(f"snapshots = {snapshots!r} is not allowed: it must be an integer >= 1")
+    with pytest.raises(cf.InvalidParameterError, match=expected):
+        solution.plot(snapshots=snapshots)
+    with pytest.raises(cf.InvalidParameterError, match=expected):
+        plot.write_snapshots(solution, tmp_path / "s.png", snapshots=snapshots)
+    assert plt.get_fignums() == []
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("nodes", [0, -1, 2.5, None, "3"])
+def test_drawing_refuses_a_bad_node_step(tmp_path: Path, solution: cf.Solution, nodes: object) -> None:
+    expected = exactly(f"nodes = {nodes!r} is not allowed: give True, False or an integer step k >= 1")
+    with pytest.raises(cf.InvalidParameterError, match=expected):
+        solution.plot(nodes=nodes)
+    with pytest.raises(cf.InvalidParameterError, match=expected):
+        plot.plot_curve(solution.curves[0], nodes=nodes)
+    with pytest.raises(cf.InvalidParameterError, match=expected):
+        solution.animate(tmp_path / "run.gif", nodes=nodes, frames=2)
+    assert plt.get_fignums() == []
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("dpi", [0, -5, math.nan, math.inf])
+def test_writers_refuse_a_dpi_that_is_not_a_positive_finite_number(
+    tmp_path: Path, solution: cf.Solution, dpi: float
+) -> None:
+    expected = exactly(f"dpi = {dpi!r} is not allowed: it must be a finite number > 0")
+    panels = [("t = 0", [(solution.curves[0], "")])]
+    for write in (
+        lambda: plot.write_snapshots(solution, tmp_path / "s.png", dpi=dpi),
+        lambda: plot.write_diagnostics(solution, tmp_path / "d.png", dpi=dpi),
+        lambda: plot.write_panels(panels, tmp_path / "p.png", dpi=dpi),
+        lambda: solution.animate(tmp_path / "run.gif", dpi=dpi, frames=2),
+    ):
+        with pytest.raises(cf.InvalidParameterError, match=expected):
+            write()
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("name", ["a.xyz", "a", "a.gif.bak", "..png"])
+def test_writers_refuse_an_extension_matplotlib_cannot_save(
+    tmp_path: Path, solution: cf.Solution, name: str
+) -> None:
+    formats = ", ".join(
+        f".{ext}" for ext in sorted(matplotlib.figure.Figure().canvas.get_supported_filetypes())
+    )
+    assert {".pdf", ".png", ".svg"} < set(formats.split(", "))
+    why = "the extension of path must be one matplotlib can write"
+    expected = exactly(f"cannot save a picture as {name!r}: {why}: {formats}")
+    panels = [("t = 0", [(solution.curves[0], "")])]
+    for write in (
+        lambda: plot.write_snapshots(solution, tmp_path / name),
+        lambda: plot.write_diagnostics(solution, tmp_path / name),
+        lambda: plot.write_panels(panels, tmp_path / name),
+    ):
+        with pytest.raises(cf.InvalidParameterError, match=expected):
+            write()
+    assert not list(tmp_path.iterdir())
+
+
+def test_writers_take_any_extension_matplotlib_can_save(tmp_path: Path, solution: cf.Solution) -> None:
+    assert (
+        plot.write_diagnostics(solution, tmp_path / "d.SVG", dpi=20).read_text().lstrip().startswith("<?xml")
+    )
+    with Image.open(plot.write_snapshots(solution, tmp_path / "s.jpg", snapshots=2, dpi=20)) as jpeg:
+        assert jpeg.format == "JPEG"
+
+
+def test_write_panels_checks_its_layout(tmp_path: Path) -> None:
+    panels = [("circle", [(cf.shapes.circle(12), "")])]
+    for columns in (0, -1, 1.5):
+        expected = exactly(f"columns = {columns!r} is not allowed: it must be an integer >= 1")
+        with pytest.raises(cf.InvalidParameterError, match=expected):
+            plot.write_panels(panels, tmp_path / "p.png", columns=columns)
+    for size in (0, -1.0, math.nan):
+        expected = exactly(f"panel_size = {size!r} is not allowed: it must be a finite number > 0")
+        with pytest.raises(cf.InvalidParameterError, match=expected):
+            plot.write_panels(panels, tmp_path / "p.png", panel_size=size)
+    assert not list(tmp_path.iterdir())
+    # More columns than panels are cut to the panels: one panel of 2 inches at 25 dpi.
+    with Image.open(plot.write_panels(panels, tmp_path / "p.png", columns=3, panel_size=2.0, dpi=25)) as png:
+        assert png.size == (50, 50)
+
+
+def test_a_solution_without_states_is_refused(tmp_path: Path, solution: cf.Solution) -> None:
+    empty = copy.copy(solution)
+    empty.times, empty.curves = solution.times[:0], []
+    expected = exactly("the solution has no saved states: there is nothing to draw")
+    for draw in (
+        empty.plot,
+        empty.plot_diagnostics,
+        lambda: empty.animate(tmp_path / "run.gif"),
+        lambda: plot.write_snapshots(empty, tmp_path / "s.png"),
+        lambda: plot.write_diagnostics(empty, tmp_path / "d.png"),
+    ):
+        with pytest.raises(cf.InvalidParameterError, match=expected):
+            draw()
+    assert plt.get_fignums() == []
+    assert not list(tmp_path.iterdir())

@@ -9,6 +9,8 @@ import numpy.typing as npt
 _FloatArray = npt.NDArray[np.float64]
 
 __all__ = [
+    "MAX_NODES",
+    "MAX_STEPS",
     "eoc",
     "evolve_curvature",
     "evolve_surface_diffusion",
@@ -23,6 +25,9 @@ __all__ = [
     "shape_catalog",
     "validate_curve",
 ]
+
+MAX_NODES: int
+MAX_STEPS: int
 
 def validate_curve(x: _FloatArray, y: _FloatArray) -> None: ...
 def shape(name: str, n: int, params: list[float]) -> tuple[_FloatArray, _FloatArray]: ...

@@ -9,6 +9,8 @@
     curveflow shapes
     curveflow --version
 
+Paths (``--out``, the run file, the paths in it) may start with ``~``, the home folder.
+
 Exit status: 0 success, 2 bad input (the message names the key, value, file or line, and what
 is allowed), 1 numerical breakdown (everything computed up to it is still written).
 """
@@ -214,7 +216,8 @@ def _figures(args: argparse.Namespace) -> int:
     if _unknown_paper(args.paper):
         return 2
     started = time.perf_counter()
-    paths = papers.figures(args.paper, args.figure, out=args.out)
+    # ~ is the home folder, as in a run file's paths, also where no shell expanded it (--out=~/figures)
+    paths = papers.figures(args.paper, args.figure, out=os.path.expanduser(args.out))
     print(f"wrote ({time.perf_counter() - started:.1f} s):")
     print("\n".join(f"  {path.resolve()}" for path in paths))
     return 0

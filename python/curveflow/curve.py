@@ -8,6 +8,7 @@ import numpy as np
 import numpy.typing as npt
 
 from curveflow import _core
+from curveflow._checks import nodes, real_array
 from curveflow.errors import InvalidCurveError
 
 __all__ = ["Curve"]
@@ -33,7 +34,7 @@ class Curve:
     __slots__ = ("_xy",)
 
     def __init__(self, xy: npt.ArrayLike) -> None:
-        array = np.array(xy, dtype=np.float64, copy=True)
+        array = real_array("a curve", xy, InvalidCurveError).copy()
         if array.ndim != 2 or array.shape[1] != 2:
             raise InvalidCurveError(
                 f"a curve is an (n, 2) array of (x, y) rows, got an array of shape {array.shape}"
@@ -46,8 +47,8 @@ class Curve:
     @classmethod
     def from_xy(cls, x: npt.ArrayLike, y: npt.ArrayLike) -> Curve:
         """Builds a curve from separate coordinate arrays."""
-        xs = np.asarray(x, dtype=np.float64)
-        ys = np.asarray(y, dtype=np.float64)
+        xs = real_array("x", x, InvalidCurveError)
+        ys = real_array("y", y, InvalidCurveError)
         if xs.shape != ys.shape or xs.ndim != 1:
             raise InvalidCurveError(
                 f"x and y must be 1-D arrays of equal length, got shapes {xs.shape} and {ys.shape}"
@@ -144,8 +145,7 @@ class Curve:
         >>> sq.xy[:3].tolist()
         [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]
         """
-        if n < 4:
-            raise InvalidCurveError(f"resample needs n >= 4 nodes, got {n}")
+        n = nodes("n", n)
         closed = np.vstack([self._xy, self._xy[:1]])
         arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(closed, axis=0).T))])
         targets = np.linspace(0.0, arc[-1], n, endpoint=False)

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 
 import numpy as np
 
 from curveflow import _core
+from curveflow._checks import count, positive
 from curveflow.curve import Curve
 from curveflow.errors import CurveflowError, InvalidParameterError
 from curveflow.flows import CurvatureFlow, Flow, SurfaceDiffusion
@@ -21,15 +21,6 @@ SCHEMES: tuple[str, ...] = tuple(_core.scheme_names())
 
 DEFAULT_SCHEME = "higher-order"
 """The scheme of a :class:`CurvatureFlow` run when none is named."""
-
-
-def _positive(name: str, value: float, *, allow_zero: bool = False) -> float:
-    v = float(value)
-    ok = math.isfinite(v) and (v >= 0.0 if allow_zero else v > 0.0)
-    if not ok:
-        bound = ">= 0" if allow_zero else "> 0"
-        raise InvalidParameterError(f"{name} = {value!r} is not allowed: {name} must be finite and {bound}")
-    return v
 
 
 def evolve(
@@ -112,7 +103,8 @@ def evolve(
             f"unknown scheme {scheme!r}: choose one of {', '.join(repr(s) for s in SCHEMES)}"
         )
     dt, t_end, save_every = _run_options(dt, t_end, save_every)
-    tol = _positive("tol", tol)
+    tol = positive("tol", tol)
+    max_iter = count("max_iter", max_iter, minimum=2)
     alpha = weights = None
     if isinstance(redistribution, TangentialVelocity):
         alpha = redistribution.values(curve.n)
@@ -137,7 +129,7 @@ def evolve(
             t_end=t_end,
             save_every=save_every,
             tol=tol,
-            max_iter=int(max_iter),
+            max_iter=max_iter,
             initial_guess=initial_guess,
             condition=condition,
             callback=_step_callback(callback),
@@ -147,9 +139,7 @@ def evolve(
 
 
 def _run_options(dt: float, t_end: float, save_every: int) -> tuple[float, float, int]:
-    if int(save_every) < 1:
-        raise InvalidParameterError(f"save_every = {save_every!r} is not allowed: it must be at least 1")
-    return _positive("dt", dt), _positive("t_end", t_end, allow_zero=True), int(save_every)
+    return positive("dt", dt), positive("t_end", t_end, allow_zero=True), count("save_every", save_every)
 
 
 def _step_callback(

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from curveflow._checks import count, positive, real
 from curveflow.errors import InvalidParameterError
 from curveflow.fields import ScalarField, VectorField
 
@@ -38,12 +39,13 @@ class CurvatureFlow:
     force: Force = 0.0
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.eps) and self.eps >= 0.0):
-            raise InvalidParameterError(f"eps = {self.eps!r} is not allowed: eps must be finite and >= 0")
-        if isinstance(self.force, (int, float)) and not math.isfinite(self.force):
-            raise InvalidParameterError(
-                f"force = {self.force!r} is not allowed: a constant force must be finite"
-            )
+        object.__setattr__(self, "eps", positive("eps", self.eps, allow_zero=True))
+        f = self.force
+        if not (isinstance(f, (ScalarField, VectorField)) or callable(f)):
+            value = real("force", f)
+            if not math.isfinite(value):
+                raise InvalidParameterError(f"force = {f!r} is not allowed: a constant force must be finite")
+            object.__setattr__(self, "force", value)
 
     def _core_force(self) -> object:
         f = self.force
@@ -51,7 +53,7 @@ class CurvatureFlow:
             return f._core_spec()
         if callable(f):
             return f
-        return float(f)
+        return f
 
     def __repr__(self) -> str:
         f = self.force
@@ -90,17 +92,17 @@ class SurfaceDiffusion:
             raise InvalidParameterError(
                 f"unknown solver {self.solver!r}: choose one of {', '.join(map(repr, GAUSS_SEIDEL_SOLVERS))}"
             )
-        if not (math.isfinite(self.tol) and self.tol > 0.0):
+        tol = real("tol", self.tol)
+        if not (math.isfinite(tol) and tol > 0.0):
             raise InvalidParameterError(
                 f"tol = {self.tol!r} is not allowed: the Gauss–Seidel tolerance must be finite and > 0"
             )
-        if int(self.max_sweeps) < 1:
-            raise InvalidParameterError(
-                f"max_sweeps = {self.max_sweeps!r} is not allowed: it must be at least 1"
-            )
+        object.__setattr__(self, "tol", tol)
+        # The core counts sweeps in 32 bits; no run needs more.
+        object.__setattr__(self, "max_sweeps", count("max_sweeps", self.max_sweeps, maximum=2**32 - 1))
 
     def _core_gauss_seidel(self) -> tuple[float, int] | None:
-        return (float(self.tol), int(self.max_sweeps)) if self.solver == "gauss-seidel" else None
+        return (self.tol, self.max_sweeps) if self.solver == "gauss-seidel" else None
 
 
 Flow = CurvatureFlow | SurfaceDiffusion

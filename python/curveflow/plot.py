@@ -14,7 +14,10 @@ functions are also reached as :meth:`Solution.plot <curveflow.Solution.plot>`,
 
 from __future__ import annotations
 
+import difflib
 import math
+import numbers
+import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -22,11 +25,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
+from curveflow import _checks
 from curveflow._optional import require
 from curveflow.errors import InvalidParameterError
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
+    from matplotlib.colors import Colormap
     from matplotlib.figure import Figure
 
     from curveflow.curve import Curve
@@ -51,17 +56,45 @@ def _pyplot() -> Any:
     return require("matplotlib.pyplot", extra="plot", purpose="plotting")
 
 
-def snapshot_indices(times: npt.ArrayLike, count: int) -> list[int]:
+def _require_states(sol: Solution) -> None:
+    """Refuses a solution without saved states, which has no curve to draw nor a time axis."""
+    if not sol.curves:
+        raise InvalidParameterError("the solution has no saved states: there is nothing to draw")
+
+
+def _extension(path: Path) -> str:
+    """The extension as matplotlib and Pillow read it (``os.path.splitext``: ``"..gif"`` has none,
+    where ``Path.suffix`` would say ``.gif``), lower case, without the dot."""
+    return os.path.splitext(path.name)[1][1:].lower()
+
+
+def _picture_path(fig: Figure, path: str | Path) -> Path:
+    """``path`` if its extension is a format ``fig`` can be saved in. matplotlib itself would raise a bare
+    ValueError for an unknown one, and silently append ``.png`` to a name without one."""
+    out = Path(path)
+    supported = fig.canvas.get_supported_filetypes()
+    if _extension(out) not in supported:
+        listed = ", ".join(f".{ext}" for ext in sorted(supported))
+        raise InvalidParameterError(
+            f"cannot save a picture as {out.name!r}: the extension of path must be one matplotlib can "
+            f"write: {listed}"
+        )
+    return out
+
+
+def snapshot_indices(times: npt.ArrayLike, count: int, *, name: str = "snapshots") -> list[int]:
     """Indices of up to ``count`` saved states evenly spread in time, always the first and last.
+
+    ``name`` is the caller's argument that gave ``count`` (``frames`` for :func:`animate`), so that the
+    error for a bad count names what the user wrote.
 
     >>> snapshot_indices([0.0, 0.1, 0.2, 0.3, 0.4], 3)
     [0, 2, 4]
     >>> snapshot_indices([0.0, 1.0], 5)
     [0, 1]
     """
+    count = _checks.count(name, count)
     t = np.asarray(times, dtype=np.float64)
-    if count < 1:
-        raise InvalidParameterError(f"snapshots = {count!r} is not allowed: it must be at least 1")
     if len(t) <= count:
         return list(range(len(t)))
     targets = np.linspace(t[0], t[-1], count)
@@ -70,13 +103,30 @@ def snapshot_indices(times: npt.ArrayLike, count: int) -> list[int]:
 
 
 def _mark_every(n: int, nodes: bool | int) -> int | None:
+    """The marker step for a curve of ``n`` nodes, ``None`` for no markers."""
     if nodes is False:
         return None
     if nodes is True:
         return max(1, math.ceil(n / _MARKED_NODES))
-    if int(nodes) < 1:
-        raise InvalidParameterError(f"nodes = {nodes!r} is not allowed: give True, False or a step k >= 1")
+    if not isinstance(nodes, numbers.Integral) or nodes < 1:
+        raise InvalidParameterError(
+            f"nodes = {nodes!r} is not allowed: give True, False or an integer step k >= 1"
+        )
     return int(nodes)
+
+
+def _colormap(cmap: str) -> Colormap:
+    """The registered colormap ``cmap``, or an error that says how to find the valid names."""
+    import matplotlib
+
+    if isinstance(cmap, str) and cmap in matplotlib.colormaps:
+        return matplotlib.colormaps[cmap]
+    close = difflib.get_close_matches(cmap, list(matplotlib.colormaps), n=3) if isinstance(cmap, str) else []
+    hint = f"did you mean {' or '.join(map(repr, close))}? " if close else ""
+    raise InvalidParameterError(
+        f"cmap = {cmap!r} is not a matplotlib colormap: {hint}give a registered name such as 'viridis' "
+        "(sorted(matplotlib.colormaps) lists them all)"
+    )
 
 
 def _ordinal(k: int | None) -> str:
@@ -113,9 +163,9 @@ def plot_curve(curve: Curve, ax: Axes | None = None, *, nodes: bool | int = True
     1.0
     >>> plt.close(ax.figure)
     """
+    every = _mark_every(curve.n, nodes)
     ax = _axes(ax, (5.0, 5.0))
     x, y = _closed(curve)
-    every = _mark_every(curve.n, nodes)
     style: dict[str, Any] = {"linewidth": 1.0}
     if every is not None:
         style |= {"marker": ".", "markersize": 4.0, "markevery": every}
@@ -153,26 +203,31 @@ def plot_solution(
 ) -> Axes:
     """Overlays up to ``snapshots`` saved curves, evenly spread in time and coloured by it, nodes marked.
 
-    The legend gives each curve's time; ``nodes`` is as for :func:`plot_curve`.
+    The legend gives each curve's time; ``nodes`` is as for :func:`plot_curve`; ``cmap`` names a
+    registered matplotlib colormap. Every argument is checked before a figure is made.
     """
-    import matplotlib
-
-    ax = _axes(ax, _snapshot_size(sol))
+    _require_states(sol)
     picked = snapshot_indices(sol.times, snapshots)
-    colours = matplotlib.colormaps[cmap](np.linspace(0.0, 0.9, len(picked)))
+    every = _mark_every(sol.curves[0].n, nodes)
+    colours = _colormap(cmap)(np.linspace(0.0, 0.9, len(picked)))
+    ax = _axes(ax, _snapshot_size(sol))
     for colour, k in zip(colours, picked, strict=True):
         plot_curve(sol.curves[k], ax, nodes=nodes, color=colour, label=f"t = {sol.times[k]:.4g}")
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False, title="time")
-    every = _mark_every(sol.curves[0].n, nodes) if sol.curves else None
     marked = {None: "", 1: "\n(every node marked)"}.get(every, f"\n(every {_ordinal(every)} node marked)")
     ax.set_title(f"{_describe(sol)}{marked}", fontsize="medium")
     return ax
 
 
 def plot_diagnostics(sol: Solution, fig: Figure | None = None) -> Figure:
-    """Length, area, isoperimetric ratio and spacing ratio against time, on a 2×2 grid."""
+    """Length, area, isoperimetric ratio and spacing ratio against time, on a 2×2 grid.
+
+    A panel whose series is infinite at every state (the isoperimetric ratio of a figure-eight, whose
+    signed area vanishes) says so in words and has no y ticks: any y range would be invented.
+    """
     from matplotlib.ticker import MaxNLocator
 
+    _require_states(sol)
     if fig is None:
         fig = _pyplot().figure(figsize=(9.0, 6.0), layout="constrained")
     axes = fig.subplots(2, 2, sharex=True)
@@ -188,7 +243,9 @@ def plot_diagnostics(sol: Solution, fig: Figure | None = None) -> Figure:
             ax.plot(sol.times, values, label=label, **style)
         if not any(np.isfinite(values).any() for values, _ in series):
             # Only the isoperimetric ratio can be infinite throughout: a figure-eight's area is 0.
-            ax.text(0.5, 0.5, "infinite: the signed area vanishes", transform=ax.transAxes, ha="center")
+            note = "infinite: the signed area vanishes"
+            ax.text(0.5, 0.5, note, transform=ax.transAxes, ha="center", va="center")
+            ax.set_yticks([])
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
         if len(series) > 1:
@@ -204,31 +261,38 @@ def animate(
     sol: Solution,
     path: str | Path,
     *,
-    fps: int = 12,
+    fps: float = 12,
     frames: int = 100,
-    dpi: int = 100,
+    dpi: float = 100,
     nodes: bool | int = True,
 ) -> Path:
     """Writes an animation of the saved states: ``.gif`` (Pillow) or ``.mp4`` (needs ffmpeg).
 
-    At most ``frames`` states, evenly spread in time, each drawn over the initial curve in grey.
+    At most ``frames`` states, evenly spread in time, each drawn over the initial curve in grey, shown
+    ``fps`` frames a second. Every argument is checked before anything is written.
     """
     require("matplotlib", extra="plot", purpose="animating")
     from matplotlib import animation
 
+    _require_states(sol)
+    fps = _checks.positive("fps", fps)
+    dpi = _checks.positive("dpi", dpi)
+    picked = snapshot_indices(sol.times, frames, name="frames")
+    every = _mark_every(sol.curves[0].n, nodes)
     out = Path(path)
-    suffix = out.suffix.lower()
-    if suffix == ".gif":
+    extension = _extension(out)
+    if extension == "gif":
         writer: Any = animation.PillowWriter(fps=fps)
-    elif suffix == ".mp4":
+    elif extension == "mp4":
         if not animation.writers.is_available("ffmpeg"):
             raise InvalidParameterError(
                 f"writing {out.name} needs ffmpeg, which is not on PATH: write a .gif"
             )
         writer = animation.FFMpegWriter(fps=fps)
     else:
-        raise InvalidParameterError(f"cannot animate to {out.name!r}: the extension must be .gif or .mp4")
-    picked = snapshot_indices(sol.times, frames)
+        raise InvalidParameterError(
+            f"cannot animate to {out.name!r}: the extension of path must be .gif or .mp4"
+        )
     xy = np.vstack([c.xy for c in sol.curves])
     lo, hi = xy.min(axis=0), xy.max(axis=0)
     pad = 0.05 * float(max(hi - lo))
@@ -238,7 +302,6 @@ def animate(
     )
     ax.set_aspect("equal")
     ax.plot(*_closed(sol.curves[0]), color="0.75", linewidth=1.0)
-    every = _mark_every(sol.curves[0].n, nodes)
     (moving,) = ax.plot(*_closed(sol.curves[picked[0]]), color="C0", linewidth=1.2, markersize=4.0)
     if every is not None:
         moving.set_marker(".")
@@ -261,20 +324,26 @@ def _figure(figsize: tuple[float, float]) -> Figure:
     return Figure(figsize=figsize, layout="constrained")
 
 
-def write_snapshots(sol: Solution, path: str | Path, *, snapshots: int = 6, dpi: int = 150) -> Path:
-    """Saves :func:`plot_solution` to an image file (no pyplot involved, nothing left open)."""
+def write_snapshots(sol: Solution, path: str | Path, *, snapshots: int = 6, dpi: float = 150) -> Path:
+    """Saves :func:`plot_solution` to an image file (no pyplot involved, nothing left open); the format
+    comes from the extension of ``path``, any matplotlib can write."""
+    _require_states(sol)
+    dpi = _checks.positive("dpi", dpi)
     fig = _figure(_snapshot_size(sol))
+    out = _picture_path(fig, path)
     plot_solution(sol, fig.add_subplot(), snapshots=snapshots)
-    fig.savefig(path, dpi=dpi)
-    return Path(path)
+    fig.savefig(out, dpi=dpi)
+    return out
 
 
-def write_diagnostics(sol: Solution, path: str | Path, *, dpi: int = 150) -> Path:
-    """Saves :func:`plot_diagnostics` to an image file."""
+def write_diagnostics(sol: Solution, path: str | Path, *, dpi: float = 150) -> Path:
+    """Saves :func:`plot_diagnostics` to an image file, in the format of the extension of ``path``."""
+    dpi = _checks.positive("dpi", dpi)
     fig = _figure((9.0, 6.0))
+    out = _picture_path(fig, path)
     plot_diagnostics(sol, fig)
-    fig.savefig(path, dpi=dpi)
-    return Path(path)
+    fig.savefig(out, dpi=dpi)
+    return out
 
 
 Panel = tuple[str, Sequence[tuple["Curve", str]]]
@@ -288,10 +357,11 @@ def write_panels(
     columns: int = 3,
     title: str = "",
     panel_size: float = 3.4,
-    dpi: int = 150,
+    dpi: float = 150,
 ) -> Path:
     """Saves a grid of panels, a paper's figure: each panel draws its curves with :func:`plot_curve` (nodes
     marked, axes equal) under its own title; a panel of several curves gets a legend below it.
+    ``columns`` beyond the number of panels is cut to it; ``panel_size`` is each panel's side in inches.
 
     >>> import tempfile, curveflow as cf
     >>> c = cf.shapes.ellipse(16)
@@ -302,9 +372,12 @@ def write_panels(
     """
     if not panels:
         raise InvalidParameterError("write_panels needs at least one panel")
-    columns = max(1, min(int(columns), len(panels)))
+    columns = min(_checks.count("columns", columns), len(panels))
+    panel_size = _checks.positive("panel_size", panel_size)
+    dpi = _checks.positive("dpi", dpi)
     rows = math.ceil(len(panels) / columns)
     fig = _figure((panel_size * columns, panel_size * rows + (0.4 if title else 0.0)))
+    out = _picture_path(fig, path)
     for k, (heading, curves) in enumerate(panels):
         ax = fig.add_subplot(rows, columns, k + 1)
         for j, (curve, label) in enumerate(curves):
@@ -316,5 +389,5 @@ def write_panels(
             )
     if title:
         fig.suptitle(title, fontsize="medium")
-    fig.savefig(path, dpi=dpi)
-    return Path(path)
+    fig.savefig(out, dpi=dpi)
+    return out

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from curveflow._checks import real, real_array
 from curveflow.errors import InvalidParameterError
 
 __all__ = ["Redistribution", "TangentialVelocity"]
@@ -48,9 +49,9 @@ class Redistribution:
         k1 = omega if omega is not None else (kappa1 if kappa1 is not None else 0.0)
         values = {"eps1": eps1, "kappa1": k1, "kappa2": kappa2, "eps2": eps2}
         for name, value in values.items():
-            v = float(value)
+            label = "omega" if name == "kappa1" and omega is not None else name
+            v = real(label, value)
             if not (math.isfinite(v) and v >= 0.0):
-                label = "omega" if name == "kappa1" and omega is not None else name
                 raise InvalidParameterError(
                     f"{label} = {value!r} is not allowed: weights must be finite and >= 0"
                 )
@@ -84,11 +85,11 @@ class TangentialVelocity:
         spec = self.alpha
         if callable(spec):
             theta = 2.0 * np.pi * np.arange(n) / n
-            out = np.asarray(spec(theta), dtype=np.float64)
+            out = real_array("the tangential velocity", spec(theta))
         elif np.ndim(spec) == 0:
-            out = np.full(n, float(spec))  # type: ignore[arg-type]
+            out = np.full(n, real("alpha", spec))
         else:
-            out = np.asarray(spec, dtype=np.float64)
+            out = real_array("the tangential velocity", spec)
         if out.shape != (n,):
             raise InvalidParameterError(
                 f"the tangential velocity has shape {out.shape} for a curve of {n} nodes; "

@@ -46,6 +46,7 @@ import difflib
 import inspect
 import json
 import math
+import os
 import re
 import tempfile
 import tomllib
@@ -61,7 +62,7 @@ import curveflow
 from curveflow import _core, io, plot
 from curveflow._optional import require
 from curveflow.curve import Curve
-from curveflow.errors import BreakdownError, InputError
+from curveflow.errors import BreakdownError, InputError, InvalidParameterError
 from curveflow.evolve import DEFAULT_SCHEME, SCHEMES, evolve
 from curveflow.redistribution import Redistribution, TangentialVelocity
 from curveflow.shapes import by_name
@@ -69,6 +70,9 @@ from curveflow.solution import Solution, StepInfo
 
 __all__ = [
     "FLOW_KINDS",
+    "MAX_COUNT",
+    "MAX_NODES",
+    "MAX_STEPS",
     "OUTPUT_FORMATS",
     "REDISTRIBUTION_KINDS",
     "SECTIONS",
@@ -105,6 +109,19 @@ OUTPUT_FORMATS: dict[str, tuple[str, ...]] = {
     "netcdf": (".nc",),
 }
 """``[output] formats`` → the files each writes (name + suffix)."""
+
+MAX_NODES: int = _core.MAX_NODES
+"""The most nodes a curve may have (``[curve] n``, ``resample``): the core's own cap, checked here
+first so that a mistyped size is an error naming its line, not an allocation that aborts."""
+
+MAX_STEPS: int = _core.MAX_STEPS
+"""The most time steps (``t_end / dt``) a run may take, the core's cap too (a run keeps a few bytes
+a step), checked here first to name the line; also the largest ``save_every``. A ``dt`` many
+orders too small (``1e-300`` for ``t_end = 1``) is a mistake to report, not a run that never ends."""
+
+MAX_COUNT = 10**9
+"""The largest of the other counts (``max_iter``, ``max_sweeps`` and any integer of a flow,
+``snapshots``, ``frames``, ``fps``): far above any useful value, and within the core's 32 bits."""
 
 _WEIGHTS = ("eps1", "kappa1", "kappa2", "eps2")
 _EVOLVE_DEFAULTS: dict[str, Any] = {
@@ -148,6 +165,27 @@ def _toml_value(value: Any) -> str:
 
 def _toml_key(key: str) -> str:
     return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else json.dumps(key)
+
+
+_SHOWN = 80
+"""Values longer than this many characters are cut short in messages."""
+
+
+def _cut(text: str) -> str:
+    """``text`` for a message: a 300-character name or a 5000-character expression is shown by its start."""
+    return text if len(text) <= _SHOWN else f"{text[: _SHOWN - 20]}... ({len(text)} characters)"
+
+
+def _brief(value: Any) -> str:
+    """``value`` as TOML for a message, cut short.
+
+    >>> _brief(10**5000), _brief("a" * 300)[:8]
+    ('<an integer of more than 4300 digits>', '"aaaaaaa')
+    """
+    try:
+        return _cut(_toml_value(value))
+    except ValueError:  # Python will not print an integer of more than 4300 digits
+        return "<an integer of more than 4300 digits>"
 
 
 def did_you_mean(word: str, options: Sequence[str]) -> str:
@@ -211,7 +249,10 @@ def _number(low: float | None = None, *, strict: bool = False) -> _Check:
     def parse(value: Any) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise _BadValueError(f"expected a number{bound}")
-        v = float(value)
+        try:
+            v = float(value)
+        except OverflowError:  # an integer beyond the range of a float
+            v = math.inf
         if not math.isfinite(v) or (low is not None and (v <= low if strict else v < low)):
             raise _BadValueError(f"expected a finite number{bound}")
         return v
@@ -219,15 +260,27 @@ def _number(low: float | None = None, *, strict: bool = False) -> _Check:
     return _Check(f"a number{bound}", parse)
 
 
-def _integer(low: int | None = None) -> _Check:
+def _integer(low: int | None = None, high: int | None = None, what: str = "") -> _Check:
+    """An integer (not a boolean: ``n = true`` is not 1 node) in ``[low, high]``; ``what`` says why
+    ``high`` is the bound. Counts are bounded so that a mistyped size fails here, with its line,
+    instead of overflowing the core's integers or allocating without end."""
     bound = "" if low is None else f" >= {low}"
+    if high is not None:
+        bound += f"{' and' if bound else ''} <= {high:_}"
+    reason = f" ({what})" if what else ""
 
     def parse(value: Any) -> int:
-        if isinstance(value, bool) or not isinstance(value, int) or (low is not None and value < low):
+        if isinstance(value, bool) or not isinstance(value, int):
             raise _BadValueError(f"expected an integer{bound}")
+        if (low is not None and value < low) or (high is not None and value > high):
+            raise _BadValueError(f"expected an integer{bound}{reason}")
         return value
 
     return _Check(f"an integer{bound}", parse)
+
+
+_NODES = _integer(4, MAX_NODES, "the most nodes a curve may have")
+_COUNT = _integer(1, MAX_COUNT)
 
 
 def _string() -> _Check:
@@ -239,6 +292,39 @@ def _string() -> _Check:
     return _Check("a string", parse)
 
 
+def _path() -> _Check:
+    """A path: a non-empty string, ``~`` expanded to the home folder (as a shell would, so that
+    ``dir = "~/runs"`` does not make a folder named ``~``)."""
+
+    def parse(value: Any) -> str:
+        text: str = _string().parse(value)
+        if "\0" in text:
+            raise _BadValueError("expected a path, without the NUL character")
+        try:
+            return str(Path(text).expanduser())
+        except RuntimeError as err:  # ~user of no such user, or no home folder
+            raise _BadValueError(f"cannot expand {text.split('/')[0]}: {err}") from None
+
+    return _Check("a path", parse)
+
+
+def _file_name() -> _Check:
+    """The stem of the output files: one name, no folder (that is ``[output] dir``), and not only
+    dots (``"."`` would make ``..gif``, which Pillow takes for a name without an extension)."""
+
+    def parse(value: Any) -> str:
+        text: str = _string().parse(value)
+        if any(c in text for c in "/\\\0"):
+            raise _BadValueError(
+                "expected a file name without a directory (the directory is [output] dir) or NUL character"
+            )
+        if not text.strip("."):
+            raise _BadValueError("expected a file name with more than dots in it")
+        return text
+
+    return _Check("a file name", parse)
+
+
 def _choice(options: Sequence[str], what: str = "value") -> _Check:
     listed = ", ".join(_toml_value(o) for o in options)
 
@@ -247,7 +333,7 @@ def _choice(options: Sequence[str], what: str = "value") -> _Check:
             raise _BadValueError(f"expected a string, one of {listed}")
         if value not in options:
             raise _BadValueError(
-                f"unknown {what} {_toml_value(value)}{did_you_mean(value, options)} (allowed: {listed})"
+                f"unknown {what} {_brief(value)}{did_you_mean(value, options)} (allowed: {listed})"
             )
         return value
 
@@ -272,7 +358,7 @@ def _number_or_expression() -> _Check:
         if isinstance(value, str):
             try:
                 AlphaExpression(value)
-            except ValueError as err:
+            except InvalidParameterError as err:
                 raise _BadValueError(str(err)) from None
             return value
         number: float = _number().parse(value)
@@ -287,13 +373,13 @@ class _Table:
     def __init__(self, origin: _Origin, section: str, data: Any) -> None:
         if not isinstance(data, dict):
             raise RunFileError(
-                f"{origin.where(section)}: {section} must be a table [{section}], got {_toml_value(data)}"
+                f"{origin.where(section)}: {section} must be a table [{section}], got {_brief(data)}"
             )
         self.origin, self.section, self.data = origin, section, data
         self.asked: list[str] = []
 
     def fail(self, key: str, problem: str) -> NoReturn:
-        shown = f" = {_toml_value(self.data[key])}" if key in self.data else ""
+        shown = f" = {_brief(self.data[key])}" if key in self.data else ""
         raise RunFileError(
             f"{self.origin.where(self.section, key)}: [{self.section}] {key}{shown}: {problem}"
         )
@@ -334,7 +420,14 @@ class AlphaExpression:
     >>> AlphaExpression("__import__('os')")
     Traceback (most recent call last):
     ...
-    ValueError: "__import__('os')": unknown function __import__ (known: sin, cos, ...)
+    curveflow.errors.InvalidParameterError: "__import__('os')": unknown function __import__ (known: sin, ...)
+    >>> AlphaExpression("(-1)**0.5")(np.zeros(2))
+    Traceback (most recent call last):
+    ...
+    curveflow.errors.InvalidParameterError: alpha must be real, but "(-1)**0.5" gives complex values ...
+
+    A text that is not such an expression raises :class:`~curveflow.InvalidParameterError` (a
+    ``ValueError``) saying what is not allowed.
     """
 
     FUNCTIONS: dict[str, Callable[..., Any]] = {
@@ -359,28 +452,43 @@ class AlphaExpression:
     _OPERATORS = (ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow, ast.Mod, ast.USub, ast.UAdd)
 
     def __init__(self, text: str) -> None:
+        shown = _cut(repr(text))
         try:
             tree = ast.parse(text, mode="eval")
+            self._check(tree, shown)
+            code = compile(ast.fix_missing_locations(_Floats().visit(tree)), "<alpha>", "eval")
         except SyntaxError as err:
-            raise ValueError(f"{text!r} is not an expression: {err.msg}") from None
+            raise InvalidParameterError(f"{shown} is not an expression: {err.msg}") from None
+        except (RecursionError, MemoryError):  # Python's parser and compiler recurse on nesting
+            raise InvalidParameterError(f"{shown}: too long or too deeply nested for an expression") from None
+        self.text = text
+        self._code = code
+
+    def _check(self, tree: ast.Expression, shown: str) -> None:
+        """Allows numbers, the names, the operators and calls of the functions, nothing else (no
+        attributes, no builtins), so that evaluating the text can do nothing but arithmetic."""
+        called = {id(node.func) for node in ast.walk(tree) if isinstance(node, ast.Call)}
         for node in ast.walk(tree):
             if isinstance(node, self._OPERATORS):
                 continue
             if not isinstance(node, self._NODES) or (
                 isinstance(node, ast.Constant) and not _is_number(node.value)
             ):
-                raise ValueError(
-                    f"{text!r}: {type(node).__name__} is not allowed (numbers, + - * / ** %, calls)"
+                raise InvalidParameterError(
+                    f"{shown}: {type(node).__name__} is not allowed (numbers, + - * / ** %, calls)"
                 )
             if isinstance(node, ast.Call):
                 name = node.func.id if isinstance(node.func, ast.Name) else "?"
                 if name not in self.FUNCTIONS or node.keywords or len(node.args) != 1:
                     known = ", ".join(self.FUNCTIONS)
-                    raise ValueError(f"{text!r}: unknown function {name} (known: {known}; one argument each)")
+                    raise InvalidParameterError(
+                        f"{shown}: unknown function {name} (known: {known}; one argument each)"
+                    )
+            elif isinstance(node, ast.Name) and node.id in self.FUNCTIONS and id(node) not in called:
+                raise InvalidParameterError(f"{shown}: {node.id} is a function; call it: {node.id}(theta)")
             elif isinstance(node, ast.Name) and node.id not in self.NAMES and node.id not in self.FUNCTIONS:
-                raise ValueError(f"{text!r}: unknown name {node.id} (known: {', '.join(self.NAMES)})")
-        self.text = text
-        self._code = compile(ast.fix_missing_locations(_Floats().visit(tree)), "<alpha>", "eval")
+                known = ", ".join(self.NAMES)
+                raise InvalidParameterError(f"{shown}: unknown name {node.id} (known: {known})")
 
     def __call__(self, theta: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         n = len(theta)
@@ -391,6 +499,11 @@ class AlphaExpression:
                 value = eval(self._code, {"__builtins__": {}}, scope)
         except ArithmeticError:
             value = np.nan
+        if np.iscomplexobj(value):  # Python's power of a negative float: (-1.0)**0.5 is 1j
+            raise InvalidParameterError(
+                f"alpha must be real, but {_cut(json.dumps(self.text))} gives complex values (a negative "
+                "number to a fractional power, such as (-1)**0.5, is complex): write one real at every node"
+            )
         return np.broadcast_to(np.asarray(value, dtype=np.float64), theta.shape).copy()
 
     def __repr__(self) -> str:
@@ -402,7 +515,11 @@ class _Floats(ast.NodeTransformer):
 
     def visit_Constant(self, node: ast.Constant) -> ast.Constant:
         if isinstance(node.value, (int, float)):
-            return ast.copy_location(ast.Constant(float(node.value)), node)
+            try:
+                value = float(node.value)
+            except OverflowError:  # an integer literal beyond the floats, as 1e400 is: infinite
+                value = math.inf
+            return ast.copy_location(ast.Constant(value), node)
         return node
 
 
@@ -443,10 +560,13 @@ class RunSpec:
         return "\n".join(lines) + "\n"
 
 
+_TOO_MANY_DIGITS = "an integer of more than 4300 digits (Python reads no longer ones)"
+
+
 def load(path: str | Path, overrides: Sequence[str] = (), *, out: str | None = None) -> RunSpec:
     """Reads and resolves the run file at ``path``: :func:`loads` of its text, curve files
-    relative to its folder."""
-    file = Path(path)
+    relative to its folder; ``~`` in ``path`` is the home folder."""
+    file = Path(os.path.expanduser(path))  # ~user of no such user stays as it is: "no such run file"
     try:
         text = file.read_text(encoding="utf-8")
     except FileNotFoundError:
@@ -472,6 +592,8 @@ def loads(
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise RunFileError(f"{source}: not valid TOML: {err}") from None
+    except ValueError:  # tomllib's only other error: Python reads no integer of more than 4300 digits
+        raise RunFileError(f"{source}: not valid TOML: {_TOO_MANY_DIGITS}") from None
     data = apply_overrides(data, overrides)
     changed = {item.partition("=")[0].strip(): "--set" for item in overrides}
     if out is not None:
@@ -500,16 +622,18 @@ def apply_overrides(data: dict[str, Any], overrides: Sequence[str]) -> dict[str,
             value = tomllib.loads(f"v = {raw.strip()}")["v"]
         except tomllib.TOMLDecodeError:
             value = raw.strip()
+        except ValueError:
+            raise RunFileError(f"--set {key.strip()}: {_TOO_MANY_DIGITS}") from None
         if not sep or not all(parts) or (len(parts) < 2 and not isinstance(value, dict)):
             raise RunFileError(
-                f"--set {item!r}: expected section.key=value (e.g. solver.dt=1e-4) "
+                f"--set {_cut(repr(item))}: expected section.key=value (e.g. solver.dt=1e-4) "
                 'or section={...} to replace a table (e.g. redistribution={kind="none"})'
             )
         table = result
         for part in parts[:-1]:
             table = table.setdefault(part, {})
             if not isinstance(table, dict):
-                raise RunFileError(f"--set {item!r}: {part} is not a table")
+                raise RunFileError(f"--set {_cut(repr(item))}: {part} is not a table")
         table[parts[-1]] = value
     return result
 
@@ -566,23 +690,23 @@ def _resolve_curve(table: _Table, origin: _Origin) -> tuple[dict[str, Any], Curv
     if has_shape:
         shape = table.get("shape", _choice(list(catalog), "shape"))
         params = catalog[shape][0]
-        out = {"shape": shape, "n": table.get("n", _integer(4), 200)}
+        out = {"shape": shape, "n": table.get("n", _NODES, 200)}
         out |= {p: table.get(p, _number(), float(default)) for p, default in params}
-        out["resample"] = table.get("resample", _integer(4), None)
+        out["resample"] = table.get("resample", _NODES, None)
         table.finish(f" with shape {_toml_value(shape)}")
         try:
             curve = by_name(shape, out["n"], **{p: out[p] for p, _ in params})
         except InputError as err:
             raise RunFileError(f"{origin.where('curve')}: [curve]: {err}") from None
     else:
-        raw = table.get("file", _string())
-        path = Path(raw) if Path(raw).is_absolute() else origin.base / raw
+        raw = Path(table.get("file", _path()))
+        path = raw if raw.is_absolute() else origin.base / raw
         default_format = _format_from_suffix(table, path)
         fmt = table.get("format", _choice(list(io.CURVE_FORMATS), "format"), default_format)
         out = {"file": str(path), "format": fmt}
-        checks = {"index": _integer(), "n": _integer(4), "level": _number()}
+        checks = {"index": _integer(), "n": _NODES, "level": _number()}
         out |= {key: table.get(key, checks[key], default) for key, default in io.READ_OPTIONS[fmt].items()}
-        out["resample"] = table.get("resample", _integer(4), None)
+        out["resample"] = table.get("resample", _NODES, None)
         table.finish(f" for a {fmt} file")
         options = {k: v for k, v in out.items() if k not in ("file", "format", "resample") and v is not None}
         try:
@@ -637,7 +761,7 @@ def _resolve_flow(table: _Table) -> tuple[dict[str, Any], Any]:
         if isinstance(default, str):
             out[name] = table.get(name, _string(), default)
         elif isinstance(default, int) and not isinstance(default, bool):
-            out[name] = table.get(name, _integer(), default)
+            out[name] = table.get(name, _COUNT, default)  # the integers of a flow are counts (max_sweeps)
         elif default is ... or isinstance(default, float):
             out[name] = table.get(name, _number(), default)
     table.finish(f" for kind = {_toml_value(kind)}")
@@ -685,15 +809,21 @@ def _resolve_solver(table: _Table, flow_kind: str) -> dict[str, Any]:
         "scheme": table.get("scheme", scheme_check, scheme_default),
         "dt": table.get("dt", _number(0.0, strict=True)),
         "t_end": table.get("t_end", _number(0.0)),
-        "save_every": table.get("save_every", _integer(1), d["save_every"]),
+        "save_every": table.get("save_every", _integer(1, MAX_STEPS), d["save_every"]),
     }
+    if out["t_end"] / out["dt"] > MAX_STEPS:  # as the core counts (an overflow is inf, never an error)
+        table.fail(
+            "dt",
+            f"t_end / dt = {out['t_end'] / out['dt']:.3g} steps, more than a run may take "
+            f"({MAX_STEPS:.0e}): choose a larger dt or a smaller t_end",
+        )
     if flow_kind != "curvature":
         # The iterations below belong to the curvature schemes; another flow has its own options in [flow].
         table.finish(f" with [flow] kind = {_toml_value(flow_kind)}, whose own options are in [flow]")
         return out
     out |= {
         "tol": table.get("tol", _number(0.0, strict=True), d["tol"]),
-        "max_iter": table.get("max_iter", _integer(1), d["max_iter"]),
+        "max_iter": table.get("max_iter", _integer(2, MAX_COUNT), d["max_iter"]),
         "initial_guess": table.get("initial_guess", _string(), d["initial_guess"]),
         "condition": table.get("condition", _string(), d["condition"]),
     }
@@ -703,16 +833,22 @@ def _resolve_solver(table: _Table, flow_kind: str) -> dict[str, Any]:
 
 def _resolve_output(table: _Table, name: str) -> dict[str, Any]:
     out = {
-        "dir": str(Path(table.get("dir", _string(), "curveflow-out")).resolve()),
-        "name": table.get("name", _string(), name),
+        "dir": str(Path(table.get("dir", _path(), "curveflow-out")).resolve()),
+        "name": table.get("name", _file_name(), name),
         "formats": table.get("formats", _choices(list(OUTPUT_FORMATS), "format"), list(_DEFAULT_FORMATS)),
-        "snapshots": table.get("snapshots", _integer(1), _PLOT_DEFAULTS["snapshots"]),
-        "fps": table.get("fps", _integer(1), _PLOT_DEFAULTS["fps"]),
-        "frames": table.get("frames", _integer(1), _PLOT_DEFAULTS["frames"]),
+        "snapshots": table.get("snapshots", _COUNT, _PLOT_DEFAULTS["snapshots"]),
+        "fps": table.get("fps", _COUNT, _PLOT_DEFAULTS["fps"]),
+        "frames": table.get("frames", _COUNT, _PLOT_DEFAULTS["frames"]),
     }
     table.finish()
-    if "/" in out["name"] or "\\" in out["name"]:
-        table.fail("name", "expected a file name without a directory (the directory is [output] dir)")
+    longest = max(_output_files(out), key=lambda p: len(os.fsencode(p.name)))
+    limit = _name_max(Path(out["dir"]))
+    if len(os.fsencode(longest.name)) > limit:
+        table.fail(
+            "name",
+            f"the longest output file name, {_cut(longest.name)}, is {len(os.fsencode(longest.name))} bytes, "
+            f"more than the {limit} that the file system of [output] dir takes: choose a shorter name",
+        )
     formats = set(out["formats"])
     try:
         if formats & {"png", "gif", "mp4"}:
@@ -730,6 +866,29 @@ def _resolve_output(table: _Table, name: str) -> dict[str, Any]:
     return out
 
 
+def _output_files(output: Mapping[str, Any]) -> list[Path]:
+    """Every file that the ``[output]`` table ``output`` asks for."""
+    folder, name = Path(output["dir"]), output["name"]
+    return [folder / f"{name}{suffix}" for fmt in output["formats"] for suffix in OUTPUT_FORMATS[fmt]]
+
+
+_NAME_MAX = 255
+"""The longest file name (in bytes) where the file system does not say: that of every common one."""
+
+
+def _name_max(folder: Path) -> int:
+    """The longest file name (in bytes) that the file system of ``folder`` (or of its nearest
+    existing parent, as the folder is made only when the run starts) takes."""
+    for existing in (folder, *folder.parents):
+        try:
+            if existing.is_dir():
+                limit = os.pathconf(existing, "PC_NAME_MAX") if hasattr(os, "pathconf") else -1
+                return limit if limit > 0 else _NAME_MAX
+        except (OSError, ValueError):
+            return _NAME_MAX
+    return _NAME_MAX
+
+
 @dataclass(frozen=True)
 class RunResult:
     """What :func:`execute` did: the solution (partial after a breakdown), the files, the breakdown."""
@@ -740,6 +899,9 @@ class RunResult:
 
 
 def _prepare_directory(spec: RunSpec) -> Path:
+    """Makes the output folder and checks that each output file can be written there, so that a
+    run never computes for hours only to fail at its first file (an existing file is opened for
+    appending, which leaves it as it is; a new one is made and removed)."""
     folder = Path(spec.output["dir"])
     try:
         folder.mkdir(parents=True, exist_ok=True)
@@ -750,6 +912,19 @@ def _prepare_directory(spec: RunSpec) -> Path:
         raise RunFileError(
             f"[output] dir = {_toml_value(str(folder))}: cannot write there: {reason}"
         ) from None
+    for path in _output_files(spec.output):
+        try:
+            existed = path.exists()
+            with path.open("ab"):
+                pass
+            if not existed:
+                path.unlink()
+        except OSError as err:
+            reason = err.strerror or str(err)
+            raise RunFileError(
+                f"[output] name = {_brief(spec.output['name'])}: cannot write {path}: {reason}; "
+                "choose another [output] name or dir"
+            ) from None
     return folder
 
 

@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 from curveflow import _core
+from curveflow._checks import nodes, real
 from curveflow.curve import Curve
 
 __all__ = ["by_name", "circle", "ellipse", "figure_eight", "nonconvex", "nonuniform_circle", "quatrefoil"]
@@ -27,8 +28,8 @@ def by_name(name: str, n: int, **params: float) -> Curve:
         raise InvalidParameterError(
             f"shape {name!r} has no parameter {sorted(unknown)[0]!r} (its parameters: {allowed})"
         )
-    values = [float(params.get(p, default)) for p, default in spec[name][0]]
-    x, y = _core.shape(name, int(n), values)
+    values = [real(p, params.get(p, default)) for p, default in spec[name][0]]
+    x, y = _core.shape(name, nodes("n", n), values)
     return Curve.from_xy(x, y)
 
 

@@ -1,6 +1,8 @@
 //! Python callables inside the core's loop: the force `f(x, y)` and the per-step
-//! callback. A Python exception raised inside them is kept and re-raised unchanged once
-//! the core returns, so that the user sees their own traceback.
+//! callback. An exception the force raises becomes the `__cause__` of the `ForceError`
+//! the run ends with, so that the user sees their own traceback and keeps the states
+//! computed before it; one the callback raises is the user's way of stopping, and is
+//! re-raised unchanged once the core returns.
 
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -17,9 +19,13 @@ use crate::errors::to_py;
 pub struct PyForceSlot(Rc<RefCell<Option<PyErr>>>);
 
 impl PyForceSlot {
-    /// The callable's own exception if it raised one, else the mapped core error.
+    /// The mapped core error, caused by the callable's own exception if it raised one.
     pub fn take_or(&self, py: Python<'_>, e: Error) -> PyErr {
-        self.0.borrow_mut().take().unwrap_or_else(|| to_py(py, e))
+        let mapped = to_py(py, e);
+        if let Some(raised) = self.0.borrow_mut().take() {
+            mapped.set_cause(py, Some(raised));
+        }
+        mapped
     }
 }
 

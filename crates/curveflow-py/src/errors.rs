@@ -14,7 +14,10 @@ fn class_of(e: &Error) -> &'static str {
         Error::TooFewNodes { .. }
         | Error::LengthMismatch { .. }
         | Error::NonFiniteNode { .. }
-        | Error::DuplicateNode { .. } => "InvalidCurveError",
+        | Error::DuplicateNode { .. }
+        | Error::TooManyNodes { .. }
+        | Error::CoordinateTooLarge { .. }
+        | Error::NodesTooClose { .. } => "InvalidCurveError",
         Error::InvalidParameter { .. } | Error::WrongNodeCount { .. } | Error::Unsupported(_) => {
             "InvalidParameterError"
         }

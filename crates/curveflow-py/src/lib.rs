@@ -292,6 +292,8 @@ fn scheme_names() -> Vec<&'static str> {
 /// The extension module.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("MAX_NODES", curveflow::Curve::MAX_NODES)?;
+    m.add("MAX_STEPS", curveflow::RunOptions::MAX_STEPS)?;
     m.add_function(wrap_pyfunction!(validate_curve, m)?)?;
     m.add_function(wrap_pyfunction!(shape, m)?)?;
     m.add_function(wrap_pyfunction!(shape_catalog, m)?)?;

@@ -18,8 +18,22 @@ impl Curve {
     /// to each side, and a pentadiagonal cyclic system needs at least four unknowns.
     pub const MIN_NODES: usize = 4;
 
-    /// Builds a curve, rejecting what no scheme could evolve: too few nodes, non-finite
-    /// coordinates, and consecutive nodes that coincide (including last and first).
+    /// Most nodes a curve may have. Far more than any plane curve needs, and a bound that
+    /// turns a mistyped size into an error instead of an allocation that aborts the process
+    /// (a surface-diffusion run holds about 40 arrays of n values: 32 GB here).
+    pub const MAX_NODES: usize = 100_000_000;
+
+    /// Largest coordinate magnitude: the schemes square lengths and multiply coordinates
+    /// (the area), which must not overflow.
+    pub const MAX_COORDINATE: f64 = 1e150;
+
+    /// Smallest distance between consecutive nodes (larger of |Δx| and |Δy|): squared
+    /// segment lengths must not underflow to zero.
+    pub const MIN_SEPARATION: f64 = 1e-150;
+
+    /// Builds a curve, rejecting what no scheme could evolve: too few or too many nodes,
+    /// non-finite coordinates, consecutive nodes that coincide (including last and first),
+    /// and a scale whose squared lengths would overflow or underflow.
     pub fn new(x: Vec<f64>, y: Vec<f64>) -> Result<Self> {
         if x.len() != y.len() {
             return Err(Error::LengthMismatch {
@@ -34,8 +48,16 @@ impl Curve {
                 min: Self::MIN_NODES,
             });
         }
+        Self::check_size(n)?;
         if let Some(node) = (0..n).find(|&i| !x[i].is_finite() || !y[i].is_finite()) {
             return Err(Error::NonFiniteNode {
+                node,
+                x: x[node],
+                y: y[node],
+            });
+        }
+        if let Some(node) = (0..n).find(|&i| x[i].abs().max(y[i].abs()) > Self::MAX_COORDINATE) {
+            return Err(Error::CoordinateTooLarge {
                 node,
                 x: x[node],
                 y: y[node],
@@ -52,7 +74,30 @@ impl Curve {
                 y: y[node],
             });
         }
+        if let Some(node) = (0..n).find(|&i| {
+            let j = (i + 1) % n;
+            (x[j] - x[i]).abs().max((y[j] - y[i]).abs()) < Self::MIN_SEPARATION
+        }) {
+            let next = (node + 1) % n;
+            return Err(Error::NodesTooClose {
+                node,
+                next,
+                distance: (x[next] - x[node]).hypot(y[next] - y[node]),
+            });
+        }
         Ok(Self { x, y })
+    }
+
+    /// Rejects a node count above [`Curve::MAX_NODES`] before anything of that size is
+    /// allocated (the shapes call it first).
+    pub fn check_size(n: usize) -> Result<()> {
+        if n > Self::MAX_NODES {
+            return Err(Error::TooManyNodes {
+                n,
+                max: Self::MAX_NODES,
+            });
+        }
+        Ok(())
     }
 
     /// x coordinates of the nodes.
@@ -129,6 +174,16 @@ mod tests {
                 next: 0,
                 ..
             })
+        ));
+        let square = |s: f64| Curve::new(vec![0.0, s, s, 0.0], vec![0.0, 0.0, s, s]);
+        assert!(square(1e150).is_ok() && square(1e-150).is_ok());
+        assert!(matches!(
+            square(2e150),
+            Err(Error::CoordinateTooLarge { node: 1, .. })
+        ));
+        assert!(matches!(
+            square(0.5e-150),
+            Err(Error::NodesTooClose { node: 0, next: 1, distance }) if distance == 0.5e-150
         ));
     }
 

@@ -38,6 +38,46 @@ pub enum Error {
         /// Nodes needed.
         min: usize,
     },
+    /// The curve has more nodes than any run should allocate.
+    #[error(
+        "a curve of {n} nodes is more than the {max} curveflow takes: give fewer nodes \
+         (Curve.resample(n) resamples a curve)"
+    )]
+    TooManyNodes {
+        /// Nodes given.
+        n: usize,
+        /// Most nodes allowed.
+        max: usize,
+    },
+    /// A coordinate so large that squared lengths or the area would overflow.
+    #[error(
+        "node {node} at ({}, {}) is too far out: coordinates beyond ±1e150 overflow when \
+         squared; rescale the curve",
+        Shown(*.x),
+        Shown(*.y)
+    )]
+    CoordinateTooLarge {
+        /// Index of the node.
+        node: usize,
+        /// Its x.
+        x: f64,
+        /// Its y.
+        y: f64,
+    },
+    /// Consecutive nodes so close that the squared segment length underflows.
+    #[error(
+        "nodes {node} and {next} are only {} apart: below 1e-150 squared lengths underflow; \
+         rescale the curve or drop one of the nodes",
+        Shown(*.distance)
+    )]
+    NodesTooClose {
+        /// Index of the first node.
+        node: usize,
+        /// Index of the second one.
+        next: usize,
+        /// Their distance.
+        distance: f64,
+    },
     /// The x and y coordinate arrays differ in length.
     #[error("x has {nx} values but y has {ny}: give one (x, y) pair per node")]
     LengthMismatch {

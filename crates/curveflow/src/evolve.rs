@@ -170,6 +170,11 @@ pub struct RunOptions {
 }
 
 impl RunOptions {
+    /// Most steps a run may take. A run keeps a few bytes of statistics per step, and at a
+    /// microsecond a step 10⁹ steps are a quarter of an hour; a `dt` many orders too small
+    /// (10⁻³⁰⁰ for `t_end = 1`) is a mistake to report, not a run that never ends.
+    pub const MAX_STEPS: usize = 1_000_000_000;
+
     /// Fixed steps of `dt` to `t_end`, saving every step, counting condition violations.
     pub fn new(dt: f64, t_end: f64) -> Self {
         Self {
@@ -201,6 +206,13 @@ impl RunOptions {
                 name: "save_every",
                 value: 0.0,
                 allowed: "save_every must be at least 1",
+            });
+        }
+        if self.t_end / self.dt > Self::MAX_STEPS as f64 {
+            return Err(Error::InvalidParameter {
+                name: "t_end / dt",
+                value: self.t_end / self.dt,
+                allowed: "a run takes at most 1e9 steps: raise dt or lower t_end",
             });
         }
         Ok(())

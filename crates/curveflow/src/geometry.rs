@@ -418,6 +418,25 @@ fn atan_over_t(s: f64) -> f64 {
     (p01 + p23 * s2) + (p45 + p67 * s2) * s4 + (p89 + p1011 * s2) * s8
 }
 
+/// Rotation index: how many times the tangent turns round along the curve, the sum of
+/// the turning angles over 2π (3 for the quatrefoil, 0 for a figure-eight, −1 for a
+/// clockwise simple curve). Consecutive nodes must be distinct (as [`Curve`] ensures).
+///
+/// [`Curve`]: crate::Curve
+pub fn rotation_index(x: &[f64], y: &[f64]) -> i64 {
+    let n = x.len();
+    let segment = |i: usize| {
+        let p = (i + n - 1) % n;
+        let (dx, dy) = (x[i] - x[p], y[i] - y[p]);
+        (dx, dy, dx.hypot(dy))
+    };
+    let turns = numeric::sum(n, |i| {
+        let ((ax, ay, la), (bx, by, lb)) = (segment((i + n - 1) % n), segment(i));
+        turning_angle(ax, ay, bx, by, la * lb)
+    });
+    (turns / (2.0 * PI)).round() as i64
+}
+
 /// Ratio of the shortest to the longest segment: 1 for uniform spacing.
 pub fn spacing_ratio(h: &[f64]) -> f64 {
     let (lo, hi) = numeric::min_max(h);

@@ -8,43 +8,64 @@ use std::f64::consts::PI;
 
 use crate::curve::Curve;
 
-fn sample(n: usize, point: impl Fn(f64) -> (f64, f64)) -> Curve {
+fn try_sample(n: usize, point: impl Fn(f64) -> (f64, f64)) -> crate::Result<Curve> {
+    Curve::check_size(n)?;
     let (x, y) = (0..n)
         .map(|j| point(2.0 * PI * j as f64 / n as f64))
         .unzip();
-    Curve::new(x, y).expect("built-in shapes are valid for n >= 4")
+    Curve::new(x, y)
+}
+
+/// The shape functions below panic where [`by_name`] returns an error: for n < 4, and
+/// for sizes that put the curve outside what [`Curve::new`] accepts.
+fn sample(n: usize, point: impl Fn(f64) -> (f64, f64)) -> Curve {
+    try_sample(n, point).expect("a built-in shape of at least 4 nodes and a moderate size")
+}
+
+fn circle_at(radius: f64) -> impl Fn(f64) -> (f64, f64) {
+    move |z| (radius * z.cos(), radius * z.sin())
 }
 
 /// Uniformly discretised circle (4.1) of the given radius.
 pub fn circle(n: usize, radius: f64) -> Curve {
-    sample(n, |z| (radius * z.cos(), radius * z.sin()))
+    sample(n, circle_at(radius))
 }
 
 /// Circle with nodes at angles `z + amplitude · sin 2z` (4.2). The paper prints 0.125; its
 /// radius, angle and coordinate tables use 0.2 (NOTES item 9).
 pub fn nonuniform_circle(n: usize, radius: f64, amplitude: f64) -> Curve {
-    sample(n, |z| {
+    sample(n, nonuniform_circle_at(radius, amplitude))
+}
+
+fn nonuniform_circle_at(radius: f64, amplitude: f64) -> impl Fn(f64) -> (f64, f64) {
+    move |z| {
         let phi = z + amplitude * (2.0 * z).sin();
         (radius * phi.cos(), radius * phi.sin())
-    })
+    }
 }
 
 /// Ellipse `(a cos z, b sin z)` (4.14).
 pub fn ellipse(n: usize, a: f64, b: f64) -> Curve {
-    sample(n, |z| (a * z.cos(), b * z.sin()))
+    sample(n, ellipse_at(a, b))
+}
+
+fn ellipse_at(a: f64, b: f64) -> impl Fn(f64) -> (f64, f64) {
+    move |z| (a * z.cos(), b * z.sin())
 }
 
 /// The nonconvex curve (4.15) of Balažovjech & Mikula:
 /// `x = cos z, y = 0.5 sin z + sin x + sin z (0.2 + sin z sin² 3z)`.
 pub fn nonconvex(n: usize) -> Curve {
-    sample(n, |z| {
-        let x = z.cos();
-        let s3 = (3.0 * z).sin();
-        (
-            x,
-            0.5 * z.sin() + x.sin() + z.sin() * (0.2 + z.sin() * s3 * s3),
-        )
-    })
+    sample(n, nonconvex_at)
+}
+
+fn nonconvex_at(z: f64) -> (f64, f64) {
+    let x = z.cos();
+    let s3 = (3.0 * z).sin();
+    (
+        x,
+        0.5 * z.sin() + x.sin() + z.sin() * (0.2 + z.sin() * s3 * s3),
+    )
 }
 
 /// A built-in shape as the Python API and run files name it.
@@ -132,14 +153,14 @@ pub fn by_name(name: &str, n: usize, params: &[f64]) -> crate::Result<Curve> {
             });
         }
     }
-    Ok(match name {
-        "circle" => circle(n, p(0)),
-        "nonuniform_circle" => nonuniform_circle(n, p(0), p(1)),
-        "ellipse" => ellipse(n, p(0), p(1)),
-        "quatrefoil" => quatrefoil(n),
-        "figure_eight" => figure_eight(n, p(0)),
-        _ => nonconvex(n),
-    })
+    match name {
+        "circle" => try_sample(n, circle_at(p(0))),
+        "nonuniform_circle" => try_sample(n, nonuniform_circle_at(p(0), p(1))),
+        "ellipse" => try_sample(n, ellipse_at(p(0), p(1))),
+        "quatrefoil" => try_sample(n, quatrefoil_at),
+        "figure_eight" => try_sample(n, figure_eight_at(p(0))),
+        _ => try_sample(n, nonconvex_at),
+    }
 }
 
 /// The quatrefoil of Mikula & Ševčovič's Figure 5.3, `x + iy = (e^{3iz} + e^{−iz}) / 2`:
@@ -148,12 +169,14 @@ pub fn by_name(name: &str, n: usize, params: &[f64]) -> crate::Result<Curve> {
 /// covered three times. All four leaves meet at the origin (a node lands there when 8
 /// divides n), but consecutive nodes never coincide.
 pub fn quatrefoil(n: usize) -> Curve {
-    sample(n, |z| {
-        (
-            0.5 * ((3.0 * z).cos() + z.cos()),
-            0.5 * ((3.0 * z).sin() - z.sin()),
-        )
-    })
+    sample(n, quatrefoil_at)
+}
+
+fn quatrefoil_at(z: f64) -> (f64, f64) {
+    (
+        0.5 * ((3.0 * z).cos() + z.cos()),
+        0.5 * ((3.0 * z).sin() - z.sin()),
+    )
 }
 
 /// The Lissajous figure-eight of Mikula & Ševčovič's Figure 5.4, `scale · (cos z, sin 2z)`:
@@ -161,7 +184,11 @@ pub fn quatrefoil(n: usize) -> Curve {
 /// surface diffusion shrinks it to a point; with `scale = 1.35` that happens near
 /// t ≈ 0.70, matching the paper's time axis (NOTES item 11).
 pub fn figure_eight(n: usize, scale: f64) -> Curve {
-    sample(n, |z| (scale * z.cos(), scale * (2.0 * z).sin()))
+    sample(n, figure_eight_at(scale))
+}
+
+fn figure_eight_at(scale: f64) -> impl Fn(f64) -> (f64, f64) {
+    move |z| (scale * z.cos(), scale * (2.0 * z).sin())
 }
 
 #[cfg(test)]
@@ -185,6 +212,30 @@ mod tests {
             );
         }
         assert!(by_name("nonuniform_circle", 16, &[1.0, -0.2]).is_ok());
+    }
+
+    #[test]
+    fn sizes_out_of_range_are_errors_before_anything_is_allocated() {
+        // 10¹² nodes would need 16 TB; the check comes first, so this returns at once.
+        assert!(matches!(
+            by_name("circle", 1_000_000_000_000, &[]),
+            Err(crate::Error::TooManyNodes {
+                max: Curve::MAX_NODES,
+                ..
+            })
+        ));
+        assert!(matches!(
+            by_name("circle", 8, &[1e200]),
+            Err(crate::Error::CoordinateTooLarge { node: 0, .. })
+        ));
+        assert!(matches!(
+            by_name("ellipse", 8, &[1e-300, 1e-300]),
+            Err(crate::Error::NodesTooClose {
+                node: 0,
+                next: 1,
+                ..
+            })
+        ));
     }
 
     #[test]

@@ -634,15 +634,14 @@ fn rejects_invalid_options() {
             ..
         })
     ));
-    // Segment lengths that overflow have no turning angle either.
+    // Nor does a curve whose segment lengths would overflow: no turning angle there.
     let huge = Curve::new(
         vec![1e308, -1e308, -1e308, 1e308],
         vec![-1e308, -1e308, 1e308, 1e308],
-    )
-    .unwrap();
+    );
     assert!(matches!(
-        SurfaceDiffusionStepper::new(&huge, SurfaceDiffusionOptions::default()),
-        Err(Error::InvalidParameter { .. })
+        huge,
+        Err(Error::CoordinateTooLarge { node: 0, .. })
     ));
 }
 

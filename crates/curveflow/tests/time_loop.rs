@@ -278,6 +278,9 @@ fn bad_run_options_are_rejected_before_any_step() {
         (-1.0, 1.0, "dt"),
         (f64::NAN, 1.0, "dt"),
         (0.1, -1.0, "t_end"),
+        // 10³⁰⁰ steps: refused, where the run would otherwise never end.
+        (1e-300, 1.0, "t_end / dt"),
+        (1e-9, 1.0 + 1e-9, "t_end / dt"),
     ] {
         let mut s = stepper(
             &shapes::circle(16, 1.0),
@@ -291,4 +294,27 @@ fn bad_run_options_are_rejected_before_any_step() {
             other => panic!("{dt} {t_end}: {other:?}"),
         }
     }
+}
+
+#[test]
+fn a_figure_eight_evolves_until_its_length_collapses() {
+    // Rotation index 0: the signed area starts at zero and the area law
+    // dA/dt = −2πIε + ∫f ds keeps it there, so the area cannot signal a collapse; the run
+    // used to end as "collapsed" before its first step. Now the lobes shrink until the
+    // length falls to round-off (measured: t = 0.492, where both lobes vanish together).
+    let eight = shapes::figure_eight(128, 1.35);
+    let mut s = stepper(
+        &eight,
+        1.0,
+        0.0,
+        TangentialVelocity::Redistribution(Redistribution::with_relaxation(1.0)),
+        Scheme::SemiImplicit,
+    );
+    let sol = evolve(&mut s, &RunOptions::new(1e-4, 2.0), &mut NoObserver).unwrap();
+    assert_eq!(sol.stop, Some(StopReason::Collapsed));
+    assert!(sol.stats.steps > 4000, "{} steps", sol.stats.steps);
+    let l0 = sol.length[0];
+    assert!(sol.length.windows(2).all(|w| w[1] < w[0]));
+    assert!(*sol.length.last().unwrap() < 1e-6 * l0);
+    assert!(sol.polygon_area.iter().all(|a| a.abs() <= 1e-12 * l0 * l0));
 }

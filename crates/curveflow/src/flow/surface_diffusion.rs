@@ -282,16 +282,10 @@ impl SurfaceDiffusionStepper {
             let p = (i + n - 1) % n;
             dx[i] = x[i] - x[p];
             dy[i] = y[i] - y[p];
-            // Never zero: `Curve::new` rejects coincident consecutive nodes
-            // (`Error::DuplicateNode`), so every turning angle is defined.
+            // Positive and finite: `Curve::new` keeps consecutive nodes at least
+            // `MIN_SEPARATION` apart and coordinates within `MAX_COORDINATE`, so every
+            // turning angle is defined.
             r[i] = dx[i].hypot(dy[i]);
-            if !r[i].is_finite() {
-                return Err(Error::InvalidParameter {
-                    name: "segment length",
-                    value: r[i],
-                    allowed: "segment lengths must be finite (coordinates too large)",
-                });
-            }
         }
         let turn: Vec<f64> = (0..n)
             .map(|i| {
@@ -299,7 +293,7 @@ impl SurfaceDiffusionStepper {
                 geometry::turning_angle(dx[p], dy[p], dx[i], dy[i], r[p] * r[i])
             })
             .collect();
-        let rotation_index = (turn.iter().sum::<f64>() / (2.0 * PI)).round() as i64;
+        let rotation_index = geometry::rotation_index(&x, &y);
         let mut nu = z();
         nu[0] = dy[0].atan2(dx[0]);
         for i in 1..n {

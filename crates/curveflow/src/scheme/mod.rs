@@ -693,8 +693,9 @@ pub struct CurvatureStepper {
     same_dt_steps: usize,
     /// Segment lengths of the last linear system (the weights of the papers' norms).
     system_h: Vec<f64>,
-    /// The initial length, for the collapse test.
+    /// The initial length and rotation index, for the collapse test.
     initial_length: f64,
+    rotation_index: i64,
 }
 
 impl CurvatureStepper {
@@ -737,11 +738,14 @@ impl CurvatureStepper {
             same_dt_steps: 0,
             system_h: z(),
             initial_length: geometry::length(curve.x(), curve.y()),
+            rotation_index: geometry::rotation_index(curve.x(), curve.y()),
         };
-        stepper.ensure_old_frame().map_err(|cause| match cause {
-            Cause::Force(msg) => Error::Force(msg),
-            other => Error::Force(other.to_string()),
-        })?;
+        // A force that cannot be evaluated on the initial curve is bad input. Any other
+        // failure is numerical: the first step meets it again and reports a breakdown
+        // with the initial state kept.
+        if let Err(Cause::Force(msg)) = stepper.ensure_old_frame() {
+            return Err(Error::Force(msg));
+        }
         Ok(stepper)
     }
 
@@ -840,9 +844,10 @@ impl Stepper for CurvatureStepper {
         lo / hi
     }
 
-    /// Vanishes within `dt` when the area is at most what the flow removes in `dt`:
-    /// `dA/dt = −2πε + ∫ f ds` for a simple curve, or when the length has fallen to a
-    /// round-off fraction of the initial one.
+    /// Vanishes within `dt` when the signed area is at most what the flow removes in `dt`,
+    /// `dA/dt = −2πIε + ∫ f ds` for rotation index I (`∫ k ds = 2πI`), or when the length
+    /// has fallen to a round-off fraction of the initial one. A figure-eight (I = 0) starts
+    /// with zero area and loses none, so only its length can tell.
     fn is_collapsing(&self, dt: f64) -> bool {
         let area = geometry::polygon_area(&self.x, &self.y);
         let length = geometry::length(&self.x, &self.y);
@@ -851,7 +856,8 @@ impl Stepper for CurvatureStepper {
         } else {
             self.flow.force.constant().unwrap_or(0.0)
         };
-        let loss_rate = 2.0 * std::f64::consts::PI * self.flow.eps - mean_force * length;
+        let loss_rate = 2.0 * std::f64::consts::PI * self.rotation_index as f64 * self.flow.eps
+            - mean_force * length;
         (loss_rate > 0.0 && area <= loss_rate * dt) || length <= 1e-10 * self.initial_length
     }
 

@@ -1,0 +1,89 @@
+"""Numbers and counts checked where they enter the API, so that a wrong type or size gets an
+``InvalidParameterError`` naming the argument instead of a TypeError or OverflowError from the
+conversion to the core (or an allocation that aborts the process)."""
+
+from __future__ import annotations
+
+import math
+import numbers
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from curveflow import _core
+from curveflow.errors import CurveflowError, InvalidParameterError
+
+MAX_NODES: int = _core.MAX_NODES
+"""Most nodes a curve may have (``Curve::MAX_NODES`` of the core)."""
+
+
+def real(name: str, value: Any) -> float:
+    """``value`` as a float; booleans, strings and complex numbers are refused (``float`` would
+    take ``True`` as 1, parse ``"1e3"``, and drop an imaginary part with only a warning)."""
+    reason = "it must be a real number"
+    if not isinstance(value, (bool, np.bool_, str, bytes, complex, np.complexfloating)):
+        try:
+            return float(value)
+        except OverflowError:
+            reason = "it is too large for a float"
+        except (TypeError, ValueError):
+            pass
+    raise InvalidParameterError(f"{name} = {value!r} is not allowed: {reason}")
+
+
+def positive(name: str, value: Any, *, allow_zero: bool = False) -> float:
+    """A finite float, > 0 (or >= 0); one message for a wrong type and a wrong value."""
+    try:
+        v = real(name, value)
+    except InvalidParameterError:
+        v = math.nan
+    if not (math.isfinite(v) and (v >= 0.0 if allow_zero else v > 0.0)):
+        bound = ">= 0" if allow_zero else "> 0"
+        raise InvalidParameterError(f"{name} = {value!r} is not allowed: it must be a finite number {bound}")
+    return v
+
+
+MAX_COUNT = 2**63 - 1
+"""Largest count the core's 64-bit counters take (steps to save, iterations)."""
+
+
+def _integral(value: Any) -> int | None:
+    """``value`` as an int if it is one (not a bool) or an integral float, else ``None``."""
+    if isinstance(value, (bool, np.bool_)):
+        return None
+    if isinstance(value, (numbers.Integral, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)) and math.isfinite(value) and float(value).is_integer():
+        return int(value)
+    return None
+
+
+def count(name: str, value: Any, *, minimum: int = 1, maximum: int = MAX_COUNT) -> int:
+    """An integer in ``[minimum, maximum]``. Integral floats such as ``1e3`` are taken; ``True``
+    is refused although it is an ``int``: a flag passed for a count is a mistake, not the count 1."""
+    n = _integral(value)
+    if n is None or not minimum <= n <= maximum:
+        unbounded = maximum == MAX_COUNT and (n is None or n < minimum)
+        allowed = f">= {minimum}" if unbounded else f"from {minimum} to {maximum}"
+        raise InvalidParameterError(f"{name} = {value!r} is not allowed: it must be an integer {allowed}")
+    return n
+
+
+def nodes(name: str, value: Any) -> int:
+    """A node count: 4 to :data:`MAX_NODES`."""
+    return count(name, value, minimum=4, maximum=MAX_NODES)
+
+
+def real_array(
+    name: str, value: Any, error: type[CurveflowError] = InvalidParameterError
+) -> npt.NDArray[np.float64]:
+    """``value`` as a contiguous float64 array; text, objects, ragged lists and complex values
+    are refused with ``error`` (NumPy would raise a bare ValueError, or drop an imaginary part)."""
+    try:
+        array = np.asarray(value)
+    except (TypeError, ValueError) as e:
+        raise error(f"{name} must be an array of real numbers: {e}") from None
+    if array.dtype.kind not in "iuf":
+        raise error(f"{name} must be an array of real numbers, got an array of dtype {array.dtype}")
+    return np.ascontiguousarray(array, dtype=np.float64)

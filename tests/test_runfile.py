@@ -1,0 +1,151 @@
+"""The run-file layer in process: the bounds of its integers and steps, and alpha expressions that
+would break Python's parser or give complex values; each is a RunFileError naming the key."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from curveflow import InvalidParameterError, runfile
+from curveflow.runfile import MAX_COUNT, MAX_NODES, MAX_STEPS, AlphaExpression, RunFileError
+
+BASE: dict[str, Any] = {"curve": {"shape": "circle", "n": 16}, "solver": {"dt": 1e-3, "t_end": 0.01}}
+
+
+def resolve(**tables: dict[str, Any]) -> runfile.RunSpec:
+    """The base run with ``tables`` merged in, resolved."""
+    data = {section: dict(BASE.get(section, {})) for section in runfile.SECTIONS}
+    for section, keys in tables.items():
+        data[section] |= keys
+    return runfile.resolve(data)
+
+
+@pytest.mark.parametrize(
+    ("tables", "value"),
+    [
+        ({"solver": {"save_every": MAX_STEPS}}, ("solver", "save_every", MAX_STEPS)),
+        ({"solver": {"max_iter": MAX_COUNT}}, ("solver", "max_iter", MAX_COUNT)),
+        ({"flow": {"kind": "surface-diffusion", "max_sweeps": MAX_COUNT}}, ("flow", "max_sweeps", MAX_COUNT)),
+        ({"output": {"fps": MAX_COUNT}}, ("output", "fps", MAX_COUNT)),
+        ({"solver": {"dt": 0.5, "t_end": 5e8}}, ("solver", "t_end", 5e8)),  # exactly MAX_STEPS steps
+    ],
+    ids=["save_every", "max_iter", "max_sweeps", "fps", "steps"],
+)
+def test_the_bounds_themselves_are_allowed(tables: dict[str, Any], value: tuple[str, str, Any]) -> None:
+    section, key, expected = value
+    assert resolve(**tables).sections[section][key] == expected
+
+
+@pytest.mark.parametrize(
+    ("tables", "message"),
+    [
+        (
+            {"curve": {"n": MAX_NODES + 1}},
+            "[curve] n = 100000001: expected an integer >= 4 and <= 100_000_000 "
+            "(the most nodes a curve may have)",
+        ),
+        (
+            {"curve": {"resample": MAX_NODES + 1}},
+            "[curve] resample = 100000001: expected an integer >= 4 and <= 100_000_000",
+        ),
+        (
+            {"solver": {"save_every": MAX_STEPS + 1}},
+            "[solver] save_every = 1000000001: expected an integer >= 1 and <= 1_000_000_000",
+        ),
+        (
+            {"solver": {"max_iter": MAX_COUNT + 1}},
+            "[solver] max_iter = 1000000001: expected an integer >= 2 and <= 1_000_000_000",
+        ),
+        (
+            {"flow": {"kind": "surface-diffusion", "max_sweeps": 0}},
+            "[flow] max_sweeps = 0: expected an integer >= 1 and <= 1_000_000_000",
+        ),
+        (
+            {"output": {"snapshots": MAX_COUNT + 1}},
+            "[output] snapshots = 1000000001: expected an integer >= 1 and <= 1_000_000_000",
+        ),
+        (
+            {"solver": {"dt": 0.5, "t_end": 5e8 + 1}},
+            "[solver] dt = 0.5: t_end / dt = 1e+09 steps, more than a run may take (1e+09)",
+        ),
+        (
+            {"solver": {"dt": 1e-308, "t_end": 1e308}},
+            "[solver] dt = 1e-308: t_end / dt = inf steps, more than a run may take (1e+09)",
+        ),
+        ({"curve": {"n": 10**5000}}, "n = <an integer of more than 4300 digits>: expected an integer"),
+        ({"curve": {"n": 32.0}}, "[curve] n = 32.0: expected an integer >= 4"),
+        ({"curve": {"n": [32]}}, "[curve] n = [32]: expected an integer >= 4"),
+        ({"flow": {"eps": False}}, "[flow] eps = false: expected a number"),
+        ({"flow": {"force": -(10**400)}}, "expected a finite number"),
+        ({"output": {"name": "a" * 300}}, "choose a shorter name"),
+        ({"output": {"dir": 3}}, "[output] dir = 3: expected a non-empty string"),
+        ({"output": {"name": "sub/run"}}, "expected a file name without a directory"),
+        ({"output": {"name": ".."}}, '[output] name = "..": expected a file name with more than dots in it'),
+    ],
+    ids=lambda v: v if isinstance(v, str) and len(v) < 40 else None,
+)
+def test_out_of_range_and_wrong_types_name_the_key(tables: dict[str, Any], message: str) -> None:
+    with pytest.raises(RunFileError) as raised:
+        resolve(**tables)
+    assert message in str(raised.value)
+
+
+def test_a_run_file_with_an_integer_of_more_than_4300_digits() -> None:
+    with pytest.raises(RunFileError, match=r"^<run>: not valid TOML: an integer of more than 4300 digits"):
+        runfile.loads("[curve]\nshape = 'circle'\nn = " + "9" * 5000 + "\n")
+
+
+def test_tilde_in_paths_is_the_home_folder(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("HOME", str(tmp_path))
+    assert resolve(output={"dir": "~/runs"}).output["dir"] == str(tmp_path / "runs")
+    (tmp_path / "c.csv").write_text("x,y\n0,0\n1,0\n1,1\n0,1\n")
+    spec = runfile.resolve({"curve": {"file": "~/c.csv"}, "solver": BASE["solver"]})
+    assert spec.sections["curve"]["file"] == str(tmp_path / "c.csv")
+    assert spec.curve.n == 4
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("(-1)**0.5", 'alpha must be real, but "(-1)**0.5" gives complex values'),
+        ("sin((-8)**(1/3))", 'alpha must be real, but "sin((-8)**(1/3))" gives complex values'),
+    ],
+)
+def test_complex_alpha_is_refused(text: str, message: str) -> None:
+    with pytest.raises(InvalidParameterError, match="^" + re.escape(message)):
+        AlphaExpression(text)(np.zeros(4))
+    with pytest.raises(RunFileError) as raised:
+        resolve(redistribution={"alpha": text})
+    assert f"[redistribution] alpha = {runfile._toml_value(text)}: {message}" in str(raised.value)
+
+
+def test_alpha_that_is_real_after_a_complex_step_is_kept() -> None:
+    assert AlphaExpression("abs((-1)**0.5)")(np.zeros(3)).tolist() == pytest.approx([1.0, 1.0, 1.0])
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("-" * 100_000 + "1", "too long or too deeply nested for an expression"),
+        ("+".join(["theta"] * 100_000), "too long or too deeply nested for an expression"),
+        ("sin + 1", "sin is a function; call it: sin(theta)"),
+        ("exp", "exp is a function; call it: exp(theta)"),
+    ],
+    ids=["nested", "long", "function-in-a-sum", "function-alone"],
+)
+def test_alpha_texts_that_are_no_expression(text: str, message: str) -> None:
+    with pytest.raises(InvalidParameterError, match=re.escape(message)):
+        AlphaExpression(text)
+    with pytest.raises(RunFileError, match=re.escape(message)):
+        resolve(redistribution={"alpha": text})
+
+
+def test_alpha_with_an_integer_beyond_the_floats_is_infinite_and_refused() -> None:
+    assert AlphaExpression("1" + "0" * 400)(np.zeros(2)).tolist() == [np.inf, np.inf]
+    assert AlphaExpression("1/1" + "0" * 400)(np.zeros(1)).tolist() == [0.0]
+    with pytest.raises(RunFileError, match="the tangential velocity must be finite at every node"):
+        resolve(redistribution={"alpha": "1" + "0" * 400})
