@@ -5,8 +5,10 @@ from __future__ import annotations
 import json
 import os
 import re
+import signal
 import subprocess
 import sys
+import time
 import tomllib
 from pathlib import Path
 
@@ -590,3 +592,32 @@ def test_output_file_that_cannot_be_written_fails_before_the_run(tmp_path: Path)
     assert "stopped:" not in result.stdout and "Traceback" not in result.stderr
     assert sorted(p.name for p in out.iterdir()) == ["run.csv", "run.geojson"]
     assert (out / "run.geojson").read_text() == "kept"
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="needs POSIX signals")
+def test_ctrl_c_stops_a_run_within_a_step_and_writes_the_states_up_to_then(tmp_path: Path) -> None:
+    # 10⁸ steps: minutes of work, so only the interrupt can end the run within the timeout. The
+    # core's loop used to notice Ctrl-C only once the whole run was done.
+    path = run_file(tmp_path)
+    settings = ["solver.dt=1e-10", "solver.t_end=1e-2", "solver.save_every=10000"]
+    args = ["run", path, "-q", *(a for s in settings for a in ("--set", s)), "--out", tmp_path / "out"]
+    with subprocess.Popen(
+        [sys.executable, "-u", "-m", "curveflow.cli", *map(str, args)],
+        cwd=tmp_path,
+        env=ENV,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        # A shell starting background jobs may leave SIGINT ignored, and Python keeps it so.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    ) as process:
+        assert process.stdout is not None
+        assert process.stdout.readline().startswith("curveflow: ellipse")  # printed as the run starts
+        time.sleep(0.5)
+        process.send_signal(signal.SIGINT)
+        out, err = process.communicate(timeout=60)
+    assert process.returncode == 130
+    assert re.search(r"curveflow: interrupted at t = \S+; the states computed up to then are written", err)
+    sol = read_solution(tmp_path / "out" / "run.npz")
+    assert len(sol) >= 1 and sol.stop_reason is None and 0 < sol.times[-1] < 1e-2
+    assert str(tmp_path / "out" / "run.csv") in out

@@ -163,6 +163,32 @@ def test_a_force_of_the_wrong_shape_or_with_nan_is_a_force_error() -> None:
         run(flow=cf.CurvatureFlow(force=lambda x, y: np.where(y == 0.0, np.nan, 1.0)))
 
 
+@pytest.mark.parametrize(
+    ("values", "message"),
+    [
+        # float64 conversion would drop the imaginary part, parse text, and read through a mask.
+        (lambda x: x * 1j, "returned values of dtype complex128; it must return real numbers"),
+        (lambda x: ["1"] * len(x), "returned values of dtype <U1; it must return real numbers"),
+        (lambda x: x > 0, "returned values of dtype bool; it must return real numbers"),
+        (lambda x: np.ma.masked_less(x, 0.0), "returned a masked array with masked values"),
+    ],
+)
+def test_a_force_that_returns_no_real_numbers_is_a_force_error(values: object, message: str) -> None:
+    with pytest.raises(cf.ForceError, match=message):
+        run(flow=cf.CurvatureFlow(force=lambda x, y: values(x)))  # type: ignore[operator]
+
+
+def test_a_force_returning_ints_a_list_or_float32_is_taken() -> None:
+    reference = run(flow=cf.CurvatureFlow(force=1.0))
+    for values in (
+        lambda x: np.ones(len(x), int),
+        lambda x: [1.0] * len(x),
+        lambda x: np.ones_like(x, np.float32),
+    ):
+        sol = run(flow=cf.CurvatureFlow(force=lambda x, y, v=values: v(x)))
+        np.testing.assert_allclose(sol.area, reference.area, rtol=1e-12)
+
+
 def test_a_force_that_raises_is_the_cause_of_a_force_error() -> None:
     def force(x: np.ndarray, y: np.ndarray) -> np.ndarray:
         raise KeyError("no such material")
@@ -297,3 +323,50 @@ def test_a_clockwise_curve_is_reversed_and_the_solution_says_so() -> None:
     sol = run(ccw.reversed())
     assert sol.reoriented and not run(ccw).reoriented
     assert sol.area[-1] == pytest.approx(run(ccw).area[-1], abs=1e-14)
+
+
+def test_an_interrupt_in_the_force_passes_through_with_the_states_up_to_then() -> None:
+    # Ctrl-C while the force runs must stay a KeyboardInterrupt (not a ForceError, which is a
+    # ValueError that `except ValueError` would swallow), and keeps what was computed.
+    calls = 0
+
+    def force(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        nonlocal calls
+        calls += 1
+        if calls > 5:
+            raise KeyboardInterrupt
+        return np.zeros_like(x)
+
+    with pytest.raises(KeyboardInterrupt) as info:
+        run(flow=cf.CurvatureFlow(force=force), scheme="semi-implicit", t_end=1.0)
+    partial = info.value.solution  # type: ignore[attr-defined]
+    assert len(partial) == 6 and partial.times[-1] == pytest.approx(5e-3) and partial.stop_reason is None
+
+
+def test_system_exit_in_the_force_passes_through() -> None:
+    def force(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        raise SystemExit(3)
+
+    with pytest.raises(SystemExit) as info:
+        run(flow=cf.CurvatureFlow(force=force))
+    assert info.value.code == 3
+
+
+def test_an_interrupt_in_the_callback_keeps_the_states_up_to_then() -> None:
+    def callback(info: cf.StepInfo) -> None:
+        if info.step == 7:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt) as info:
+        cf.evolve(cf.shapes.circle(20), cf.SurfaceDiffusion(), dt=1e-4, t_end=1.0, callback=callback)
+    partial = info.value.solution  # type: ignore[attr-defined]
+    assert len(partial) == 8 and partial.times[-1] == pytest.approx(7e-4) and partial.stop_reason is None
+
+
+def test_a_callback_value_without_a_truth_value_is_a_typed_error() -> None:
+    with pytest.raises(
+        cf.InvalidParameterError,
+        match="the callback returned a ndarray, which is neither true nor false: return True to stop",
+    ) as info:
+        run(callback=lambda step: np.array([True, False]))
+    assert isinstance(info.value.__cause__, ValueError)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 import sys
@@ -344,9 +345,10 @@ def test_solution_npz_round_trip(tmp_path: Path, solution: cf.Solution) -> None:
     for name in ("area", "polygon_area", "length", "spacing_ratio", "iterations", "isoperimetric_ratio"):
         np.testing.assert_array_equal(getattr(back, name), getattr(solution, name))
     assert back.curves == solution.curves
-    for counter in ("steps", "solves", "condition_violations", "halvings"):
-        assert getattr(back.stats, counter) == getattr(solution.stats, counter)
-    np.testing.assert_array_equal(back.stats.step_solves, solution.stats.step_solves)
+    # Stats compare their counters and the per-step solves (an array, which the generated == broke on).
+    assert back.stats == solution.stats and hash(back.stats) == hash(solution.stats)
+    shorter = dataclasses.replace(back.stats, step_solves=back.stats.step_solves[:-1])
+    assert shorter != solution.stats
     assert (back.stop_reason, back.reoriented, back.scheme) == (solution.stop_reason, False, "higher-order")
     assert back.flow == "CurvatureFlow(eps=1.0, force=0.5)"
     assert read_curve(path, index=-1) == solution.curves[-1]

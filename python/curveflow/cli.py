@@ -12,7 +12,8 @@
 Paths (``--out``, the run file, the paths in it) may start with ``~``, the home folder.
 
 Exit status: 0 success, 2 bad input (the message names the key, value, file or line, and what
-is allowed), 1 numerical breakdown (everything computed up to it is still written).
+is allowed), 1 numerical breakdown (everything computed up to it is still written), 130
+interrupted by Ctrl-C (so is everything computed up to then).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import os
 import sys
 import time
 from collections.abc import Sequence
+from pathlib import Path
 from typing import IO
 
 import curveflow
@@ -145,6 +147,8 @@ def _execute(spec: runfile.RunSpec, quiet: bool) -> int:
     started = time.perf_counter()
     try:
         result = runfile.execute(spec, callback=progress)
+    except KeyboardInterrupt as interrupt:
+        return _interrupted(interrupt)
     finally:
         if progress is not None:
             progress.close()
@@ -172,6 +176,19 @@ def _execute(spec: runfile.RunSpec, quiet: bool) -> int:
         print(f"curveflow: numerical breakdown{when}: {err.cause or err}{kept}", file=sys.stderr)
         return 1
     return 0
+
+
+def _interrupted(interrupt: KeyboardInterrupt) -> int:
+    """Reports a run stopped by Ctrl-C, whose states up to then :func:`runfile.execute` wrote."""
+    files: list[Path] = getattr(interrupt, "files", [])
+    partial = getattr(interrupt, "solution", None)
+    when = f" at t = {partial.times[-1]:.6g}" if partial is not None and len(partial) else ""
+    if files:
+        print("wrote:")
+        print("\n".join(f"  {path}" for path in files))
+    kept = "; the states computed up to then are written above" if files else "; nothing was saved"
+    print(f"curveflow: interrupted{when}{kept}", file=sys.stderr)
+    return 130
 
 
 def _demo(args: argparse.Namespace) -> int:
@@ -236,7 +253,8 @@ def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="curveflow",
         description="Evolve closed plane curves by geometric flows, with tangential redistribution.",
-        epilog="Exit status: 0 success, 2 bad input, 1 numerical breakdown. User guide: docs/ in the source.",
+        epilog="Exit status: 0 success, 2 bad input, 1 numerical breakdown, 130 interrupted. "
+        "User guide: docs/ in the source.",
     )
     parser.add_argument("--version", action="version", version=f"curveflow {curveflow.__version__}")
     commands = parser.add_subparsers(title="commands", metavar="COMMAND", required=True)

@@ -158,12 +158,14 @@ def _step_callback(
 
 
 def _solve(run: Callable[[], dict[str, object]], flow: Flow, scheme: str) -> Solution:
-    """Runs the core and wraps its result; a breakdown gets its partial :class:`Solution`."""
+    """Runs the core and wraps its result; a breakdown or an interrupt (Ctrl-C) gets its
+    partial :class:`Solution` as ``solution``."""
     try:
         raw = run()
-    except CurveflowError as err:
-        if err.raw_solution is not None:
-            err.solution = Solution(err.raw_solution, flow=flow, scheme=scheme)
+    except (CurveflowError, KeyboardInterrupt) as err:
+        partial = getattr(err, "raw_solution", None)
+        if partial is not None:
+            err.solution = Solution(partial, flow=flow, scheme=scheme)  # type: ignore[union-attr]
         raise
     return Solution(raw, flow=flow, scheme=scheme)
 

@@ -929,7 +929,9 @@ def _prepare_directory(spec: RunSpec) -> Path:
 
 
 def execute(spec: RunSpec, *, callback: Callable[[StepInfo], object] | None = None) -> RunResult:
-    """Runs ``spec`` and writes its outputs; a breakdown still writes everything computed up to it.
+    """Runs ``spec`` and writes its outputs; a breakdown still writes everything computed up to it,
+    and so does an interrupt (Ctrl-C), whose ``KeyboardInterrupt`` then goes on with the files
+    written as its ``files``.
 
     The output directory is created (and checked to be writable) before the run starts.
     """
@@ -945,6 +947,10 @@ def execute(spec: RunSpec, *, callback: Callable[[StepInfo], object] | None = No
         )
     except BreakdownError as err:
         solution, error = err.solution, err
+    except KeyboardInterrupt as err:
+        partial: Solution | None = getattr(err, "solution", None)
+        err.files = write_outputs(partial, spec.output) if partial is not None and len(partial) else []  # type: ignore[attr-defined]
+        raise
     files = write_outputs(solution, spec.output) if solution is not None and len(solution) else []
     return RunResult(solution, files, error)
 

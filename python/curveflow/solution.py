@@ -39,6 +39,19 @@ class Stats:
     sweeps: int
     """Gauss–Seidel sweeps over all systems (surface diffusion with ``solver="gauss-seidel"``)."""
     step_solves: npt.NDArray[np.uint32] = field(repr=False)
+    """Linear solves of every step, in order (the generated ``==`` and ``hash`` would fail on the
+    array: ``__eq__`` compares it with ``np.array_equal``, ``__hash__`` leaves it out)."""
+
+    def _counters(self) -> tuple[int, ...]:
+        return (self.steps, self.solves, self.condition_violations, self.halvings, self.sweeps)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Stats):
+            return NotImplemented
+        return self._counters() == other._counters() and np.array_equal(self.step_solves, other.step_solves)
+
+    def __hash__(self) -> int:
+        return hash(self._counters())
 
     @property
     def solves_per_step(self) -> float:

@@ -1,8 +1,13 @@
-//! Python callables inside the core's loop: the force `f(x, y)` and the per-step
-//! callback. An exception the force raises becomes the `__cause__` of the `ForceError`
-//! the run ends with, so that the user sees their own traceback and keeps the states
-//! computed before it; one the callback raises is the user's way of stopping, and is
-//! re-raised unchanged once the core returns.
+//! Python inside the core's loop: the force `f(x, y)`, the per-step callback, and the
+//! interpreter's signals.
+//!
+//! An `Exception` the force raises becomes the `__cause__` of the `ForceError` the run
+//! ends with, so that the user sees their own traceback and keeps the states computed
+//! before it. One the callback raises is the user's way of stopping, and is re-raised
+//! unchanged once the core returns. A `KeyboardInterrupt` (Ctrl-C, noticed after every
+//! step even without a callback) or `SystemExit` passes through unchanged from either;
+//! an interrupt carries the states computed so far as `raw_solution`, which
+//! `curveflow.evolve` turns into its `solution`.
 
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -10,8 +15,10 @@ use std::rc::Rc;
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
-use curveflow::{Cause, Control, DrivingForce, Error, Observer, StepView};
+use curveflow::{Cause, Control, DrivingForce, Error, Observer, Solution, StepView};
+use pyo3::exceptions::{PyException, PyKeyboardInterrupt};
 
+use crate::convert::solution_dict;
 use crate::errors::to_py;
 
 /// Where a failing force callable leaves its Python exception.
@@ -19,13 +26,35 @@ use crate::errors::to_py;
 pub struct PyForceSlot(Rc<RefCell<Option<PyErr>>>);
 
 impl PyForceSlot {
-    /// The mapped core error, caused by the callable's own exception if it raised one.
+    /// The mapped core error, caused by the callable's own exception if it raised one; an
+    /// interrupt or exit the callable raised, unchanged.
     pub fn take_or(&self, py: Python<'_>, e: Error) -> PyErr {
-        let mapped = to_py(py, e);
-        if let Some(raised) = self.0.borrow_mut().take() {
-            mapped.set_cause(py, Some(raised));
+        let Some(raised) = self.0.borrow_mut().take() else {
+            return to_py(py, e);
+        };
+        if !raised.is_instance_of::<PyException>(py) {
+            if let Error::Breakdown(b) = &e {
+                keep_states(py, &raised, &b.solution);
+            }
+            return raised;
         }
+        let mapped = to_py(py, e);
+        mapped.set_cause(py, Some(raised));
         mapped
+    }
+}
+
+/// Hands an interrupted run's states to the Python layer on the interrupt itself.
+fn keep_states(py: Python<'_>, err: &PyErr, solution: &Solution) {
+    if err.is_instance_of::<PyKeyboardInterrupt>(py) {
+        // The run did not end, it was cut short: no stop reason, as after a breakdown. An
+        // exception instance takes attributes; if this one did not, the interrupt still
+        // goes through, only without the states.
+        if let Ok(raw) = solution_dict(py, solution) {
+            if raw.set_item("stop", py.None()).is_ok() {
+                let _ = err.value(py).setattr("raw_solution", raw);
+            }
+        }
     }
 }
 
@@ -57,7 +86,29 @@ impl DrivingForce for PyForce {
                     (PyArray1::from_slice(py, x), PyArray1::from_slice(py, y)),
                 )?;
                 let numpy = py.import("numpy")?;
-                let array = numpy.call_method1("asarray", (result, "float64"))?;
+                // Checked before the conversion to float64, which would take text, drop an
+                // imaginary part with only a warning, and read through a mask.
+                if numpy
+                    .getattr("ma")?
+                    .call_method1("is_masked", (&result,))?
+                    .is_truthy()?
+                {
+                    return Ok(Err(Cause::Force(
+                        "the force callable returned a masked array with masked values; \
+                         it must give a finite value at every node"
+                            .to_owned(),
+                    )));
+                }
+                let given = numpy.call_method1("asarray", (&result,))?;
+                let dtype = given.getattr("dtype")?;
+                let kind: String = dtype.getattr("kind")?.extract()?;
+                if !matches!(kind.as_str(), "i" | "u" | "f") {
+                    return Ok(Err(Cause::Force(format!(
+                        "the force callable returned values of dtype {}; it must return real numbers",
+                        dtype.str()?
+                    ))));
+                }
+                let array = numpy.call_method1("asarray", (given, "float64"))?;
                 let array = array.cast_into::<PyArray1<f64>>().map_err(|_| {
                     pyo3::exceptions::PyValueError::new_err("force returned a non-1-D array")
                 });
@@ -111,30 +162,61 @@ impl PyObserver {
         }
     }
 
-    /// Re-raises an exception the callback raised (the run stopped there).
-    pub fn raise_if_failed(&mut self) -> PyResult<()> {
-        match self.failure.take() {
-            Some(err) => Err(err),
-            None => Ok(()),
+    /// Re-raises an exception the callback raised or an interrupt (the run stopped
+    /// there), an interrupt with the states of `result`.
+    pub fn raise_if_failed(
+        &mut self,
+        py: Python<'_>,
+        result: &curveflow::Result<Solution>,
+    ) -> PyResult<()> {
+        let Some(err) = self.failure.take() else {
+            return Ok(());
+        };
+        match result {
+            Ok(solution) => keep_states(py, &err, solution),
+            Err(Error::Breakdown(b)) => keep_states(py, &err, &b.solution),
+            Err(_) => {}
         }
+        Err(err)
+    }
+
+    fn call(&self, py: Python<'_>, callback: &Py<PyAny>, view: &StepView<'_>) -> PyResult<bool> {
+        let args = (
+            view.step,
+            view.time,
+            PyArray1::from_slice(py, view.x),
+            PyArray1::from_slice(py, view.y),
+            PyArray1::from_slice(py, view.system_lengths),
+            view.solves,
+        );
+        let returned = callback.call1(py, args)?;
+        returned.is_truthy(py).map_err(|err| {
+            let typed = to_py(
+                py,
+                Error::Unsupported(format!(
+                    "the callback returned {}, which is neither true nor false: return True to \
+                     stop the run, False or None to go on",
+                    returned
+                        .bind(py)
+                        .get_type()
+                        .name()
+                        .map_or_else(|_| "a value".to_owned(), |n| format!("a {n}"))
+                )),
+            );
+            typed.set_cause(py, Some(err));
+            typed
+        })
     }
 }
 
 impl Observer for PyObserver {
     fn observe(&mut self, view: &StepView<'_>) -> Control {
-        let Some(callback) = &self.callback else {
-            return Control::Continue;
-        };
         Python::attach(|py| {
-            let args = (
-                view.step,
-                view.time,
-                PyArray1::from_slice(py, view.x),
-                PyArray1::from_slice(py, view.y),
-                PyArray1::from_slice(py, view.system_lengths),
-                view.solves,
-            );
-            match callback.call1(py, args).and_then(|r| r.is_truthy(py)) {
+            let outcome = match &self.callback {
+                Some(callback) => self.call(py, callback, view),
+                None => Ok(false),
+            };
+            match outcome.and_then(|stop| py.check_signals().map(|()| stop)) {
                 Ok(true) => Control::Stop,
                 Ok(false) => Control::Continue,
                 Err(err) => {

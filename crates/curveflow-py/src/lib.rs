@@ -216,7 +216,7 @@ fn evolve_curvature<'py>(
     };
     let mut observer = PyObserver::new(callback);
     let result = evolve(&mut stepper, &options, &mut observer);
-    observer.raise_if_failed()?;
+    observer.raise_if_failed(py, &result)?;
     finish(py, result, reoriented, &slot)
 }
 
@@ -257,7 +257,7 @@ fn evolve_surface_diffusion<'py>(
     };
     let mut observer = PyObserver::new(callback);
     let result = evolve(&mut stepper, &run, &mut observer);
-    observer.raise_if_failed()?;
+    observer.raise_if_failed(py, &result)?;
     let dict = finish(py, result, reoriented, &PyForceSlot::default())?;
     dict.set_item("rotation_index", stepper.rotation_index())?;
     Ok(dict)

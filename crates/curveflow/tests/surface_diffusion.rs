@@ -587,6 +587,24 @@ fn degenerate_spacing_is_a_breakdown() {
 }
 
 #[test]
+fn a_step_far_too_large_blows_up_as_a_breakdown() {
+    // τ = 759 on a circle of 50 nodes (τ/h⁴ ≈ 1.6e6) without redistribution: the run
+    // used to reach t_end with an area of 2.8e117. Surface diffusion only shortens a
+    // curve, so the step where the length doubles is refused, with the state before it.
+    let options = RunOptions::new(759.3, 7593.0);
+    let mut s = stepper(&shapes::circle(50, 1.0), NONE);
+    match evolve(&mut s, &options, &mut NoObserver) {
+        Err(Error::Breakdown(b)) => {
+            let message = b.cause.to_string();
+            assert!(message.contains("more than twice the initial"), "{message}");
+            let l0 = b.solution.length[0];
+            assert!(b.solution.length.iter().all(|&l| l <= 2.0 * l0));
+        }
+        other => panic!("expected a breakdown, got {other:?}"),
+    }
+}
+
+#[test]
 fn rejects_invalid_options() {
     let curve = shapes::circle(20, 1.0);
     for tol in [0.0, -1.0, f64::NAN] {

@@ -109,7 +109,8 @@ pub use super::fourth_order::fourth_order_operator;
 /// `iterations` counting sweeps), `min r / max r` falls below [`MIN_SPACING_RATIO`]
 /// ([`Cause::Degenerate`]), or the curve shrinks below what its conserved area allows
 /// (`L² < 2π|A⁰|`, also [`Cause::Degenerate`]; see [`Stepper::is_collapsing`] for the
-/// curves that may vanish). The diagonal-dominance policy of the loop does not apply:
+/// curves that may vanish) or grows to twice its initial length (a step far too large
+/// blowing up; also [`Cause::Degenerate`]). The diagonal-dominance policy of the loop does not apply:
 /// fourth-order systems are never diagonally dominant.
 ///
 /// # Cost
@@ -149,6 +150,11 @@ pub struct SurfaceDiffusionStepper {
     /// `4π |A⁰|` with A⁰ the initial polygon area, which the flow conserves: no curve of
     /// the flow is shorter than its square root (the isoperimetric inequality).
     isoperimetric_floor: f64,
+    /// Twice the initial polygon length. The flow only shortens a curve
+    /// (`dL/dt = −∫ (∂s k)² ds`); the polygon's length can grow a little as redistribution
+    /// spreads its nodes (8 % measured for 10 nodes of a nonuniform circle, under 2 % from
+    /// 20 nodes), so a curve that doubles its length has blown up, not relaxed.
+    length_ceiling: f64,
     /// Polygon length now, and how fast its fourth power fell in the last step.
     length: f64,
     length4_rate: Option<f64>,
@@ -340,6 +346,7 @@ impl SurfaceDiffusionStepper {
             tri: CyclicTridiagonal::new(n),
             last_sweeps: 0,
             isoperimetric_floor,
+            length_ceiling: 2.0 * length,
             length,
             length4_rate: None,
         })
@@ -689,6 +696,13 @@ impl Stepper for SurfaceDiffusionStepper {
                 "the length fell to {length:.3e}, far below sqrt(4π|A⁰|) = {:.3e} that the \
                  conserved area allows: reduce dt",
                 self.isoperimetric_floor.sqrt()
+            )));
+        }
+        if length > self.length_ceiling {
+            return Err(Cause::Degenerate(format!(
+                "the length grew to {length:.3e}, more than twice the initial {:.3e}, where \
+                 surface diffusion only shortens a curve: reduce dt",
+                0.5 * self.length_ceiling
             )));
         }
         std::mem::swap(&mut self.now, &mut self.next);
