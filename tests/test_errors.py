@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 
@@ -198,15 +200,22 @@ def test_a_force_that_raises_is_the_cause_of_a_force_error() -> None:
     assert isinstance(info.value.__cause__, KeyError) and info.value.solution is None
 
 
-def test_a_force_that_raises_mid_run_keeps_the_states_computed_before() -> None:
+def failing_after_five_calls(error: BaseException) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    """A zero force that raises ``error`` from its sixth call on."""
     calls = 0
 
     def force(x: np.ndarray, y: np.ndarray) -> np.ndarray:
         nonlocal calls
         calls += 1
         if calls > 5:
-            raise ZeroDivisionError("material table ran out")
+            raise error
         return np.zeros_like(x)
+
+    return force
+
+
+def test_a_force_that_raises_mid_run_keeps_the_states_computed_before() -> None:
+    force = failing_after_five_calls(ZeroDivisionError("material table ran out"))
 
     with pytest.raises(
         cf.ForceError,
@@ -328,14 +337,7 @@ def test_a_clockwise_curve_is_reversed_and_the_solution_says_so() -> None:
 def test_an_interrupt_in_the_force_passes_through_with_the_states_up_to_then() -> None:
     # Ctrl-C while the force runs must stay a KeyboardInterrupt (not a ForceError, which is a
     # ValueError that `except ValueError` would swallow), and keeps what was computed.
-    calls = 0
-
-    def force(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        nonlocal calls
-        calls += 1
-        if calls > 5:
-            raise KeyboardInterrupt
-        return np.zeros_like(x)
+    force = failing_after_five_calls(KeyboardInterrupt())
 
     with pytest.raises(KeyboardInterrupt) as info:
         run(flow=cf.CurvatureFlow(force=force), scheme="semi-implicit", t_end=1.0)
