@@ -162,7 +162,8 @@ fn regular_axis(name: &str, v: &[f64]) -> Result<(f64, f64)> {
         )));
     }
     let step = (v[v.len() - 1] - v[0]) / (v.len() - 1) as f64;
-    if !(step.is_finite() && step > 0.0) {
+    // Every line finite: a NaN one would pass the spacing test below, which compares.
+    if !(step.is_finite() && step > 0.0 && v.iter().all(|l| l.is_finite())) {
         return Err(Error::FieldGrid(format!(
             "the {name} grid lines must be finite and strictly increasing"
         )));
@@ -270,5 +271,9 @@ mod tests {
     fn rejects_irregular_grids() {
         let err = GridField::new(&[0.0, 1.0, 3.0], &[0.0, 1.0], vec![0.0; 6]).unwrap_err();
         assert!(err.to_string().contains("not regular"), "{err}");
+        // A NaN grid line between finite ends compares false with everything, so it must be
+        // caught by name.
+        let err = GridField::new(&[0.0, f64::NAN, 2.0], &[0.0, 1.0], vec![0.0; 6]).unwrap_err();
+        assert!(err.to_string().contains("must be finite"), "{err}");
     }
 }
