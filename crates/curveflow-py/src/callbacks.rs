@@ -1,16 +1,18 @@
 //! Python inside the core's loop: the force `f(x, y)`, the per-step callback, and the
-//! interpreter's signals.
+//! interpreter's signals. The loop runs without the interpreter lock, so that other
+//! Python threads (another run among them) go on meanwhile; these take it back for
+//! each call.
 //!
 //! An `Exception` the force raises becomes the `__cause__` of the `ForceError` the run
 //! ends with, so that the user sees their own traceback and keeps the states computed
 //! before it. One the callback raises is the user's way of stopping, and is re-raised
 //! unchanged once the core returns. A `KeyboardInterrupt` (Ctrl-C, noticed after every
-//! step even without a callback) or `SystemExit` passes through unchanged from either;
-//! an interrupt carries the states computed so far as `raw_solution`, which
-//! `curveflow.evolve` turns into its `solution`.
+//! step with a callback, and within [`SIGNAL_CHECK`] without one) or `SystemExit`
+//! passes through unchanged from either; an interrupt carries the states computed so
+//! far as `raw_solution`, which `curveflow.evolve` turns into its `solution`.
 
-use std::cell::RefCell;
-use std::rc::Rc;
+use std::sync::{Arc, Mutex, PoisonError};
+use std::time::{Duration, Instant};
 
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -23,13 +25,13 @@ use crate::errors::to_py;
 
 /// Where a failing force callable leaves its Python exception.
 #[derive(Clone, Default)]
-pub struct PyForceSlot(Rc<RefCell<Option<PyErr>>>);
+pub struct PyForceSlot(Arc<Mutex<Option<PyErr>>>);
 
 impl PyForceSlot {
     /// The mapped core error, caused by the callable's own exception if it raised one; an
     /// interrupt or exit the callable raised, unchanged.
     pub fn take_or(&self, py: Python<'_>, e: Error) -> PyErr {
-        let Some(raised) = self.0.borrow_mut().take() else {
+        let Some(raised) = self.0.lock().unwrap_or_else(PoisonError::into_inner).take() else {
             return to_py(py, e);
         };
         if !raised.is_instance_of::<PyException>(py) {
@@ -139,7 +141,7 @@ impl DrivingForce for PyForce {
                 Ok(result) => result,
                 Err(err) => {
                     let message = err.to_string();
-                    *self.slot.0.borrow_mut() = Some(err);
+                    *self.slot.0.lock().unwrap_or_else(PoisonError::into_inner) = Some(err);
                     Err(Cause::Force(format!("the force callable raised {message}")))
                 }
             }
@@ -152,13 +154,20 @@ impl DrivingForce for PyForce {
 pub struct PyObserver {
     callback: Option<Py<PyAny>>,
     failure: Option<PyErr>,
+    next_signal_check: Instant,
 }
+
+/// How often a run without a callback takes the interpreter lock to look for Ctrl-C:
+/// taking it after every step would cost a small step several per cent, and a person
+/// does not notice 20 ms.
+pub const SIGNAL_CHECK: Duration = Duration::from_millis(20);
 
 impl PyObserver {
     pub fn new(callback: Option<Bound<'_, PyAny>>) -> Self {
         Self {
             callback: callback.map(Bound::unbind),
             failure: None,
+            next_signal_check: Instant::now() + SIGNAL_CHECK,
         }
     }
 
@@ -211,6 +220,13 @@ impl PyObserver {
 
 impl Observer for PyObserver {
     fn observe(&mut self, view: &StepView<'_>) -> Control {
+        if self.callback.is_none() {
+            let now = Instant::now();
+            if now < self.next_signal_check {
+                return Control::Continue;
+            }
+            self.next_signal_check = now + SIGNAL_CHECK;
+        }
         Python::attach(|py| {
             let outcome = match &self.callback {
                 Some(callback) => self.call(py, callback, view),

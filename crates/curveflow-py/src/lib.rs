@@ -215,7 +215,7 @@ fn evolve_curvature<'py>(
         ..RunOptions::new(dt, t_end)
     };
     let mut observer = PyObserver::new(callback);
-    let result = evolve(&mut stepper, &options, &mut observer);
+    let result = py.detach(|| evolve(&mut stepper, &options, &mut observer));
     observer.raise_if_failed(py, &result)?;
     finish(py, result, reoriented, &slot)
 }
@@ -256,7 +256,7 @@ fn evolve_surface_diffusion<'py>(
         ..RunOptions::new(dt, t_end)
     };
     let mut observer = PyObserver::new(callback);
-    let result = evolve(&mut stepper, &run, &mut observer);
+    let result = py.detach(|| evolve(&mut stepper, &run, &mut observer));
     observer.raise_if_failed(py, &result)?;
     let dict = finish(py, result, reoriented, &PyForceSlot::default())?;
     dict.set_item("rotation_index", stepper.rotation_index())?;

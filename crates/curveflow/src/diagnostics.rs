@@ -13,6 +13,11 @@ pub struct NodalErrorNorm {
 impl NodalErrorNorm {
     /// Adds one time level: nodal errors `e` and segment lengths `h` (segment `i` joins
     /// node `i−1` to node `i`) of the last linear system of that step (NOTES item 8).
+    /// Lengths beyond `e.len()` are ignored.
+    ///
+    /// # Panics
+    ///
+    /// If `h` is shorter than `e`.
     pub fn add(&mut self, dt: f64, e: &[f64], h: &[f64]) {
         let n = e.len();
         let level: f64 = (0..n)

@@ -1,9 +1,15 @@
 //! Every way a run can fail, as data.
 //!
 //! Two families: input that cannot describe a run ([`Error`] variants other than
-//! [`Error::Breakdown`]) is rejected before any step is taken; a run that breaks down
-//! numerically returns [`Error::Breakdown`], which keeps the [`Solution`] computed up to
-//! the last good step so that nothing already paid for is lost.
+//! [`Error::Breakdown`]) is rejected before any step is taken, by the constructors (of
+//! the [`Curve`], the shapes, the fields and the steppers) and by [`evolve`], which
+//! checks its [`RunOptions`] first; a run that breaks down numerically returns
+//! [`Error::Breakdown`], which keeps the [`Solution`] computed up to the last good step
+//! so that nothing already paid for is lost.
+//!
+//! [`Curve`]: crate::Curve
+//! [`evolve`]: crate::evolve()
+//! [`RunOptions`]: crate::RunOptions
 
 use crate::solution::Solution;
 

@@ -103,7 +103,10 @@ pub trait Stepper {
     fn x(&self) -> &[f64];
     /// y coordinates of the current nodes.
     fn y(&self) -> &[f64];
-    /// Advances the state by `dt`.
+    /// Advances the state by `dt`, which must be finite and > 0. [`evolve`] checks its
+    /// [`RunOptions`] before any step; a stepper driven by hand gets no check: a negative
+    /// `dt` runs the flow backwards, and a zero, infinite or NaN one ends in an error or a
+    /// state of no meaning.
     fn step(&mut self, dt: f64, control: &StepControl) -> std::result::Result<StepReport, Cause>;
     /// Shortest over longest local length, as this discretisation defines it.
     fn spacing_ratio(&self) -> f64;

@@ -6,9 +6,13 @@ use crate::error::{Cause, Error, Result, Shown};
 ///
 /// Implementations outside the crate (the Python binding's callable force) only need
 /// [`DrivingForce::evaluate`]; the normals are passed because a vector field acts
-/// through its normal component.
-pub trait DrivingForce {
+/// through its normal component. A force is `Send` so that a run can go to another
+/// thread: the binding runs it without the interpreter lock.
+pub trait DrivingForce: Send {
     /// Writes `f` at every node. `nx, ny` are the outer unit normals at the nodes.
+    ///
+    /// Every slice has the curve's length; implementations may panic otherwise (the
+    /// field forces do where a slice they use is shorter than `x`).
     fn evaluate(
         &mut self,
         x: &[f64],

@@ -1,6 +1,13 @@
 //! Discrete geometry of a closed polygon: the quantities every scheme and diagnostic is
 //! built from. Index convention: segment `i` joins node `i - 1` to node `i` (cyclically),
 //! so `h[i] = |r_i - r_{i-1}|` as in the papers.
+//!
+//! The functions on a polygon take `x` and `y` of one length n, and outputs of that
+//! length; they panic where `y` or an output is shorter. They are the kernels behind
+//! [`Curve`], which guarantees n ≥ 4 and distinct consecutive nodes; on fewer nodes most
+//! return values of no meaning rather than panic.
+//!
+//! [`Curve`]: crate::Curve
 
 use crate::numeric;
 use std::f64::consts::{FRAC_PI_4, PI};
@@ -83,6 +90,11 @@ const FULL_RANGE_SHARE: f64 = 1.0 / 6.0;
 /// [`turning_angle`]; on a coarse curve with many sharp turns (more than a sixth of them
 /// in the last call with the same buffers), `turning_angle` is taken for every turn
 /// instead.
+///
+/// # Panics
+///
+/// If `y` or an output array is shorter than `x`, or normals are asked for on fewer
+/// than two nodes.
 pub fn segment_frame(
     x: &[f64],
     y: &[f64],
@@ -224,6 +236,10 @@ pub struct SegmentSums {
 }
 
 /// Length of the polygon.
+///
+/// # Panics
+///
+/// If `x` is empty or `y` is shorter than `x`.
 pub fn length(x: &[f64], y: &[f64]) -> f64 {
     let n = x.len();
     let (x, y) = (&x[..n], &y[..n]);
@@ -235,6 +251,10 @@ pub fn length(x: &[f64], y: &[f64]) -> f64 {
 }
 
 /// Signed area of the polygon (4.8): positive for counter-clockwise nodes.
+///
+/// # Panics
+///
+/// If `y` is shorter than `x`.
 pub fn polygon_area(x: &[f64], y: &[f64]) -> f64 {
     let n = x.len();
     let mut twice = 0.0;
@@ -291,6 +311,10 @@ const QUARTIC_AREA_WEIGHTS: [[f64; 5]; 5] = [
 /// integrated exactly over its whole span; every segment lies in four such windows, so the
 /// sum is divided by four. This is the construction that reproduces Tables 4.2/4.4/4.6/4.7
 /// (NOTES item 10); the polygon area (4.8) hides the fourth order of the higher-order scheme.
+///
+/// # Panics
+///
+/// If `y` is shorter than `x`.
 pub fn fourth_order_area(x: &[f64], y: &[f64]) -> f64 {
     let n = x.len();
     let mut total = 0.0;
@@ -313,6 +337,10 @@ pub fn fourth_order_area(x: &[f64], y: &[f64]) -> f64 {
 /// segments spread over the segment and its two half neighbours, positive where a
 /// counter-clockwise curve turns left. Returns false if a segment length is zero or not
 /// finite. Allocates its scratch: it is for diagnostics, not for the time step.
+///
+/// # Panics
+///
+/// If `y`, `h` or `k` is shorter than `x`.
 pub fn segment_curvatures(x: &[f64], y: &[f64], h: &mut [f64], k: &mut [f64]) -> bool {
     let n = x.len();
     let mut inv_h = vec![0.0; n];
@@ -422,6 +450,10 @@ fn atan_over_t(s: f64) -> f64 {
 /// the turning angles over 2π (3 for the quatrefoil, 0 for a figure-eight, −1 for a
 /// clockwise simple curve). Consecutive nodes must be distinct (as [`Curve`] ensures).
 ///
+/// # Panics
+///
+/// If `y` is shorter than `x`.
+///
 /// [`Curve`]: crate::Curve
 pub fn rotation_index(x: &[f64], y: &[f64]) -> i64 {
     let n = x.len();
@@ -437,7 +469,8 @@ pub fn rotation_index(x: &[f64], y: &[f64]) -> i64 {
     (turns / (2.0 * PI)).round() as i64
 }
 
-/// Ratio of the shortest to the longest segment: 1 for uniform spacing.
+/// Ratio of the shortest to the longest segment: 1 for uniform spacing, NaN for no
+/// segments.
 pub fn spacing_ratio(h: &[f64]) -> f64 {
     let (lo, hi) = numeric::min_max(h);
     lo / hi
@@ -452,6 +485,10 @@ pub fn area_vanishes(length: f64, area: f64) -> bool {
 /// Whether the nodes run counter-clockwise (positive signed area). A curve whose signed
 /// area vanishes to round-off has no orientation and counts as counter-clockwise, so that
 /// it is never reversed.
+///
+/// # Panics
+///
+/// If `x` is empty or `y` is shorter than `x`.
 pub fn is_counter_clockwise(x: &[f64], y: &[f64]) -> bool {
     let (length, area) = (length(x, y), polygon_area(x, y));
     area > 0.0 || area_vanishes(length, area)

@@ -135,7 +135,11 @@ pub struct Averages {
 }
 
 impl Averages {
-    /// The averages of `s` for the weights `w`, in one pass.
+    /// The averages of `s` for the weights `w`, in one pass; NaN for no segments.
+    ///
+    /// # Panics
+    ///
+    /// If `s.rkb` is shorter than `s.len`.
     pub fn of(w: &Redistribution, s: &SegmentData<'_>) -> Self {
         let n = s.len.len();
         let (r, rkb) = (&s.len[..n], &s.rkb[..n]);
@@ -169,6 +173,11 @@ impl Averages {
 /// with the averages `a` of [`Averages::of`].
 ///
 /// The increments sum to zero over the curve, so the cumulative sum closes up at node n.
+///
+/// # Panics
+///
+/// If there are no segments, or `s.rkb` or `alpha` (and `s.eta` when `eps2 ≠ 0`) is
+/// shorter than `s.len`.
 pub fn tangential_velocity(
     w: &Redistribution,
     s: &SegmentData<'_>,

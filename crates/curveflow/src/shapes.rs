@@ -3,6 +3,12 @@
 //! Node `j` (0-based) sits at parameter `z = 2πj/n`; the papers number nodes `1..n` with
 //! node `n` equal to node `0`, so the sets coincide and node 0 is the papers' node `n`,
 //! where the tangential velocity is pinned to zero.
+//!
+//! The shape functions panic where [`by_name`] would return an error, with one
+//! difference: their size parameters are checked only by what [`Curve::new`] rejects (a
+//! zero or non-finite size, coordinates beyond ±1e150, nodes closer than 1e-150). So a
+//! negative radius or half-axis is accepted (one negative half-axis of [`ellipse`]
+//! reverses the orientation), where `by_name` rejects every size that is not positive.
 
 use std::f64::consts::PI;
 
@@ -16,8 +22,7 @@ fn try_sample(n: usize, point: impl Fn(f64) -> (f64, f64)) -> crate::Result<Curv
     Curve::new(x, y)
 }
 
-/// The shape functions below panic where [`by_name`] returns an error: for n < 4, and
-/// for sizes that put the curve outside what [`Curve::new`] accepts.
+/// [`try_sample`] for the shape functions, which panic on its errors.
 fn sample(n: usize, point: impl Fn(f64) -> (f64, f64)) -> Curve {
     try_sample(n, point).expect("a built-in shape of at least 4 nodes and a moderate size")
 }
@@ -27,12 +32,22 @@ fn circle_at(radius: f64) -> impl Fn(f64) -> (f64, f64) {
 }
 
 /// Uniformly discretised circle (4.1) of the given radius.
+///
+/// # Panics
+///
+/// For n < 4, n > [`Curve::MAX_NODES`], or sizes that put the curve outside what
+/// [`Curve::new`] accepts (see the module notes).
 pub fn circle(n: usize, radius: f64) -> Curve {
     sample(n, circle_at(radius))
 }
 
 /// Circle with nodes at angles `z + amplitude · sin 2z` (4.2). The paper prints 0.125; its
 /// radius, angle and coordinate tables use 0.2 (NOTES item 9).
+///
+/// # Panics
+///
+/// For n < 4, n > [`Curve::MAX_NODES`], or sizes that put the curve outside what
+/// [`Curve::new`] accepts (see the module notes).
 pub fn nonuniform_circle(n: usize, radius: f64, amplitude: f64) -> Curve {
     sample(n, nonuniform_circle_at(radius, amplitude))
 }
@@ -45,6 +60,11 @@ fn nonuniform_circle_at(radius: f64, amplitude: f64) -> impl Fn(f64) -> (f64, f6
 }
 
 /// Ellipse `(a cos z, b sin z)` (4.14).
+///
+/// # Panics
+///
+/// For n < 4, n > [`Curve::MAX_NODES`], or sizes that put the curve outside what
+/// [`Curve::new`] accepts (see the module notes).
 pub fn ellipse(n: usize, a: f64, b: f64) -> Curve {
     sample(n, ellipse_at(a, b))
 }
@@ -55,6 +75,10 @@ fn ellipse_at(a: f64, b: f64) -> impl Fn(f64) -> (f64, f64) {
 
 /// The nonconvex curve (4.15) of Balažovjech & Mikula:
 /// `x = cos z, y = 0.5 sin z + sin x + sin z (0.2 + sin z sin² 3z)`.
+///
+/// # Panics
+///
+/// For n < 4 or n > [`Curve::MAX_NODES`].
 pub fn nonconvex(n: usize) -> Curve {
     sample(n, nonconvex_at)
 }
@@ -168,6 +192,10 @@ pub fn by_name(name: &str, n: usize, params: &[f64]) -> crate::Result<Curve> {
 /// turns three times (rotation index 3), so surface diffusion takes it to a circle
 /// covered three times. All four leaves meet at the origin (a node lands there when 8
 /// divides n), but consecutive nodes never coincide.
+///
+/// # Panics
+///
+/// For n < 4 or n > [`Curve::MAX_NODES`].
 pub fn quatrefoil(n: usize) -> Curve {
     sample(n, quatrefoil_at)
 }
@@ -183,6 +211,11 @@ fn quatrefoil_at(z: f64) -> (f64, f64) {
 /// rotation index 0 and zero signed area (exactly, up to round-off, for even n), so
 /// surface diffusion shrinks it to a point; with `scale = 1.35` that happens near
 /// t ≈ 0.70, matching the paper's time axis (NOTES item 11).
+///
+/// # Panics
+///
+/// For n < 4, n > [`Curve::MAX_NODES`], or sizes that put the curve outside what
+/// [`Curve::new`] accepts (see the module notes).
 pub fn figure_eight(n: usize, scale: f64) -> Curve {
     sample(n, figure_eight_at(scale))
 }

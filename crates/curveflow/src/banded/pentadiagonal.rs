@@ -57,6 +57,10 @@ impl PentadiagonalMatrix {
     /// The diagonals `[a, b, c, d, e]`, mutably, as separate slices of one length: loops
     /// that write several of them through these vectorise, where writes through the
     /// struct's fields make the compiler reload every pointer after each store.
+    ///
+    /// # Panics
+    ///
+    /// If a band is shorter than `c` (longer ones are cut to its length).
     pub fn bands_mut(&mut self) -> [&mut [f64]; 5] {
         let n = self.len();
         let Self { a, b, c, d, e } = self;
@@ -69,7 +73,8 @@ impl PentadiagonalMatrix {
         ]
     }
 
-    /// The diagonals, borrowed, as the solvers take them.
+    /// The diagonals, borrowed, as the solvers take them. Their lengths are not checked
+    /// here: the solvers panic if the public vectors were given different lengths.
     pub fn bands(&self) -> Bands<'_> {
         Bands {
             a: &self.a,
@@ -108,7 +113,12 @@ impl<'a> Bands<'a> {
         self.c.is_empty()
     }
 
-    /// `out = A u` (cyclic), for residuals and tests.
+    /// `out = A u` (cyclic), for residuals and tests; `u` and `out` should have the
+    /// matrix's order. A shorter `out` silently receives only the first rows of the product.
+    ///
+    /// # Panics
+    ///
+    /// If `out` is longer than the bands, or `u` shorter than them.
     pub fn mul_vec(&self, u: &[f64], out: &mut [f64]) {
         let n = self.len();
         for (i, o) in out.iter_mut().enumerate() {
@@ -152,6 +162,10 @@ pub trait Rows {
 
 impl Rows for Bands<'_> {
     /// The order, after checking that the five bands have it.
+    ///
+    /// # Panics
+    ///
+    /// If a band differs in length from `c` ("the five bands must have one length").
     fn order(&self) -> usize {
         self.assert_square();
         self.len()
@@ -241,6 +255,10 @@ pub struct CyclicPentadiagonal {
 
 impl CyclicPentadiagonal {
     /// Workspace for systems of `n ≥ 4` unknowns.
+    ///
+    /// # Panics
+    ///
+    /// If `n < 4`.
     pub fn new(n: usize) -> Self {
         assert!(
             n >= 4,
@@ -263,6 +281,17 @@ impl CyclicPentadiagonal {
     }
 
     /// Solves `A u = f` in place: `u` holds `f` on entry and the solution on return.
+    ///
+    /// # Errors
+    ///
+    /// [`SingularPivot`] at the first pivot that is zero or not finite; `u` is then not
+    /// usable. The solution itself is not checked: a NaN in `f` gives NaN out with `Ok`,
+    /// and a numerically singular matrix can return `Ok` with huge values.
+    ///
+    /// # Panics
+    ///
+    /// If `u`'s length or the order of `m` differs from the solver's, or if `m` is
+    /// [`Bands`] of different lengths.
     pub fn solve(&mut self, m: impl Rows, u: &mut [f64]) -> Result<(), SingularPivot> {
         let [border] = self.eliminate(m, [u])?;
         self.back_substitute(border, u);
@@ -270,6 +299,14 @@ impl CyclicPentadiagonal {
     }
 
     /// Solves `A u = f` and `A v = g` with one elimination, in place like [`Self::solve`].
+    ///
+    /// # Errors
+    ///
+    /// As [`Self::solve`].
+    ///
+    /// # Panics
+    ///
+    /// As [`Self::solve`], for `u` and for `v`.
     pub fn solve2(
         &mut self,
         m: impl Rows,
@@ -283,7 +320,16 @@ impl CyclicPentadiagonal {
 
     /// Solves two independent systems, `A u = f` with `self` and `B v = g` with `other`,
     /// in place like [`Self::solve`], the back substitutions interleaved (see the type's
-    /// notes). A singular system reports its pivot; neither solution is then usable.
+    /// notes).
+    ///
+    /// # Errors
+    ///
+    /// As [`Self::solve`]: a singular system reports its pivot, and neither solution is
+    /// then usable.
+    ///
+    /// # Panics
+    ///
+    /// If the two solvers differ in order, or as [`Self::solve`] for either system.
     pub fn solve_pair(
         &mut self,
         other: &mut Self,
@@ -703,6 +749,11 @@ impl Default for GaussSeidel {
 impl GaussSeidel {
     /// Iterates on `u`, which holds the initial guess on entry and the last iterate on
     /// return; returns the number of sweeps made.
+    ///
+    /// # Panics
+    ///
+    /// If n < 4 or `f` or `u` differs in length from the bands ("sizes differ"), or if
+    /// the five bands differ in length.
     pub fn solve(&self, m: Bands<'_>, f: &[f64], u: &mut [f64]) -> Result<u32, GaussSeidelFailure> {
         let n = m.len();
         m.assert_square();

@@ -57,6 +57,10 @@ pub struct RowBlocks<'a> {
 
 impl TridiagonalRows for Tridiagonal<'_> {
     /// The order, after checking that the three diagonals have it.
+    ///
+    /// # Panics
+    ///
+    /// If `lower` or `upper` differs in length from `diag`.
     fn order(&self) -> usize {
         let n = self.diag.len();
         assert!(
@@ -105,6 +109,10 @@ pub struct CyclicTridiagonal {
 
 impl CyclicTridiagonal {
     /// Workspace for systems of `n >= 3` unknowns.
+    ///
+    /// # Panics
+    ///
+    /// If `n < 3`.
     pub fn new(n: usize) -> Self {
         assert!(
             n >= 3,
@@ -127,8 +135,21 @@ impl CyclicTridiagonal {
     }
 
     /// Solves in place: `u` and `v` receive the right-hand sides from `rows` (stored
-    /// diagonals leave what they hold) and return the solutions. A vanishing pivot shows
-    /// as a non-finite solution and is reported with the first row where it appears.
+    /// diagonals leave what they hold) and return the solutions.
+    ///
+    /// # Errors
+    ///
+    /// There is no pivot test: a vanishing pivot shows as a non-finite solution, reported
+    /// with the first row where it appears, and a non-finite right-hand side looks the
+    /// same. The elimination does not pivot and the corner correction is built on
+    /// `diag[0]` (γ = −`diag[0]`), so a regular matrix with `diag[0] = 0` is reported as
+    /// singular. An exactly singular matrix may still return `Ok` with huge values, its
+    /// pivots rounded rather than zero (`[−1, 2, −1]` with n = 4 gives about 1e16).
+    ///
+    /// # Panics
+    ///
+    /// If the order of `rows`, `u` or `v` differs from the solver's n ("sizes differ"),
+    /// or, for stored diagonals, if the three differ in length.
     pub fn solve2(
         &mut self,
         mut rows: impl TridiagonalRows,

@@ -81,7 +81,7 @@ pub struct Frame {
 }
 
 impl Frame {
-    /// Empty frame for `n` nodes.
+    /// Empty frame for `n` nodes: the methods take nodes and outputs of this length.
     pub fn new(n: usize) -> Self {
         let z = || vec![0.0; n];
         Self {
@@ -100,7 +100,14 @@ impl Frame {
         }
     }
 
-    /// Fills the frame from the nodes `(x, y)`.
+    /// Fills the frame from the nodes `(x, y)`, of the frame's n; fewer nodes are not
+    /// caught and give a frame of no meaning.
+    ///
+    /// # Panics
+    ///
+    /// If `x` is longer than the frame or `y` shorter than `x`, or a
+    /// [`TangentialVelocity::Prescribed`] has not the frame's n values (not checked
+    /// here; [`CurvatureStepper::new`](crate::CurvatureStepper::new) rejects it).
     pub fn evaluate(
         &mut self,
         flow: &mut CurvatureFlow,
@@ -237,12 +244,20 @@ impl Frame {
 
     /// Dual length `h_i + h_{i+1}` around node `i` (twice the finite-volume length);
     /// `next` is `i + 1` taken cyclically.
+    ///
+    /// # Panics
+    ///
+    /// If `i` or `next` is not below the frame's n.
     #[inline]
     pub fn dual(&self, i: usize, next: usize) -> f64 {
         dual_length(self.h[i], self.h[next])
     }
 
     /// Row `i` of the operator L as (coefficient of r_{i−1}, of r_i, of r_{i+1}).
+    ///
+    /// # Panics
+    ///
+    /// If `i` or `next` is not below the frame's n.
     #[inline]
     pub fn operator_row(&self, eps: f64, i: usize, next: usize) -> (f64, f64, f64) {
         operator_coefficients(eps, self.inv_h[i], self.inv_h[next], self.alpha[i])
@@ -250,6 +265,10 @@ impl Frame {
 
     /// Writes `(L r)_i + f_i n_i`, the semidiscrete right-hand side of (2.1), at every
     /// node; `(x, y)` are the nodes the frame was made of.
+    ///
+    /// # Panics
+    ///
+    /// If `x` is longer than the frame, or `y`, `vx` or `vy` shorter than `x`.
     pub fn velocity(&self, eps: f64, x: &[f64], y: &[f64], vx: &mut [f64], vy: &mut [f64]) {
         let n = x.len();
         let force = self.force();

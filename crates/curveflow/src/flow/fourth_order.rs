@@ -22,6 +22,11 @@ use crate::banded::{Bands, PentadiagonalMatrix, Rows, BLOCK_ROWS};
 /// by the order of the products — and its rows sum to zero up to round-off. The diagonal
 /// is assembled from its positive terms rather than as minus the off-diagonal sum, which
 /// would cancel.
+///
+/// # Panics
+///
+/// If n = `weight.len()` < 4, or `mass` or the matrix has not n rows ("sizes differ"),
+/// or a band of `m` is shorter than its diagonal `c`.
 pub fn fourth_order_operator(weight: &[f64], mass: &[f64], m: &mut PentadiagonalMatrix) {
     SystemRows::new(weight, 0, mass, NoTerms, &mut Block::new()).write(m);
 }
@@ -98,6 +103,12 @@ struct System<'a, T> {
 impl<'a, T: Terms> SystemRows<'a, T> {
     /// The system of `terms` on `weight` (read shifted by `shift` ∈ {0, 1}) and `mass`,
     /// computing its rows in `block`.
+    ///
+    /// # Panics
+    ///
+    /// If n = `weight.len()` < 4 or `mass` has not n values ("sizes differ"), or `shift`
+    /// is not 0 or 1. The `terms` are checked ([`Terms::assert_len`]) when rows are
+    /// made, not here.
     pub fn new(
         weight: &'a [f64],
         shift: usize,
@@ -120,6 +131,11 @@ impl<'a, T: Terms> SystemRows<'a, T> {
     }
 
     /// Writes every row into `m` (for the solvers that need the stored matrix).
+    ///
+    /// # Panics
+    ///
+    /// If `m` has not the system's order ("sizes differ") or a band of `m` is shorter
+    /// than `c`, or as [`Terms::assert_len`].
     pub fn write(&self, m: &mut PentadiagonalMatrix) {
         let n = self.system.weight.len();
         assert_eq!(m.len(), n, "sizes differ");
