@@ -235,6 +235,10 @@ BAD_INPUTS = {
     ),
     "value out of range": (["--set", "flow.eps=-1"], "eps = -1.0 is not allowed"),
     "missing key": (["--set", "solver={dt=1e-3}"], "[solver] needs t_end (a number >= 0)"),
+    "a required key misspelt": (
+        ["--set", "solver={dtt=1e-3, t_end=0.01}"],
+        "[solver] needs dt (a number > 0); did you misspell it as dtt (--set solver",
+    ),
     "unknown shape parameter": (
         ["--set", "curve.radius=2"],
         'unknown key [curve] radius (allowed with shape "ellipse"',

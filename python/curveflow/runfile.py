@@ -388,8 +388,13 @@ class _Table:
         self.asked.append(key)
         if key not in self.data:
             if default is ...:
+                # A misspelt required key is missed before it is unknown: name it here.
+                spare = [k for k in self.data if k not in self.asked]
+                close = difflib.get_close_matches(key, spare, n=1, cutoff=0.6)
+                where = self.origin.where(self.section, close[0]) if close else ""
+                hint = f"; did you misspell it as {close[0]} ({where})?" if close else ""
                 raise RunFileError(
-                    f"{self.origin.where(self.section)}: [{self.section}] needs {key} ({check.expects})"
+                    f"{self.origin.where(self.section)}: [{self.section}] needs {key} ({check.expects}){hint}"
                 )
             return default
         try:
