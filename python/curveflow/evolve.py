@@ -64,7 +64,8 @@ def evolve(
         (Surface diffusion's Gauss–Seidel option has its own ``tol`` on the flow.)
     initial_guess
         First iterate of those iterations: ``"previous"`` (r^m, as in the paper) or
-        ``"extrapolate"`` (2r^m − r^{m−1}, fewer solves per step).
+        ``"extrapolate"`` (3r^m − 3r^{m−1} + r^{m−2}, linear while only one earlier step of this
+        Δt exists; fewer solves per step).
     condition
         When a system fails the diagonal-dominance condition (3.6)/(3.15): ``"count"`` it,
         ``"raise"`` a :class:`~curveflow.StabilityConditionError`, or ``"halve"`` the step.
