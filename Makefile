@@ -30,9 +30,10 @@ test-rust:  ## formatting, lints, API docs and tests of the Rust crates
 	RUSTDOCFLAGS="-D warnings" cargo doc -p curveflow --no-deps
 	cargo test -p curveflow --release
 
-lint: build  ## ruff, and the .pyi stubs checked against the compiled extension
+lint: build  ## ruff, mypy (strict, as pyproject.toml says), and the .pyi stubs checked against the compiled extension
 	ruff check python tests examples benchmarks
 	ruff format --check python tests examples benchmarks
+	$(PY) -m mypy python/curveflow
 	$(PY) -m mypy.stubtest curveflow._core
 
 test-python: build  ## the fast Python test suite (every table has a fast test)

@@ -102,10 +102,10 @@ def test_invalid_run_options_are_rejected(kwargs: dict[str, object], message: st
         (lambda: cf.CurvatureFlow(eps="1"), "eps = '1' is not allowed: it must be a finite number >= 0"),
         (
             lambda: cf.CurvatureFlow(force=[1.0, 2.0]),
-            r"force = \[1.0, 2.0\] is not allowed: it must be a real number",
+            r"force = \[1.0, 2.0\] is not allowed: it must be a finite number",
         ),
         (lambda: cf.SurfaceDiffusion(max_sweeps=2**32), "max_sweeps = 4294967296 is not allowed"),
-        (lambda: cf.Redistribution(omega=1j), "omega = 1j is not allowed: it must be a real number"),
+        (lambda: cf.Redistribution(omega=1j), "omega = 1j is not allowed: it must be a finite number >= 0"),
         (lambda: cf.TangentialVelocity(1j).values(4), "alpha = 1j is not allowed"),
         (
             lambda: cf.TangentialVelocity(["a"] * 4).values(4),
@@ -275,7 +275,11 @@ def test_a_field_with_values_of_the_wrong_shape_is_rejected() -> None:
         (lambda: cf.ScalarField(np.ones((5, 3)), x=np.arange(5.0), y=np.arange(3.0)), "it looks transposed"),
         (lambda: cf.ScalarField(np.ones((3, 3)), x=np.ones((3, 3)), y=np.arange(3.0)), "x must be a 1-D"),
         (lambda: cf.ScalarField(np.ones((1, 3)), x=np.arange(3.0), y=[0.0]), "y must be a 1-D .* at least 2"),
-        (lambda: cf.ScalarField([["a"]], x=[0.0, 1.0], y=[0.0, 1.0]), "values must be an array of numbers"),
+        (
+            lambda: cf.ScalarField([["a"]], x=[0.0, 1.0], y=[0.0, 1.0]),
+            "values must be an array of real numbers",
+        ),
+        (lambda: cf.ScalarField(np.ones((2, 2)) * 1j, x=[0.0, 1.0], y=[0.0, 1.0]), "dtype complex128"),
         (
             lambda: cf.VectorField(np.ones((2, 3)), np.ones((3, 3)), x=np.arange(3.0), y=np.arange(2.0)),
             r"v has shape \(3, 3\), but the grid needs shape \(len\(y\), len\(x\)\) = \(2, 3\)$",
@@ -339,9 +343,11 @@ def test_an_interrupt_in_the_force_passes_through_with_the_states_up_to_then() -
     # ValueError that `except ValueError` would swallow), and keeps what was computed.
     force = failing_after_five_calls(KeyboardInterrupt())
 
-    with pytest.raises(KeyboardInterrupt) as info:
+    with pytest.raises(cf.RunInterrupted) as info:
         run(flow=cf.CurvatureFlow(force=force), scheme="semi-implicit", t_end=1.0)
-    partial = info.value.solution  # type: ignore[attr-defined]
+    assert isinstance(info.value, KeyboardInterrupt)
+    partial = info.value.solution
+    assert partial is not None
     assert len(partial) == 6 and partial.times[-1] == pytest.approx(5e-3) and partial.stop_reason is None
 
 
@@ -359,9 +365,10 @@ def test_an_interrupt_in_the_callback_keeps_the_states_up_to_then() -> None:
         if info.step == 7:
             raise KeyboardInterrupt
 
-    with pytest.raises(KeyboardInterrupt) as info:
+    with pytest.raises(cf.RunInterrupted) as info:
         cf.evolve(cf.shapes.circle(20), cf.SurfaceDiffusion(), dt=1e-4, t_end=1.0, callback=callback)
-    partial = info.value.solution  # type: ignore[attr-defined]
+    partial = info.value.solution
+    assert partial is not None
     assert len(partial) == 8 and partial.times[-1] == pytest.approx(7e-4) and partial.stop_reason is None
 
 

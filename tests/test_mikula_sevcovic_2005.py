@@ -380,7 +380,7 @@ def test_gauss_seidel_agrees_with_the_direct_solve() -> None:
 @pytest.mark.parametrize(
     ("weights", "message"),
     [
-        ({"eps1": -1.0}, "eps1 = -1.0 is not allowed: weights must be finite and >= 0"),
+        ({"eps1": -1.0}, "eps1 = -1.0 is not allowed: it must be a finite number >= 0"),
         ({"kappa1": float("nan")}, "kappa1 = nan is not allowed"),
         ({"kappa2": float("inf")}, "kappa2 = inf is not allowed"),
         ({"eps2": -0.5}, "eps2 = -0.5 is not allowed"),
@@ -398,7 +398,7 @@ def test_bad_redistribution_weights_are_rejected(weights: dict[str, float], mess
         ({"solver": "gauss-seidel", "tol": -1e-10}, "tol = -1e-10 is not allowed"),
         (
             {"solver": "gauss-seidel", "tol": float("nan")},
-            "the Gauss–Seidel tolerance must be finite and > 0",
+            "it must be a finite number > 0",
         ),
         ({"solver": "gauss-seidel", "max_sweeps": 0}, "max_sweeps = 0 is not allowed"),
         ({"solver": "jacobi"}, "unknown solver 'jacobi': choose one of 'direct', 'gauss-seidel'"),

@@ -170,16 +170,16 @@ def test_one_state_solution_can_be_drawn(tmp_path: Path) -> None:
         assert gif.n_frames == 1
 
 
-def test_animate_takes_a_fractional_fps(tmp_path: Path, solution: cf.Solution) -> None:
-    with Image.open(solution.animate(tmp_path / "slow.gif", frames=2, dpi=20, fps=2.5)) as gif:
-        assert gif.info["duration"] == 400
+def test_animate_frames_last_one_over_fps(tmp_path: Path, solution: cf.Solution) -> None:
+    with Image.open(solution.animate(tmp_path / "slow.gif", frames=2, dpi=20, fps=2)) as gif:
+        assert gif.info["duration"] == 500
 
 
-@pytest.mark.parametrize("fps", [0, -1, math.nan, math.inf, "12", True])
-def test_animate_refuses_an_fps_that_is_not_a_positive_finite_number(
+@pytest.mark.parametrize("fps", [0, -1, 2.5, math.nan, math.inf, "12", True])
+def test_animate_refuses_an_fps_that_is_not_a_positive_integer(
     tmp_path: Path, solution: cf.Solution, fps: object
 ) -> None:
-    expected = exactly(f"fps = {fps!r} is not allowed: it must be a finite number > 0")
+    expected = exactly(f"fps = {fps!r} is not allowed: it must be an integer >= 1")
     with pytest.raises(cf.InvalidParameterError, match=expected):
         solution.animate(tmp_path / "run.gif", fps=fps, frames=2)
     assert not list(tmp_path.iterdir())

@@ -25,6 +25,7 @@ from curveflow.errors import (
     InvalidCurveError,
     InvalidParameterError,
     NodesCrossedError,
+    RunInterrupted,
     StabilityConditionError,
 )
 from curveflow.evolve import SCHEMES, evolve
@@ -54,6 +55,7 @@ __all__ = [
     "InvalidParameterError",
     "NodesCrossedError",
     "Redistribution",
+    "RunInterrupted",
     "ScalarField",
     "Solution",
     "StabilityConditionError",

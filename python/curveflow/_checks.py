@@ -32,6 +32,17 @@ def real(name: str, value: Any) -> float:
     raise InvalidParameterError(f"{name} = {value!r} is not allowed: {reason}")
 
 
+def finite(name: str, value: Any) -> float:
+    """A finite float of any sign."""
+    try:
+        v = real(name, value)
+    except InvalidParameterError:
+        v = math.nan
+    if not math.isfinite(v):
+        raise InvalidParameterError(f"{name} = {value!r} is not allowed: it must be a finite number")
+    return v
+
+
 def positive(name: str, value: Any, *, allow_zero: bool = False) -> float:
     """A finite float, > 0 (or >= 0); one message for a wrong type and a wrong value."""
     try:
@@ -44,7 +55,7 @@ def positive(name: str, value: Any, *, allow_zero: bool = False) -> float:
     return v
 
 
-MAX_COUNT = 2**63 - 1
+INT64_MAX = 2**63 - 1
 """Largest count the core's 64-bit counters take (steps to save, iterations)."""
 
 
@@ -59,12 +70,12 @@ def _integral(value: Any) -> int | None:
     return None
 
 
-def count(name: str, value: Any, *, minimum: int = 1, maximum: int = MAX_COUNT) -> int:
+def count(name: str, value: Any, *, minimum: int = 1, maximum: int = INT64_MAX) -> int:
     """An integer in ``[minimum, maximum]``. Integral floats such as ``1e3`` are taken; ``True``
     is refused although it is an ``int``: a flag passed for a count is a mistake, not the count 1."""
     n = _integral(value)
     if n is None or not minimum <= n <= maximum:
-        unbounded = maximum == MAX_COUNT and (n is None or n < minimum)
+        unbounded = maximum == INT64_MAX and (n is None or n < minimum)
         allowed = f">= {minimum}" if unbounded else f"from {minimum} to {maximum}"
         raise InvalidParameterError(f"{name} = {value!r} is not allowed: it must be an integer {allowed}")
     return n

@@ -24,13 +24,12 @@ import os
 import sys
 import time
 from collections.abc import Sequence
-from pathlib import Path
 from typing import IO
 
 import curveflow
 from curveflow import _core, runfile
 from curveflow._optional import MissingDependencyError
-from curveflow.errors import BreakdownError, CurveflowError, InputError
+from curveflow.errors import BreakdownError, CurveflowError, InputError, RunInterrupted
 from curveflow.solution import Solution, StepInfo
 
 __all__ = ["DEMO_RUN", "main"]
@@ -147,7 +146,7 @@ def _execute(spec: runfile.RunSpec, quiet: bool) -> int:
     started = time.perf_counter()
     try:
         result = runfile.execute(spec, callback=progress)
-    except KeyboardInterrupt as interrupt:
+    except RunInterrupted as interrupt:
         return _interrupted(interrupt)
     finally:
         if progress is not None:
@@ -178,10 +177,9 @@ def _execute(spec: runfile.RunSpec, quiet: bool) -> int:
     return 0
 
 
-def _interrupted(interrupt: KeyboardInterrupt) -> int:
+def _interrupted(interrupt: RunInterrupted) -> int:
     """Reports a run stopped by Ctrl-C, whose states up to then :func:`runfile.execute` wrote."""
-    files: list[Path] = getattr(interrupt, "files", [])
-    partial = getattr(interrupt, "solution", None)
+    files, partial = interrupt.files, interrupt.solution
     when = f" at t = {partial.times[-1]:.6g}" if partial is not None and len(partial) else ""
     if files:
         print("wrote:")

@@ -11,6 +11,8 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from pathlib import Path
+
     from curveflow.solution import Solution
 
 __all__ = [
@@ -23,6 +25,7 @@ __all__ = [
     "InvalidCurveError",
     "InvalidParameterError",
     "NodesCrossedError",
+    "RunInterrupted",
     "StabilityConditionError",
 ]
 
@@ -86,3 +89,18 @@ class NodesCrossedError(BreakdownError):
 
 class StabilityConditionError(BreakdownError):
     """The diagonal-dominance condition (3.6)/(3.15) failed with ``condition="raise"``."""
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a run, with what the run had computed.
+
+    Still a :class:`KeyboardInterrupt`, not a :class:`CurveflowError`: ``except KeyboardInterrupt``
+    catches it, and uncaught it ends a script as Ctrl-C does.
+    """
+
+    def __init__(self, solution: Solution | None) -> None:
+        super().__init__()
+        self.solution = solution
+        """The states saved up to the interrupt (``stop_reason`` ``None``)."""
+        self.files: list[Path] = []
+        """The outputs :func:`curveflow.runfile.execute` wrote from them."""

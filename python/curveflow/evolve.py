@@ -9,7 +9,7 @@ import numpy as np
 from curveflow import _core
 from curveflow._checks import count, positive
 from curveflow.curve import Curve
-from curveflow.errors import CurveflowError, InvalidParameterError
+from curveflow.errors import CurveflowError, InvalidParameterError, RunInterrupted
 from curveflow.flows import CurvatureFlow, Flow, SurfaceDiffusion
 from curveflow.redistribution import Redistribution, TangentialVelocity
 from curveflow.solution import Solution, StepInfo
@@ -163,11 +163,15 @@ def _solve(run: Callable[[], dict[str, object]], flow: Flow, scheme: str) -> Sol
     partial :class:`Solution` as ``solution``."""
     try:
         raw = run()
-    except (CurveflowError, KeyboardInterrupt) as err:
-        partial = getattr(err, "raw_solution", None)
-        if partial is not None:
-            err.solution = Solution(partial, flow=flow, scheme=scheme)  # type: ignore[union-attr]
+    except CurveflowError as err:
+        if err.raw_solution is not None:
+            err.solution = Solution(err.raw_solution, flow=flow, scheme=scheme)
         raise
+    except KeyboardInterrupt as interrupt:
+        # The binding hangs the states on the interrupt it re-raises (see its callbacks module).
+        states = getattr(interrupt, "raw_solution", None)
+        partial = Solution(states, flow=flow, scheme=scheme) if states is not None else None
+        raise RunInterrupted(partial).with_traceback(interrupt.__traceback__) from None
     return Solution(raw, flow=flow, scheme=scheme)
 
 

@@ -7,21 +7,15 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
+from curveflow._checks import real_array
 from curveflow.errors import FieldError
 
 __all__ = ["ScalarField", "VectorField"]
 
 
-def _numbers(name: str, a: npt.ArrayLike) -> npt.NDArray[np.float64]:
-    try:
-        return np.ascontiguousarray(a, dtype=np.float64)
-    except (TypeError, ValueError) as e:
-        raise FieldError(f"{name} must be an array of numbers: {e}") from None
-
-
 def _axis(name: str, a: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """Grid lines; their regularity is checked by the core when a run starts."""
-    lines = _numbers(name, a)
+    lines = real_array(name, a, FieldError)
     if lines.ndim != 1 or lines.size < 2:
         raise FieldError(f"{name} must be a 1-D array of at least 2 grid lines, got shape {lines.shape}")
     return lines
@@ -32,7 +26,7 @@ def _samples(
 ) -> npt.NDArray[np.float64]:
     """Values of shape ``(len(y), len(x))``, checked here because the core sees them flat and
     could not tell a transposed array of the same size from the right one."""
-    values = _numbers(name, a)
+    values = real_array(name, a, FieldError)
     expected = (y.size, x.size)
     if values.shape != expected:
         hint = (

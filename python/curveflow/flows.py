@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 
-from curveflow._checks import count, positive, real
+from curveflow._checks import count, finite, positive
 from curveflow.errors import InvalidParameterError
 from curveflow.fields import ScalarField, VectorField
 
@@ -42,17 +41,12 @@ class CurvatureFlow:
         object.__setattr__(self, "eps", positive("eps", self.eps, allow_zero=True))
         f = self.force
         if not (isinstance(f, (ScalarField, VectorField)) or callable(f)):
-            value = real("force", f)
-            if not math.isfinite(value):
-                raise InvalidParameterError(f"force = {f!r} is not allowed: a constant force must be finite")
-            object.__setattr__(self, "force", value)
+            object.__setattr__(self, "force", finite("force", f))
 
     def _core_force(self) -> object:
         f = self.force
         if isinstance(f, (ScalarField, VectorField)):
             return f._core_spec()
-        if callable(f):
-            return f
         return f
 
     def __repr__(self) -> str:
@@ -92,12 +86,7 @@ class SurfaceDiffusion:
             raise InvalidParameterError(
                 f"unknown solver {self.solver!r}: choose one of {', '.join(map(repr, GAUSS_SEIDEL_SOLVERS))}"
             )
-        tol = real("tol", self.tol)
-        if not (math.isfinite(tol) and tol > 0.0):
-            raise InvalidParameterError(
-                f"tol = {self.tol!r} is not allowed: the Gauss–Seidel tolerance must be finite and > 0"
-            )
-        object.__setattr__(self, "tol", tol)
+        object.__setattr__(self, "tol", positive("tol", self.tol))
         # The core counts sweeps in 32 bits; no run needs more.
         object.__setattr__(self, "max_sweeps", count("max_sweeps", self.max_sweeps, maximum=2**32 - 1))
 

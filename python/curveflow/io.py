@@ -46,7 +46,6 @@ import cmath
 import contextlib
 import json
 import math
-import numbers
 import re
 import warnings
 import xml.etree.ElementTree as ET
@@ -59,7 +58,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from curveflow._checks import nodes
+from curveflow._checks import INT64_MAX, count, finite, nodes
 from curveflow._optional import MissingDependencyError, require
 from curveflow.curve import Curve
 from curveflow.errors import InputError, InvalidCurveError, InvalidParameterError
@@ -167,14 +166,12 @@ def _check_options(fmt: str, options: dict[str, Any]) -> dict[str, Any]:
             takes = ", ".join(allowed) if allowed else "no options"
             raise InvalidParameterError(f"option {key!r} does not apply to {fmt} files ({fmt} takes {takes})")
     merged = {**allowed, **options}
-    if "index" in merged and (isinstance(merged["index"], bool) or not isinstance(merged["index"], int)):
-        raise InvalidParameterError(f"index = {merged['index']!r} is not allowed: it must be an integer")
+    if "index" in merged:
+        merged["index"] = count("index", merged["index"], minimum=-INT64_MAX)
     if merged.get("n") is not None:
         merged["n"] = nodes("n", merged["n"])
     if "level" in merged:
-        level = merged["level"]
-        if isinstance(level, bool) or not isinstance(level, (int, float)) or not math.isfinite(level):
-            raise InvalidParameterError(f"level = {level!r} is not allowed: it must be a finite number")
+        merged["level"] = finite("level", merged["level"])
     return merged
 
 
@@ -895,8 +892,7 @@ def curve_from_image(image: npt.ArrayLike, *, level: float = 0.5) -> Curve:
     True
     """
     measure = require("skimage.measure", extra="io", purpose="finding the contour of an image")
-    if isinstance(level, bool) or not isinstance(level, numbers.Real) or not math.isfinite(level):
-        raise InvalidParameterError(f"level = {level!r} is not allowed: it must be a finite number")
+    level = finite("level", level)
     values, how = _grey(np.asarray(image))
     contours = measure.find_contours(values, float(level))
     closed = [c for c in contours if len(c) > 4 and np.array_equal(c[0], c[-1])]
@@ -1025,9 +1021,6 @@ def _finite_or_null(value: float | int) -> float | int | None:
 
 def _polygon(curve: Curve) -> dict[str, Any]:
     return {"type": "Polygon", "coordinates": [_ring(curve)]}
-
-
-_DIAGNOSTICS = ("time", "area", "polygon_area", "length", "isoperimetric_ratio", "spacing_ratio", "solves")
 
 
 def _diagnostics(sol: Solution) -> dict[str, npt.NDArray[Any]]:

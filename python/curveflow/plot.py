@@ -261,7 +261,7 @@ def animate(
     sol: Solution,
     path: str | Path,
     *,
-    fps: float = 12,
+    fps: int = 12,
     frames: int = 100,
     dpi: float = 100,
     nodes: bool | int = True,
@@ -275,7 +275,7 @@ def animate(
     from matplotlib import animation
 
     _require_states(sol)
-    fps = _checks.positive("fps", fps)
+    fps = _checks.count("fps", fps)
     dpi = _checks.positive("dpi", dpi)
     picked = snapshot_indices(sol.times, frames, name="frames")
     every = _mark_every(sol.curves[0].n, nodes)

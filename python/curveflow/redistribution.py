@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 
-from curveflow._checks import real, real_array
+from curveflow._checks import positive, real, real_array
 from curveflow.errors import InvalidParameterError
 
 __all__ = ["Redistribution", "TangentialVelocity"]
@@ -50,12 +49,7 @@ class Redistribution:
         values = {"eps1": eps1, "kappa1": k1, "kappa2": kappa2, "eps2": eps2}
         for name, value in values.items():
             label = "omega" if name == "kappa1" and omega is not None else name
-            v = real(label, value)
-            if not (math.isfinite(v) and v >= 0.0):
-                raise InvalidParameterError(
-                    f"{label} = {value!r} is not allowed: weights must be finite and >= 0"
-                )
-            object.__setattr__(self, name, v)
+            object.__setattr__(self, name, positive(label, value, allow_zero=True))
 
     @property
     def weights(self) -> tuple[float, float, float, float]:

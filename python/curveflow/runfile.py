@@ -62,7 +62,7 @@ import curveflow
 from curveflow import _core, io, plot
 from curveflow._optional import require
 from curveflow.curve import Curve
-from curveflow.errors import BreakdownError, InputError, InvalidParameterError
+from curveflow.errors import BreakdownError, InputError, InvalidParameterError, RunInterrupted
 from curveflow.evolve import DEFAULT_SCHEME, SCHEMES, evolve
 from curveflow.redistribution import Redistribution, TangentialVelocity
 from curveflow.shapes import by_name
@@ -935,7 +935,7 @@ def _prepare_directory(spec: RunSpec) -> Path:
 
 def execute(spec: RunSpec, *, callback: Callable[[StepInfo], object] | None = None) -> RunResult:
     """Runs ``spec`` and writes its outputs; a breakdown still writes everything computed up to it,
-    and so does an interrupt (Ctrl-C), whose ``KeyboardInterrupt`` then goes on with the files
+    and so does an interrupt (Ctrl-C), whose :class:`~curveflow.RunInterrupted` then goes on with the files
     written as its ``files``.
 
     The output directory is created (and checked to be writable) before the run starts.
@@ -952,9 +952,9 @@ def execute(spec: RunSpec, *, callback: Callable[[StepInfo], object] | None = No
         )
     except BreakdownError as err:
         solution, error = err.solution, err
-    except KeyboardInterrupt as err:
-        partial: Solution | None = getattr(err, "solution", None)
-        err.files = write_outputs(partial, spec.output) if partial is not None and len(partial) else []  # type: ignore[attr-defined]
+    except RunInterrupted as interrupt:
+        if interrupt.solution is not None and len(interrupt.solution):
+            interrupt.files = write_outputs(interrupt.solution, spec.output)
         raise
     files = write_outputs(solution, spec.output) if solution is not None and len(solution) else []
     return RunResult(solution, files, error)
