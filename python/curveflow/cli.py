@@ -24,6 +24,7 @@ import os
 import sys
 import time
 from collections.abc import Sequence
+from pathlib import Path
 from typing import IO
 
 import curveflow
@@ -157,9 +158,7 @@ def _execute(spec: runfile.RunSpec, quiet: bool) -> int:
         ending = f"stopped: {sol.stop_reason}" if sol.stop_reason is not None else "broke down"
         print(f"{ending} ({seconds:.2f} s including the outputs)")
         print("\n".join(_summary(sol)))
-    if result.files:
-        print("wrote:")
-        print("\n".join(f"  {path}" for path in result.files))
+    kept = _report_files(result.files)
     if result.error is not None:
         err = result.error
         when = (
@@ -167,24 +166,25 @@ def _execute(spec: runfile.RunSpec, quiet: bool) -> int:
             if err.step is not None and err.time is not None
             else ""
         )
-        kept = (
-            "; nothing was saved"
-            if not result.files
-            else "; the states computed up to then are written above"
-        )
         print(f"curveflow: numerical breakdown{when}: {err.cause or err}{kept}", file=sys.stderr)
         return 1
     return 0
 
 
+def _report_files(files: Sequence[Path]) -> str:
+    """Lists the files written; returns how a run cut short says what of it was kept."""
+    if not files:
+        return "; nothing was saved"
+    print("wrote:")
+    print("\n".join(f"  {path}" for path in files))
+    return "; the states computed up to then are written above"
+
+
 def _interrupted(interrupt: RunInterrupted) -> int:
     """Reports a run stopped by Ctrl-C, whose states up to then :func:`runfile.execute` wrote."""
-    files, partial = interrupt.files, interrupt.solution
+    partial = interrupt.solution
     when = f" at t = {partial.times[-1]:.6g}" if partial is not None and len(partial) else ""
-    if files:
-        print("wrote:")
-        print("\n".join(f"  {path}" for path in files))
-    kept = "; the states computed up to then are written above" if files else "; nothing was saved"
+    kept = _report_files(interrupt.files)
     print(f"curveflow: interrupted{when}{kept}", file=sys.stderr)
     return 130
 

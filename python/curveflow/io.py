@@ -611,12 +611,12 @@ def _svg_points(element: ET.Element, label: str) -> list[tuple[float, float]]:
     text = element.get("points", "")
     if re.fullmatch(r"[\s,]*", _DECIMAL.sub(" ", text)) is None:
         raise CurveFileError(f"{label}: points={_brief(text)} is malformed (expected numbers x,y x,y ...)")
-    numbers = [float(m) for m in _DECIMAL.findall(text)]
-    if len(numbers) % 2:
-        raise CurveFileError(f"{label}: points has an odd count of numbers ({len(numbers)})")
-    if not all(math.isfinite(v) for v in numbers):
+    values = [float(m) for m in _DECIMAL.findall(text)]
+    if len(values) % 2:
+        raise CurveFileError(f"{label}: points has an odd count of numbers ({len(values)})")
+    if not all(math.isfinite(v) for v in values):
         raise CurveFileError(f"{label}: points has a number too large to be finite")
-    return list(zip(numbers[::2], numbers[1::2], strict=True))
+    return list(zip(values[::2], values[1::2], strict=True))
 
 
 def _svg_d(element: ET.Element, tag: str, label: str, svg_to_paths: Any) -> str:
@@ -678,7 +678,7 @@ def _svg_paths(file: Path, svgpathtools: Any) -> list[Any]:
                 f"{label}: malformed path data {_brief(d)} (expected SVG path commands and finite numbers; "
                 f"{err})"
             ) from err
-        numbers = [
+        coordinates = [
             value
             for seg in path
             for value in (
@@ -687,7 +687,7 @@ def _svg_paths(file: Path, svgpathtools: Any) -> list[Any]:
                 else seg.bpoints()
             )
         ]
-        if not all(cmath.isfinite(value) for value in numbers):
+        if not all(cmath.isfinite(value) for value in coordinates):
             raise CurveFileError(f"{label}: the path data has a number too large to be finite")
         paths.append(path)
     return paths

@@ -871,10 +871,16 @@ def _resolve_output(table: _Table, name: str) -> dict[str, Any]:
     return out
 
 
+def _output_path(output: Mapping[str, Any], fmt: str, k: int = 0) -> Path:
+    """The ``k``-th file of format ``fmt`` that the ``[output]`` table ``output`` asks for."""
+    return Path(output["dir"]) / f"{output['name']}{OUTPUT_FORMATS[fmt][k]}"
+
+
 def _output_files(output: Mapping[str, Any]) -> list[Path]:
     """Every file that the ``[output]`` table ``output`` asks for."""
-    folder, name = Path(output["dir"]), output["name"]
-    return [folder / f"{name}{suffix}" for fmt in output["formats"] for suffix in OUTPUT_FORMATS[fmt]]
+    return [
+        _output_path(output, fmt, k) for fmt in output["formats"] for k in range(len(OUTPUT_FORMATS[fmt]))
+    ]
 
 
 _NAME_MAX = 255
@@ -962,12 +968,11 @@ def execute(spec: RunSpec, *, callback: Callable[[StepInfo], object] | None = No
 
 def write_outputs(solution: Solution, output: Mapping[str, Any]) -> list[Path]:
     """Writes ``solution`` in each of ``output["formats"]`` into ``output["dir"]``, pictures last."""
-    folder, name = Path(output["dir"]), output["name"]
     formats = output["formats"]
     files: list[Path] = []
 
     def path(fmt: str, k: int = 0) -> Path:
-        return folder / f"{name}{OUTPUT_FORMATS[fmt][k]}"
+        return _output_path(output, fmt, k)
 
     for fmt in ("npz", "csv", "geojson", "svg", "netcdf"):
         if fmt in formats:
