@@ -59,7 +59,7 @@ import numpy as np
 import numpy.typing as npt
 
 import curveflow
-from curveflow import _core, io, plot
+from curveflow import _checks, _core, io, plot
 from curveflow._optional import require
 from curveflow.curve import Curve
 from curveflow.errors import BreakdownError, InputError, InvalidParameterError, RunInterrupted
@@ -110,7 +110,7 @@ OUTPUT_FORMATS: dict[str, tuple[str, ...]] = {
 }
 """``[output] formats`` → the files each writes (name + suffix)."""
 
-MAX_NODES: int = _core.MAX_NODES
+MAX_NODES: int = _checks.MAX_NODES
 """The most nodes a curve may have (``[curve] n``, ``resample``): the core's own cap, checked here
 first so that a mistyped size is an error naming its line, not an allocation that aborts."""
 
