@@ -625,3 +625,23 @@ def test_ctrl_c_stops_a_run_within_a_step_and_writes_the_states_up_to_then(tmp_p
     sol = read_solution(tmp_path / "out" / "run.npz")
     assert len(sol) >= 1 and sol.stop_reason is None and 0 < sol.times[-1] < 1e-2
     assert str(tmp_path / "out" / "run.csv") in out
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full, where every write fails")
+def test_an_output_that_fails_while_written_exits_1_naming_it(tmp_path: Path) -> None:
+    """The checks before the run pass (/dev/full opens), the write fails (ENOSPC): the other
+    outputs are written and the message names the file; a figure is reported the same way."""
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "run.csv").symlink_to("/dev/full")
+    result = curveflow("run", run_file(tmp_path), "--out", out, cwd=tmp_path)
+    assert result.returncode == 1, (result.stdout, result.stderr)
+    assert f"curveflow: error: cannot write {out / 'run.csv'}: No space left on device" in result.stderr
+    assert f"the outputs written: {out / 'run.npz'}" in result.stderr and "Traceback" not in result.stderr
+    assert read_solution(out / "run.npz").times[-1] == pytest.approx(0.005)
+
+    (out / "figure-5.1.png").symlink_to("/dev/full")
+    result = curveflow("figures", "mikula-sevcovic-2005", "--figure", "5.1", "--out", out, cwd=tmp_path)
+    assert result.returncode == 1, (result.stdout, result.stderr)
+    assert result.stderr.startswith("curveflow: error: ") and "No space left on device" in result.stderr
+    assert "Traceback" not in result.stderr

@@ -10,7 +10,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from curveflow import InvalidParameterError, runfile
+from curveflow import CurveflowError, InvalidParameterError, NodesCrossedError, OutputError, runfile
+from curveflow.io import read_solution
 from curveflow.runfile import MAX_COUNT, MAX_NODES, MAX_STEPS, AlphaExpression, RunFileError
 
 BASE: dict[str, Any] = {"curve": {"shape": "circle", "n": 16}, "solver": {"dt": 1e-3, "t_end": 0.01}}
@@ -149,3 +150,41 @@ def test_alpha_with_an_integer_beyond_the_floats_is_infinite_and_refused() -> No
     assert AlphaExpression("1/1" + "0" * 400)(np.zeros(1)).tolist() == [0.0]
     with pytest.raises(RunFileError, match="the tangential velocity must be finite at every node"):
         resolve(redistribution={"alpha": "1" + "0" * 400})
+
+
+FULL_DEVICE = Path("/dev/full")
+
+
+@pytest.mark.skipif(not FULL_DEVICE.exists(), reason="needs /dev/full, where every write fails")
+def test_an_output_that_cannot_be_written_keeps_the_run_and_the_other_outputs(tmp_path: Path) -> None:
+    """A write that fails after the checks (here ENOSPC from /dev/full behind ``run.csv``) leaves
+    the other outputs written, and the error keeps the run, the files and each failure."""
+    (tmp_path / "run.csv").symlink_to(FULL_DEVICE)
+    spec = resolve(output={"dir": str(tmp_path), "name": "run", "formats": ["npz", "csv", "geojson"]})
+    with pytest.raises(OutputError) as caught:
+        runfile.execute(spec)
+    err = caught.value
+    assert isinstance(err, OSError) and isinstance(err, CurveflowError)
+    assert err.failures == [(tmp_path / "run.csv", "No space left on device")]
+    assert err.files == [tmp_path / "run.npz", tmp_path / "run.geojson"]
+    assert f"cannot write {tmp_path / 'run.csv'}: No space left on device" in str(err)
+    assert err.solution is not None and err.solution.times[-1] == pytest.approx(0.01)
+    np.testing.assert_array_equal(
+        read_solution(tmp_path / "run.npz").curves[-1].xy, err.solution.curves[-1].xy
+    )
+    assert err.__cause__ is None
+
+
+@pytest.mark.skipif(not FULL_DEVICE.exists(), reason="needs /dev/full, where every write fails")
+def test_an_output_error_after_a_breakdown_has_the_breakdown_as_cause(tmp_path: Path) -> None:
+    (tmp_path / "run.npz").symlink_to(FULL_DEVICE)
+    spec = resolve(
+        curve={"shape": "circle", "n": 160},
+        solver={"scheme": "explicit", "dt": 6.25e-3, "t_end": 0.2},
+        output={"dir": str(tmp_path), "name": "run", "formats": ["npz", "csv"]},
+    )
+    with pytest.raises(OutputError) as caught:
+        runfile.execute(spec)
+    assert isinstance(caught.value.__cause__, NodesCrossedError)
+    assert caught.value.files == [tmp_path / "run.csv"]
+    assert caught.value.solution is caught.value.__cause__.solution

@@ -25,6 +25,7 @@ from curveflow.errors import (
     InvalidCurveError,
     InvalidParameterError,
     NodesCrossedError,
+    OutputError,
     RunInterrupted,
     StabilityConditionError,
 )
@@ -54,6 +55,7 @@ __all__ = [
     "InvalidCurveError",
     "InvalidParameterError",
     "NodesCrossedError",
+    "OutputError",
     "Redistribution",
     "RunInterrupted",
     "ScalarField",

@@ -332,6 +332,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # the reader of stdout went away (`curveflow shapes | head -1`)
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
+    except OSError as err:  # a picture or table of `figures`/`reproduce` that cannot be written
+        where = f"cannot write {err.filename}: " if err.filename else ""
+        print(f"curveflow: error: {where}{err.strerror or err}", file=sys.stderr)
+        return 1
     return status
 
 

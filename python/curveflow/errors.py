@@ -25,6 +25,7 @@ __all__ = [
     "InvalidCurveError",
     "InvalidParameterError",
     "NodesCrossedError",
+    "OutputError",
     "RunInterrupted",
     "StabilityConditionError",
 ]
@@ -89,6 +90,22 @@ class NodesCrossedError(BreakdownError):
 
 class StabilityConditionError(BreakdownError):
     """The diagonal-dominance condition (3.6)/(3.15) failed with ``condition="raise"``."""
+
+
+class OutputError(CurveflowError, OSError):
+    """An output file of a run could not be written (a full disk, a file in the way).
+
+    Also an :class:`OSError`, as the failure it reports was. The other outputs are still
+    written: ``files`` lists those, ``failures`` each file that failed with the reason, and
+    ``solution`` holds the run, so nothing computed is lost.
+    """
+
+    def __init__(self, failures: list[tuple[Path, str]], files: list[Path]) -> None:
+        failed = "; ".join(f"cannot write {path}: {reason}" for path, reason in failures)
+        written = ", ".join(map(str, files)) if files else "none"
+        super().__init__(f"{failed} (check the disk and the output folder); the outputs written: {written}")
+        self.failures = failures
+        self.files = files
 
 
 class RunInterrupted(KeyboardInterrupt):

@@ -52,6 +52,7 @@ import tempfile
 import tomllib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -62,7 +63,13 @@ import curveflow
 from curveflow import _checks, _core, io, plot
 from curveflow._optional import require
 from curveflow.curve import Curve
-from curveflow.errors import BreakdownError, InputError, InvalidParameterError, RunInterrupted
+from curveflow.errors import (
+    BreakdownError,
+    InputError,
+    InvalidParameterError,
+    OutputError,
+    RunInterrupted,
+)
 from curveflow.evolve import DEFAULT_SCHEME, SCHEMES, evolve
 from curveflow.redistribution import Redistribution, TangentialVelocity
 from curveflow.shapes import by_name
@@ -942,7 +949,8 @@ def _prepare_directory(spec: RunSpec) -> Path:
 def execute(spec: RunSpec, *, callback: Callable[[StepInfo], object] | None = None) -> RunResult:
     """Runs ``spec`` and writes its outputs; a breakdown still writes everything computed up to it,
     and so does an interrupt (Ctrl-C), whose :class:`~curveflow.RunInterrupted` then goes on with the files
-    written as its ``files``.
+    written as its ``files``. An output that cannot be written raises :class:`~curveflow.OutputError`
+    after the others are written, with the run as its ``solution``.
 
     The output directory is created (and checked to be writable) before the run starts.
     """
@@ -960,27 +968,54 @@ def execute(spec: RunSpec, *, callback: Callable[[StepInfo], object] | None = No
         solution, error = err.solution, err
     except RunInterrupted as interrupt:
         if interrupt.solution is not None and len(interrupt.solution):
-            interrupt.files = write_outputs(interrupt.solution, spec.output)
+            interrupt.files = _write_or_keep(interrupt.solution, spec.output, None)
         raise
-    files = write_outputs(solution, spec.output) if solution is not None and len(solution) else []
+    files = _write_or_keep(solution, spec.output, error) if solution is not None and len(solution) else []
     return RunResult(solution, files, error)
 
 
+def _write_or_keep(
+    solution: Solution, output: Mapping[str, Any], breakdown: BreakdownError | None
+) -> list[Path]:
+    """:func:`write_outputs`, whose :class:`~curveflow.OutputError` keeps the run's ``solution``
+    (and has the run's breakdown, if any, as its cause)."""
+    try:
+        return write_outputs(solution, output)
+    except OutputError as err:
+        err.solution = solution
+        raise err from breakdown
+
+
 def write_outputs(solution: Solution, output: Mapping[str, Any]) -> list[Path]:
-    """Writes ``solution`` in each of ``output["formats"]`` into ``output["dir"]``, pictures last."""
+    """Writes ``solution`` in each of ``output["formats"]`` into ``output["dir"]``, pictures last.
+
+    A file that cannot be written does not stop the others: an :class:`~curveflow.OutputError`
+    then names each that failed and lists those written.
+    """
     formats = output["formats"]
-    files: list[Path] = []
 
     def path(fmt: str, k: int = 0) -> Path:
         return _output_path(output, fmt, k)
 
+    writers: list[tuple[Path, Callable[[Path], Path]]] = []
     for fmt in ("npz", "csv", "geojson", "svg", "netcdf"):
         if fmt in formats:
-            files.append(io.write_solution(solution, path(fmt), format=fmt))
+            writers.append((path(fmt), partial(io.write_solution, solution, format=fmt)))
     if "png" in formats:
-        files.append(plot.write_snapshots(solution, path("png"), snapshots=output["snapshots"]))
-        files.append(plot.write_diagnostics(solution, path("png", 1)))
+        snapshots = output["snapshots"]
+        writers.append((path("png"), partial(plot.write_snapshots, solution, snapshots=snapshots)))
+        writers.append((path("png", 1), partial(plot.write_diagnostics, solution)))
     for fmt in ("gif", "mp4"):
         if fmt in formats:
-            files.append(plot.animate(solution, path(fmt), fps=output["fps"], frames=output["frames"]))
+            frames = {"fps": output["fps"], "frames": output["frames"]}
+            writers.append((path(fmt), partial(plot.animate, solution, **frames)))
+    files: list[Path] = []
+    failures: list[tuple[Path, str]] = []
+    for target, write in writers:
+        try:
+            files.append(write(target))
+        except OSError as err:
+            failures.append((target, err.strerror or str(err)))
+    if failures:
+        raise OutputError(failures, files)
     return files
