@@ -4,10 +4,11 @@
 //! The fourth-order operators of surface diffusion are neither diagonally dominant nor
 //! symmetric once the advection terms enter, so the direct solver pivots. Its ordering
 //! keeps the cost linear: the last two unknowns form a border (they carry the cyclic
-//! corners), the first `n − 2` rows are eliminated with partial pivoting among the three
-//! rows that reach each column, and the two border rows, eliminated alongside, end as a
-//! 2×2 Schur complement. Row interchanges widen the upper band from two to four entries,
-//! which is all the fill there is.
+//! corners), the first `n − 2` rows are eliminated with threshold partial pivoting among
+//! the three rows that reach each column (a row below takes over only where its entry is
+//! ten times the diagonal candidate's), and the two border rows, eliminated alongside, end
+//! as a 2×2 Schur complement. Row interchanges widen the upper band from two to four
+//! entries, which is all the fill there is.
 
 use std::ops::Range;
 
@@ -224,9 +225,9 @@ impl Row {
 /// elimination), and for two systems at once ([`CyclicPentadiagonal::solve_pair`]). The
 /// workspace is sized in [`CyclicPentadiagonal::new`]; a solve allocates nothing.
 ///
-/// Gaussian elimination with partial pivoting restricted to the band (see the module
-/// notes), so it is exact to round-off for every system whose leading `n − 2` block is
-/// regular and not much worse conditioned than the whole matrix — every diagonally
+/// Gaussian elimination with threshold partial pivoting restricted to the band (see the
+/// module notes), so it is exact to round-off for every system whose leading `n − 2` block
+/// is regular and not much worse conditioned than the whole matrix — every diagonally
 /// dominant system and every system of the surface-diffusion scheme.
 ///
 /// # Where the time goes
@@ -501,13 +502,15 @@ fn eliminate_column<const K: usize>(
     windows: &mut [[f64; 5]; K],
 ) -> bool {
     let interior = n - 2;
-    if w1.band[0].abs() > w0.band[0].abs() {
-        std::mem::swap(w0, w1);
-        windows.iter_mut().for_each(|f| f.swap(0, 1));
-    }
-    if w2.band[0].abs() > w0.band[0].abs() {
-        std::mem::swap(w0, w2);
-        windows.iter_mut().for_each(|f| f.swap(0, 2));
+    let (own, below, further) = (w0.band[0].abs(), w1.band[0].abs(), w2.band[0].abs());
+    if below.max(further) > INTERCHANGE_RATIO * own {
+        if further > below {
+            std::mem::swap(w0, w2);
+            windows.iter_mut().for_each(|f| f.swap(0, 2));
+        } else {
+            std::mem::swap(w0, w1);
+            windows.iter_mut().for_each(|f| f.swap(0, 1));
+        }
     }
     let pivot = w0.band[0];
     let regular = pivot != 0.0 && pivot.is_finite();
@@ -640,6 +643,21 @@ impl Backward {
         }
     }
 }
+
+/// How much larger than the diagonal candidate a pivot from a row below must be to be
+/// taken instead: threshold partial pivoting with threshold 1/10, the default relative
+/// pivot tolerance of sparse direct solvers such as UMFPACK.
+///
+/// Each multiplier is then at most 10 in size where strict partial pivoting keeps it at
+/// most 1, which bounds the growth of the entries by a constant for this band, and the
+/// interchanges happen only where the diagonal is really small. The fourth-order
+/// operators of surface diffusion are close to symmetric positive definite: their LU
+/// needs no interchanges, but their below-diagonal entries are up to about twice the pivot
+/// (the biharmonic `[1, −4, 6, −4, 1]` factors as `(1, −2, 1)` twice), so strict partial
+/// pivoting interchanged rows at 65–99 % of the columns of the step's systems (Tables
+/// 5.1–5.2, a fine circle), for nothing. The one comparison is also cheaper than strict
+/// pivoting's two (BENCHMARKS.md, "Threshold pivoting").
+const INTERCHANGE_RATIO: f64 = 10.0;
 
 /// Relative size below which the couplings to the far corners are dropped.
 ///
@@ -1023,6 +1041,21 @@ mod tests {
     #[test]
     fn interchanges_rows_where_the_diagonal_vanishes() {
         check_against_dense(&zero_diagonal(9), 1e-12);
+    }
+
+    #[test]
+    fn interchanges_rows_where_the_diagonal_is_tiny_but_not_zero() {
+        // Diagonal entries of 1e-9 against entries of 3 and more below. Without
+        // interchanges the error is 1.8e-7 already at n = 9; with them it is round-off
+        // (1.2e-14 at n = 32, as with strict partial pivoting). Small sizes only: the
+        // leading n − 2 block of this matrix grows exponentially ill-conditioned
+        // (cond∞ 4.7e3 at n = 32, 1e10 at n = 64, against 37 and 48 for the whole
+        // matrix), the limit of the solver's ordering that its notes state.
+        for n in [9, 32] {
+            let mut m = zero_diagonal(n);
+            m.c.fill(1e-9);
+            check_against_dense(&m, 1e-12);
+        }
     }
 
     #[test]
