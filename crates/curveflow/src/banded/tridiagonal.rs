@@ -141,10 +141,11 @@ impl CyclicTridiagonal {
     ///
     /// There is no pivot test: a vanishing pivot shows as a non-finite solution, reported
     /// with the first row where it appears, and a non-finite right-hand side looks the
-    /// same. The elimination does not pivot and the corner correction is built on
-    /// `diag[0]` (γ = −`diag[0]`), so a regular matrix with `diag[0] = 0` is reported as
-    /// singular. An exactly singular matrix may still return `Ok` with huge values, its
-    /// pivots rounded rather than zero (`[−1, 2, −1]` with n = 4 gives about 1e16).
+    /// same. The elimination does not pivot, so it is meant for the diagonally dominant
+    /// systems of the schemes; a regular matrix whose elimination meets a zero pivot past
+    /// row 0 is reported as singular. An exactly singular matrix may still return `Ok`
+    /// with huge values, its pivots rounded rather than zero (`[−1, 2, −1]` with n = 4
+    /// gives about 1e16).
     ///
     /// # Panics
     ///
@@ -183,7 +184,8 @@ impl CyclicTridiagonal {
                 // T is A without its corners, with diag[0] − γ and diag[n−1] − αβ/γ.
                 let last = n - 1 - first_bottom;
                 let alpha = bot.upper[last];
-                (beta, gamma) = (top.lower[0], -top.diag[0]);
+                beta = top.lower[0];
+                gamma = corner_shift(top.diag[0], top.upper[0], beta);
                 let inv = 1.0 / (top.diag[0] - gamma);
                 w[0] = top.upper[0] * inv;
                 u[0] *= inv;
@@ -263,6 +265,20 @@ impl CyclicTridiagonal {
                 .unwrap_or(0);
             Err(SingularPivot { row })
         }
+    }
+}
+
+/// The γ of the corner correction, which any nonzero value makes exact: `−diag[0]`, so
+/// that row 0 of T gets `2 diag[0]` instead of a cancellation; where `diag[0]` is zero, the
+/// size of row 0's other entries, which a regular matrix has (T's first pivot is then
+/// that size, not zero).
+fn corner_shift(diag: f64, upper: f64, corner: f64) -> f64 {
+    if diag != 0.0 {
+        -diag
+    } else if upper != 0.0 || corner != 0.0 {
+        -(upper.abs() + corner.abs())
+    } else {
+        1.0
     }
 }
 
@@ -347,6 +363,38 @@ mod tests {
             for i in 0..n {
                 assert!((u[i] - xs[i]).abs() < 1e-13, "n={n} i={i}");
                 assert!((v[i] - ys[i]).abs() < 1e-12 * n as f64, "n={n} i={i}");
+            }
+        }
+    }
+
+    #[test]
+    fn solves_a_regular_system_whose_first_diagonal_entry_is_zero() {
+        // The corner correction once took γ = −diag[0] and divided by it: such a matrix
+        // was reported singular. Without corners (a plain tridiagonal matrix) too. Row 0
+        // is (0, 3, 0, 0, 0, 1) or (0, 3, 0, …): cond∞ = 16.0 and 16.3 (NumPy), so the
+        // error bound of the other test holds.
+        for corners in [1.0, 0.0] {
+            let n = 6;
+            let mut lower = vec![1.0; n];
+            let mut upper = vec![-1.0; n];
+            let mut diag = vec![4.0; n];
+            (diag[0], upper[0]) = (0.0, 3.0);
+            (lower[0], upper[n - 1]) = (corners, corners * 0.5);
+            let xs: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin() + 0.5).collect();
+            let ys: Vec<f64> = (0..n).map(|i| i as f64 - 2.0).collect();
+            let (mut u, mut v) = (
+                apply(&lower, &diag, &upper, &xs),
+                apply(&lower, &diag, &upper, &ys),
+            );
+            let m = Tridiagonal {
+                lower: &lower,
+                diag: &diag,
+                upper: &upper,
+            };
+            CyclicTridiagonal::new(n).solve2(m, &mut u, &mut v).unwrap();
+            for i in 0..n {
+                assert!((u[i] - xs[i]).abs() < 1e-13, "corners {corners} i={i}");
+                assert!((v[i] - ys[i]).abs() < 1e-13, "corners {corners} i={i}");
             }
         }
     }
