@@ -228,8 +228,10 @@ pub enum Cause {
     /// An iteration did not settle: the semi-implicit iterations of an implicit scheme
     /// (counted in linear solves) or Gauss–Seidel (counted in sweeps).
     #[error(
-        "the iterations did not converge in {iterations} iterations (last change {change:e} is above the \
-         tolerance): reduce dt, raise the iteration cap or loosen the tolerance"
+        "the iterations did not converge in {iterations} iteration{} (last change {} is above the \
+         tolerance): reduce dt, raise the iteration cap or loosen the tolerance",
+        if *.iterations == 1 { "" } else { "s" },
+        Shown(*.change)
     )]
     NotConverged {
         /// Iterations made.
@@ -244,7 +246,10 @@ pub enum Cause {
         row: usize,
     },
     /// The diagonal-dominance condition (3.6)/(3.15) failed and the policy says to stop.
-    #[error("the diagonal-dominance condition (3.6)/(3.15) fails at node {node} for dt = {dt:e}: reduce dt")]
+    #[error(
+        "the diagonal-dominance condition (3.6)/(3.15) fails at node {node} for dt = {}: reduce dt",
+        Shown(*.dt)
+    )]
     ConditionViolated {
         /// First failing node.
         node: usize,
