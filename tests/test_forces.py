@@ -72,7 +72,8 @@ def test_condition_raise_stops_and_halve_recovers() -> None:
     options = {"scheme": "semi-implicit", "dt": 0.05, "t_end": 0.2}
     flow = cf.CurvatureFlow(eps=0.1)
     fast = cf.TangentialVelocity(30.0)
-    with pytest.raises(cf.StabilityConditionError, match=r"\(3\.6\)/\(3\.15\) fails at node \d+ for dt = 0\.05:"):
+    message = r"\(3\.6\)/\(3\.15\) fails at node \d+ for dt = 0\.05:"
+    with pytest.raises(cf.StabilityConditionError, match=message):
         cf.evolve(cf.shapes.circle(20), flow, redistribution=fast, condition="raise", **options)  # type: ignore[arg-type]
     sol = cf.evolve(cf.shapes.circle(20), flow, redistribution=fast, condition="halve", **options)  # type: ignore[arg-type]
     assert str(sol.stop_reason) == "t_end" and sol.stats.halvings > 0 and sol.stats.condition_violations == 0

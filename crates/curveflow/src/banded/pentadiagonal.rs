@@ -228,7 +228,10 @@ impl Row {
 /// Gaussian elimination with threshold partial pivoting restricted to the band (see the
 /// module notes), so it is exact to round-off for every system whose leading `n − 2` block
 /// is regular and not much worse conditioned than the whole matrix — every diagonally
-/// dominant system and every system of the surface-diffusion scheme.
+/// dominant system and every system of the surface-diffusion scheme. Where that block is
+/// much worse conditioned, the couplings to the border unknowns grow along the
+/// elimination, and a solve whose couplings pass 1e8 fails instead of returning a
+/// solution that lost more than half its digits.
 ///
 /// # Where the time goes
 ///
@@ -285,9 +288,11 @@ impl CyclicPentadiagonal {
     ///
     /// # Errors
     ///
-    /// [`SingularPivot`] at the first pivot that is zero or not finite; `u` is then not
-    /// usable. The solution itself is not checked: a NaN in `f` gives NaN out with `Ok`,
-    /// and a numerically singular matrix can return `Ok` with huge values.
+    /// [`SingularPivot`] at the first pivot that is zero or not finite, or at row `n − 2`
+    /// where the unknowns' couplings to the two border unknowns grew past 1e8 (the
+    /// ordering's limit, see the type's notes); `u` is then not usable. The solution itself
+    /// is not checked: a NaN in `f` gives NaN out with `Ok`, and a numerically singular
+    /// matrix can return `Ok` with huge values.
     ///
     /// # Panics
     ///
@@ -382,13 +387,23 @@ impl CyclicPentadiagonal {
                 let matrix = (&block, offset, &tail);
                 regular &= eliminate_column(col, n, matrix, self, rows, &mut rhs, &mut windows);
             }
+            regular &= self.border_coupling(end - 1) <= MAX_BORDER_COUPLING;
             j = end;
         }
         if !regular {
             self.first_singular_pivot()?;
+            // Every pivot was sound: the couplings to the border grew too large.
+            return Err(SingularPivot { row: n - 2 });
         }
         let schur = Schur::of(top, bottom, n)?;
         Ok(windows.map(|[_, _, _, ft, fb]| schur.solve(ft, fb)))
+    }
+
+    /// How strongly unknown `j` depends on the two border unknowns in U, relative to its
+    /// pivot (see [`MAX_BORDER_COUPLING`]).
+    fn border_coupling(&self, j: usize) -> f64 {
+        let [g, h] = self.border[j];
+        g.abs().max(h.abs()) * self.upper[j][0].abs()
     }
 
     /// The first pivot of the recorded elimination that vanished or overflowed.
@@ -513,12 +528,12 @@ fn eliminate_column<const K: usize>(
         }
     }
     let pivot = w0.band[0];
-    let regular = pivot != 0.0 && pivot.is_finite();
     let inv = 1.0 / pivot;
     let l1 = w1.eliminate(inv, w0);
     let l2 = w2.eliminate(inv, w0);
     let lt = top.eliminate(inv, w0);
     let lb = bottom.eliminate(inv, w0);
+    let regular = pivot != 0.0 && pivot.is_finite();
     let floor = NEGLIGIBLE * pivot.abs();
     drop_below(&mut w1.border, floor);
     drop_below(&mut w2.border, floor);
@@ -658,6 +673,19 @@ impl Backward {
 /// 5.1–5.2, a fine circle), for nothing. The one comparison is also cheaper than strict
 /// pivoting's two (BENCHMARKS.md, "Threshold pivoting").
 const INTERCHANGE_RATIO: f64 = 10.0;
+
+/// Largest coupling of an unknown to the border unknowns (its U entries in the border
+/// columns over its pivot) that the elimination accepts.
+///
+/// For the systems the solver is for, these couplings decay along the elimination. They
+/// grow geometrically where the leading `n − 2` block is much worse conditioned than the
+/// whole matrix, and the solution then loses about as many digits as they have: a zero
+/// diagonal under a dominant subdiagonal gave errors of 6e-10 at n = 56, 6e-8 at 64 and
+/// 2e11 at 128. Past 1e8, where half the digits are gone, the solve reports the border
+/// row instead of returning such a solution. Growth is steady, so the last row of each
+/// block of [`BLOCK_ROWS`] columns is checked, not every row: a test in the column loop
+/// cost 16–20 % of a solve (it upsets the loop's register allocation).
+const MAX_BORDER_COUPLING: f64 = 1e8;
 
 /// Relative size below which the couplings to the far corners are dropped.
 ///
@@ -988,7 +1016,7 @@ mod tests {
         // Different matrices and pivot sequences side by side: a zero diagonal (a row
         // interchange at every column) next to a dominant system (none).
         let mut rng = Rng(11);
-        for n in [4, 5, 9, 64] {
+        for n in [4, 5, 9, 32] {
             let swapping = zero_diagonal(n);
             let dominant = random_matrix(&mut rng, n, true);
             let f: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
@@ -1055,6 +1083,24 @@ mod tests {
             let mut m = zero_diagonal(n);
             m.c.fill(1e-9);
             check_against_dense(&m, 1e-12);
+        }
+    }
+
+    #[test]
+    fn refuses_a_solve_whose_border_couplings_explode() {
+        // The matrix of the test above is regular and well conditioned at every size
+        // (cond∞ 70 at n = 128), its leading block is not (1e29 at n = 128): the solution
+        // lost 10 digits at n = 64 and all of them at n = 128 before the check. One block
+        // and two blocks of BLOCK_ROWS.
+        for n in [64, 128, BLOCK_ROWS + 40] {
+            let mut m = zero_diagonal(n);
+            m.c.fill(1e-9);
+            let mut u = vec![1.0; n];
+            assert_eq!(
+                CyclicPentadiagonal::new(n).solve(m.bands(), &mut u),
+                Err(SingularPivot { row: n - 2 }),
+                "n = {n}"
+            );
         }
     }
 
