@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import curveflow as cf
-from curveflow import runfile
+from curveflow import cli, runfile
 from curveflow.cli import DEMO_RUN
 from curveflow.io import read_solution, write_curve
 
@@ -557,7 +557,7 @@ def test_tilde_is_the_home_folder(tmp_path: Path) -> None:
 
 
 def test_figures_out_expands_the_home_folder(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    from curveflow import cli, papers
+    from curveflow import papers
 
     received: list[object] = []
 
@@ -643,5 +643,42 @@ def test_an_output_that_fails_while_written_exits_1_naming_it(tmp_path: Path) ->
     (out / "figure-5.1.png").symlink_to("/dev/full")
     result = curveflow("figures", "mikula-sevcovic-2005", "--figure", "5.1", "--out", out, cwd=tmp_path)
     assert result.returncode == 1, (result.stdout, result.stderr)
-    assert result.stderr.startswith("curveflow: error: ") and "No space left on device" in result.stderr
+    failed = f"curveflow: error: cannot write {out / 'figure-5.1.png'}: No space left on device"
+    assert result.stderr.startswith(failed) and "the outputs written: none" in result.stderr
     assert "Traceback" not in result.stderr
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full, where every write fails")
+def test_a_breakdown_is_still_reported_when_an_output_fails(tmp_path: Path) -> None:
+    example = EXAMPLES / "paper1" / "table-4.01-4.02-shrinking-circle-explicit.toml"
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / f"{example.stem}.npz").symlink_to("/dev/full")
+    args = ["--set", "curve.n=160", "--set", "solver.dt=6.25e-3", "--set", "output.formats=['npz', 'csv']"]
+    result = curveflow("run", example, *args, "--out", out, cwd=tmp_path)
+    assert result.returncode == 1, (result.stdout, result.stderr)
+    assert "broke down" in result.stdout and f"  {out / (example.stem + '.csv')}" in result.stdout
+    assert re.search(r"numerical breakdown in step \d+ at t = \S+: nodes \d+ and \d+ crossed", result.stderr)
+    assert f"cannot write {out / (example.stem + '.npz')}: No space left on device" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_an_interrupt_names_the_outputs_it_could_not_write(capsys: pytest.CaptureFixture[str]) -> None:
+    interrupt = cf.RunInterrupted(None)
+    interrupt.files = [Path("out/run.npz")]
+    interrupt.failures = [(Path("out/run.csv"), "No space left on device")]
+    assert cli._interrupted(interrupt) == 130
+    captured = capsys.readouterr()
+    assert "  out/run.npz" in captured.out
+    assert "curveflow: error: cannot write out/run.csv: No space left on device" in captured.err
+
+
+def test_any_other_file_system_error_is_one_line(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    def failing(_: object) -> int:
+        raise OSError(5, "Input/output error", "/mnt/gone/run.toml")
+
+    monkeypatch.setattr(cli, "_shapes", failing)
+    assert cli.main(["shapes"]) == 1
+    assert capsys.readouterr().err == "curveflow: error: /mnt/gone/run.toml: Input/output error\n"

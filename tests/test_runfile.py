@@ -10,7 +10,15 @@ from typing import Any
 import numpy as np
 import pytest
 
-from curveflow import CurveflowError, InvalidParameterError, NodesCrossedError, OutputError, runfile
+from curveflow import (
+    CurveflowError,
+    InvalidParameterError,
+    NodesCrossedError,
+    OutputError,
+    RunInterrupted,
+    StepInfo,
+    runfile,
+)
 from curveflow.io import read_solution
 from curveflow.runfile import MAX_COUNT, MAX_NODES, MAX_STEPS, AlphaExpression, RunFileError
 
@@ -188,3 +196,21 @@ def test_an_output_error_after_a_breakdown_has_the_breakdown_as_cause(tmp_path: 
     assert isinstance(caught.value.__cause__, NodesCrossedError)
     assert caught.value.files == [tmp_path / "run.csv"]
     assert caught.value.solution is caught.value.__cause__.solution
+
+
+@pytest.mark.skipif(not FULL_DEVICE.exists(), reason="needs /dev/full, where every write fails")
+def test_ctrl_c_stays_an_interrupt_when_an_output_cannot_be_written(tmp_path: Path) -> None:
+    """A Ctrl-C (here a callback raising KeyboardInterrupt) still ends as RunInterrupted when an
+    output fails: the interrupt carries what was written and what failed."""
+    (tmp_path / "run.csv").symlink_to(FULL_DEVICE)
+    spec = resolve(output={"dir": str(tmp_path), "name": "run", "formats": ["npz", "csv"]})
+
+    def interrupt_at_step_3(info: StepInfo) -> None:
+        if info.step == 3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(RunInterrupted) as caught:
+        runfile.execute(spec, callback=interrupt_at_step_3)
+    assert caught.value.files == [tmp_path / "run.npz"]
+    assert caught.value.failures == [(tmp_path / "run.csv", "No space left on device")]
+    assert read_solution(tmp_path / "run.npz").times[-1] == pytest.approx(0.003)

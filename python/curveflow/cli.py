@@ -30,7 +30,7 @@ from typing import IO
 import curveflow
 from curveflow import _core, runfile
 from curveflow._optional import MissingDependencyError
-from curveflow.errors import BreakdownError, CurveflowError, InputError, RunInterrupted
+from curveflow.errors import BreakdownError, CurveflowError, InputError, OutputError, RunInterrupted
 from curveflow.solution import Solution, StepInfo
 
 __all__ = ["DEMO_RUN", "main"]
@@ -149,26 +149,38 @@ def _execute(spec: runfile.RunSpec, quiet: bool) -> int:
         result = runfile.execute(spec, callback=progress)
     except RunInterrupted as interrupt:
         return _interrupted(interrupt)
+    except OutputError as failed:
+        # The run is reported as it went; then what could not be written.
+        breakdown = failed.__cause__ if isinstance(failed.__cause__, BreakdownError) else None
+        _report_run(failed.solution, breakdown, failed.files, started)
+        print(f"curveflow: error: {failed}", file=sys.stderr)
+        return 1
     finally:
         if progress is not None:
             progress.close()
+    return 1 if _report_run(result.solution, result.error, result.files, started) else 0
+
+
+def _report_run(
+    sol: Solution | None, breakdown: BreakdownError | None, files: Sequence[Path], started: float
+) -> bool:
+    """Prints how the run ended, its diagnostics, the files written and a breakdown; returns
+    whether there was one."""
     seconds = time.perf_counter() - started
-    sol = result.solution
     if sol is not None and len(sol):
         ending = f"stopped: {sol.stop_reason}" if sol.stop_reason is not None else "broke down"
         print(f"{ending} ({seconds:.2f} s including the outputs)")
         print("\n".join(_summary(sol)))
-    kept = _report_files(result.files)
-    if result.error is not None:
-        err = result.error
-        when = (
-            f" in step {err.step} at t = {err.time:.6g}"
-            if err.step is not None and err.time is not None
-            else ""
-        )
-        print(f"curveflow: numerical breakdown{when}: {err.cause or err}{kept}", file=sys.stderr)
-        return 1
-    return 0
+    kept = _report_files(files)
+    if breakdown is None:
+        return False
+    when = (
+        f" in step {breakdown.step} at t = {breakdown.time:.6g}"
+        if breakdown.step is not None and breakdown.time is not None
+        else ""
+    )
+    print(f"curveflow: numerical breakdown{when}: {breakdown.cause or breakdown}{kept}", file=sys.stderr)
+    return True
 
 
 def _report_files(files: Sequence[Path]) -> str:
@@ -186,6 +198,8 @@ def _interrupted(interrupt: RunInterrupted) -> int:
     when = f" at t = {partial.times[-1]:.6g}" if partial is not None and len(partial) else ""
     kept = _report_files(interrupt.files)
     print(f"curveflow: interrupted{when}{kept}", file=sys.stderr)
+    for path, reason in interrupt.failures:
+        print(f"curveflow: error: cannot write {path}: {reason}", file=sys.stderr)
     return 130
 
 
@@ -332,8 +346,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # the reader of stdout went away (`curveflow shapes | head -1`)
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
-    except OSError as err:  # a picture or table of `figures`/`reproduce` that cannot be written
-        where = f"cannot write {err.filename}: " if err.filename else ""
+    except OSError as err:  # any other failure of the file system, told in one line
+        where = f"{err.filename}: " if err.filename else ""
         print(f"curveflow: error: {where}{err.strerror or err}", file=sys.stderr)
         return 1
     return status

@@ -81,7 +81,8 @@ class BreakdownError(CurveflowError, ArithmeticError):
 
 
 class ConvergenceError(BreakdownError):
-    """The semi-implicit iterations did not converge within ``max_iter`` solves."""
+    """The semi-implicit iterations did not converge within ``max_iter`` solves, or surface
+    diffusion's Gauss–Seidel within ``max_sweeps`` sweeps."""
 
 
 class NodesCrossedError(BreakdownError):
@@ -121,3 +122,5 @@ class RunInterrupted(KeyboardInterrupt):
         """The states saved up to the interrupt (``stop_reason`` ``None``)."""
         self.files: list[Path] = []
         """The outputs :func:`curveflow.runfile.execute` wrote from them."""
+        self.failures: list[tuple[Path, str]] = []
+        """The outputs it could not write, each with the reason."""

@@ -949,8 +949,9 @@ def _prepare_directory(spec: RunSpec) -> Path:
 def execute(spec: RunSpec, *, callback: Callable[[StepInfo], object] | None = None) -> RunResult:
     """Runs ``spec`` and writes its outputs; a breakdown still writes everything computed up to it,
     and so does an interrupt (Ctrl-C), whose :class:`~curveflow.RunInterrupted` then goes on with the files
-    written as its ``files``. An output that cannot be written raises :class:`~curveflow.OutputError`
-    after the others are written, with the run as its ``solution``.
+    written as its ``files`` (and any that could not be written as its ``failures``). An output that
+    cannot be written raises :class:`~curveflow.OutputError` after the others are written, with the
+    run as its ``solution`` and the run's breakdown, if any, as its ``__cause__``.
 
     The output directory is created (and checked to be writable) before the run starts.
     """
@@ -967,23 +968,21 @@ def execute(spec: RunSpec, *, callback: Callable[[StepInfo], object] | None = No
     except BreakdownError as err:
         solution, error = err.solution, err
     except RunInterrupted as interrupt:
+        # Still the interrupt, whatever the writing does: Ctrl-C must end the program as such.
         if interrupt.solution is not None and len(interrupt.solution):
-            interrupt.files = _write_or_keep(interrupt.solution, spec.output, None)
+            try:
+                interrupt.files = write_outputs(interrupt.solution, spec.output)
+            except OutputError as err:
+                interrupt.files, interrupt.failures = err.files, err.failures
         raise
-    files = _write_or_keep(solution, spec.output, error) if solution is not None and len(solution) else []
-    return RunResult(solution, files, error)
-
-
-def _write_or_keep(
-    solution: Solution, output: Mapping[str, Any], breakdown: BreakdownError | None
-) -> list[Path]:
-    """:func:`write_outputs`, whose :class:`~curveflow.OutputError` keeps the run's ``solution``
-    (and has the run's breakdown, if any, as its cause)."""
+    if solution is None or not len(solution):
+        return RunResult(solution, [], error)
     try:
-        return write_outputs(solution, output)
+        files = write_outputs(solution, spec.output)
     except OutputError as err:
         err.solution = solution
-        raise err from breakdown
+        raise err from error
+    return RunResult(solution, files, error)
 
 
 def write_outputs(solution: Solution, output: Mapping[str, Any]) -> list[Path]:

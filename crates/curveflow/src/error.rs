@@ -229,7 +229,8 @@ pub enum Cause {
     /// (counted in linear solves) or Gauss–Seidel (counted in sweeps).
     #[error(
         "the iterations did not converge in {iterations} iteration{} (last change {} is above the \
-         tolerance): reduce dt, raise the iteration cap or loosen the tolerance",
+         tolerance): reduce dt, raise the iteration cap (max_iter; max_sweeps for Gauss–Seidel) or \
+         loosen the tolerance",
         if *.iterations == 1 { "" } else { "s" },
         Shown(*.change)
     )]

@@ -21,7 +21,7 @@ from collections.abc import Iterator, Mapping
 from pathlib import Path
 from types import ModuleType
 
-from curveflow.errors import InvalidParameterError
+from curveflow.errors import InvalidParameterError, OutputError
 
 __all__ = ["PAPERS", "figures", "reproduce"]
 
@@ -85,6 +85,8 @@ def figures(paper: str, figure: str | None = None, *, out: str | Path = ".") -> 
     ------
     InvalidParameterError
         For an unknown paper or figure, a paper without figures, or a folder that cannot be written.
+    OutputError
+        For a figure that cannot be written (a full disk), with the figures written before it.
     """
     module = _paper(paper)
     numbers: Mapping[str, object] = getattr(module, "FIGURES", {})
@@ -102,7 +104,13 @@ def figures(paper: str, figure: str | None = None, *, out: str | Path = ".") -> 
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as err:
         raise InvalidParameterError(f"cannot write the figures to {folder}: {err.strerror or err}") from None
-    return [module.write_figure(number, folder) for number in (list(numbers) if figure is None else [figure])]
+    written: list[Path] = []
+    for number in list(numbers) if figure is None else [figure]:
+        try:
+            written.append(module.write_figure(number, folder))
+        except OutputError as err:
+            raise OutputError(err.failures, written) from None
+    return written
 
 
 def _paper(paper: str) -> ModuleType:

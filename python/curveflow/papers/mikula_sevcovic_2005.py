@@ -457,4 +457,7 @@ def write_figure(number: str, folder: str | Path) -> Path:
             (f"{prefix}t = 0 and t = {run.final:g}", [(sol.curves[0], "t = 0"), (last, f"t = {run.final:g}")])
         )
     path = Path(folder) / f"figure-{number}.png"
-    return write_panels(panels, path, columns=figure.columns, title=figure.title)
+    try:
+        return write_panels(panels, path, columns=figure.columns, title=figure.title)
+    except OSError as err:
+        raise cf.OutputError([(path, err.strerror or str(err))], []) from None

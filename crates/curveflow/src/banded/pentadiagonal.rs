@@ -230,8 +230,9 @@ impl Row {
 /// is regular and not much worse conditioned than the whole matrix — every diagonally
 /// dominant system and every system of the surface-diffusion scheme. Where that block is
 /// much worse conditioned, the couplings to the border unknowns grow along the
-/// elimination, and a solve whose couplings pass 1e8 fails instead of returning a
-/// solution that lost more than half its digits.
+/// elimination; where they pass 1e8 at the end of a block of [`BLOCK_ROWS`] columns (where
+/// they are checked), the solve fails instead of returning a solution that lost more than
+/// half its digits.
 ///
 /// # Where the time goes
 ///
@@ -289,8 +290,9 @@ impl CyclicPentadiagonal {
     /// # Errors
     ///
     /// [`SingularPivot`] at the first pivot that is zero or not finite, or at row `n − 2`
-    /// where the unknowns' couplings to the two border unknowns grew past 1e8 (the
-    /// ordering's limit, see the type's notes); `u` is then not usable. The solution itself
+    /// where the unknowns' couplings to the two border unknowns grew past 1e8 at the end of
+    /// a block of columns (the ordering's limit, see the type's notes); `u` is then not
+    /// usable. The solution itself
     /// is not checked: a NaN in `f` gives NaN out with `Ok`, and a numerically singular
     /// matrix can return `Ok` with huge values.
     ///
@@ -679,9 +681,9 @@ const INTERCHANGE_RATIO: f64 = 10.0;
 ///
 /// For the systems the solver is for, these couplings decay along the elimination. They
 /// grow geometrically where the leading `n − 2` block is much worse conditioned than the
-/// whole matrix, and the solution then loses about as many digits as they have: a zero
-/// diagonal under a dominant subdiagonal gave errors of 6e-10 at n = 56, 6e-8 at 64 and
-/// 2e11 at 128. Past 1e8, where half the digits are gone, the solve reports the border
+/// whole matrix, and the solution then loses about as many digits as they have: a
+/// diagonal of 1e-9 under a dominant subdiagonal (the matrix of the tests) gave errors of
+/// 6e-10 at n = 56, 6e-8 at 64 and 2e11 at 128. Past 1e8, where half the digits are gone, the solve reports the border
 /// row instead of returning such a solution. Growth is steady, so the last row of each
 /// block of [`BLOCK_ROWS`] columns is checked, not every row: a test in the column loop
 /// cost 16–20 % of a solve (it upsets the loop's register allocation).
@@ -1067,6 +1069,30 @@ mod tests {
     }
 
     #[test]
+    fn a_near_symmetric_positive_definite_system_needs_no_interchange() {
+        // A biharmonic with a small mass and some advection, like the scheme's systems: the
+        // pivots tend to 1 and the entries below them to −2, so strict partial pivoting
+        // interchanged rows (4 of the 10 columns at n = 12). The threshold does not, and U
+        // keeps no fill beyond its second superdiagonal.
+        for n in [12, 300, 3000] {
+            let mut m = PentadiagonalMatrix::zeros(n);
+            for i in 0..n {
+                let skew = 0.1 * (i as f64 * 0.01).sin();
+                (m.a[i], m.b[i], m.c[i]) = (1.0, -4.0 + skew, 6.01);
+                (m.d[i], m.e[i]) = (-4.0 - skew, 1.0);
+            }
+            let mut solver = CyclicPentadiagonal::new(n);
+            let mut u = vec![1.0; n];
+            solver.solve(m.bands(), &mut u).unwrap();
+            let filled = solver
+                .upper
+                .iter()
+                .filter(|row| row[3] != 0.0 || row[4] != 0.0);
+            assert_eq!(filled.count(), 0, "n = {n}");
+        }
+    }
+
+    #[test]
     fn interchanges_rows_where_the_diagonal_vanishes() {
         check_against_dense(&zero_diagonal(9), 1e-12);
     }
@@ -1090,8 +1116,8 @@ mod tests {
     fn refuses_a_solve_whose_border_couplings_explode() {
         // The matrix of the test above is regular and well conditioned at every size
         // (cond∞ 70 at n = 128), its leading block is not (1e29 at n = 128): the solution
-        // lost 10 digits at n = 64 and all of them at n = 128 before the check. One block
-        // and two blocks of BLOCK_ROWS.
+        // lost 8 digits at n = 64 and all of them at n = 128 before the check. The last
+        // size spans two blocks of BLOCK_ROWS; it trips at the end of the first.
         for n in [64, 128, BLOCK_ROWS + 40] {
             let mut m = zero_diagonal(n);
             m.c.fill(1e-9);

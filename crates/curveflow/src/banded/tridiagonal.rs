@@ -142,8 +142,9 @@ impl CyclicTridiagonal {
     /// There is no pivot test: a vanishing pivot shows as a non-finite solution, reported
     /// with the first row where it appears, and a non-finite right-hand side looks the
     /// same. The elimination does not pivot, so it is meant for the diagonally dominant
-    /// systems of the schemes; a regular matrix whose elimination meets a zero pivot past
-    /// row 0 is reported as singular. An exactly singular matrix may still return `Ok`
+    /// systems of the schemes: a regular matrix whose elimination meets a zero pivot past
+    /// row 0 is reported as singular, and one that meets a tiny pivot can return `Ok` with
+    /// a solution that lost its digits. An exactly singular matrix may still return `Ok`
     /// with huge values, its pivots rounded rather than zero (`[−1, 2, −1]` with n = 4
     /// gives about 1e16).
     ///
@@ -268,17 +269,19 @@ impl CyclicTridiagonal {
     }
 }
 
-/// The γ of the corner correction, which any nonzero value makes exact: `−diag[0]`, so
-/// that row 0 of T gets `2 diag[0]` instead of a cancellation; where `diag[0]` is zero, the
-/// size of row 0's other entries, which a regular matrix has (T's first pivot is then
-/// that size, not zero).
+/// The γ of the corner correction, which any nonzero value makes exact. T's first pivot
+/// is `diag[0] − γ`: γ takes the size of row 0 (its diagonal, or its other entries where
+/// those are larger) with the sign opposite to the diagonal's, so that the pivot is at
+/// least that size, never a cancellation. Where `|diag[0]|` dominates row 0 this is
+/// `−diag[0]`, the usual choice. A zero row 0 (singular) gets 1 and is reported.
 fn corner_shift(diag: f64, upper: f64, corner: f64) -> f64 {
-    if diag != 0.0 {
-        -diag
-    } else if upper != 0.0 || corner != 0.0 {
-        -(upper.abs() + corner.abs())
-    } else {
+    let size = diag.abs().max(upper.abs() + corner.abs());
+    if size == 0.0 {
         1.0
+    } else if diag < 0.0 {
+        size
+    } else {
+        -size
     }
 }
 
@@ -368,17 +371,17 @@ mod tests {
     }
 
     #[test]
-    fn solves_a_regular_system_whose_first_diagonal_entry_is_zero() {
-        // The corner correction once took γ = −diag[0] and divided by it: such a matrix
-        // was reported singular. Without corners (a plain tridiagonal matrix) too. Row 0
-        // is (0, 3, 0, 0, 0, 1) or (0, 3, 0, …): cond∞ = 16.0 and 16.3 (NumPy), so the
-        // error bound of the other test holds.
-        for corners in [1.0, 0.0] {
+    fn solves_a_regular_system_whose_first_diagonal_entry_is_zero_or_tiny() {
+        // T's first pivot is diag[0] − γ: γ = −diag[0] makes it zero or tiny, and the
+        // solve fails or loses every digit (errors of 1.3–1.5 at diag[0] = 1e-16, 7e-6 at
+        // 1e-12). Row 0 is (d, 3, 0, 0, 0, 1), or (d, 3, 0, …) without corners; at d = 0
+        // cond∞ = 16.0 and 16.3 (NumPy), well conditioned, so 1e-13 as in the test above.
+        for (corners, d) in [(1.0, 0.0), (0.0, 0.0), (1.0, 1e-16), (1.0, -1e-12)] {
             let n = 6;
             let mut lower = vec![1.0; n];
             let mut upper = vec![-1.0; n];
             let mut diag = vec![4.0; n];
-            (diag[0], upper[0]) = (0.0, 3.0);
+            (diag[0], upper[0]) = (d, 3.0);
             (lower[0], upper[n - 1]) = (corners, corners * 0.5);
             let xs: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin() + 0.5).collect();
             let ys: Vec<f64> = (0..n).map(|i| i as f64 - 2.0).collect();
@@ -393,8 +396,14 @@ mod tests {
             };
             CyclicTridiagonal::new(n).solve2(m, &mut u, &mut v).unwrap();
             for i in 0..n {
-                assert!((u[i] - xs[i]).abs() < 1e-13, "corners {corners} i={i}");
-                assert!((v[i] - ys[i]).abs() < 1e-13, "corners {corners} i={i}");
+                assert!(
+                    (u[i] - xs[i]).abs() < 1e-13,
+                    "corners {corners} d {d} i={i}"
+                );
+                assert!(
+                    (v[i] - ys[i]).abs() < 1e-13,
+                    "corners {corners} d {d} i={i}"
+                );
             }
         }
     }
