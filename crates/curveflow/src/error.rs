@@ -246,6 +246,19 @@ pub enum Cause {
         /// Row of the failing pivot.
         row: usize,
     },
+    /// The direct pentadiagonal solver met a system its ordering cannot solve accurately
+    /// ([`crate::banded::SolveFailure::BorderCoupling`]).
+    #[error(
+        "the direct solver cannot solve the linear system accurately: unknown {row} depends on \
+         the last two by a factor {} (more than 1e8): reduce dt, or use the Gauss–Seidel solver",
+        Shown(*.coupling)
+    )]
+    InaccurateSolve {
+        /// The row where the coupling was found too strong.
+        row: usize,
+        /// Its coupling to the border unknowns.
+        coupling: f64,
+    },
     /// The diagonal-dominance condition (3.6)/(3.15) failed and the policy says to stop.
     #[error(
         "the diagonal-dominance condition (3.6)/(3.15) fails at node {node} for dt = {}: reduce dt",
@@ -300,5 +313,19 @@ mod tests {
         assert!(duplicate
             .to_string()
             .starts_with("nodes 0 and 1 coincide at (3.5e-104, 0): "));
+    }
+
+    #[test]
+    fn an_inaccurate_solve_is_not_called_singular() {
+        let cause = Cause::InaccurateSolve {
+            row: 61,
+            coupling: 2.66e8,
+        };
+        assert_eq!(
+            cause.to_string(),
+            "the direct solver cannot solve the linear system accurately: unknown 61 depends on \
+             the last two by a factor 266000000 (more than 1e8): reduce dt, or use the \
+             Gauss–Seidel solver"
+        );
     }
 }

@@ -6,6 +6,7 @@ mod tridiagonal;
 
 pub use pentadiagonal::{
     Bands, CyclicPentadiagonal, GaussSeidel, GaussSeidelFailure, PentadiagonalMatrix, Rows,
+    SolveFailure,
 };
 pub use tridiagonal::{CyclicTridiagonal, RowBlocks, Tridiagonal, TridiagonalRows};
 

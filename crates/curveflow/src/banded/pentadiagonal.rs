@@ -220,6 +220,28 @@ impl Row {
     }
 }
 
+/// Why a direct pentadiagonal solve failed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SolveFailure {
+    /// A pivot vanished or overflowed: the matrix is singular, or numerically so.
+    Singular(SingularPivot),
+    /// The matrix may be regular, but its leading `n − 2` block is so much worse
+    /// conditioned that the solution would lose more than half its digits: unknown `row`
+    /// depends on the border unknowns by `coupling` (see [`CyclicPentadiagonal`]).
+    BorderCoupling {
+        /// The row where the coupling was found too strong.
+        row: usize,
+        /// Its coupling, U's border entries over the pivot (above 1e8, or not finite).
+        coupling: f64,
+    },
+}
+
+impl From<SingularPivot> for SolveFailure {
+    fn from(pivot: SingularPivot) -> Self {
+        Self::Singular(pivot)
+    }
+}
+
 /// Direct solver for cyclic pentadiagonal systems of a fixed order `n ≥ 4`, for one or
 /// two right-hand sides (the x and y coordinates share one matrix, so they share one
 /// elimination), and for two systems at once ([`CyclicPentadiagonal::solve_pair`]). The
@@ -289,10 +311,10 @@ impl CyclicPentadiagonal {
     ///
     /// # Errors
     ///
-    /// [`SingularPivot`] at the first pivot that is zero or not finite, or at row `n − 2`
-    /// where the unknowns' couplings to the two border unknowns grew past 1e8 at the end of
-    /// a block of columns (the ordering's limit, see the type's notes); `u` is then not
-    /// usable. The solution itself
+    /// [`SolveFailure::Singular`] at the first pivot that is zero or not finite, or
+    /// [`SolveFailure::BorderCoupling`] where the unknowns' couplings to the two border
+    /// unknowns grew past 1e8 at the end of a block of columns (the ordering's limit, see
+    /// the type's notes); `u` is then not usable. The solution itself
     /// is not checked: a NaN in `f` gives NaN out with `Ok`, and a numerically singular
     /// matrix can return `Ok` with huge values.
     ///
@@ -300,7 +322,7 @@ impl CyclicPentadiagonal {
     ///
     /// If `u`'s length or the order of `m` differs from the solver's, or if `m` is
     /// [`Bands`] of different lengths.
-    pub fn solve(&mut self, m: impl Rows, u: &mut [f64]) -> Result<(), SingularPivot> {
+    pub fn solve(&mut self, m: impl Rows, u: &mut [f64]) -> Result<(), SolveFailure> {
         let [border] = self.eliminate(m, [u])?;
         self.back_substitute(border, u);
         Ok(())
@@ -320,7 +342,7 @@ impl CyclicPentadiagonal {
         m: impl Rows,
         u: &mut [f64],
         v: &mut [f64],
-    ) -> Result<(), SingularPivot> {
+    ) -> Result<(), SolveFailure> {
         let [bu, bv] = self.eliminate(m, [&mut *u, &mut *v])?;
         back_substitute_pair((self, bu, u), (self, bv, v));
         Ok(())
@@ -343,7 +365,7 @@ impl CyclicPentadiagonal {
         other: &mut Self,
         (a, u): (impl Rows, &mut [f64]),
         (b, v): (impl Rows, &mut [f64]),
-    ) -> Result<(), SingularPivot> {
+    ) -> Result<(), SolveFailure> {
         assert_eq!(
             other.len(),
             self.len(),
@@ -362,7 +384,7 @@ impl CyclicPentadiagonal {
         &mut self,
         mut m: impl Rows,
         mut rhs: [&mut [f64]; K],
-    ) -> Result<[[f64; 2]; K], SingularPivot> {
+    ) -> Result<[[f64; 2]; K], SolveFailure> {
         let n = self.len();
         assert_eq!(m.order(), n, "matrix order differs from the solver's");
         for r in &rhs {
@@ -389,16 +411,35 @@ impl CyclicPentadiagonal {
                 let matrix = (&block, offset, &tail);
                 regular &= eliminate_column(col, n, matrix, self, rows, &mut rhs, &mut windows);
             }
-            regular &= self.border_coupling(end - 1) <= MAX_BORDER_COUPLING;
+            regular &= self.coupling_is_acceptable(end - 1);
             j = end;
         }
         if !regular {
             self.first_singular_pivot()?;
-            // Every pivot was sound: the couplings to the border grew too large.
-            return Err(SingularPivot { row: n - 2 });
+            return Err(self.first_strong_coupling());
         }
         let schur = Schur::of(top, bottom, n)?;
         Ok(windows.map(|[_, _, _, ft, fb]| schur.solve(ft, fb)))
+    }
+
+    /// The first checked row whose coupling passed the limit, for an elimination whose
+    /// pivots were all sound.
+    #[cold]
+    fn first_strong_coupling(&self) -> SolveFailure {
+        let n = self.len();
+        let mut checked = (BLOCK_ROWS - 1..n - 2).step_by(BLOCK_ROWS).chain([n - 3]);
+        let row = checked
+            .find(|&j| !self.coupling_is_acceptable(j))
+            .unwrap_or(n - 3);
+        SolveFailure::BorderCoupling {
+            row,
+            coupling: self.border_coupling(row),
+        }
+    }
+
+    /// Whether unknown `j`'s coupling is finite and within [`MAX_BORDER_COUPLING`].
+    fn coupling_is_acceptable(&self, j: usize) -> bool {
+        self.border_coupling(j) <= MAX_BORDER_COUPLING
     }
 
     /// How strongly unknown `j` depends on the two border unknowns in U, relative to its
@@ -1122,11 +1163,15 @@ mod tests {
             let mut m = zero_diagonal(n);
             m.c.fill(1e-9);
             let mut u = vec![1.0; n];
-            assert_eq!(
-                CyclicPentadiagonal::new(n).solve(m.bands(), &mut u),
-                Err(SingularPivot { row: n - 2 }),
-                "n = {n}"
-            );
+            match CyclicPentadiagonal::new(n).solve(m.bands(), &mut u) {
+                Err(SolveFailure::BorderCoupling { row, coupling }) => {
+                    assert!(
+                        row < n - 2 && (coupling > MAX_BORDER_COUPLING || coupling.is_nan()),
+                        "n = {n}"
+                    )
+                }
+                other => panic!("n = {n}: {other:?}"),
+            }
         }
     }
 
@@ -1149,7 +1194,7 @@ mod tests {
         let mut u = vec![1.0; n];
         assert_eq!(
             CyclicPentadiagonal::new(n).solve(zero.bands(), &mut u),
-            Err(SingularPivot { row: 0 })
+            Err(SolveFailure::Singular(SingularPivot { row: 0 }))
         );
     }
 

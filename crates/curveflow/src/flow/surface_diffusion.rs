@@ -24,7 +24,7 @@ use std::ops::Range;
 use super::fourth_order::{Block, SystemRows, Terms};
 use crate::banded::{
     Bands, CyclicPentadiagonal, CyclicTridiagonal, GaussSeidel, GaussSeidelFailure,
-    PentadiagonalMatrix, Rows, SingularPivot, Tridiagonal, BLOCK_ROWS,
+    PentadiagonalMatrix, Rows, SingularPivot, SolveFailure, Tridiagonal, BLOCK_ROWS,
 };
 use crate::curve::Curve;
 use crate::error::{Cause, Error, Result};
@@ -504,7 +504,7 @@ impl SurfaceDiffusionStepper {
                 let [penta_k, penta_nu] = &mut self.penta;
                 penta_k
                     .solve_pair(penta_nu, (k_system, rhs_k), (nu_system, rhs_nu))
-                    .map_err(singular)?;
+                    .map_err(unsolved)?;
                 std::mem::swap(rhs_k, &mut next.k);
                 std::mem::swap(rhs_nu, &mut next.nu);
                 Ok(0)
@@ -541,7 +541,7 @@ impl SurfaceDiffusionStepper {
             None => {
                 self.penta[0]
                     .solve2(system, rhs_x, rhs_y)
-                    .map_err(singular)?;
+                    .map_err(unsolved)?;
                 std::mem::swap(rhs_x, &mut next.x);
                 std::mem::swap(rhs_y, &mut next.y);
                 Ok(0)
@@ -671,6 +671,13 @@ fn gauss_seidel(
 
 fn singular(p: SingularPivot) -> Cause {
     Cause::SingularSystem { row: p.row }
+}
+
+fn unsolved(failure: SolveFailure) -> Cause {
+    match failure {
+        SolveFailure::Singular(p) => singular(p),
+        SolveFailure::BorderCoupling { row, coupling } => Cause::InaccurateSolve { row, coupling },
+    }
 }
 
 impl Stepper for SurfaceDiffusionStepper {
