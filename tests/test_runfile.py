@@ -19,8 +19,10 @@ from curveflow import (
     StepInfo,
     runfile,
 )
+from curveflow import io as cf_io
 from curveflow.io import read_solution
 from curveflow.runfile import MAX_COUNT, MAX_NODES, MAX_STEPS, AlphaExpression, RunFileError
+from curveflow.solution import Solution
 
 BASE: dict[str, Any] = {"curve": {"shape": "circle", "n": 16}, "solver": {"dt": 1e-3, "t_end": 0.01}}
 
@@ -214,3 +216,32 @@ def test_ctrl_c_stays_an_interrupt_when_an_output_cannot_be_written(tmp_path: Pa
     assert caught.value.files == [tmp_path / "run.npz"]
     assert caught.value.failures == [(tmp_path / "run.csv", "No space left on device")]
     assert read_solution(tmp_path / "run.npz").times[-1] == pytest.approx(0.003)
+
+
+@pytest.mark.parametrize(
+    ("failure", "reason"),
+    [
+        (OSError(28, "No space left on device"), "No space left on device"),
+        (RuntimeError("NetCDF: HDF error"), "RuntimeError: NetCDF: HDF error"),
+    ],
+)
+def test_a_file_cut_off_by_a_failed_write_is_removed(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, failure: Exception, reason: str
+) -> None:
+    """The writer fails half-way (as a full disk or netCDF4 does): no shorter ``run.csv`` is left
+    to be read back as if it were the run, and the npz after it is still written."""
+    real = cf_io.write_solution
+
+    def failing_csv(solution: Solution, path: Path, *, format: str) -> Path:
+        if format == "csv":
+            path.write_text("t,length\n0,1\n")
+            raise failure
+        return real(solution, path, format=format)
+
+    monkeypatch.setattr(cf_io, "write_solution", failing_csv)
+    spec = resolve(output={"dir": str(tmp_path), "name": "run", "formats": ["csv", "npz"]})
+    with pytest.raises(OutputError) as caught:
+        runfile.execute(spec)
+    assert caught.value.failures == [(tmp_path / "run.csv", reason)]
+    assert caught.value.files == [tmp_path / "run.npz"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.npz"]

@@ -48,6 +48,7 @@ import json
 import math
 import os
 import re
+import subprocess
 import tempfile
 import tomllib
 from collections.abc import Callable, Mapping, Sequence
@@ -985,11 +986,23 @@ def execute(spec: RunSpec, *, callback: Callable[[StepInfo], object] | None = No
     return RunResult(solution, files, error)
 
 
+_WRITE_FAILURES = (OSError, RuntimeError, subprocess.SubprocessError)
+"""How the writers report a file they could not write: the file system (``OSError``), netCDF4
+(``RuntimeError``) and the ffmpeg that matplotlib runs for MP4 (``SubprocessError``)."""
+
+
+def _reason(err: BaseException) -> str:
+    if isinstance(err, OSError) and err.strerror:
+        return err.strerror
+    return f"{type(err).__name__}: {err}" if str(err) else type(err).__name__
+
+
 def write_outputs(solution: Solution, output: Mapping[str, Any]) -> list[Path]:
     """Writes ``solution`` in each of ``output["formats"]`` into ``output["dir"]``, pictures last.
 
     A file that cannot be written does not stop the others: an :class:`~curveflow.OutputError`
-    then names each that failed and lists those written.
+    then names each that failed (removed, so that no cut-off file is left) and lists those
+    written.
     """
     formats = output["formats"]
 
@@ -1013,8 +1026,11 @@ def write_outputs(solution: Solution, output: Mapping[str, Any]) -> list[Path]:
     for target, write in writers:
         try:
             files.append(write(target))
-        except OSError as err:
-            failures.append((target, err.strerror or str(err)))
+        except _WRITE_FAILURES as err:
+            failures.append((target, _reason(err)))
+            # A cut-off file would read back as a shorter run; a link or device is not ours.
+            if target.is_file() and not target.is_symlink():
+                target.unlink()
     if failures:
         raise OutputError(failures, files)
     return files
