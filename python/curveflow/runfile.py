@@ -40,6 +40,7 @@ curveflow.runfile.RunFileError: run: [curve] shape = "circel": unknown shape "ci
 from __future__ import annotations
 
 import ast
+import contextlib
 import copy
 import dataclasses
 import difflib
@@ -1001,8 +1002,8 @@ def write_outputs(solution: Solution, output: Mapping[str, Any]) -> list[Path]:
     """Writes ``solution`` in each of ``output["formats"]`` into ``output["dir"]``, pictures last.
 
     A file that cannot be written does not stop the others: an :class:`~curveflow.OutputError`
-    then names each that failed (removed, so that no cut-off file is left) and lists those
-    written.
+    then names each that failed (removed, so that no cut-off or stale file is left) and lists
+    those written.
     """
     formats = output["formats"]
 
@@ -1028,9 +1029,11 @@ def write_outputs(solution: Solution, output: Mapping[str, Any]) -> list[Path]:
             files.append(write(target))
         except _WRITE_FAILURES as err:
             failures.append((target, _reason(err)))
-            # A cut-off file would read back as a shorter run; a link or device is not ours.
+            # A cut-off (or an earlier run's) file would read back as this run; a link or a
+            # device is not ours to remove.
             if target.is_file() and not target.is_symlink():
-                target.unlink()
+                with contextlib.suppress(OSError):
+                    target.unlink()
     if failures:
         raise OutputError(failures, files)
     return files
