@@ -314,9 +314,9 @@ impl CyclicPentadiagonal {
     /// [`SolveFailure::Singular`] at the first pivot that is zero or not finite, or
     /// [`SolveFailure::BorderCoupling`] where the unknowns' couplings to the two border
     /// unknowns grew past 1e8 at the end of a block of columns (the ordering's limit, see
-    /// the type's notes); `u` is then not usable. The solution itself
-    /// is not checked: a NaN in `f` gives NaN out with `Ok`, and a numerically singular
-    /// matrix can return `Ok` with huge values.
+    /// the type's notes); `u` is then not usable. The solution itself is not checked: a NaN
+    /// in `f` gives NaN out with `Ok`, and a numerically singular matrix can return `Ok`
+    /// with huge values.
     ///
     /// # Panics
     ///
@@ -724,10 +724,11 @@ const INTERCHANGE_RATIO: f64 = 10.0;
 /// grow geometrically where the leading `n − 2` block is much worse conditioned than the
 /// whole matrix, and the solution then loses about as many digits as they have: a
 /// diagonal of 1e-9 under a dominant subdiagonal (the matrix of the tests) gave errors of
-/// 6e-10 at n = 56, 6e-8 at 64 and 2e11 at 128. Past 1e8, where half the digits are gone, the solve reports the border
-/// row instead of returning such a solution. Growth is steady, so the last row of each
-/// block of [`BLOCK_ROWS`] columns is checked, not every row: a test in the column loop
-/// cost 16–20 % of a solve (it upsets the loop's register allocation).
+/// 6e-10 at n = 56, 6e-8 at 64 and 2e11 at 128. Past 1e8, where half the digits are gone,
+/// the solve fails with [`SolveFailure::BorderCoupling`] instead of returning such a
+/// solution. Growth is steady, so the last row of each block of [`BLOCK_ROWS`] columns is
+/// checked, not every row: a test in the column loop cost 16–20 % of a solve (it upsets
+/// the loop's register allocation).
 const MAX_BORDER_COUPLING: f64 = 1e8;
 
 /// Relative size below which the couplings to the far corners are dropped.
