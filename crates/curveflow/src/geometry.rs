@@ -252,15 +252,20 @@ pub fn length(x: &[f64], y: &[f64]) -> f64 {
 
 /// Signed area of the polygon (4.8): positive for counter-clockwise nodes.
 ///
+/// The products are taken of coordinates relative to node 0 (the sum is the same for any
+/// origin), so round-off scales with the curve's own size, not with its distance from the
+/// origin: raw coordinates at 1e8 gave a unit-size curve an area of 8 instead of 2.2.
+///
 /// # Panics
 ///
-/// If `y` is shorter than `x`.
+/// If `x` is empty or `y` is shorter than `x`.
 pub fn polygon_area(x: &[f64], y: &[f64]) -> f64 {
     let n = x.len();
+    let (x0, y0) = (x[0], y[0]);
     let mut twice = 0.0;
     for i in 0..n {
         let j = (i + 1) % n;
-        twice += x[i] * y[j] - x[j] * y[i];
+        twice += (x[i] - x0) * (y[j] - y0) - (x[j] - x0) * (y[i] - y0);
     }
     0.5 * twice
 }
@@ -312,19 +317,24 @@ const QUARTIC_AREA_WEIGHTS: [[f64; 5]; 5] = [
 /// sum is divided by four. This is the construction that reproduces Tables 4.2/4.4/4.6/4.7
 /// (NOTES item 10); the polygon area (4.8) hides the fourth order of the higher-order scheme.
 ///
+/// Like [`polygon_area`], it works in coordinates relative to node 0: the rows of the
+/// weights add up to 1, 0, 0, 0, −1, so a shift of origin adds multiples of
+/// `Σ_i (u_{i−2} − u_{i+2}) = 0`, nothing in exact arithmetic.
+///
 /// # Panics
 ///
-/// If `y` is shorter than `x`.
+/// If `x` is empty or `y` is shorter than `x`.
 pub fn fourth_order_area(x: &[f64], y: &[f64]) -> f64 {
     let n = x.len();
+    let (x0, y0) = (x[0], y[0]);
     let mut total = 0.0;
     for i in 0..n {
         let idx = |o: usize| (i + n + o - 2) % n;
         for (j, row) in QUARTIC_AREA_WEIGHTS.iter().enumerate() {
-            let xj = x[idx(j)];
+            let xj = x[idx(j)] - x0;
             let mut acc = 0.0;
             for (k, w) in row.iter().enumerate() {
-                acc += w * y[idx(k)];
+                acc += w * (y[idx(k)] - y0);
             }
             total += xj * acc;
         }
@@ -545,6 +555,30 @@ mod tests {
         };
         let order = (err(40) / err(80)).log2();
         assert!(order > 3.8, "order {order}");
+    }
+
+    #[test]
+    fn areas_do_not_depend_on_where_the_curve_lies() {
+        // At 1e8 the coordinates themselves are rounded to about 1.5e-8, so the areas of
+        // this curve of size 3 can be right to a few times 1e-8 · L; raw products of
+        // coordinates lose everything (the polygon area came out as 8 instead of 2.2).
+        let c = shapes::nonconvex(400);
+        let (x, y) = (c.x(), c.y());
+        for offset in [1e4, 1e6, 1e8] {
+            let sx: Vec<f64> = x.iter().map(|v| v + offset).collect();
+            let sy: Vec<f64> = y.iter().map(|v| v - 0.3 * offset).collect();
+            let bound = 64.0 * offset * f64::EPSILON * length(x, y);
+            let polygon = (polygon_area(&sx, &sy) - polygon_area(x, y)).abs();
+            let fourth = (fourth_order_area(&sx, &sy) - fourth_order_area(x, y)).abs();
+            assert!(
+                polygon <= bound,
+                "offset {offset}: polygon area off by {polygon:e}"
+            );
+            assert!(
+                fourth <= bound,
+                "offset {offset}: fourth-order area off by {fourth:e}"
+            );
+        }
     }
 
     #[test]

@@ -318,3 +318,54 @@ fn a_figure_eight_evolves_until_its_length_collapses() {
     assert!(*sol.length.last().unwrap() < 1e-6 * l0);
     assert!(sol.polygon_area.iter().all(|a| a.abs() <= 1e-12 * l0 * l0));
 }
+
+#[test]
+fn a_step_that_ends_at_a_point_the_area_law_rules_out_is_a_breakdown() {
+    // With Δt a sixth to a fifth of the extinction time A/(2π) the iterated schemes can
+    // settle on a spurious fixed point: the curve shrunk to a point (length ~1e-11) in one
+    // step, which used to end the run as "collapsed" at a fraction of the curve's lifetime.
+    let iteration = Iteration {
+        max_iter: 1000,
+        ..Iteration::default()
+    };
+    let cases = [
+        (
+            shapes::nonconvex(400),
+            TangentialVelocity::Redistribution(Redistribution::with_relaxation(1.0)),
+            Scheme::HigherOrder,
+            0.05,
+        ),
+        (
+            shapes::ellipse(100, 2.0, 0.5),
+            TangentialVelocity::None,
+            Scheme::FullyImplicit,
+            0.1,
+        ),
+    ];
+    for (curve, alpha, scheme, dt) in cases {
+        let flow = CurvatureFlow {
+            eps: 1.0,
+            force: Box::new(ConstantForce(0.0)),
+        };
+        let area = curveflow::geometry::polygon_area(curve.x(), curve.y());
+        let mut s = CurvatureStepper::new(&curve, flow, alpha, scheme, iteration).unwrap();
+        match evolve(&mut s, &RunOptions::new(dt, 1.0), &mut NoObserver) {
+            Err(Error::Breakdown(b)) => {
+                assert!(matches!(b.cause, Cause::Degenerate(_)), "{:?}", b.cause);
+                // The curve had more than two steps' worth of area left by the area law.
+                assert!(
+                    area - 2.0 * PI * b.time > 2.0 * (2.0 * PI * dt),
+                    "{scheme:?}"
+                );
+                // The state kept is the last good one: far from a point, though at this Δt
+                // the fully implicit scheme loses area up to 40 % faster than the law.
+                let kept = b.solution.polygon_area.last().unwrap();
+                assert!(
+                    *kept > 0.5 * (area - 2.0 * PI * b.time),
+                    "{scheme:?}: {kept}"
+                );
+            }
+            other => panic!("{scheme:?}: expected a breakdown, got {other:?}"),
+        }
+    }
+}

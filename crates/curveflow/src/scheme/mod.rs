@@ -696,6 +696,10 @@ pub struct CurvatureStepper {
     /// The initial length and rotation index, for the collapse test.
     initial_length: f64,
     rotation_index: i64,
+    /// Polygon length and signed area of r^m, for the collapse test and the area law's
+    /// check of a step; made when a step is committed.
+    length: f64,
+    area: f64,
 }
 
 impl CurvatureStepper {
@@ -739,6 +743,8 @@ impl CurvatureStepper {
             system_h: z(),
             initial_length: geometry::length(curve.x(), curve.y()),
             rotation_index: geometry::rotation_index(curve.x(), curve.y()),
+            length: geometry::length(curve.x(), curve.y()),
+            area: geometry::polygon_area(curve.x(), curve.y()),
         };
         // A force that cannot be evaluated on the initial curve is bad input. Any other
         // failure is numerical: the first step meets it again and reports a breakdown
@@ -758,12 +764,13 @@ impl CurvatureStepper {
         Ok(())
     }
 
-    /// Accepts the iterate `(ix, iy)` as r^{m+1} after checking that it is finite and that
-    /// no node crossed a neighbour. A crossing shows as a fold: two consecutive segments
+    /// Accepts the iterate `(ix, iy)` as r^{m+1} after checking that it is finite, that
+    /// no node crossed a neighbour and that it kept the area the area law leaves it
+    /// ([`Self::check_area_law`]). A crossing shows as a fold: two consecutive segments
     /// pointing (nearly) opposite ways, or a segment of zero length. The test is geometric,
     /// so a rigid rotation by any angle per step (Theorem 3.2) passes it.
     fn commit(&mut self, dt: f64) -> std::result::Result<(), Cause> {
-        let (nx, ny) = (&mut self.ix, &mut self.iy);
+        let (nx, ny) = (&self.ix, &self.iy);
         let n = nx.len();
         let (mut ax, mut ay) = (nx[n - 1] - nx[n - 2], ny[n - 1] - ny[n - 2]);
         let mut j = n - 1;
@@ -782,12 +789,16 @@ impl CurvatureStepper {
             (ax, ay) = (bx, by);
             j = i;
         }
+        let area = geometry::polygon_area(&self.ix, &self.iy);
+        self.check_area_law(area, dt)?;
+        self.length = geometry::length(&self.ix, &self.iy);
+        self.area = area;
         std::mem::swap(&mut self.ppx, &mut self.px);
         std::mem::swap(&mut self.ppy, &mut self.py);
         std::mem::swap(&mut self.px, &mut self.x);
         std::mem::swap(&mut self.py, &mut self.y);
-        std::mem::swap(&mut self.x, nx);
-        std::mem::swap(&mut self.y, ny);
+        std::mem::swap(&mut self.x, &mut self.ix);
+        std::mem::swap(&mut self.y, &mut self.iy);
         self.same_dt_steps = if self.continues_with(dt) {
             self.same_dt_steps + 1
         } else {
@@ -800,6 +811,47 @@ impl CurvatureStepper {
 }
 
 impl CurvatureStepper {
+    /// The rate `−dA/dt = 2πIε − ∫ f ds` at which the flow removes r^m's signed area, for
+    /// rotation index I (`∫ k ds = 2πI`); `∫ f ds` is taken as the mean force at the
+    /// nodes times the length, and as 0 for a varying force whose values at r^m are not
+    /// yet known.
+    fn area_loss_rate(&self) -> f64 {
+        let mean_force = if self.old_valid {
+            self.old.mean_force(&self.flow)
+        } else {
+            self.flow.force.constant().unwrap_or(0.0)
+        };
+        2.0 * std::f64::consts::PI * self.rotation_index as f64 * self.flow.eps
+            - mean_force * self.length
+    }
+
+    /// Refuses an iterate that has all but vanished (signed area `new_area`) where the
+    /// area law leaves r^m more than half its area after `dt`.
+    ///
+    /// The iterated schemes' fixed point can be a spurious one: with Δt a fifth to a
+    /// third of the extinction time, the iterations settled on a point (length 1e-11 of
+    /// the curve's), which the collapse test then took for the curve's extinction, at a
+    /// fifth of its lifetime. The check is deliberately coarse (a thousandth of the area
+    /// left), so that the schemes' own time error at large Δt, which can remove 50 % more
+    /// area than the law, never trips it. A curve without area (a figure-eight) has no law
+    /// to hold it to.
+    fn check_area_law(&self, new_area: f64, dt: f64) -> std::result::Result<(), Cause> {
+        let (area, length) = (self.area, self.length);
+        let loss = self.area_loss_rate() * dt;
+        if area <= 0.0 || geometry::area_vanishes(length, area) || 2.0 * loss >= area {
+            return Ok(());
+        }
+        if new_area.abs() <= 1e-3 * area {
+            return Err(Cause::Degenerate(format!(
+                "the step shrank the curve to (almost) nothing, area {new_area:.3e}, where \
+                 the area law leaves about {:.3e}: the iterations settled on a spurious \
+                 solution; reduce dt",
+                area - loss
+            )));
+        }
+        Ok(())
+    }
+
     /// Whether a step of `dt` continues the run of equal steps that extrapolation needs.
     /// The loop's steps are differences of rounded times, so they agree only to round-off.
     fn continues_with(&self, dt: f64) -> bool {
@@ -844,21 +896,14 @@ impl Stepper for CurvatureStepper {
         lo / hi
     }
 
-    /// Vanishes within `dt` when the signed area is at most what the flow removes in `dt`,
-    /// `dA/dt = −2πIε + ∫ f ds` for rotation index I (`∫ k ds = 2πI`), or when the length
-    /// has fallen to a round-off fraction of the initial one. A figure-eight (I = 0) starts
+    /// Vanishes within `dt` when the signed area is at most what the flow removes in `dt`
+    /// ([`Self::area_loss_rate`]), or when the length has fallen to a round-off fraction
+    /// of the initial one. A figure-eight (I = 0) starts
     /// with zero area and loses none, so only its length can tell.
     fn is_collapsing(&self, dt: f64) -> bool {
-        let area = geometry::polygon_area(&self.x, &self.y);
-        let length = geometry::length(&self.x, &self.y);
-        let mean_force = if self.old_valid {
-            self.old.mean_force(&self.flow)
-        } else {
-            self.flow.force.constant().unwrap_or(0.0)
-        };
-        let loss_rate = 2.0 * std::f64::consts::PI * self.rotation_index as f64 * self.flow.eps
-            - mean_force * length;
-        (loss_rate > 0.0 && area <= loss_rate * dt) || length <= 1e-10 * self.initial_length
+        let loss_rate = self.area_loss_rate();
+        (loss_rate > 0.0 && self.area <= loss_rate * dt)
+            || self.length <= 1e-10 * self.initial_length
     }
 
     fn system_lengths(&self) -> &[f64] {
