@@ -233,7 +233,10 @@ BAD_INPUTS = {
         ["--set", "solver.scheme=explict"],
         'unknown scheme "explict"; did you mean "explicit"?',
     ),
-    "value out of range": (["--set", "flow.eps=-1"], "eps = -1.0 is not allowed"),
+    "value out of range": (
+        ["--set", "flow.eps=-1"],
+        "error: --set flow.eps: [flow]: eps = -1.0 is not allowed",
+    ),
     "missing key": (["--set", "solver={dt=1e-3}"], "[solver] needs t_end (a number >= 0)"),
     "a required key misspelt": (
         ["--set", "solver={dtt=1e-3, t_end=0.01}"],
@@ -580,6 +583,67 @@ def test_too_long_output_name_fails_before_anything_is_computed(tmp_path: Path) 
         assert "choose a shorter name" in result.stderr and "Traceback" not in result.stderr
         assert result.stdout == ""
     assert not (tmp_path / "curveflow-out").exists()
+
+
+@pytest.mark.parametrize(
+    ("edit", "args", "location"),
+    [
+        (("eps = 1.0", "eps = -1.0"), [], "run.toml:6: [flow]: eps = -1.0 is not allowed"),
+        (("n = 32", "n = 32\nb = -2"), [], "run.toml:4: [curve]: b = -2 is not allowed"),
+        ((), ["--set", "flow.eps=-1"], "--set flow.eps: [flow]: eps = -1.0 is not allowed"),
+        ((), ["--set", "curve.a=-1"], "--set curve.a: [curve]: a = -1 is not allowed"),
+        (
+            ("omega = 1.0", "omega = 1.0\nkappa1 = 2.0"),
+            [],
+            "run.toml:10, run.toml:11: [redistribution]: give either omega or kappa1",
+        ),
+        (
+            (),
+            ["--set", "redistribution.kappa1=1"],
+            "run.toml:10, --set redistribution.kappa1: [redistribution]: give either omega or kappa1",
+        ),
+        (
+            ("[redistribution]\nomega = 1.0\n", ""),
+            ["--set", "redistribution.omega=1", "--set", "redistribution.kappa1=1"],
+            "--set redistribution.omega, --set redistribution.kappa1: [redistribution]: give either omega",
+        ),
+        (
+            (),
+            ["--set", "solver.condition=x"],
+            '--set solver.condition: [solver]: unknown condition policy "x"',
+        ),
+    ],
+    ids=[
+        "eps-in-file",
+        "shape-parameter-in-file",
+        "eps-by-set",
+        "shape-parameter-by-set",
+        "omega-and-kappa1-in-file",
+        "kappa1-by-set",
+        "omega-and-kappa1-by-set",
+        "condition-by-set",
+    ],
+)
+def test_a_value_error_names_the_line_or_set_of_the_value(
+    tmp_path: Path, edit: tuple[str, str] | tuple[()], args: list[str], location: str
+) -> None:
+    """What the flow, the shape, the redistribution or the solver refuses is reported where the
+    value came from, the key's own line or its --set, not at the line of the table's header
+    (``[flow]`` is line 5, ``[curve]`` line 1, ``[solver]`` line 12), nor at a table the file lacks."""
+    run_file(tmp_path, BASE_RUN.replace(*edit) if edit else BASE_RUN)
+    result = curveflow("run", "run.toml", *args, "--dry-run", cwd=tmp_path)
+    assert result.returncode == 2, (result.stdout, result.stderr)
+    assert result.stderr.startswith(f"curveflow: error: {location}"), result.stderr
+
+
+def test_a_long_output_name_is_told_by_its_own_length(tmp_path: Path) -> None:
+    """The name's 250 characters, not the 252 of its quoted TOML form."""
+    args = ["--set", "output.name=" + "a" * 250, "--set", "output.formats=['png']", "--dry-run"]
+    result = curveflow("run", run_file(tmp_path), *args, cwd=tmp_path)
+    assert result.returncode == 2, (result.stdout, result.stderr)
+    name = f'--set output.name: [output] name = "{"a" * 59}... (250 characters): '
+    assert result.stderr.startswith(f"curveflow: error: {name}the longest output file name, "), result.stderr
+    assert f"{'a' * 60}... (266 characters), is 266 bytes, more than the 255" in result.stderr
 
 
 def test_output_file_that_cannot_be_written_fails_before_the_run(tmp_path: Path) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -62,6 +63,26 @@ def test_write_then_read_gives_the_same_nodes(tmp_path: Path, fmt: str, make: ob
     assert back.is_counter_clockwise == curve.is_counter_clockwise
 
 
+def test_images_can_be_read_but_not_written(tmp_path: Path) -> None:
+    curve = cf.shapes.circle(8)
+    writable = (
+        "csv (.csv), txt (.txt .dat .xy), json (.json), geojson (.geojson), svg (.svg), npy (.npy), "
+        "npz (.npz)"
+    )
+    for name, fmt in (("x.png", None), ("x.TIFF", None), ("x.out", "image")):
+        expected = (
+            f"cannot write {name!r}: images (.png .jpg .jpeg .tif .tiff .bmp) can be read but not written; "
+            f"write the curve as one of {writable}"
+        )
+        with pytest.raises(cf.InvalidParameterError, match=f"^{re.escape(expected)}$"):
+            write_curve(curve, tmp_path / name, format=fmt)
+    with pytest.raises(
+        cf.InvalidParameterError, match=re.escape("unknown format 'png': choose one of csv, txt,")
+    ):
+        write_curve(curve, tmp_path / "x.out", format="png")
+    assert not list(tmp_path.iterdir())
+
+
 def test_format_can_be_given_for_any_extension(tmp_path: Path) -> None:
     curve = cf.shapes.circle(8)
     path = write_curve(curve, tmp_path / "nodes.out", format="json")
@@ -95,7 +116,7 @@ def test_csv_variants(tmp_path: Path, text: str) -> None:
         ("0,0\n1,0\nnan,1\n0,1\n", r"line 3: coordinates must be finite"),
         ("x,y\n", r"no data lines"),
         ("0,0\n1,0\n1,1\n", r"at least 4 nodes, got 3"),
-        ("0,0\n1,0\n1,0\n1,1\n0,1\n", r"nodes 1 and 2 coincide"),
+        ("0,0\n1,0\n1,0\n1,1\n0,1\n", r"square.csv, lines 2 and 3: nodes 1 and 2 coincide"),
     ],
 )
 def test_malformed_csv_names_the_line(tmp_path: Path, text: str, message: str) -> None:
@@ -105,6 +126,29 @@ def test_malformed_csv_names_the_line(tmp_path: Path, text: str, message: str) -
         read_curve(path)
     assert str(path) in str(info.value)
     assert isinstance(info.value, cf.InputError)
+
+
+def test_coinciding_nodes_of_a_table_are_named_by_their_lines(tmp_path: Path) -> None:
+    why = (
+        "remove one of these lines (consecutive nodes must differ; only a last line that repeats the first "
+        "node may, it closes the curve and is dropped)"
+    )
+    path = tmp_path / "dup.csv"
+    path.write_text("0,0\n1,0\n1,0\n1,1\n0,1\n0,0\n")
+    expected = f"{path}, lines 2 and 3: nodes 1 and 2 coincide at (1.0, 0.0): {why}"
+    with pytest.raises(CurveFileError, match=f"^{re.escape(expected)}$"):
+        read_curve(path)
+    # A header, a comment and a blank line shift the lines away from the node indices.
+    path = tmp_path / "dup.txt"
+    path.write_text("x y\n# drawn by hand\n0 0\n\n2 0\n2 1.5\n2 1.5\n0 1\n")
+    expected = f"{path}, lines 6 and 7: nodes 2 and 3 coincide at (2.0, 1.5): {why}"
+    with pytest.raises(CurveFileError, match=f"^{re.escape(expected)}$"):
+        read_curve(path)
+    # One closing point is dropped; a second one coincides with the first node across the closing segment.
+    path.write_text("0 0\n2 0\n2 1\n0 1\n0 0\n0 0\n")
+    expected = f"{path}, lines 5 and 1: nodes 4 and 0 coincide at (0.0, 0.0): {why}"
+    with pytest.raises(CurveFileError, match=f"^{re.escape(expected)}$"):
+        read_curve(path)
 
 
 def test_json_forms(tmp_path: Path) -> None:
@@ -200,6 +244,29 @@ def test_geojson_without_a_polygon(tmp_path: Path) -> None:
         read_curve(path)
 
 
+def test_json_list_of_curves_index_picks_one(tmp_path: Path) -> None:
+    path = tmp_path / "two.json"
+    big = [[0, 0], [2, 0], [2, 2], [0, 2]]
+    path.write_text(json.dumps([[[0, 0], [1, 0], [1, 1], [0, 1]], ring(big)]))
+    assert read_curve(path).xy.tolist() == [[0, 0], [1, 0], [1, 1], [0, 1]]
+    assert read_curve(path, index=1).xy.tolist() == big
+    assert read_curve(path, index=-1).xy.tolist() == big
+    expected = f"{path}: index 2 is out of range: there are 2 curves in the list"
+    with pytest.raises(CurveFileError, match=f"^{re.escape(expected)}$"):
+        read_curve(path, index=2)
+    path.write_text(json.dumps([SQUARE, [[0, 0], [1]]]))
+    expected = f"{path}: curve 1 of the list, point 1 is [1]: expected [x, y]"
+    with pytest.raises(CurveFileError, match=f"^{re.escape(expected)}$"):
+        read_curve(path, index=-1)
+    path.write_text("3")
+    expected = (
+        f'{path}: expected {{"x": [...], "y": [...]}}, [[x, y], ...] or a list of curves '
+        "[[[x, y], ...], ...], got int"
+    )
+    with pytest.raises(CurveFileError, match=f"^{re.escape(expected)}$"):
+        read_curve(path)
+
+
 def test_index_picks_a_curve_and_is_checked(tmp_path: Path) -> None:
     path = tmp_path / "two.geojson"
     polygons = [
@@ -222,6 +289,19 @@ def test_svg_polygon_keeps_its_vertices_with_y_flipped(tmp_path: Path) -> None:
     assert curve.xy.tolist() == SQUARE
     assert curve.is_counter_clockwise
     assert read_curve(path, n=12).n == 12
+
+
+def test_svg_zero_coordinates_are_not_negative_zeros(tmp_path: Path) -> None:
+    path = tmp_path / "c.svg"
+    path.write_text(SVG.format('<polygon points="0,0 2,0 2,-1 0,-1"/>'))
+    assert not np.signbit(read_curve(path).y).any()
+    path.write_text(SVG.format('<path d="M 0 0 Q 1 -1 2 0 L 2 1 L 0 1 Z"/>'))
+    start = read_curve(path, n=40).y[0]
+    assert start == 0.0
+    assert not np.signbit(start)
+    written = write_curve(cf.Curve(SQUARE), tmp_path / "w.svg").read_text()
+    assert 'd="M 0.0,0.0 L 2.0,0.0 L 2.0,-1.0 L 0.0,-1.0 Z"' in written
+    assert not np.signbit(read_curve(tmp_path / "w.svg").y).any()
 
 
 def test_svg_curved_path_is_sampled_by_arc_length(tmp_path: Path) -> None:
@@ -322,7 +402,7 @@ def test_file_errors(tmp_path: Path) -> None:
         read_curve(tmp_path / "c.csv", level=0.5)
     with pytest.raises(cf.InvalidParameterError, match="n = 2 is not allowed"):
         read_curve(tmp_path / "c.svg", n=2)
-    with pytest.raises(cf.InvalidParameterError, match="unknown format 'image'"):
+    with pytest.raises(cf.InvalidParameterError, match=r"'c\.png': images .* can be read but not written"):
         write_curve(cf.shapes.circle(8), tmp_path / "c.png")
 
 

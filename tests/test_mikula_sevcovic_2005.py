@@ -426,3 +426,21 @@ def test_bad_input_for_the_flow_is_rejected_before_any_step() -> None:
     with pytest.raises(cf.InvalidParameterError, match=re.escape("dt = 0.0 is not allowed")):
         cf.evolve(ellipse, flow, dt=0.0, t_end=1e-3)
     assert cf.evolve(ellipse, flow, scheme="semi-implicit", dt=1e-4, t_end=1e-3).stop_reason == "t_end"
+
+
+@pytest.mark.parametrize(
+    ("settings", "named"),
+    [
+        ({"tol": 1e-3}, "tol is a setting"),
+        ({"tol": -1.0}, "tol is a setting"),
+        ({"max_iter": 1}, "max_iter is a setting"),
+        ({"initial_guess": "extrapolate", "condition": "raise"}, "initial_guess, condition are settings"),
+    ],
+)
+def test_the_curvature_schemes_iteration_settings_are_refused(
+    settings: dict[str, object], named: str
+) -> None:
+    # They used to be taken and ignored: tol=1e-3 meant to loosen Gauss–Seidel changed nothing.
+    with pytest.raises(cf.InvalidParameterError, match=named) as err:
+        cf.evolve(cf.shapes.ellipse(32), cf.SurfaceDiffusion(), dt=1e-4, t_end=1e-3, **settings)  # type: ignore[arg-type]
+    assert "SurfaceDiffusion(solver='gauss-seidel', tol=..., max_sweeps=...)" in str(err.value)

@@ -196,7 +196,10 @@ def test_animate_names_frames_when_refusing_a_frame_count(
 
 
 def test_plot_refuses_an_unknown_colormap(solution: cf.Solution) -> None:
-    how = "give a registered name such as 'viridis' (sorted(matplotlib.colormaps) lists them all)"
+    how = (
+        "give a registered name such as 'viridis' (sorted(matplotlib.colormaps) lists them all) "
+        "or a matplotlib.colors.Colormap"
+    )
     with pytest.raises(
         cf.InvalidParameterError, match=exactly(f"cmap = 12 is not a matplotlib colormap: {how}")
     ):
@@ -210,6 +213,19 @@ def test_plot_refuses_an_unknown_colormap(solution: cf.Solution) -> None:
     np.testing.assert_allclose(
         matplotlib.colors.to_rgba(first.get_color()), matplotlib.colormaps["plasma"](0.0)
     )
+
+
+def test_plot_takes_a_colormap_object(solution: cf.Solution) -> None:
+    magma = matplotlib.colormaps["magma"].reversed()
+    lines = solution.plot(cmap=magma, snapshots=2).get_lines()
+    np.testing.assert_allclose(matplotlib.colors.to_rgba(lines[0].get_color()), magma(0.0))
+    np.testing.assert_allclose(matplotlib.colors.to_rgba(lines[1].get_color()), magma(0.9))
+    plt.close("all")
+    with pytest.raises(
+        cf.InvalidParameterError, match=r"^cmap = <class 'matplotlib.colors.Colormap'> is not a"
+    ):
+        solution.plot(cmap=matplotlib.colors.Colormap)
+    assert plt.get_fignums() == []
 
 
 @pytest.mark.parametrize("snapshots", [0, -2, 2.5, [0, 99], True])
@@ -298,6 +314,36 @@ def test_write_panels_checks_its_layout(tmp_path: Path) -> None:
     # More columns than panels are cut to the panels: one panel of 2 inches at 25 dpi.
     with Image.open(plot.write_panels(panels, tmp_path / "p.png", columns=3, panel_size=2.0, dpi=25)) as png:
         assert png.size == (50, 50)
+
+
+def test_write_panels_says_what_a_panel_is(tmp_path: Path, solution: cf.Solution) -> None:
+    curve = solution.curves[0]
+    panels = "panels must be a list of panels, each (title, [(curve, label), ...]), got"
+    expected = f"{panels} Solution; write_snapshots(sol, path) draws a run's curves"
+    with pytest.raises(cf.InvalidParameterError, match=exactly(expected)):
+        plot.write_panels(solution, tmp_path / "p.png")  # type: ignore[arg-type]
+    with pytest.raises(cf.InvalidParameterError, match=exactly(f"{panels} Curve")):
+        plot.write_panels(curve, tmp_path / "p.png")  # type: ignore[arg-type]
+    panel = (
+        "a panel is (title, [(curve, label), ...]), a str title and a list of curves with their legend labels"
+    )
+    for bad, kinds in (
+        ((curve, ""), "(Curve, str)"),
+        (("t = 0", curve), "(str, Curve)"),
+        ([3, []], "[int, list]"),
+    ):
+        with pytest.raises(cf.InvalidParameterError, match=exactly(f"panels[1] is {kinds}: {panel}")):
+            plot.write_panels([("t = 0", [(curve, "")]), bad], tmp_path / "p.png")  # type: ignore[list-item]
+    entry = "expected (curve, label), a curveflow.Curve and its str legend label ('' for none)"
+    for wrong, kinds in (
+        (curve, "Curve"),
+        ((curve, None), "(Curve, NoneType)"),
+        (("a", curve), "(str, Curve)"),
+    ):
+        with pytest.raises(cf.InvalidParameterError, match=exactly(f"panels[0] curve 1 is {kinds}: {entry}")):
+            plot.write_panels([("t = 0", [(curve, "a"), wrong])], tmp_path / "p.png")  # type: ignore[list-item]
+    assert not list(tmp_path.iterdir())
+    assert plt.get_fignums() == []
 
 
 def test_a_solution_without_states_is_refused(tmp_path: Path, solution: cf.Solution) -> None:

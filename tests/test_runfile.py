@@ -245,3 +245,121 @@ def test_a_file_cut_off_by_a_failed_write_is_removed(
     assert caught.value.failures == [(tmp_path / "run.csv", reason)]
     assert caught.value.files == [tmp_path / "run.npz"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.npz"]
+
+
+RUN_TEXT = """\
+[curve]
+shape = "circle"
+n = 16
+
+[flow]
+eps = 1.0
+force = 0.5
+
+[solver]
+dt = 1e-3
+t_end = 0.01
+"""
+"""A run file whose table headers (lines 1, 5, 9) are apart from its keys."""
+
+
+@pytest.mark.parametrize(
+    ("edit", "overrides", "location"),
+    [
+        (
+            ("eps = 1.0\nforce = 0.5", "force = 0.5\neps = -1.0"),
+            [],
+            "run.toml:7: [flow]: eps = -1.0 is not allowed",
+        ),
+        (("n = 16", "n = 16\nradius = -2"), [], "run.toml:4: [curve]: radius = -2 is not allowed"),
+        ((), ["flow.eps=-1"], "--set flow.eps: [flow]: eps = -1.0 is not allowed"),
+        ((), ["curve.radius=-1"], "--set curve.radius: [curve]: radius = -1 is not allowed"),
+        ((), ["flow={kind='surface-diffusion', solver='x'}"], "--set flow: [flow]: unknown solver 'x'"),
+        (
+            ("t_end = 0.01", 't_end = 0.01\ncondition = "x"'),
+            [],
+            "run.toml:12: [solver]: unknown condition policy",
+        ),
+        ((), ["solver.initial_guess=x"], '--set solver.initial_guess: [solver]: unknown initial guess "x"'),
+    ],
+    ids=[
+        "eps-in-file",
+        "radius-in-file",
+        "eps-by-set",
+        "radius-by-set",
+        "solver-of-a-flow",
+        "condition",
+        "guess",
+    ],
+)
+def test_a_value_refused_where_it_is_used_names_its_line_or_set(
+    edit: tuple[str, str] | tuple[()], overrides: list[str], location: str
+) -> None:
+    """The flow, the shape and the solver check some values themselves; their errors name the key's
+    own line, or the --set that gave it, as the run file's own checks do (not the table's header)."""
+    text = RUN_TEXT.replace(*edit) if edit else RUN_TEXT
+    with pytest.raises(RunFileError, match="^" + re.escape(location)):
+        runfile.loads(text, overrides, source="run.toml")
+
+
+@pytest.mark.parametrize(
+    ("added", "overrides", "location"),
+    [
+        ("[redistribution]\nomega = 1.0\nkappa1 = 2.0\n", [], "run.toml:14, run.toml:15: [redistribution]: "),
+        (
+            "[redistribution]\nomega = 1.0\n",
+            ["redistribution.kappa1=1"],
+            "run.toml:14, --set redistribution.kappa1: ",
+        ),
+        (
+            "",
+            ["redistribution.omega=1", "redistribution.kappa1=1"],
+            "--set redistribution.omega, --set redistribution.kappa1: ",
+        ),
+        ("", ["redistribution={omega=1, kappa1=1}"], "--set redistribution: [redistribution]: "),
+    ],
+    ids=["file", "file-and-set", "sets", "table-by-set"],
+)
+def test_omega_with_kappa1_names_both(added: str, overrides: list[str], location: str) -> None:
+    with pytest.raises(RunFileError, match="^" + re.escape(location) + ".*give either omega or kappa1"):
+        runfile.loads(RUN_TEXT + "\n" + added, overrides, source="run.toml")
+
+
+SURFACE_DIFFUSION = RUN_TEXT.replace("eps = 1.0\nforce = 0.5", 'kind = "surface-diffusion"')
+
+
+@pytest.mark.parametrize(
+    ("overrides", "location"),
+    [
+        (
+            ["solver.scheme=explicit"],
+            "run.toml:6, --set solver.scheme: [flow], [solver]: scheme 'explicit' does not apply",
+        ),
+        (
+            ["redistribution.alpha=1"],
+            "run.toml:6, --set redistribution.alpha: [flow], [redistribution]: SurfaceDiffusion",
+        ),
+    ],
+    ids=["scheme", "alpha"],
+)
+def test_what_surface_diffusion_does_not_take_names_its_kind_too(overrides: list[str], location: str) -> None:
+    with pytest.raises(RunFileError, match="^" + re.escape(location)):
+        runfile.loads(SURFACE_DIFFUSION, overrides, source="run.toml")
+
+
+def test_a_curve_refused_as_a_whole_names_its_table_and_each_set() -> None:
+    """Nodes too close together come from all the keys of [curve]: the message names the table's
+    line for those of the file and the --set of the one that changed it."""
+    with pytest.raises(RunFileError, match=r"^run\.toml:1, --set curve\.radius: \[curve\]: nodes 0 and 1"):
+        runfile.loads(RUN_TEXT, ["curve.radius=1e-320"], source="run.toml")
+
+
+def test_a_long_string_is_told_by_its_own_length_without_quotes() -> None:
+    with pytest.raises(RunFileError) as raised:
+        resolve(output={"name": "a" * 250, "formats": ["png"]})
+    assert f'[output] name = "{"a" * 59}... (250 characters): ' in str(raised.value)
+    assert runfile._brief("é\0" * 50).endswith("... (100 characters)")  # not the 352 of its TOML text
+    with pytest.raises(
+        InvalidParameterError, match=r"^'theta\+theta.*\.\.\. \(97 characters\): unknown name x"
+    ):
+        AlphaExpression("theta+" * 16 + "x")

@@ -47,11 +47,15 @@ def _only_curve(index: int) -> None:
         raise CurveFileError(f"index {index} is out of range: the file holds one curve (use index 0)")
 
 
-def _points_to_curve(points: npt.ArrayLike) -> Curve:
-    xy = np.asarray(points, dtype=np.float64)
+def _without_closing_point(xy: FloatArray) -> FloatArray:
+    """``xy`` without a last row that repeats the first: files close their rings so, a Curve must not."""
     if xy.ndim == 2 and len(xy) > 1 and np.array_equal(xy[0], xy[-1]):
-        xy = xy[:-1]
-    return Curve(xy)
+        return xy[:-1]
+    return xy
+
+
+def _points_to_curve(points: npt.ArrayLike) -> Curve:
+    return Curve(_without_closing_point(np.asarray(points, dtype=np.float64)))
 
 
 @contextlib.contextmanager

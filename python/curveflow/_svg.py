@@ -27,6 +27,16 @@ _SVG_CURVED_NODES = 200
 _SVG_SHAPES = ("path", "polygon", "polyline", "line", "rect", "circle", "ellipse")
 
 
+def _flip(y: FloatArray) -> FloatArray:
+    """``y`` negated, from curveflow's y axis to SVG's, which points down, or back.
+
+    ``0.0 - y`` rather than ``-y``: the same for every number but zero, which it keeps 0.0 where
+    ``-y`` makes it -0.0, shown as ``-0.0`` in the nodes read and in the paths written.
+    """
+    flipped: FloatArray = 0.0 - y
+    return flipped
+
+
 def _svg_number(text: str, label: str, name: str) -> float:
     """An attribute's number: plain or in ``px`` (the user unit); no other unit is converted."""
     stripped = text.strip()
@@ -150,10 +160,10 @@ def _read_svg(file: Path, index: int, n: int | None) -> Curve:
     path = _pick(closed, index, "closed paths")
     if all(isinstance(seg, svgpathtools.Line) for seg in path):
         vertices = np.array([seg.start for seg in path if seg.start != seg.end])
-        curve = _points_to_curve(np.column_stack([vertices.real, -vertices.imag]))
+        curve = _points_to_curve(np.column_stack([vertices.real, _flip(vertices.imag)]))
         return curve if n is None else curve.resample(n)
     points = _ArcLength(path, svgpathtools.Arc).sample(_SVG_CURVED_NODES if n is None else n)
-    return _points_to_curve(np.column_stack([points.real, -points.imag]))
+    return _points_to_curve(np.column_stack([points.real, _flip(points.imag)]))
 
 
 class _ArcLength:
@@ -279,7 +289,10 @@ def _svg_document(curves: Sequence[Curve], titles: Sequence[str]) -> str:
         colour = "#{:02x}{:02x}{:02x}".format(
             *(round(a + (b - a) * s) for a, b in ((31, 214), (119, 39), (180, 40)))
         )
-        d = " ".join(f"{'M' if i == 0 else 'L'} {_num(x)},{_num(-y)}" for i, (x, y) in enumerate(curve.xy))
+        d = " ".join(
+            f"{'M' if i == 0 else 'L'} {_num(x)},{_num(y)}"
+            for i, (x, y) in enumerate(zip(curve.x, _flip(curve.y), strict=True))
+        )
         style = f'fill="none" stroke="{colour}" stroke-width="{stroke:.3g}"'
         lines.append(f'<path {style} d="{d} Z"><title>{title}</title></path>')
     lines.append("</svg>")

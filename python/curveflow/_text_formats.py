@@ -15,7 +15,17 @@ from typing import Any
 
 import numpy as np
 
-from curveflow._files import _DECIMAL, CurveFileError, FloatArray, _brief, _only_curve, _pick
+from curveflow._files import (
+    _DECIMAL,
+    CurveFileError,
+    FloatArray,
+    _brief,
+    _num,
+    _only_curve,
+    _pick,
+    _without_closing_point,
+)
+from curveflow.curve import Curve
 
 
 def _read_text(file: Path) -> str:
@@ -67,8 +77,10 @@ def _table_row(fields: list[str], stripped: str, where: str, hint: str) -> tuple
     return values[0], values[1]
 
 
-def _parse_table(text: str, where: str) -> FloatArray:
+def _parse_table(text: str, where: str) -> tuple[FloatArray, list[int]]:
+    """The table's ``(n, 2)`` points and the line number of each."""
     rows: list[tuple[float, float]] = []
+    numbers: list[int] = []
     first = True
     lines = text.replace("\r\n", "\n").replace("\r", "\n").split("\n")
     for lineno, line in enumerate(lines, start=1):
@@ -81,9 +93,32 @@ def _parse_table(text: str, where: str) -> FloatArray:
             continue
         hint = "; a first line that starts with a number is data, not a header" if is_first else ""
         rows.append(_table_row(fields, stripped, f"{where}, line {lineno}", hint))
+        numbers.append(lineno)
     if not rows:
         raise CurveFileError(f"{where}: no data lines (expected one 'x y' pair per line)")
-    return np.array(rows, dtype=np.float64)
+    return np.array(rows, dtype=np.float64), numbers
+
+
+def _table_curve(text: str, where: str) -> Curve:
+    """The curve of a CSV or TXT table; consecutive nodes that coincide are named by their lines.
+
+    :class:`Curve` names them by node index, which is not a line of the file once a header,
+    comments and blank lines are skipped: the user would have to count data rows to find them.
+    """
+    rows, numbers = _parse_table(text, where)
+    xy = _without_closing_point(rows)
+    if len(xy) > 1:
+        coincide = np.flatnonzero((xy == np.roll(xy, -1, axis=0)).all(axis=1))
+        if len(coincide):
+            i = int(coincide[0])
+            j = (i + 1) % len(xy)
+            raise CurveFileError(
+                f"{where}, lines {numbers[i]} and {numbers[j]}: nodes {i} and {j} coincide at "
+                f"({_num(xy[i, 0])}, {_num(xy[i, 1])}): remove one of these lines (consecutive nodes "
+                "must differ; only a last line that repeats the first node may, it closes the curve and is "
+                "dropped)"
+            )
+    return Curve(xy)
 
 
 def _load_json(text: str) -> Any:
@@ -125,15 +160,22 @@ def _pairs(items: Any, what: str, *, extra: bool = False) -> FloatArray:
     return out
 
 
+_JSON_SHAPES = '{"x": [...], "y": [...]}, [[x, y], ...] or a list of curves [[[x, y], ...], ...]'
+"""What a (non-GeoJSON) JSON curve file may hold, for the messages."""
+
+
+def _is_list_of_curves(data: list[Any]) -> bool:
+    """Whether a JSON list holds curves (its first item is a list of lists), not points."""
+    return bool(data) and isinstance(data[0], list) and bool(data[0]) and isinstance(data[0][0], list)
+
+
 def _parse_json(text: str, index: int) -> FloatArray:
     data = _load_json(text)
     if isinstance(data, dict) and "type" in data:
         return _geojson_points(data, index)
     if isinstance(data, dict):
         if "x" not in data or "y" not in data:
-            raise CurveFileError(
-                f'expected {{"x": [...], "y": [...]}} or [[x, y], ...]; the object has keys {sorted(data)}'
-            )
+            raise CurveFileError(f"expected {_JSON_SHAPES}; the object has keys {sorted(data)}")
         _only_curve(index)
         xs, ys = data["x"], data["y"]
         if not isinstance(xs, list) or not isinstance(ys, list) or len(xs) != len(ys):
@@ -144,10 +186,13 @@ def _parse_json(text: str, index: int) -> FloatArray:
                 [_number(v, f'"y"[{i}]') for i, v in enumerate(ys)],
             ]
         ).reshape(-1, 2)
+    if isinstance(data, list) and _is_list_of_curves(data):
+        curve = _pick(data, index, "curves in the list")
+        return _pairs(curve, f"curve {index % len(data)} of the list")
     if isinstance(data, list):
         _only_curve(index)
         return _pairs(data, "the list")
-    raise CurveFileError(f'expected {{"x": [...], "y": [...]}} or [[x, y], ...], got {type(data).__name__}')
+    raise CurveFileError(f"expected {_JSON_SHAPES}, got {type(data).__name__}")
 
 
 def _member_list(obj: dict[str, Any], key: str, where: str) -> list[Any]:

@@ -157,13 +157,14 @@ class Curve:
         return isinstance(other, Curve) and np.array_equal(self._xy, other._xy)
 
     def __hash__(self) -> int:
-        return hash(self._xy.tobytes())
+        # `+ 0.0` turns −0.0 into 0.0, which `==` already takes for the same number.
+        return hash((self._xy + 0.0).tobytes())
 
     def __repr__(self) -> str:
         lo, hi = self._xy.min(axis=0), self._xy.max(axis=0)
         turn = "ccw" if self.is_counter_clockwise else "cw"
         return (
-            f"Curve(n={self.n}, length={self.length:.6g}, area={self.polygon_area:.6g}, {turn}, "
+            f"Curve(n={self.n}, length={self.length:.6g}, polygon_area={self.polygon_area:.6g}, {turn}, "
             f"bbox=[{lo[0]:.3g}, {hi[0]:.3g}]x[{lo[1]:.3g}, {hi[1]:.3g}])"
         )
 

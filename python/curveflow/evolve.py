@@ -22,6 +22,16 @@ SCHEMES: tuple[str, ...] = tuple(_core.scheme_names())
 DEFAULT_SCHEME = "higher-order"
 """The scheme of a :class:`CurvatureFlow` run when none is named."""
 
+_TOL, _MAX_ITER, _INITIAL_GUESS, _CONDITION = 1e-8, 100, "previous", "count"
+ITERATION_DEFAULTS: dict[str, float | int | str] = {
+    "tol": _TOL,
+    "max_iter": _MAX_ITER,
+    "initial_guess": _INITIAL_GUESS,
+    "condition": _CONDITION,
+}
+"""What :func:`evolve`'s curvature-flow iteration settings mean when left unset. They default
+to ``None`` so that a flow without them (surface diffusion) can tell whether they were given."""
+
 
 def evolve(
     curve: Curve,
@@ -32,10 +42,10 @@ def evolve(
     dt: float,
     t_end: float,
     save_every: int = 1,
-    tol: float = 1e-8,
-    max_iter: int = 100,
-    initial_guess: str = "previous",
-    condition: str = "count",
+    tol: float | None = None,
+    max_iter: int | None = None,
+    initial_guess: str | None = None,
+    condition: str | None = None,
     callback: Callable[[StepInfo], object] | None = None,
 ) -> Solution:
     """Evolves ``curve`` by ``flow`` from t = 0 to ``t_end`` with fixed steps ``dt``.
@@ -60,15 +70,19 @@ def evolve(
         Keep every k-th step (the initial and the last state are always kept).
     tol, max_iter
         Stopping rule of the semi-implicit iterations of the two iterated schemes:
-        ``|L^{m(l)} − L^{m(l+1)}| ≤ tol``, then one more solve; at most ``max_iter`` solves.
-        (Surface diffusion's Gauss–Seidel option has its own ``tol`` on the flow.)
+        ``|L^{m(l)} − L^{m(l+1)}| ≤ tol`` (a length, default 1e-8), then one more solve; at most
+        ``max_iter`` solves (default 100).
     initial_guess
-        First iterate of those iterations: ``"previous"`` (r^m, as in the paper) or
+        First iterate of those iterations: ``"previous"`` (r^m, as in the paper; the default) or
         ``"extrapolate"`` (3r^m − 3r^{m−1} + r^{m−2}, linear while only one earlier step of this
         Δt exists; fewer solves per step).
     condition
-        When a system fails the diagonal-dominance condition (3.6)/(3.15): ``"count"`` it,
-        ``"raise"`` a :class:`~curveflow.StabilityConditionError`, or ``"halve"`` the step.
+        When a system fails the diagonal-dominance condition (3.6)/(3.15): ``"count"`` it (the
+        default), ``"raise"`` a :class:`~curveflow.StabilityConditionError`, or ``"halve"`` the
+        step.
+
+        These four are curvature-flow settings. :class:`SurfaceDiffusion` refuses them: it has
+        no such iterations (its Gauss–Seidel option takes ``tol`` and ``max_sweeps`` on the flow).
     callback
         Called after every step with a :class:`StepInfo`; a truthy return value stops the
         run (``stop_reason`` ``"callback"``).
@@ -96,7 +110,16 @@ def evolve(
         raise InvalidParameterError(
             f"flow must be a curveflow flow (CurvatureFlow or SurfaceDiffusion), got {type(flow).__name__}"
         )
+    iteration = {"tol": tol, "max_iter": max_iter, "initial_guess": initial_guess, "condition": condition}
     if isinstance(flow, SurfaceDiffusion):
+        given = [name for name, value in iteration.items() if value is not None]
+        if given:
+            raise InvalidParameterError(
+                f"{', '.join(given)} {'is a setting' if len(given) == 1 else 'are settings'} of "
+                "CurvatureFlow's iterated schemes, which SurfaceDiffusion does not have: leave "
+                f"{'it' if len(given) == 1 else 'them'} unset (its Gauss–Seidel solver takes tol "
+                "and max_sweeps: SurfaceDiffusion(solver='gauss-seidel', tol=..., max_sweeps=...))"
+            )
         return _evolve_surface_diffusion(curve, flow, scheme, redistribution, dt, t_end, save_every, callback)
     scheme = DEFAULT_SCHEME if scheme is None else scheme
     if scheme not in SCHEMES:
@@ -104,8 +127,8 @@ def evolve(
             f"unknown scheme {scheme!r}: choose one of {', '.join(repr(s) for s in SCHEMES)}"
         )
     dt, t_end, save_every = _run_options(dt, t_end, save_every)
-    tol = positive("tol", tol)
-    max_iter = count("max_iter", max_iter, minimum=2)
+    tol = positive("tol", _TOL if tol is None else tol)
+    max_iter = count("max_iter", _MAX_ITER if max_iter is None else max_iter, minimum=2)
     alpha = weights = None
     if isinstance(redistribution, TangentialVelocity):
         alpha = redistribution.values(curve.n)
@@ -131,8 +154,8 @@ def evolve(
             save_every=save_every,
             tol=tol,
             max_iter=max_iter,
-            initial_guess=initial_guess,
-            condition=condition,
+            initial_guess=_INITIAL_GUESS if initial_guess is None else initial_guess,
+            condition=_CONDITION if condition is None else condition,
             callback=_step_callback(callback),
         )
 

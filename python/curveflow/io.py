@@ -8,7 +8,8 @@ format    extensions                     content
 csv       ``.csv``                       ``x, y`` per line (comma or whitespace), optional header
                                          (a first line not starting with a number)
 txt       ``.txt`` ``.dat`` ``.xy``      the same
-json      ``.json``                      ``{"x": [...], "y": [...]}`` or ``[[x, y], ...]``
+json      ``.json``                      ``{"x": [...], "y": [...]}``, ``[[x, y], ...]``, or a list of
+                                         curves ``[[[x, y], ...], ...]`` (``index`` picks one)
 geojson   ``.geojson``                   a Polygon (its exterior ring) or a closed LineString,
                                          bare or in a Feature / FeatureCollection
 svg       ``.svg``                       the first closed path or shape (``index`` picks another)
@@ -63,7 +64,7 @@ from curveflow._numpy_files import _read_npy, _read_npz
 from curveflow._optional import MissingDependencyError, require
 from curveflow._solution_files import SOLUTION_FORMATS, read_solution, solution_to_xarray, write_solution
 from curveflow._svg import _read_svg, _svg_document
-from curveflow._text_formats import _geojson_points, _load_json, _parse_json, _parse_table, _read_text
+from curveflow._text_formats import _geojson_points, _load_json, _parse_json, _read_text, _table_curve
 from curveflow.curve import Curve
 from curveflow.errors import InvalidCurveError, InvalidParameterError
 
@@ -96,6 +97,9 @@ CURVE_FORMATS: dict[str, tuple[str, ...]] = {
     "image": (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp"),
 }
 """Curve file formats and their extensions."""
+
+_WRITABLE_FORMATS = {name: suffixes for name, suffixes in CURVE_FORMATS.items() if name != "image"}
+"""What :func:`write_curve` writes: every format but images, which are read by tracing a contour."""
 
 READ_OPTIONS: dict[str, dict[str, int | float | None]] = {
     "csv": {},
@@ -177,7 +181,7 @@ def read_curve(path: PathLike, *, format: str | None = None, **options: Any) -> 
     file = _existing_file(path)
     with _about(file):
         if fmt in ("csv", "txt"):
-            return _points_to_curve(_parse_table(_read_text(file), str(file)))
+            return _table_curve(_read_text(file), str(file))
         if fmt == "json":
             return _points_to_curve(_parse_json(_read_text(file), opts["index"]))
         if fmt == "geojson":
@@ -227,11 +231,19 @@ def curve_to_shapely(curve: Curve, *, kind: str = "polygon") -> Any:
 
 
 def write_curve(curve: Curve, path: PathLike, *, format: str | None = None) -> Path:
-    """Writes ``curve`` to ``path`` in the format of its extension (any of :data:`CURVE_FORMATS` but image).
+    """Writes ``curve`` to ``path`` in the format of its extension (any of :data:`CURVE_FORMATS` but image:
+    a picture is traced into a curve, and there is no picture to give back).
 
     Numbers are written with all their digits: :func:`read_curve` gives back the same nodes.
     """
-    fmt = _check_format(format, path, {k: v for k, v in CURVE_FORMATS.items() if k != "image"})
+    name = format if format is not None else curve_format(path)
+    if name == "image":
+        writable = ", ".join(f"{fmt} ({' '.join(suffixes)})" for fmt, suffixes in _WRITABLE_FORMATS.items())
+        raise InvalidParameterError(
+            f"cannot write {Path(path).name!r}: images ({' '.join(CURVE_FORMATS['image'])}) can be read "
+            f"but not written; write the curve as one of {writable}"
+        )
+    fmt = _check_format(name, path, _WRITABLE_FORMATS)
     file = Path(path)
     if fmt in ("csv", "txt"):
         sep = "," if fmt == "csv" else " "

@@ -115,17 +115,21 @@ def _mark_every(n: int, nodes: bool | int) -> int | None:
     return int(nodes)
 
 
-def _colormap(cmap: str) -> Colormap:
-    """The registered colormap ``cmap``, or an error that says how to find the valid names."""
+def _colormap(cmap: str | Colormap) -> Colormap:
+    """``cmap`` itself if it is a colormap, else the registered colormap of that name, or an error that
+    says what is taken and how to find the valid names."""
     import matplotlib
+    from matplotlib.colors import Colormap
 
+    if isinstance(cmap, Colormap):
+        return cmap
     if isinstance(cmap, str) and cmap in matplotlib.colormaps:
         return matplotlib.colormaps[cmap]
     close = difflib.get_close_matches(cmap, list(matplotlib.colormaps), n=3) if isinstance(cmap, str) else []
     hint = f"did you mean {' or '.join(map(repr, close))}? " if close else ""
     raise InvalidParameterError(
         f"cmap = {cmap!r} is not a matplotlib colormap: {hint}give a registered name such as 'viridis' "
-        "(sorted(matplotlib.colormaps) lists them all)"
+        "(sorted(matplotlib.colormaps) lists them all) or a matplotlib.colors.Colormap"
     )
 
 
@@ -199,12 +203,13 @@ def plot_solution(
     *,
     snapshots: int = 6,
     nodes: bool | int = True,
-    cmap: str = "viridis",
+    cmap: str | Colormap = "viridis",
 ) -> Axes:
     """Overlays up to ``snapshots`` saved curves, evenly spread in time and coloured by it, nodes marked.
 
-    The legend gives each curve's time; ``nodes`` is as for :func:`plot_curve`; ``cmap`` names a
-    registered matplotlib colormap. Every argument is checked before a figure is made.
+    The legend gives each curve's time; ``nodes`` is as for :func:`plot_curve`; ``cmap`` is a
+    registered matplotlib colormap's name or a ``matplotlib.colors.Colormap``. Every argument is
+    checked before a figure is made.
     """
     _require_states(sol)
     picked = snapshot_indices(sol.times, snapshots)
@@ -347,7 +352,58 @@ def write_diagnostics(sol: Solution, path: str | Path, *, dpi: float = 150) -> P
 
 
 Panel = tuple[str, Sequence[tuple["Curve", str]]]
-"""One panel of :func:`write_panels`: its title and its curves, each with a legend label."""
+"""One panel of :func:`write_panels`: its title and its curves, each with a legend label.
+
+``("t = 0.5", [(curve, "")])`` draws one curve without a legend; ``("both", [(a, "t = 0"), (b, "t = 1")])``
+two curves, with a legend of their labels.
+"""
+
+_PANEL = "(title, [(curve, label), ...])"
+"""The shape of a :data:`Panel`, for the messages."""
+
+
+def _is_pair(value: Any) -> bool:
+    """Whether ``value`` is a tuple or list of two items, as a panel and each of its curves are."""
+    return isinstance(value, (tuple, list)) and len(value) == 2
+
+
+def _kinds(value: Any) -> str:
+    """``value`` by its types, ``(str, Curve)`` for a tuple: what shows a wrong shape, where a repr
+    would be a screenful of coordinates."""
+    if not isinstance(value, (tuple, list)):
+        return type(value).__name__
+    inner = ", ".join(type(item).__name__ for item in value[:4]) + (", ..." if len(value) > 4 else "")
+    return f"({inner})" if isinstance(value, tuple) else f"[{inner}]"
+
+
+def _check_panels(panels: Any) -> None:
+    """Refuses what is not a sequence of :data:`Panel`, naming the part that is wrong.
+
+    Anything else fails deep in the drawing with a bare ``TypeError`` (``'Solution' object is not
+    iterable``) that says neither which argument is wrong nor what it should be.
+    """
+    from curveflow.curve import Curve
+    from curveflow.solution import Solution
+
+    if not isinstance(panels, (tuple, list)):
+        hint = "; write_snapshots(sol, path) draws a run's curves" if isinstance(panels, Solution) else ""
+        raise InvalidParameterError(
+            f"panels must be a list of panels, each {_PANEL}, got {type(panels).__name__}{hint}"
+        )
+    if not panels:
+        raise InvalidParameterError("write_panels needs at least one panel")
+    for k, panel in enumerate(panels):
+        if not (_is_pair(panel) and isinstance(panel[0], str) and isinstance(panel[1], (tuple, list))):
+            raise InvalidParameterError(
+                f"panels[{k}] is {_kinds(panel)}: a panel is {_PANEL}, a str title and a list of curves "
+                "with their legend labels"
+            )
+        for j, entry in enumerate(panel[1]):
+            if not (_is_pair(entry) and isinstance(entry[0], Curve) and isinstance(entry[1], str)):
+                raise InvalidParameterError(
+                    f"panels[{k}] curve {j} is {_kinds(entry)}: expected (curve, label), a curveflow.Curve "
+                    "and its str legend label ('' for none)"
+                )
 
 
 def write_panels(
@@ -361,7 +417,8 @@ def write_panels(
 ) -> Path:
     """Saves a grid of panels, a paper's figure: each panel draws its curves with :func:`plot_curve` (nodes
     marked, axes equal) under its own title; a panel of several curves gets a legend below it.
-    ``columns`` beyond the number of panels is cut to it; ``panel_size`` is each panel's side in inches.
+    ``panels`` is a list of :data:`Panel`, ``(title, [(curve, label), ...])``, checked before a figure is
+    made. ``columns`` beyond the number of panels is cut to it; ``panel_size`` is each panel's side in inches.
 
     >>> import tempfile, curveflow as cf
     >>> c = cf.shapes.ellipse(16)
@@ -370,8 +427,7 @@ def write_panels(
     ...     write_panels(panels, f"{folder}/p.png").name
     'p.png'
     """
-    if not panels:
-        raise InvalidParameterError("write_panels needs at least one panel")
+    _check_panels(panels)
     columns = min(_checks.count("columns", columns), len(panels))
     panel_size = _checks.positive("panel_size", panel_size)
     dpi = _checks.positive("dpi", dpi)

@@ -72,7 +72,7 @@ from curveflow.errors import (
     OutputError,
     RunInterrupted,
 )
-from curveflow.evolve import DEFAULT_SCHEME, SCHEMES, evolve
+from curveflow.evolve import DEFAULT_SCHEME, ITERATION_DEFAULTS, SCHEMES, evolve
 from curveflow.redistribution import Redistribution, TangentialVelocity
 from curveflow.shapes import by_name
 from curveflow.solution import Solution, StepInfo
@@ -135,7 +135,7 @@ MAX_COUNT = 10**9
 _WEIGHTS = ("eps1", "kappa1", "kappa2", "eps2")
 _EVOLVE_DEFAULTS: dict[str, Any] = {
     name: p.default for name, p in inspect.signature(evolve).parameters.items() if p.default is not p.empty
-}
+} | ITERATION_DEFAULTS
 _PLOT_DEFAULTS: dict[str, Any] = {
     "snapshots": inspect.signature(plot.plot_solution).parameters["snapshots"].default,
     "fps": inspect.signature(plot.animate).parameters["fps"].default,
@@ -180,19 +180,24 @@ _SHOWN = 80
 """Values longer than this many characters are cut short in messages."""
 
 
-def _cut(text: str) -> str:
-    """``text`` for a message: a 300-character name or a 5000-character expression is shown by its start."""
-    return text if len(text) <= _SHOWN else f"{text[: _SHOWN - 20]}... ({len(text)} characters)"
+def _cut(text: str, length: int | None = None) -> str:
+    """``text`` for a message: a 300-character name or a 5000-character expression is shown by its start.
+
+    ``length`` is the length to tell where ``text`` quotes a string (``repr``, TOML): its quotes and
+    escapes are not the string's, and the user counts the name they wrote, not its quoted form.
+    """
+    told = len(text) if length is None else length
+    return text if len(text) <= _SHOWN else f"{text[: _SHOWN - 20]}... ({told} characters)"
 
 
 def _brief(value: Any) -> str:
-    """``value`` as TOML for a message, cut short.
+    """``value`` as TOML for a message, cut short; a string's length is its own, without the quotes.
 
-    >>> _brief(10**5000), _brief("a" * 300)[:8]
-    ('<an integer of more than 4300 digits>', '"aaaaaaa')
+    >>> _brief(10**5000), _brief("a" * 300)[:8], _brief("a" * 300)[-16:]
+    ('<an integer of more than 4300 digits>', '"aaaaaaa', '(300 characters)')
     """
     try:
-        return _cut(_toml_value(value))
+        return _cut(_toml_value(value), len(value) if isinstance(value, str) else None)
     except ValueError:  # Python will not print an integer of more than 4300 digits
         return "<an integer of more than 4300 digits>"
 
@@ -217,12 +222,21 @@ class _Origin:
     base: Path = field(default_factory=Path.cwd)
 
     def where(self, section: str, key: str | None = None) -> str:
+        """``--set section.key`` (or ``--set section``, ``--out``) where one gave the key, else
+        ``file:line`` of the key (``key`` ``None``: of the table)."""
+        given = self.given_by(section, key)
+        if given is not None:
+            return given
+        line = self._line(section, key)
+        return f"{self.name}:{line}" if line else self.name
+
+    def given_by(self, section: str, key: str | None = None) -> str | None:
+        """The ``--set`` (or ``--out``) that gave the key or its whole table, or ``None``: from the file."""
         dotted = section if key is None else f"{section}.{key}"
         for overridden in (dotted, section):
             if overridden in self.overrides:
                 return f"{self.overrides[overridden]} {overridden}"
-        line = self._line(section, key)
-        return f"{self.name}:{line}" if line else self.name
+        return None
 
     def _line(self, section: str, key: str | None) -> int | None:
         dotted = section if key is None else f"{section}.{key}"
@@ -376,6 +390,23 @@ def _number_or_expression() -> _Check:
     return _Check('a number or an expression in theta, i and n such as "sin(theta)"', parse)
 
 
+def _is_about(message: str, key: str) -> bool:
+    """Whether the error ``message`` is about the parameter ``key``: curveflow's checks, in Python and
+    in the core, begin with the parameter they refuse (``eps = -1.0 is not allowed``, ``unknown solver
+    'x'``, ``unknown initial guess "x"``, ``scheme 'x' does not apply``); a mere mention (the ``a`` of
+    an ellipse in "must be a finite number") is not.
+
+    >>> _is_about("radius = -1 is not allowed: shape sizes must be finite and > 0", "radius")
+    True
+    >>> _is_about('unknown initial guess "x": choose "previous" or "extrapolate"', "initial_guess")
+    True
+    >>> _is_about("radius = -1 is not allowed: it must be a finite number > 0", "a")
+    False
+    """
+    name = re.escape(key).replace("_", "[ _]")
+    return re.match(rf"(?:unknown )?{name}(?: = | ['\"]| \w+ ['\"])", message) is not None
+
+
 class _Table:
     """One table of a run file; remembers the keys asked for, to name the unknown ones."""
 
@@ -392,6 +423,29 @@ class _Table:
         raise RunFileError(
             f"{self.origin.where(self.section, key)}: [{self.section}] {key}{shown}: {problem}"
         )
+
+    def refuse(self, err: InputError, *together: tuple[_Table, str]) -> NoReturn:
+        """Raises ``err``, from building what the table describes (a shape, a flow, the run), as a
+        :class:`RunFileError` at where the values it is about came from, as :meth:`fail` does for the
+        table's own checks: the line of each key in the file or the ``--set`` that gave it.
+
+        The keys are ``together``, the keys of a combination that the caller knows ``err`` to be
+        about (``omega`` with ``kappa1``; of any table), those given; else the key of this table that
+        ``err`` is about (:func:`_is_about`); else, where it names none, the table for its keys from
+        the file and each ``--set`` that changed it: those are the values it can be about.
+        """
+        named = [(table, key) for table, key in together if key in table.data]
+        named = named or [(self, key) for key in self.data if _is_about(str(err), key)][:1]
+        if named:
+            sources = [table.origin.where(table.section, key) for table, key in named]
+            sections = [table.section for table, _ in named]
+        else:
+            whole = self.origin.where(self.section)
+            sources = [self.origin.given_by(self.section, key) or whole for key in self.data] or [whole]
+            sections = [self.section]
+        where = ", ".join(dict.fromkeys(sources))
+        tables = ", ".join(f"[{section}]" for section in dict.fromkeys(sections))
+        raise RunFileError(f"{where}: {tables}: {err}") from None
 
     def get(self, key: str, check: _Check, default: Any = ...) -> Any:
         self.asked.append(key)
@@ -466,7 +520,7 @@ class AlphaExpression:
     _OPERATORS = (ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow, ast.Mod, ast.USub, ast.UAdd)
 
     def __init__(self, text: str) -> None:
-        shown = _cut(repr(text))
+        shown = _cut(repr(text), len(text))
         try:
             tree = ast.parse(text, mode="eval")
             self._check(tree, shown)
@@ -514,9 +568,10 @@ class AlphaExpression:
         except ArithmeticError:
             value = np.nan
         if np.iscomplexobj(value):  # Python's power of a negative float: (-1.0)**0.5 is 1j
+            shown = _cut(json.dumps(self.text), len(self.text))
             raise InvalidParameterError(
-                f"alpha must be real, but {_cut(json.dumps(self.text))} gives complex values (a negative "
-                "number to a fractional power, such as (-1)**0.5, is complex): write one real at every node"
+                f"alpha must be real, but {shown} gives complex values (a negative number to a "
+                "fractional power, such as (-1)**0.5, is complex): write one real at every node"
             )
         return np.broadcast_to(np.asarray(value, dtype=np.float64), theta.shape).copy()
 
@@ -640,14 +695,14 @@ def apply_overrides(data: dict[str, Any], overrides: Sequence[str]) -> dict[str,
             raise RunFileError(f"--set {key.strip()}: {_TOO_MANY_DIGITS}") from None
         if not sep or not all(parts) or (len(parts) < 2 and not isinstance(value, dict)):
             raise RunFileError(
-                f"--set {_cut(repr(item))}: expected section.key=value (e.g. solver.dt=1e-4) "
+                f"--set {_cut(repr(item), len(item))}: expected section.key=value (e.g. solver.dt=1e-4) "
                 'or section={...} to replace a table (e.g. redistribution={kind="none"})'
             )
         table = result
         for part in parts[:-1]:
             table = table.setdefault(part, {})
             if not isinstance(table, dict):
-                raise RunFileError(f"--set {_cut(repr(item))}: {part} is not a table")
+                raise RunFileError(f"--set {_cut(repr(item), len(item))}: {part} is not a table")
         table[parts[-1]] = value
     return result
 
@@ -678,7 +733,16 @@ def resolve(data: Mapping[str, Any], *, origin: _Origin | None = None, name: str
         check = {k: v for k, v in solver_section.items() if v is not None} | {"t_end": 0.0}
         evolve(curve, flow, redistribution=redistribution, **check)
     except InputError as err:
-        raise RunFileError(f"{origin.where('solver')}: [solver]: {err}") from None
+        solver = tables["solver"]
+        if flow_section["kind"] != "curvature":
+            # A flow with a scheme of its own takes no other scheme and no prescribed alpha: the
+            # error is about that key together with [flow] kind.
+            kind = (tables["flow"], "kind")
+            if _is_about(str(err), "scheme"):
+                solver.refuse(err, kind, (solver, "scheme"))
+            if isinstance(redistribution, TangentialVelocity):
+                solver.refuse(err, kind, (tables["redistribution"], "alpha"))
+        solver.refuse(err)  # a name that only the core knows (initial_guess, condition)
     sections = {
         "curve": curve_section,
         "flow": flow_section,
@@ -711,7 +775,7 @@ def _resolve_curve(table: _Table, origin: _Origin) -> tuple[dict[str, Any], Curv
         try:
             curve = by_name(shape, out["n"], **{p: out[p] for p, _ in params})
         except InputError as err:
-            raise RunFileError(f"{origin.where('curve')}: [curve]: {err}") from None
+            table.refuse(err)
     else:
         raw = Path(table.get("file", _path()))
         path = raw if raw.is_absolute() else origin.base / raw
@@ -782,7 +846,7 @@ def _resolve_flow(table: _Table) -> tuple[dict[str, Any], Any]:
     try:
         flow = cls(**{k: v for k, v in out.items() if k != "kind"})
     except InputError as err:
-        raise RunFileError(f"{table.origin.where('flow')}: [flow]: {err}") from None
+        table.refuse(err)
     return out, flow
 
 
@@ -801,7 +865,8 @@ def _resolve_redistribution(
         try:
             redistribution = Redistribution(omega, **weights)
         except InputError as err:
-            raise RunFileError(f"{table.origin.where('redistribution')}: [redistribution]: {err}") from None
+            # Each weight is checked above: what Redistribution refuses is omega given with kappa1.
+            table.refuse(err, (table, "omega"), (table, "kappa1"))
         out |= dict(zip(_WEIGHTS, redistribution.weights, strict=True))
     elif kind == "prescribed":
         alpha = table.get("alpha", _number_or_expression())

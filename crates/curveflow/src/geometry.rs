@@ -162,14 +162,28 @@ pub fn segment_frame(
         if let Some(turn) = turn.as_deref_mut() {
             let turn = &mut turn[start..end];
             let (ax, ay, ah) = (&sx[..m], &sy[..m], &sh[..m]);
+            let (mx, my) = (&sx[1..m + 1], &sy[1..m + 1]);
             let (bx, by, bh) = (&sx[2..], &sy[2..], &sh[2..]);
             let inv_h = &inv_h[..m];
             let mut sharp = false;
             if full_range {
+                let mut half_turns = false;
                 for k in 0..m {
                     let v = turning_angle(ax[k], ay[k], bx[k], by[k], ah[k] * bh[k]);
                     turn[k] = weigh(v, inv_h[k]);
                     sharp_turns += usize::from(v.abs() > FRAC_PI_4);
+                    half_turns |= v.abs() >= HALF_TURN;
+                }
+                // Redone apart: in the loop above, the middle segment's loads and products
+                // cost 28 % of an iteration at n = 100, where they are hardly ever needed.
+                if half_turns {
+                    for k in 0..m {
+                        let (a, b) = ((ax[k], ay[k]), (bx[k], by[k]));
+                        let v = turn_across(a, (mx[k], my[k]), b, ah[k] * bh[k]);
+                        if v.abs() >= HALF_TURN {
+                            turn[k] = weigh(v, inv_h[k]);
+                        }
+                    }
                 }
             } else {
                 // A sharp turn's NaN goes through the weight and marks it there.
@@ -188,7 +202,8 @@ pub fn segment_frame(
                     count += usize::from(turn[k].is_nan());
                 }
                 for &k in &sharp[..count] {
-                    let v = turning_angle(ax[k], ay[k], bx[k], by[k], ah[k] * bh[k]);
+                    let (a, b) = ((ax[k], ay[k]), (bx[k], by[k]));
+                    let v = turn_across(a, (mx[k], my[k]), b, ah[k] * bh[k]);
                     turn[k] = weigh(v, inv_h[k]);
                 }
                 sharp_turns += count;
@@ -419,6 +434,30 @@ pub fn turning_angle(ax: f64, ay: f64, bx: f64, by: f64, norms: f64) -> f64 {
 /// The sign bit of an `f64`.
 const SIGN_BIT: u64 = 1 << 63;
 
+/// Turns at least this close to ±π may be antiparallel to round-off, where [`turn_across`]
+/// differs from [`turning_angle`]: its test, a cross product within 4ε of the norms, means
+/// a turn within about 4ε of π.
+const HALF_TURN: f64 = PI - 16.0 * f64::EPSILON;
+
+/// The turn (2.3) from segment `a` to segment `b` across the segment `m` between them.
+///
+/// It is [`turning_angle`] from `a` to `b`, except where the two are antiparallel to
+/// round-off: there the turn is ±π, and the cross product's round-off would pick the
+/// sign (a square's four turns came out as −π, π, π, −π). The way the curve goes round
+/// the middle segment decides it instead: near ±π both turns, `a` to `m` and `m` to `b`,
+/// have the sign of the whole, so the sum of their cross products has it too.
+#[inline(always)]
+fn turn_across(a: (f64, f64), m: (f64, f64), b: (f64, f64), norms: f64) -> f64 {
+    let angle = turning_angle(a.0, a.1, b.0, b.1, norms);
+    let cross = a.0 * b.1 - a.1 * b.0;
+    let round = (a.0 * m.1 - a.1 * m.0) + (m.0 * b.1 - m.1 * b.0);
+    if cross.abs() <= 4.0 * f64::EPSILON * norms {
+        angle.abs().copysign(round)
+    } else {
+        angle
+    }
+}
+
 /// [`turning_angle`] for the turns of a smooth curve, `|θ| ≤ π/4`, and NaN for the
 /// others: there `2 atan t` with `t = tan(θ/2) = (a × b) / (|a||b| + a · b)` needs no
 /// reduction, and on SSE2 the selects of the reductions cost as much as the rest.
@@ -578,6 +617,46 @@ mod tests {
                 fourth <= bound,
                 "offset {offset}: fourth-order area off by {fourth:e}"
             );
+        }
+    }
+
+    #[test]
+    fn the_half_turns_of_a_square_all_turn_left() {
+        // A segment's neighbours on a square are antiparallel: the turn is π, and its sign
+        // must not come from round-off, at any rotation (the signs used to be −π, π, π, −π).
+        for rotation in [0.0, 0.3, 1.0, PI / 4.0, 2.0] {
+            let (c, s) = (f64::cos(rotation), f64::sin(rotation));
+            let corners = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)];
+            let x: Vec<f64> = corners.iter().map(|(u, v)| c * u - s * v).collect();
+            let y: Vec<f64> = corners.iter().map(|(u, v)| s * u + c * v).collect();
+            let (mut h, mut k) = (vec![0.0; 4], vec![0.0; 4]);
+            assert!(segment_curvatures(&x, &y, &mut h, &mut k));
+            for &ki in &k {
+                assert!((ki - PI / 2.0).abs() < 1e-12, "rotation {rotation}: {ki}");
+            }
+            // The same through the full-range path, which a second call with the same
+            // buffers takes on a curve of sharp turns.
+            let mut buffers = SegmentBuffers::new();
+            for call in 0..2 {
+                let (mut h, mut inv_h, mut turn) = (vec![0.0; 4], vec![0.0; 4], vec![0.0; 4]);
+                let frame = SegmentFrame {
+                    h: &mut h,
+                    inv_h: &mut inv_h,
+                    turn: Some(&mut turn),
+                    normals: None,
+                    buffers: &mut buffers,
+                };
+                assert!(segment_frame(&x, &y, frame, |v, _| v).is_some());
+                assert!(turn.iter().all(|&v| v == PI), "call {call}: {turn:?}");
+            }
+            assert!(buffers.full_range);
+            // Clockwise, every turn is a right turn.
+            let (xr, yr): (Vec<f64>, Vec<f64>) = (
+                x.iter().rev().copied().collect(),
+                y.iter().rev().copied().collect(),
+            );
+            assert!(segment_curvatures(&xr, &yr, &mut h, &mut k));
+            assert!(k.iter().all(|&ki| (ki + PI / 2.0).abs() < 1e-12), "{k:?}");
         }
     }
 

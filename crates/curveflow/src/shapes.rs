@@ -46,9 +46,14 @@ pub fn circle(n: usize, radius: f64) -> Curve {
 ///
 /// # Panics
 ///
-/// For n < 4, n > [`Curve::MAX_NODES`], or sizes that put the curve outside what
-/// [`Curve::new`] accepts (see the module notes).
+/// For n < 4, n > [`Curve::MAX_NODES`], sizes that put the curve outside what
+/// [`Curve::new`] accepts (see the module notes), or `|amplitude| ≥ 1/2`, where the node
+/// angles stop increasing and the polygon folds back on itself.
 pub fn nonuniform_circle(n: usize, radius: f64, amplitude: f64) -> Curve {
+    assert!(
+        amplitude.abs() < 0.5,
+        "the amplitude must lie in (-0.5, 0.5), got {amplitude}"
+    );
     sample(n, nonuniform_circle_at(radius, amplitude))
 }
 
@@ -163,16 +168,23 @@ pub fn by_name(name: &str, n: usize, params: &[f64]) -> crate::Result<Curve> {
     let p = |i: usize| params.get(i).copied().unwrap_or(spec.params[i].1);
     for (i, (pname, _)) in spec.params.iter().enumerate() {
         // Sizes must be positive: a zero radius or half-axis would put all nodes on a point
-        // or a segment. The angle amplitude of the nonuniform circle may take any sign.
+        // or a segment. The angle amplitude of the nonuniform circle may take either sign,
+        // but the node angles z + a sin 2z only increase with z while |a| < 1/2; past it
+        // the polygon folds back on itself.
         let size = *pname != "amplitude";
-        if !p(i).is_finite() || (size && p(i) <= 0.0) {
+        let allowed = if size {
+            p(i).is_finite() && p(i) > 0.0
+        } else {
+            p(i).abs() < 0.5
+        };
+        if !allowed {
             return Err(crate::Error::InvalidParameter {
                 name: pname,
                 value: p(i),
                 allowed: if size {
                     "shape sizes must be finite and > 0"
                 } else {
-                    "shape parameters must be finite"
+                    "the amplitude must lie in (-0.5, 0.5), where the node angles z + amplitude·sin 2z increase"
                 },
             });
         }
@@ -245,6 +257,27 @@ mod tests {
             );
         }
         assert!(by_name("nonuniform_circle", 16, &[1.0, -0.2]).is_ok());
+    }
+
+    #[test]
+    fn the_nonuniform_circle_refuses_amplitudes_that_fold_it() {
+        // φ' = 1 + 2a cos 2z vanishes somewhere once |a| ≥ 1/2: at a = 0.6 the nodes run
+        // back and forth (at 64 nodes the polygon is 5 % longer than the circle).
+        for a in [0.5, -0.5, 0.6, 2.0, f64::NAN, f64::INFINITY] {
+            assert!(
+                matches!(
+                    by_name("nonuniform_circle", 64, &[1.0, a]),
+                    Err(crate::Error::InvalidParameter {
+                        name: "amplitude",
+                        ..
+                    })
+                ),
+                "{a}"
+            );
+        }
+        let c = by_name("nonuniform_circle", 64, &[1.0, 0.49]).unwrap();
+        let length = crate::geometry::length(c.x(), c.y());
+        assert!((length - 2.0 * PI).abs() < 0.05, "{length}");
     }
 
     #[test]

@@ -897,9 +897,9 @@ impl Stepper for CurvatureStepper {
     }
 
     /// Vanishes within `dt` when the signed area is at most what the flow removes in `dt`
-    /// ([`Self::area_loss_rate`]), or when the length has fallen to a round-off fraction
-    /// of the initial one. A figure-eight (I = 0) starts
-    /// with zero area and loses none, so only its length can tell.
+    /// (the area law `dA/dt = −2πIε + ∫ f ds`, I the rotation index), or when the length
+    /// has fallen to a round-off fraction of the initial one. A figure-eight (I = 0)
+    /// starts with zero area and loses none, so only its length can tell.
     fn is_collapsing(&self, dt: f64) -> bool {
         let loss_rate = self.area_loss_rate();
         (loss_rate > 0.0 && self.area <= loss_rate * dt)
