@@ -276,12 +276,14 @@ pub fn length(x: &[f64], y: &[f64]) -> f64 {
 /// If `x` is empty or `y` is shorter than `x`.
 pub fn polygon_area(x: &[f64], y: &[f64]) -> f64 {
     let n = x.len();
+    let (x, y) = (&x[..n], &y[..n]);
     let (x0, y0) = (x[0], y[0]);
-    let mut twice = 0.0;
-    for i in 0..n {
-        let j = (i + 1) % n;
-        twice += (x[i] - x0) * (y[j] - y0) - (x[j] - x0) * (y[i] - y0);
-    }
+    // Relative to node 0 the two segments at node 0, the closing one included, add exact
+    // zeros, so the sum runs over the others without a cyclic index.
+    let twice = numeric::sum(n.saturating_sub(2), |j| {
+        let i = j + 1;
+        (x[i] - x0) * (y[i + 1] - y0) - (x[i + 1] - x0) * (y[i] - y0)
+    });
     0.5 * twice
 }
 
@@ -332,30 +334,54 @@ const QUARTIC_AREA_WEIGHTS: [[f64; 5]; 5] = [
 /// sum is divided by four. This is the construction that reproduces Tables 4.2/4.4/4.6/4.7
 /// (NOTES item 10); the polygon area (4.8) hides the fourth order of the higher-order scheme.
 ///
-/// Like [`polygon_area`], it works in coordinates relative to node 0: the rows of the
-/// weights add up to 1, 0, 0, 0, −1, so a shift of origin adds multiples of
-/// `Σ_i (u_{i−2} − u_{i+2}) = 0`, nothing in exact arithmetic.
+/// Summed over all windows, the weights `W[j][k]` only see the lag `d = k − j` between
+/// the two nodes of a product, and `W` is antisymmetric, so the area is
+/// `Σ_{d=1..4} c_d T_d / 8` with `c_d` the sum of W's d-th diagonal ([`LAG_WEIGHTS`]) and
+/// `T_d = Σ_m (x_m y_{m+d} − x_{m+d} y_m)` the shoelace sum of the chords that skip d − 1
+/// nodes: eight products a node, where the windows took fifty.
+///
+/// Like [`polygon_area`], it works in coordinates relative to node 0: each `T_d` is the
+/// same for any origin.
 ///
 /// # Panics
 ///
 /// If `x` is empty or `y` is shorter than `x`.
 pub fn fourth_order_area(x: &[f64], y: &[f64]) -> f64 {
     let n = x.len();
+    let (x, y) = (&x[..n], &y[..n]);
     let (x0, y0) = (x[0], y[0]);
-    let mut total = 0.0;
-    for i in 0..n {
-        let idx = |o: usize| (i + n + o - 2) % n;
-        for (j, row) in QUARTIC_AREA_WEIGHTS.iter().enumerate() {
-            let xj = x[idx(j)] - x0;
-            let mut acc = 0.0;
-            for (k, w) in row.iter().enumerate() {
-                acc += w * (y[idx(k)] - y0);
-            }
-            total += xj * acc;
+    let chords = |m: usize, lag: [usize; 4]| {
+        let (xm, ym) = (x[m] - x0, y[m] - y0);
+        let mut total = 0.0;
+        for (c, p) in LAG_WEIGHTS.iter().zip(lag) {
+            total += c * (xm * (y[p] - y0) - (x[p] - x0) * ym);
         }
-    }
-    total / 8.0
+        total
+    };
+    // The last four nodes' chords wrap round; the others index plain slices.
+    let inner = n.saturating_sub(4);
+    let interior = numeric::sum(inner, |m| chords(m, [m + 1, m + 2, m + 3, m + 4]));
+    let wrapped: f64 = (inner..n)
+        .map(|m| chords(m, [1, 2, 3, 4].map(|d| (m + d) % n)))
+        .sum();
+    (interior + wrapped) / 8.0
 }
+
+/// `c_d = Σ_j W[j][j + d]` for d = 1..4: the weights of [`fourth_order_area`]'s lagged
+/// shoelace sums, 7168/945, −2632/945, 768/945 and −107/945.
+const LAG_WEIGHTS: [f64; 4] = {
+    let mut c = [0.0; 4];
+    let mut d = 1;
+    while d <= 4 {
+        let mut j = 0;
+        while j + d <= 4 {
+            c[d - 1] += QUARTIC_AREA_WEIGHTS[j][j + d];
+            j += 1;
+        }
+        d += 1;
+    }
+    c
+};
 
 /// Segment lengths `h[i]` and the curvature (2.3) of every segment,
 /// `k[i] = angle(h_{i-1}, h_{i+1}) / (2 h_i)`: the turn between the two neighbouring
@@ -594,6 +620,36 @@ mod tests {
         };
         let order = (err(40) / err(80)).log2();
         assert!(order > 3.8, "order {order}");
+    }
+
+    #[test]
+    fn the_lagged_shoelace_sums_are_the_windows_of_the_quartics() {
+        // The definition: every node's window of five, integrated with the weights.
+        let windows = |x: &[f64], y: &[f64]| {
+            let n = x.len();
+            let mut total = 0.0;
+            for i in 0..n {
+                let idx = |o: usize| (i + n + o - 2) % n;
+                for (j, row) in QUARTIC_AREA_WEIGHTS.iter().enumerate() {
+                    for (k, w) in row.iter().enumerate() {
+                        total += w * x[idx(j)] * y[idx(k)];
+                    }
+                }
+            }
+            total / 8.0
+        };
+        let expected = [7168.0, -2632.0, 768.0, -107.0].map(|c| c / 945.0);
+        for (c, e) in LAG_WEIGHTS.iter().zip(expected) {
+            assert!((c - e).abs() < 1e-15, "{c} against {e}");
+        }
+        for n in [4, 5, 6, 7, 9, 64, 257] {
+            let c = shapes::nonconvex(n);
+            let (direct, lagged) = (windows(c.x(), c.y()), fourth_order_area(c.x(), c.y()));
+            assert!(
+                (direct - lagged).abs() < 1e-13,
+                "n = {n}: {direct} against {lagged}"
+            );
+        }
     }
 
     #[test]
