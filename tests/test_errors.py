@@ -315,10 +315,13 @@ def test_non_converging_iterations_raise_a_convergence_error() -> None:
 def test_one_gauss_seidel_sweep_is_named_in_the_singular() -> None:
     flow = cf.SurfaceDiffusion(solver="gauss-seidel", max_sweeps=1)
     with pytest.raises(
-        cf.ConvergenceError, match=r"did not converge in 1 iteration \(last change 0\.\d+ is"
+        cf.ConvergenceError, match=r"Gauss–Seidel did not converge in 1 sweep \(last change 0\.\d+ is"
     ) as info:
         cf.evolve(cf.shapes.ellipse(50, a=2.0, b=1.0), flow, dt=1e-3, t_end=0.01)
     assert info.value.step == 1
+    # Its own settings, not the curvature schemes' max_iter and tol.
+    assert "raise max_sweeps, or use the direct solver" in str(info.value)
+    assert "max_iter" not in str(info.value)
 
 
 def test_a_callback_can_stop_the_run_and_its_exceptions_propagate() -> None:

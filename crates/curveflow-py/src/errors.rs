@@ -26,7 +26,7 @@ fn class_of(e: &Error) -> &'static str {
         Error::Breakdown(b) => match b.cause {
             Cause::Force(_) => "ForceError",
             Cause::OutsideField { .. } => "FieldError",
-            Cause::NotConverged { .. } => "ConvergenceError",
+            Cause::NotConverged { .. } | Cause::SweepsNotConverged { .. } => "ConvergenceError",
             Cause::NodesCrossed { .. } => "NodesCrossedError",
             Cause::ConditionViolated { .. } => "StabilityConditionError",
             _ => "BreakdownError",

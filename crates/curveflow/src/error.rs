@@ -225,12 +225,11 @@ pub enum Cause {
         /// Second node.
         next: usize,
     },
-    /// An iteration did not settle: the semi-implicit iterations of an implicit scheme
-    /// (counted in linear solves) or Gauss–Seidel (counted in sweeps).
+    /// The semi-implicit iterations of an implicit scheme did not settle (counted in
+    /// linear solves).
     #[error(
         "the iterations did not converge in {iterations} iteration{} (last change {} is above the \
-         tolerance): reduce dt, raise the iteration cap (max_iter; max_sweeps for Gauss–Seidel) or \
-         loosen the tolerance",
+         tolerance): reduce dt, raise the iteration cap max_iter or loosen tol",
         if *.iterations == 1 { "" } else { "s" },
         Shown(*.change)
     )]
@@ -238,6 +237,19 @@ pub enum Cause {
         /// Iterations made.
         iterations: usize,
         /// Last change of the iterated quantity.
+        change: f64,
+    },
+    /// Surface diffusion's Gauss–Seidel did not settle within its cap of sweeps.
+    #[error(
+        "Gauss–Seidel did not converge in {sweeps} sweep{} (last change {} is above its tol): \
+         reduce dt, raise max_sweeps, or use the direct solver",
+        if *.sweeps == 1 { "" } else { "s" },
+        Shown(*.change)
+    )]
+    SweepsNotConverged {
+        /// Sweeps made.
+        sweeps: usize,
+        /// Largest change of an unknown in the last sweep.
         change: f64,
     },
     /// A linear system had a zero or non-finite pivot.

@@ -172,10 +172,17 @@ fn regular_axis(name: &str, v: &[f64]) -> Result<(f64, f64)> {
             "the {name} grid lines must be finite and strictly increasing"
         )));
     }
-    let tol = 1e-9 * step.abs().max(v[0].abs()).max(v[v.len() - 1].abs());
+    // A line within 1e-4 of a cell of its place moves the sampled values by at most that
+    // share of their change across a cell. That admits grid lines stored in single
+    // precision (np.linspace(-2, 2, 41, dtype=float32) is off by 1.2e-6 of a cell), which
+    // a tolerance at double-precision round-off refused; the second term keeps round-off
+    // of large coordinates admitted too.
+    let size = v[0].abs().max(v[v.len() - 1].abs());
+    let tol = (1e-4 * step).max(1e-9 * size);
     if let Some(i) = (0..v.len()).find(|&i| (v[i] - (v[0] + step * i as f64)).abs() > tol) {
         return Err(Error::FieldGrid(format!(
-            "the {name} grid is not regular: line {i} is at {} but equal spacing puts it at {}",
+            "the {name} grid is not regular: line {i} is at {} but equal spacing puts it at {} \
+             (lines must lie within 1e-4 of a cell of equal spacing)",
             Shown(v[i]),
             Shown(v[0] + step * i as f64)
         )));
@@ -272,9 +279,21 @@ mod tests {
     }
 
     #[test]
+    fn grid_lines_rounded_to_single_precision_are_regular() {
+        // np.linspace(-2, 2, 41, dtype=float32), widened: line 1 is -1.899999976158142.
+        let lines: Vec<f64> = (0..41)
+            .map(|i| f64::from((-2.0 + 0.1 * f64::from(i)) as f32))
+            .collect();
+        let g = GridField::new(&lines, &lines, vec![1.0; 41 * 41]).unwrap();
+        assert_eq!(g.sample(0.05, -1.95), Some(1.0));
+    }
+
+    #[test]
     fn rejects_irregular_grids() {
         let err = GridField::new(&[0.0, 1.0, 3.0], &[0.0, 1.0], vec![0.0; 6]).unwrap_err();
         assert!(err.to_string().contains("not regular"), "{err}");
+        let err = GridField::new(&[0.0, 1.0002, 2.0], &[0.0, 1.0], vec![0.0; 6]).unwrap_err();
+        assert!(err.to_string().contains("line 1 is at"), "{err}");
         // A NaN grid line between finite ends compares false with everything, so it must be
         // caught by name.
         let err = GridField::new(&[0.0, f64::NAN, 2.0], &[0.0, 1.0], vec![0.0; 6]).unwrap_err();

@@ -546,7 +546,7 @@ fn failed_steps_leave_the_state_untouched() {
     );
     assert!(matches!(
         s.step(1e-3, &control),
-        Err(Cause::NotConverged { iterations: 2, .. })
+        Err(Cause::SweepsNotConverged { sweeps: 2, .. })
     ));
     // A step far too large for the nonconvex curve shrinks it below what its conserved
     // area allows: a breakdown, not a collapse.

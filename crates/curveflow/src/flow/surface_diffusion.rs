@@ -105,8 +105,8 @@ pub use super::fourth_order::fourth_order_operator;
 /// # Failure
 ///
 /// A step fails, leaving the state untouched, when a value becomes non-finite, a system
-/// is singular, Gauss–Seidel does not converge within its cap ([`Cause::NotConverged`],
-/// `iterations` counting sweeps), `min r / max r` falls below [`MIN_SPACING_RATIO`]
+/// is singular, Gauss–Seidel does not converge within its cap
+/// ([`Cause::SweepsNotConverged`]), `min r / max r` falls below [`MIN_SPACING_RATIO`]
 /// ([`Cause::Degenerate`]), or the curve shrinks below what its conserved area allows
 /// (`L² < 2π|A⁰|`, also [`Cause::Degenerate`]; see [`Stepper::is_collapsing`] for the
 /// curves that may vanish) or grows to twice its initial length (a step far too large
@@ -466,8 +466,13 @@ impl SurfaceDiffusionStepper {
         }
         if lo < MIN_SPACING_RATIO * hi {
             return Err(Cause::Degenerate(format!(
-                "min r / max r = {:.3e} fell below {MIN_SPACING_RATIO:e}: enable redistribution or reduce dt",
-                lo / hi
+                "min r / max r = {:.3e} fell below {MIN_SPACING_RATIO:e}: {}",
+                lo / hi,
+                if [w.eps1, w.kappa1, w.kappa2, w.eps2] == [0.0; 4] {
+                    "enable redistribution or reduce dt"
+                } else {
+                    "reduce dt (redistribution is on; weights far above 1/dt can tear the grid too)"
+                }
             )));
         }
         Ok(())
@@ -662,8 +667,8 @@ fn gauss_seidel(
 ) -> std::result::Result<u32, Cause> {
     gs.solve(matrix, rhs, u).map_err(|failure| match failure {
         GaussSeidelFailure::ZeroDiagonal(p) => singular(p),
-        GaussSeidelFailure::NotConverged { sweeps, change } => Cause::NotConverged {
-            iterations: sweeps as usize,
+        GaussSeidelFailure::NotConverged { sweeps, change } => Cause::SweepsNotConverged {
+            sweeps: sweeps as usize,
             change,
         },
     })
@@ -708,7 +713,8 @@ impl Stepper for SurfaceDiffusionStepper {
         if length > self.length_ceiling {
             return Err(Cause::Degenerate(format!(
                 "the length grew to {length:.3e}, more than twice the initial {:.3e}, where \
-                 surface diffusion only shortens a curve: reduce dt",
+                 surface diffusion only shortens a curve: reduce dt (or, with few nodes, take more: \
+                 the scheme grows coarse polygons, a square's length by 60 % by t = 2)",
                 0.5 * self.length_ceiling
             )));
         }
