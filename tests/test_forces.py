@@ -77,3 +77,33 @@ def test_condition_raise_stops_and_halve_recovers() -> None:
         cf.evolve(cf.shapes.circle(20), flow, redistribution=fast, condition="raise", **options)  # type: ignore[arg-type]
     sol = cf.evolve(cf.shapes.circle(20), flow, redistribution=fast, condition="halve", **options)  # type: ignore[arg-type]
     assert str(sol.stop_reason) == "t_end" and sol.stats.halvings > 0 and sol.stats.condition_violations == 0
+
+
+def test_a_tangential_velocity_function_that_raises_is_an_invalid_parameter() -> None:
+    # As a force function that raises gives a ForceError with its exception as the cause.
+    def broken(theta: np.ndarray) -> np.ndarray:
+        return np.full_like(theta, 1.0 / (theta.size - len(theta)))
+
+    velocity = cf.TangentialVelocity(broken)
+    message = "the tangential velocity function broken raised ZeroDivisionError: float division by zero"
+    with pytest.raises(cf.InvalidParameterError, match=message) as info:
+        cf.evolve(cf.shapes.circle(16), cf.CurvatureFlow(), redistribution=velocity, **RUN)  # type: ignore[arg-type]
+    assert isinstance(info.value.__cause__, ZeroDivisionError)
+    with pytest.raises(cf.InvalidParameterError, match="function <lambda> raised KeyError: 'alpha'"):
+        cf.TangentialVelocity(lambda theta: {}["alpha"]).values(8)
+    # A masked result is refused as a masked force is: NumPy would read through the mask.
+    masked = cf.TangentialVelocity(lambda theta: np.ma.masked_greater(np.sin(theta), 0.9))
+    with pytest.raises(cf.InvalidParameterError, match="tangential velocity is a masked array with 1 masked"):
+        masked.values(8)
+
+
+def test_a_field_reads_its_own_copy_of_the_caller_s_arrays() -> None:
+    # The field is frozen: changing the array it was made from after must not change the next run.
+    axis = np.linspace(-3.0, 3.0, 61)
+    values = np.full((61, 61), 2.0)
+    field = cf.ScalarField(values, x=axis, y=axis)
+    before = final_area(field)
+    values[:] = -5.0
+    axis *= 0.1
+    assert final_area(field) == before
+    assert final_area(field) == pytest.approx(final_area(2.0), abs=1e-13)

@@ -927,3 +927,42 @@ def test_grey_and_alpha_images() -> None:
     assert curve_from_image(np.stack([opaque, grey], axis=2)) == reference
     with pytest.raises(cf.InvalidParameterError, match=r"got shape \(101, 101, 5\)"):
         curve_from_image(np.zeros((101, 101, 5)))
+
+
+def test_a_solution_read_back_equals_the_one_written(
+    tmp_path: Path, solution: cf.Solution, figure_eight_run: cf.Solution
+) -> None:
+    assert read_solution(solution.write(tmp_path / "run.npz")) == solution
+    back = read_solution(figure_eight_run.write(tmp_path / "f8.npz"))
+    assert back == figure_eight_run and back.rotation_index == 0
+    assert back != solution
+    # What is read is read-only, as what a run gives.
+    assert not back.times.flags.writeable and not back.stats.step_solves.flags.writeable
+
+
+def test_writing_a_solution_refuses_unknown_options(tmp_path: Path, solution: cf.Solution) -> None:
+    message = (
+        r"unknown option engine for writing a solution to '.*run\.nc': the only option is format "
+        r"\(each format is written one way\); for xarray's netCDF options \(engine, encoding, \.\.\.\) "
+        r"call sol\.to_xarray\(\)\.to_netcdf\(path, \.\.\.\)"
+    )
+    with pytest.raises(cf.InvalidParameterError, match=message):
+        solution.write(tmp_path / "run.nc", engine="scipy")
+    with pytest.raises(cf.InvalidParameterError, match="unknown options compression, engine for writing"):
+        write_solution(solution, tmp_path / "run.npz", engine="scipy", compression=True)
+    assert not (tmp_path / "run.nc").exists() and not (tmp_path / "run.npz").exists()
+
+
+def test_xarray_and_netcdf_keep_the_rotation_index(tmp_path: Path, figure_eight_run: cf.Solution) -> None:
+    xr = pytest.importorskip("xarray")
+    pytest.importorskip("netCDF4")
+    quatrefoil = cf.evolve(cf.shapes.quatrefoil(64), cf.SurfaceDiffusion(), dt=1e-5, t_end=1e-4, save_every=5)
+    for sol, index in ((figure_eight_run, 0), (quatrefoil, 3)):
+        assert sol.rotation_index == index
+        assert sol.to_xarray().attrs["rotation_index"] == index
+        with xr.open_dataset(sol.write(tmp_path / f"run{index}.nc")) as back:
+            assert back.attrs["rotation_index"] == index
+    # Curvature flow tracks none: the attribute is absent (netCDF has no null), as the .npz member is.
+    circle = cf.evolve(cf.shapes.circle(16), cf.CurvatureFlow(), dt=0.01, t_end=0.02)
+    assert circle.rotation_index is None and "rotation_index" not in circle.to_xarray().attrs
+    assert "rotation_index" not in np.load(circle.write(tmp_path / "circle.npz")).files

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -98,3 +98,38 @@ def real_array(
     if array.dtype.kind not in "iuf":
         raise error(f"{name} must be an array of real numbers, got an array of dtype {array.dtype}")
     return np.ascontiguousarray(array, dtype=np.float64)
+
+
+_Array = TypeVar("_Array", bound="np.ndarray[Any, Any]")
+
+
+def read_only(array: _Array) -> _Array:
+    """``array`` made read-only, seen through a read-only view: NumPy lets an array that owns its
+    data be made writeable again (``setflags(write=True)``), but not a view of a read-only array.
+
+    What :class:`Curve`, :class:`~curveflow.Solution`, the fields and the tangential velocity
+    keep is such a view, so that a value object cannot change once made.
+    """
+    array.setflags(write=False)
+    view = array.view()
+    view.setflags(write=False)
+    return view
+
+
+def refuse_masked(name: str, value: Any, error: type[CurveflowError], *, item: str | None = None) -> None:
+    """Refuses a masked array with masked entries, as a force returning one is refused: NumPy's
+    conversions read through the mask and would take the hidden values as data. A masked array
+    with nothing masked is its plain values (``np.ma`` functions often return one). ``item``
+    names the rows (``"node"``) to say where the first masked value is."""
+    if np.ma.is_masked(value):
+        mask = np.ma.getmaskarray(value)
+        masked = int(mask.sum())
+        where = ""
+        if item is not None and mask.ndim >= 1:
+            first = int(np.flatnonzero(mask.reshape(len(mask), -1).any(axis=1))[0])
+            where = f", the first at {item} {first}"
+        raise error(
+            f"{name} is a masked array with {masked} masked value{'s' if masked > 1 else ''}{where}: "
+            "masked values are missing, not data; drop them (np.ma.compress_rows for nodes) or fill "
+            "them (.filled(value))"
+        )

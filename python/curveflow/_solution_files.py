@@ -62,7 +62,7 @@ def _diagnostics(sol: Solution) -> dict[str, npt.NDArray[Any]]:
     }
 
 
-def write_solution(sol: Solution, path: PathLike, *, format: str | None = None) -> Path:
+def write_solution(sol: Solution, path: PathLike, *, format: str | None = None, **options: Any) -> Path:
     """Writes a run's saved states and diagnostics; the format comes from the extension.
 
     - ``.npz``: everything (:func:`read_solution` reads it back into a :class:`~curveflow.Solution`);
@@ -72,12 +72,24 @@ def write_solution(sol: Solution, path: PathLike, *, format: str | None = None) 
     - ``.svg``: the saved curves overlaid, coloured by time;
     - ``.nc``: the :func:`solution_to_xarray` Dataset as netCDF (needs xarray and netCDF4).
 
+    ``format`` is the only option: each format is written one way, which reads back exactly.
+    Another keyword raises :class:`~curveflow.InvalidParameterError` naming it; for xarray's
+    options (``engine``, ``encoding``…) write ``solution_to_xarray(sol).to_netcdf(path, ...)``.
+
     >>> import tempfile, pathlib, curveflow as cf
     >>> sol = cf.evolve(cf.shapes.circle(16), cf.CurvatureFlow(), dt=0.01, t_end=0.02)
     >>> out = write_solution(sol, pathlib.Path(tempfile.mkdtemp()) / "run.csv")
     >>> out.read_text().splitlines()[0]
     'time,area,polygon_area,length,isoperimetric_ratio,spacing_ratio,solves'
     """
+    if options:
+        names = ", ".join(sorted(options))
+        plural = "s" if len(options) > 1 else ""
+        raise InvalidParameterError(
+            f"unknown option{plural} {names} for writing a solution to {str(path)!r}: the only option "
+            "is format (each format is written one way); for xarray's netCDF options (engine, "
+            "encoding, ...) call sol.to_xarray().to_netcdf(path, ...)"
+        )
     by_suffix = {suffix: name for name, suffix in SOLUTION_FORMATS.items()}
     fmt = format if format is not None else by_suffix.get(Path(path).suffix.lower())
     if fmt not in SOLUTION_FORMATS:
@@ -287,7 +299,11 @@ _ATTRS = (
 def solution_to_xarray(sol: Solution) -> xarray.Dataset:
     """The run as an :class:`xarray.Dataset`: ``x``, ``y`` over ``(time, node)``, diagnostics over ``time``.
 
-    ``Dataset.to_netcdf`` writes it (with the netCDF4 package installed).
+    ``Dataset.to_netcdf`` writes it (with the netCDF4 package installed). Its attributes are
+    the counters, ``reoriented`` (0 or 1), ``stop``, ``scheme``, ``flow``, ``curveflow_version``
+    and, where the run has one (surface diffusion), ``rotation_index``: netCDF has no null,
+    so a run without one (curvature flow) has no such attribute, as its ``.npz`` has no such
+    member.
 
     >>> import curveflow as cf
     >>> ds = solution_to_xarray(cf.evolve(cf.shapes.circle(16), cf.CurvatureFlow(), dt=0.01, t_end=0.02))
@@ -305,6 +321,8 @@ def solution_to_xarray(sol: Solution) -> xarray.Dataset:
     }
     attrs = {key: arrays[key] for key in _ATTRS}
     attrs["reoriented"] = int(attrs["reoriented"])
+    if sol.rotation_index is not None:
+        attrs["rotation_index"] = int(sol.rotation_index)
     dataset: xarray.Dataset = xr.Dataset(
         data_vars,
         coords={

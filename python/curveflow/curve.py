@@ -8,7 +8,7 @@ import numpy as np
 import numpy.typing as npt
 
 from curveflow import _core
-from curveflow._checks import nodes, real_array
+from curveflow._checks import nodes, read_only, real_array, refuse_masked
 from curveflow.errors import InvalidCurveError
 
 __all__ = ["Curve"]
@@ -21,7 +21,11 @@ class Curve:
 
     Built from an ``(n, 2)`` array of ``(x, y)`` rows. The nodes are validated once, here:
     at least 4 nodes, finite coordinates, no two consecutive nodes equal (so a closing
-    point that repeats the first one is refused; :func:`curveflow.io` readers drop it).
+    point that repeats the first one is refused; :func:`curveflow.io` readers drop it). A
+    masked array with masked values is refused too.
+
+    A curve is a value: it cannot change (:attr:`xy` is read-only, also after ``copy`` or
+    ``pickle``), equal nodes make equal curves with equal hashes.
 
     >>> import curveflow as cf
     >>> c = cf.Curve([[0, 0], [1, 0], [1, 1], [0, 1]])
@@ -34,6 +38,7 @@ class Curve:
     __slots__ = ("_xy",)
 
     def __init__(self, xy: npt.ArrayLike) -> None:
+        refuse_masked("a curve", xy, InvalidCurveError, item="node")
         array = real_array("a curve", xy, InvalidCurveError).copy()
         if array.ndim != 2 or array.shape[1] != 2:
             raise InvalidCurveError(
@@ -41,12 +46,13 @@ class Curve:
             )
         array = np.ascontiguousarray(array)
         _core.validate_curve(np.ascontiguousarray(array[:, 0]), np.ascontiguousarray(array[:, 1]))
-        array.setflags(write=False)
-        self._xy = array
+        self._xy = read_only(array)
 
     @classmethod
     def from_xy(cls, x: npt.ArrayLike, y: npt.ArrayLike) -> Curve:
         """Builds a curve from separate coordinate arrays."""
+        refuse_masked("x", x, InvalidCurveError, item="node")
+        refuse_masked("y", y, InvalidCurveError, item="node")
         xs = real_array("x", x, InvalidCurveError)
         ys = real_array("y", y, InvalidCurveError)
         if xs.shape != ys.shape or xs.ndim != 1:
@@ -168,5 +174,27 @@ class Curve:
             f"bbox=[{lo[0]:.3g}, {hi[0]:.3g}]x[{lo[1]:.3g}, {hi[1]:.3g}])"
         )
 
+    def __reduce__(self) -> tuple[type[Curve], tuple[FloatArray]]:
+        # Through the constructor, for every pickle protocol: the nodes come back read-only
+        # (and checked), where restoring the slot would give a writeable array.
+        return (type(self), (np.asarray(self._xy),))
+
+    def __copy__(self) -> Curve:
+        return self  # an immutable value, as a tuple of numbers
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> Curve:
+        return self
+
     def __array__(self, dtype: Any = None, copy: bool | None = None) -> FloatArray:
-        return np.array(self._xy, dtype=dtype, copy=True)
+        """NumPy 2's protocol: ``copy=True`` copies; ``None`` and ``False`` give the read-only
+        nodes themselves where no conversion is needed; ``False`` refuses a conversion."""
+        if copy:
+            return np.array(self._xy, dtype=dtype, copy=True)
+        if dtype is None or np.dtype(dtype) == self._xy.dtype:
+            return self._xy
+        if copy is False:
+            raise ValueError(
+                f"a Curve's nodes are float64: giving them as {np.dtype(dtype)} needs a copy, "
+                "which copy=False forbids"
+            )
+        return self._xy.astype(dtype)

@@ -4,11 +4,15 @@ Every error the library raises is a :class:`CurveflowError`. Bad input also inhe
 :class:`ValueError`, numerical breakdown from :class:`ArithmeticError`, so code that already
 catches those keeps working. A breakdown carries the time and step at which it happened and
 the :class:`~curveflow.Solution` computed up to the last good step.
+
+Every one of them pickles with its attributes (``pickle.loads(pickle.dumps(err))``), so that
+one raised in a worker process (``concurrent.futures.ProcessPoolExecutor``, ``multiprocessing``)
+reaches the parent as itself, ``solution`` included.
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 if TYPE_CHECKING:
     from pathlib import Path
@@ -29,6 +33,25 @@ __all__ = [
     "RunInterrupted",
     "StabilityConditionError",
 ]
+
+
+_E = TypeVar("_E", bound=BaseException)
+
+
+def _rebuild(cls: type[_E], args: tuple[Any, ...]) -> _E:
+    """An exception of ``cls`` with ``args`` made without its ``__init__``, whose parameters
+    need not be its ``args`` (:class:`OutputError`, :class:`RunInterrupted`); pickle then puts
+    back its attributes (the ``__dict__``)."""
+    err = cls.__new__(cls, *args)
+    err.args = args
+    return err
+
+
+def _reduce(err: BaseException) -> tuple[Any, ...]:
+    """What pickles an exception of this module: its class, ``args`` and attributes. Python's
+    own reduction calls the class with ``args``, which fails for a class whose ``__init__``
+    takes other parameters (``TypeError`` on loading: ``BrokenProcessPool`` in a pool)."""
+    return (_rebuild, (type(err), err.args), dict(err.__dict__))
 
 
 class CurveflowError(Exception):
@@ -54,6 +77,9 @@ class CurveflowError(Exception):
         self.cause = cause
         self.raw_solution = raw_solution
         self.solution: Solution | None = None
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return _reduce(self)
 
 
 class InputError(CurveflowError, ValueError):
@@ -124,3 +150,6 @@ class RunInterrupted(KeyboardInterrupt):
         """The outputs :func:`curveflow.runfile.execute` wrote from them."""
         self.failures: list[tuple[Path, str]] = []
         """The outputs it could not write, each with the reason."""
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return _reduce(self)

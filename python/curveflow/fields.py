@@ -3,19 +3,44 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from curveflow._checks import real_array
+from curveflow._checks import read_only, real_array, refuse_masked
 from curveflow.errors import FieldError
 
 __all__ = ["ScalarField", "VectorField"]
 
 
+def _own(name: str, a: npt.ArrayLike) -> npt.NDArray[np.float64]:
+    """A read-only copy of ``a`` as float64: a field is a value, which the caller's array,
+    changed after the field was made, must not change (as :class:`~curveflow.Curve`)."""
+    refuse_masked(name, a, FieldError)
+    return read_only(real_array(name, a, FieldError).copy())
+
+
+class _GridValue:
+    """Equality and hashing by the grid and the sampled arrays, which :meth:`_arrays` names."""
+
+    def _arrays(self) -> tuple[npt.NDArray[np.float64], ...]:
+        raise NotImplementedError
+
+    def __eq__(self, other: object) -> bool:
+        if type(other) is not type(self):
+            return NotImplemented
+        assert isinstance(other, _GridValue)
+        return all(np.array_equal(p, q) for p, q in zip(self._arrays(), other._arrays(), strict=True))
+
+    def __hash__(self) -> int:
+        # `+ 0.0` turns −0.0 into 0.0, which `==` already takes for the same number (as Curve does).
+        return hash(tuple((a + 0.0).tobytes() for a in self._arrays()))
+
+
 def _axis(name: str, a: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """Grid lines; their regularity is checked by the core when a run starts."""
-    lines = real_array(name, a, FieldError)
+    lines = _own(name, a)
     if lines.ndim != 1 or lines.size < 2:
         raise FieldError(f"{name} must be a 1-D array of at least 2 grid lines, got shape {lines.shape}")
     return lines
@@ -26,7 +51,7 @@ def _samples(
 ) -> npt.NDArray[np.float64]:
     """Values of shape ``(len(y), len(x))``, checked here because the core sees them flat and
     could not tell a transposed array of the same size from the right one."""
-    values = real_array(name, a, FieldError)
+    values = _own(name, a)
     expected = (y.size, x.size)
     if values.shape != expected:
         hint = (
@@ -41,13 +66,14 @@ def _samples(
 
 
 @dataclass(frozen=True, eq=False)
-class ScalarField:
+class ScalarField(_GridValue):
     """A scalar field ``f(x, y)`` on a regular grid, read at the nodes by bilinear interpolation.
 
     ``values`` has shape ``(len(y), len(x))`` (row ``j`` is the grid line ``y[j]``, as an
     image). The grid lines must be equally spaced and the field must cover the curve; shapes
     are checked here, spacing, finiteness and coverage when a run starts
-    (:class:`~curveflow.FieldError` either way).
+    (:class:`~curveflow.FieldError` either way). The arrays are copied and kept read-only;
+    fields of equal arrays are equal, with equal hashes (as curves are).
 
     >>> ScalarField(np.zeros((3, 2)), x=[0.0, 1.0], y=[0.0, 1.0, 2.0])
     ScalarField(3x2 grid)
@@ -66,15 +92,22 @@ class ScalarField:
     def _core_spec(self) -> tuple[object, ...]:
         return ("scalar", self.x, self.y, self.values)
 
+    def _arrays(self) -> tuple[npt.NDArray[np.float64], ...]:
+        return (self.x, self.y, self.values)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # Through the constructor: the arrays come back read-only.
+        return (type(self), (np.asarray(self.values), np.asarray(self.x), np.asarray(self.y)))
+
     def __repr__(self) -> str:
         return f"ScalarField({self.values.shape[0]}x{self.values.shape[1]} grid)"
 
 
 @dataclass(frozen=True, eq=False)
-class VectorField:
+class VectorField(_GridValue):
     """A vector field ``(u, v)`` on a regular grid; it drives the curve with its outer normal
-    component ``f = (u, v)·n``. ``u`` and ``v`` have shape ``(len(y), len(x))``, checked as
-    for :class:`ScalarField`."""
+    component ``f = (u, v)·n``. ``u`` and ``v`` have shape ``(len(y), len(x))``, checked,
+    copied and compared as for :class:`ScalarField`."""
 
     u: npt.NDArray[np.float64] = field(repr=False)
     v: npt.NDArray[np.float64] = field(repr=False)
@@ -90,6 +123,12 @@ class VectorField:
 
     def _core_spec(self) -> tuple[object, ...]:
         return ("vector", self.x, self.y, self.u, self.v)
+
+    def _arrays(self) -> tuple[npt.NDArray[np.float64], ...]:
+        return (self.x, self.y, self.u, self.v)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), tuple(np.asarray(a) for a in (self.u, self.v, self.x, self.y)))
 
     def __repr__(self) -> str:
         return f"VectorField({self.u.shape[0]}x{self.u.shape[1]} grid)"

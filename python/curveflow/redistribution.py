@@ -4,11 +4,12 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from curveflow._checks import positive, real, real_array
+from curveflow._checks import positive, read_only, real, real_array, refuse_masked
 from curveflow.errors import InvalidParameterError
 
 __all__ = ["Redistribution", "TangentialVelocity"]
@@ -60,30 +61,63 @@ class Redistribution:
 AlphaSpec = float | npt.ArrayLike | Callable[[npt.NDArray[np.float64]], npt.ArrayLike]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class TangentialVelocity:
     """A prescribed tangential velocity, fixed per node for the whole run.
 
     ``alpha`` is a number (the same at every node), an array of one value per node, or a
     function of each node's parameter angle ``2πi/n`` returning an array — as Tables
-    4.8–4.11 of paper 1 use (``TangentialVelocity(np.sin)``).
+    4.8–4.11 of paper 1 use (``TangentialVelocity(np.sin)``). A function that raises gives an
+    :class:`~curveflow.InvalidParameterError` whose ``__cause__`` is its exception.
+
+    An array is copied and kept read-only; velocities of equal numbers or arrays (or of the same
+    function) are equal, with equal hashes (as curves are).
 
     >>> TangentialVelocity(1.0).values(4).tolist()
     [1.0, 1.0, 1.0, 1.0]
+    >>> TangentialVelocity([0.0, 1.0]) == TangentialVelocity(np.array([-0.0, 1.0]))
+    True
     """
 
     alpha: AlphaSpec
+
+    def __post_init__(self) -> None:
+        spec = self.alpha
+        if callable(spec):
+            return
+        try:
+            scalar = np.ndim(spec) == 0
+        except ValueError:  # a ragged list: real_array says so
+            scalar = False
+        if scalar:
+            # Checked by `values`; a 0-d array as its number, which hashes.
+            if isinstance(spec, np.ndarray):
+                object.__setattr__(self, "alpha", spec.item())
+            return
+        refuse_masked("the tangential velocity", spec, InvalidParameterError)
+        array = real_array("the tangential velocity", spec).copy()
+        object.__setattr__(self, "alpha", read_only(array))
 
     def values(self, n: int) -> npt.NDArray[np.float64]:
         """α at each of ``n`` nodes."""
         spec = self.alpha
         if callable(spec):
             theta = 2.0 * np.pi * np.arange(n) / n
-            out = real_array("the tangential velocity", spec(theta))
-        elif np.ndim(spec) == 0:
-            out = np.full(n, real("alpha", spec))
+            try:
+                given = spec(theta)
+            except InvalidParameterError:
+                raise  # already says what is wrong (an AlphaExpression of a run file)
+            except Exception as err:
+                name = getattr(spec, "__name__", type(spec).__name__)
+                raise InvalidParameterError(
+                    f"the tangential velocity function {name} raised {type(err).__name__}: {err}"
+                ) from err
+            refuse_masked("the tangential velocity", given, InvalidParameterError)
+            out = real_array("the tangential velocity", given)
+        elif isinstance(spec, np.ndarray):
+            out = spec.copy()  # the caller's to change, not the velocity's
         else:
-            out = real_array("the tangential velocity", spec)
+            out = np.full(n, real("alpha", spec))
         if out.shape != (n,):
             raise InvalidParameterError(
                 f"the tangential velocity has shape {out.shape} for a curve of {n} nodes; "
@@ -92,3 +126,21 @@ class TangentialVelocity:
         if not np.all(np.isfinite(out)):
             raise InvalidParameterError("the tangential velocity must be finite at every node")
         return np.ascontiguousarray(out)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, TangentialVelocity):
+            return NotImplemented
+        a, b = self.alpha, other.alpha
+        if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+            return isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and np.array_equal(a, b)
+        return bool(a is b or a == b)
+
+    def __hash__(self) -> int:
+        a = self.alpha
+        # `+ 0.0` turns −0.0 into 0.0, which `==` already takes for the same number.
+        return hash((a + 0.0).tobytes() if isinstance(a, np.ndarray) else a)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # Through the constructor: an array comes back read-only.
+        a = self.alpha
+        return (type(self), (np.asarray(a) if isinstance(a, np.ndarray) else a,))

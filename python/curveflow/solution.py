@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import copy
 import enum
+import pickle
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -10,6 +12,7 @@ import numpy as np
 import numpy.typing as npt
 
 from curveflow import _core
+from curveflow._checks import read_only
 from curveflow.curve import Curve
 
 __all__ = ["Solution", "Stats", "StepInfo", "StopReason"]
@@ -39,8 +42,15 @@ class Stats:
     sweeps: int
     """Gauss–Seidel sweeps over all systems (surface diffusion with ``solver="gauss-seidel"``)."""
     step_solves: npt.NDArray[np.uint32] = field(repr=False)
-    """Linear solves of every step, in order (the generated ``==`` and ``hash`` would fail on the
-    array: ``__eq__`` compares it with ``np.array_equal``, ``__hash__`` leaves it out)."""
+    """Linear solves of every step, in order, read-only (the generated ``==`` and ``hash`` would
+    fail on the array: ``__eq__`` compares it with ``np.array_equal``, ``__hash__`` leaves it out)."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "step_solves", read_only(np.asarray(self.step_solves)))
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # Through the constructor, so that `step_solves` comes back read-only.
+        return (type(self), (*self._counters(), np.asarray(self.step_solves)))
 
     def _counters(self) -> tuple[int, ...]:
         return (self.steps, self.solves, self.condition_violations, self.halvings, self.sweeps)
@@ -77,26 +87,75 @@ class StepInfo:
         return np.column_stack([self.x, self.y])
 
 
+_SERIES = ("times", "area", "polygon_area", "length", "spacing_ratio", "iterations")
+"""The per-state arrays of a :class:`Solution` that a run gives (and ``==`` compares)."""
+_ARRAYS = (*_SERIES, "_isoperimetric_ratio")
+"""All its per-state arrays, each read-only."""
+
+
+class _Discard:
+    """A file that forgets what is written: trying whether an object pickles costs no memory."""
+
+    def write(self, data: bytes) -> int:
+        return len(data)
+
+
+def _portable(flow: object) -> object:
+    """``flow`` if it pickles, else its text (the text :func:`curveflow.io.read_solution` gives
+    back): a force that is a lambda or a closure does not pickle, and the solution must."""
+    if flow is None or isinstance(flow, str):
+        return flow
+    try:
+        pickle.Pickler(_Discard(), protocol=pickle.HIGHEST_PROTOCOL).dump(flow)
+    except Exception:  # PicklingError, AttributeError or TypeError, as the object decides
+        return str(flow)
+    return flow
+
+
+def _flow_text(flow: object) -> str | None:
+    """What is compared of a flow: its text, as files keep it (``flow`` of ``read_solution``)."""
+    return None if flow is None else str(flow)
+
+
 class Solution:
     """Saved states of a run and their diagnostics.
 
     All per-state arrays are aligned with :attr:`times`; the initial and the last state are
-    always saved. The same names mean the same thing for every flow.
+    always saved. The same names mean the same thing for every flow. The arrays are read-only
+    (copy one to change it: ``sol.length / sol.length[0]``, ``sol.length.copy()``), so that
+    what the run computed is what :meth:`write` writes.
+
+    Two solutions are equal when all their data are: the states, the diagnostics, the counters,
+    ``rotation_index``, ``reoriented``, ``stop_reason``, ``scheme`` and the flow's text (a file
+    keeps only that: ``read_solution(path) == sol`` for a ``.npz`` written by ``sol.write``).
+    A solution is not hashable, as its list of curves is not.
+
+    A solution pickles (``pickle.loads(pickle.dumps(sol)) == sol``), so that a run can return it
+    from another process: ``flow`` travels as it is where it pickles, else as its text (a force
+    that is a lambda or a closure).
     """
 
+    __hash__ = None  # type: ignore[assignment]
+
     def __init__(self, raw: dict[str, Any], *, flow: object = None, scheme: str = "") -> None:
-        self.times: FloatArray = raw["times"]
+        self.times: FloatArray = read_only(np.asarray(raw["times"]))
         self.curves: list[Curve] = [Curve.from_xy(x, y) for x, y in zip(raw["x"], raw["y"], strict=True)]
-        self.area: FloatArray = raw["area"]
+        self.area: FloatArray = read_only(np.asarray(raw["area"]))
         """Fourth-order area (4.7), the area paper 1 reports."""
-        self.polygon_area: FloatArray = raw["polygon_area"]
+        self.polygon_area: FloatArray = read_only(np.asarray(raw["polygon_area"]))
         """Polygon area (4.8)."""
-        self.length: FloatArray = raw["length"]
+        self.length: FloatArray = read_only(np.asarray(raw["length"]))
         """Polygon length."""
-        self.spacing_ratio: FloatArray = raw["spacing_ratio"]
+        self.spacing_ratio: FloatArray = read_only(np.asarray(raw["spacing_ratio"]))
         """Shortest over longest local length (segments, or the scheme's r = exp η)."""
-        self.iterations: npt.NDArray[np.uint32] = raw["solves"]
+        self.iterations: npt.NDArray[np.uint32] = read_only(np.asarray(raw["solves"]))
         """Linear solves of the step that produced each saved state (0 for the first)."""
+        self._isoperimetric_ratio: FloatArray = read_only(
+            _core.isoperimetric_ratio(
+                np.ascontiguousarray(self.length, dtype=np.float64),
+                np.ascontiguousarray(self.polygon_area, dtype=np.float64),
+            )
+        )
         self.stats = Stats(
             steps=raw["steps"],
             solves=raw["total_solves"],
@@ -119,10 +178,41 @@ class Solution:
     def isoperimetric_ratio(self) -> FloatArray:
         """``L² / (4π A)`` with the signed polygon area, per saved state (as
         :attr:`Curve.isoperimetric_ratio`: ``inf`` where the area vanishes, a figure-eight)."""
-        return _core.isoperimetric_ratio(
-            np.ascontiguousarray(self.length, dtype=np.float64),
-            np.ascontiguousarray(self.polygon_area, dtype=np.float64),
+        return self._isoperimetric_ratio
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Solution):
+            return NotImplemented
+        return (
+            all(np.array_equal(getattr(self, name), getattr(other, name)) for name in _SERIES)
+            and self.curves == other.curves
+            and self.stats == other.stats
+            and (self.rotation_index, self.reoriented, self.stop_reason, self.scheme)
+            == (other.rotation_index, other.reoriented, other.stop_reason, other.scheme)
+            and _flow_text(self.flow) == _flow_text(other.flow)
         )
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {**self.__dict__, "flow": _portable(self.flow)}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        # Unpickled arrays are writeable again; the curves and `stats` see to their own.
+        self.__dict__.update(state)
+        for name in _ARRAYS:
+            if name in state:
+                setattr(self, name, read_only(np.asarray(state[name])))
+
+    def __copy__(self) -> Solution:
+        new = type(self).__new__(type(self))
+        new.__dict__.update(self.__dict__)  # read-only arrays and curves: shared, as values
+        return new
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> Solution:
+        # Not through `__getstate__`: a copy in this process keeps the flow, pickled or not.
+        new = type(self).__new__(type(self))
+        memo[id(self)] = new
+        new.__setstate__(copy.deepcopy(self.__dict__, memo))
+        return new
 
     def __len__(self) -> int:
         return len(self.times)

@@ -336,9 +336,10 @@ const QUARTIC_AREA_WEIGHTS: [[f64; 5]; 5] = [
 ///
 /// Summed over all windows, the weights `W[j][k]` only see the lag `d = k − j` between
 /// the two nodes of a product, and `W` is antisymmetric, so the area is
-/// `Σ_{d=1..4} c_d T_d / 8` with `c_d` the sum of W's d-th diagonal ([`LAG_WEIGHTS`]) and
-/// `T_d = Σ_m (x_m y_{m+d} − x_{m+d} y_m)` the shoelace sum of the chords that skip d − 1
-/// nodes: eight products a node, where the windows took fifty.
+/// `Σ_{d=1..4} c_d T_d / 8`, with `c_d` the sum of W's d-th diagonal (7168/945,
+/// −2632/945, 768/945, −107/945) and `T_d = Σ_m (x_m y_{m+d} − x_{m+d} y_m)` the
+/// shoelace sum of the chords that skip d − 1 nodes: eight products a node, where the
+/// windows took fifty.
 ///
 /// Like [`polygon_area`], it works in coordinates relative to node 0: each `T_d` is the
 /// same for any origin.
