@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+import numpy.typing as npt
 
 from curveflow import _core
 from curveflow._checks import count, positive
@@ -34,7 +35,7 @@ to ``None`` so that a flow without them (surface diffusion) can tell whether the
 
 
 def evolve(
-    curve: Curve,
+    curve: Curve | npt.ArrayLike,
     flow: Flow,
     *,
     scheme: str | None = None,
@@ -53,7 +54,8 @@ def evolve(
     Parameters
     ----------
     curve
-        The initial curve; a clockwise one is reversed (``Solution.reoriented`` says so).
+        The initial curve: a :class:`Curve`, or anything :class:`Curve` takes (an ``(n, 2)`` array);
+        a clockwise one is reversed (``Solution.reoriented`` says so).
     flow
         What moves the curve (the normal velocity): :class:`CurvatureFlow` or
         :class:`SurfaceDiffusion`.
