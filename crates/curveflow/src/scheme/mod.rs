@@ -829,12 +829,12 @@ impl CurvatureStepper {
     /// area law leaves r^m more than half its area after `dt`.
     ///
     /// The iterated schemes' fixed point can be a spurious one: with Δt a fifth to a
-    /// third of the extinction time, the iterations settled on a point (length 1e-11 of
-    /// the curve's), which the collapse test then took for the curve's extinction, at a
-    /// fifth of its lifetime. The check is deliberately coarse (a thousandth of the area
-    /// left), so that the schemes' own time error at large Δt, which can remove 50 % more
-    /// area than the law, never trips it. A curve without area (a figure-eight) has no law
-    /// to hold it to.
+    /// third of the extinction time, the iterations settled on a point (a length of 2e-12
+    /// for a curve of length 9), which the collapse test then took for the curve's
+    /// extinction, at a fifth of its lifetime. The check is deliberately coarse (a
+    /// thousandth of the area left), so that the schemes' own time error at large Δt,
+    /// which removed up to 40 % more area than the law, never trips it. A curve without
+    /// area (a figure-eight) has no law to hold it to.
     fn check_area_law(&self, new_area: f64, dt: f64) -> std::result::Result<(), Cause> {
         let (area, length) = (self.area, self.length);
         let loss = self.area_loss_rate() * dt;
