@@ -292,7 +292,7 @@ BAD_INPUTS = {
     ),
     "frames beyond the machine's integers": (
         ["--set", "output.frames=99999999999999999999"],
-        "[output] frames = 99999999999999999999: expected an integer >= 1 and <= 1_000_000_000",
+        "[output] frames = 99999999999999999999: expected an integer >= 2 and <= 1_000_000_000",
     ),
     "a boolean for a node count": (
         ["--set", "curve.n=true"],
@@ -388,6 +388,16 @@ def test_bad_run_files(tmp_path: Path, content: str | None, message: str) -> Non
     result = curveflow("run", tmp_path / "run.toml", cwd=tmp_path)
     assert result.returncode == 2, (result.stdout, result.stderr)
     assert message in result.stderr
+
+
+@pytest.mark.parametrize("table", ["solvr", "SOLVER"])
+def test_a_table_misspelt_in_a_set_names_the_set(tmp_path: Path, table: str) -> None:
+    # It used to name the run file, which has no such table, and SOLVER got no suggestion.
+    text = '[curve]\nshape = "circle"\n[solver]\ndt = 1e-3\nt_end = 1e-2\n'
+    result = curveflow("run", run_file(tmp_path, text), "--set", f"{table}.dt=0.01", cwd=tmp_path)
+    assert result.returncode == 2, (result.stdout, result.stderr)
+    expected = f"curveflow: error: --set {table}.dt: unknown table or key '{table}' at the top level; "
+    assert result.stderr.startswith(expected + 'did you mean "solver"?'), result.stderr
 
 
 def test_breakdown_exits_1_and_keeps_the_partial_results(tmp_path: Path) -> None:

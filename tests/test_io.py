@@ -251,7 +251,7 @@ def test_json_list_of_curves_index_picks_one(tmp_path: Path) -> None:
     assert read_curve(path).xy.tolist() == [[0, 0], [1, 0], [1, 1], [0, 1]]
     assert read_curve(path, index=1).xy.tolist() == big
     assert read_curve(path, index=-1).xy.tolist() == big
-    expected = f"{path}: index 2 is out of range: there are 2 curves in the list"
+    expected = f"{path}: index 2 is out of range (curves in the list: 2)"
     with pytest.raises(CurveFileError, match=f"^{re.escape(expected)}$"):
         read_curve(path, index=2)
     path.write_text(json.dumps([SQUARE, [[0, 0], [1]]]))
@@ -275,7 +275,8 @@ def test_index_picks_a_curve_and_is_checked(tmp_path: Path) -> None:
     ]
     path.write_text(json.dumps({"type": "GeometryCollection", "geometries": polygons}))
     assert read_curve(path, index=-1).xy.tolist() == SQUARE[::-1]
-    with pytest.raises(CurveFileError, match="index 2 is out of range: there are 2 polygons"):
+    expected = "index 2 is out of range (polygons and closed line strings: 2)"
+    with pytest.raises(CurveFileError, match=re.escape(expected)):
         read_curve(path, index=2)
 
 
@@ -892,7 +893,7 @@ def test_svg_shapes_are_taken_in_document_order(tmp_path: Path) -> None:
     assert circle.n == 200
     np.testing.assert_allclose(np.hypot(circle.x, circle.y), 1.0, rtol=1e-14)
     assert read_curve(path, index=1).xy.tolist() == SQUARE
-    with pytest.raises(CurveFileError, match="index 2 is out of range: there are 2 closed paths"):
+    with pytest.raises(CurveFileError, match=re.escape("index 2 is out of range (closed paths: 2)")):
         read_curve(path, index=2)
 
 

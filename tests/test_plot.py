@@ -60,13 +60,15 @@ def test_snapshot_indices_spread_in_time() -> None:
     assert plot.snapshot_indices(times, 5) == [0, 25, 50, 75, 100]
     assert plot.snapshot_indices(times[:3], 5) == [0, 1, 2]
     assert plot.snapshot_indices([0.0, 0.01, 0.02, 1.0], 2) == [0, 3]
-    expected = exactly("snapshots = 0 is not allowed: it must be an integer >= 1")
-    with pytest.raises(cf.InvalidParameterError, match=expected):
-        plot.snapshot_indices(times, 0)
+    # The first and the last state are always among them, so one would have been two.
+    for count in (0, 1):
+        expected = exactly(f"snapshots = {count} is not allowed: it must be an integer >= 2")
+        with pytest.raises(cf.InvalidParameterError, match=expected):
+            plot.snapshot_indices(times, count)
     with pytest.raises(
-        cf.InvalidParameterError, match=exactly("frames = -1 is not allowed: it must be an integer >= 1")
+        cf.InvalidParameterError, match=exactly("frames = 1 is not allowed: it must be an integer >= 2")
     ):
-        plot.snapshot_indices(times, -1, name="frames")
+        plot.snapshot_indices(times, 1, name="frames")
 
 
 def test_plot_draws_the_chosen_snapshots(solution: cf.Solution) -> None:
@@ -185,11 +187,11 @@ def test_animate_refuses_an_fps_that_is_not_a_positive_integer(
     assert not list(tmp_path.iterdir())
 
 
-@pytest.mark.parametrize("frames", [0, -3, 2.5])
+@pytest.mark.parametrize("frames", [0, 1, -3, 2.5])
 def test_animate_names_frames_when_refusing_a_frame_count(
     tmp_path: Path, solution: cf.Solution, frames: object
 ) -> None:
-    expected = exactly(f"frames = {frames!r} is not allowed: it must be an integer >= 1")
+    expected = exactly(f"frames = {frames!r} is not allowed: it must be an integer >= 2")
     with pytest.raises(cf.InvalidParameterError, match=expected):
         solution.animate(tmp_path / "run.gif", frames=frames)
     assert not list(tmp_path.iterdir())
@@ -228,11 +230,11 @@ def test_plot_takes_a_colormap_object(solution: cf.Solution) -> None:
     assert plt.get_fignums() == []
 
 
-@pytest.mark.parametrize("snapshots", [0, -2, 2.5, [0, 99], True])
-def test_plot_refuses_a_snapshot_count_that_is_not_a_positive_integer(
+@pytest.mark.parametrize("snapshots", [0, 1, -2, 2.5, [0, 99], True])
+def test_plot_refuses_a_snapshot_count_that_is_not_an_integer_of_at_least_2(
     tmp_path: Path, solution: cf.Solution, snapshots: object
 ) -> None:
-    expected = exactly(f"snapshots = {snapshots!r} is not allowed: it must be an integer >= 1")
+    expected = exactly(f"snapshots = {snapshots!r} is not allowed: it must be an integer >= 2")
     with pytest.raises(cf.InvalidParameterError, match=expected):
         solution.plot(snapshots=snapshots)
     with pytest.raises(cf.InvalidParameterError, match=expected):

@@ -77,7 +77,11 @@ def test_the_bounds_themselves_are_allowed(tables: dict[str, Any], value: tuple[
         ),
         (
             {"output": {"snapshots": MAX_COUNT + 1}},
-            "[output] snapshots = 1000000001: expected an integer >= 1 and <= 1_000_000_000",
+            "[output] snapshots = 1000000001: expected an integer >= 2 and <= 1_000_000_000",
+        ),
+        (
+            {"output": {"frames": 1}},
+            "[output] frames = 1: expected an integer >= 2 and <= 1_000_000_000",
         ),
         (
             {"solver": {"dt": 0.5, "t_end": 5e8 + 1}},
@@ -145,8 +149,12 @@ def test_alpha_that_is_real_after_a_complex_step_is_kept() -> None:
         ("+".join(["theta"] * 100_000), "too long or too deeply nested for an expression"),
         ("sin + 1", "sin is a function; call it: sin(theta)"),
         ("exp", "exp is a function; call it: exp(theta)"),
+        ("sin(1, 2)", "sin takes one argument, without a name, got 2: sin(theta)"),
+        ("cos()", "cos takes one argument, without a name, got 0: cos(theta)"),
+        ("sin(x=1)", "sin takes one argument, without a name, got 1 by name: sin(theta)"),
+        ("gamma(theta)", "unknown function gamma (known: "),
     ],
-    ids=["nested", "long", "function-in-a-sum", "function-alone"],
+    ids=["nested", "long", "function-in-a-sum", "function-alone", "two", "none", "by-name", "unknown"],
 )
 def test_alpha_texts_that_are_no_expression(text: str, message: str) -> None:
     with pytest.raises(InvalidParameterError, match=re.escape(message)):
@@ -244,6 +252,28 @@ def test_a_file_cut_off_by_a_failed_write_is_removed(
         runfile.execute(spec)
     assert caught.value.failures == [(tmp_path / "run.csv", reason)]
     assert caught.value.files == [tmp_path / "run.npz"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.npz"]
+
+
+def test_ctrl_c_while_a_file_is_written_removes_it_and_names_those_written(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Ctrl-C half-way through the csv (after the npz): the cut-off csv is gone, and the interrupt
+    says the npz was written; it used to leave a GIF of 143 frames out of 800 and say nothing."""
+    real = cf_io.write_solution
+
+    def interrupted_csv(solution: Solution, path: Path, *, format: str) -> Path:
+        if format == "csv":
+            path.write_text("t,length\n0,1\n")
+            raise KeyboardInterrupt
+        return real(solution, path, format=format)
+
+    monkeypatch.setattr(cf_io, "write_solution", interrupted_csv)
+    spec = resolve(output={"dir": str(tmp_path), "name": "run", "formats": ["npz", "csv"]})
+    with pytest.raises(RunInterrupted) as caught:
+        runfile.execute(spec)
+    assert caught.value.files == [tmp_path / "run.npz"]
+    assert caught.value.solution is not None and caught.value.solution.stop_reason == "t_end"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.npz"]
 
 
@@ -363,3 +393,12 @@ def test_a_long_string_is_told_by_its_own_length_without_quotes() -> None:
         InvalidParameterError, match=r"^'theta\+theta.*\.\.\. \(97 characters\): unknown name x"
     ):
         AlphaExpression("theta+" * 16 + "x")
+
+
+def test_the_resolved_run_of_a_file_whose_name_breaks_a_line_reads_back() -> None:
+    """The printout's header comment names the run file: a line break in the name used to end
+    the comment and leave the rest of the name as TOML that did not parse."""
+    spec = runfile.loads(RUN_TEXT, source="new\nline.toml")
+    printed = spec.to_toml()
+    assert printed.splitlines()[0].startswith("# new line.toml, resolved by curveflow")
+    assert runfile.loads(printed).to_toml().splitlines()[1:] == printed.splitlines()[1:]

@@ -34,7 +34,7 @@ _DECIMAL = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)
 
 def _pick(candidates: Sequence[Any] | npt.NDArray[Any], index: int, what: str) -> Any:
     if not -len(candidates) <= index < len(candidates):
-        raise CurveFileError(f"index {index} is out of range: there are {len(candidates)} {what}")
+        raise CurveFileError(f"index {index} is out of range ({what}: {len(candidates)})")
     return candidates[index]
 
 

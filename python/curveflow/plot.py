@@ -86,14 +86,14 @@ def snapshot_indices(times: npt.ArrayLike, count: int, *, name: str = "snapshots
     """Indices of up to ``count`` saved states evenly spread in time, always the first and last.
 
     ``name`` is the caller's argument that gave ``count`` (``frames`` for :func:`animate`), so that the
-    error for a bad count names what the user wrote.
+    error for a bad count names what the user wrote. ``count`` is at least 2, the first and the last.
 
     >>> snapshot_indices([0.0, 0.1, 0.2, 0.3, 0.4], 3)
     [0, 2, 4]
     >>> snapshot_indices([0.0, 1.0], 5)
     [0, 1]
     """
-    count = _checks.count(name, count)
+    count = _checks.count(name, count, minimum=2)
     t = np.asarray(times, dtype=np.float64)
     if len(t) <= count:
         return list(range(len(t)))

@@ -205,11 +205,13 @@ def _brief(value: Any) -> str:
 def did_you_mean(word: str, options: Sequence[str]) -> str:
     """``"; did you mean X?"`` for the option closest to ``word``, or nothing.
 
-    >>> did_you_mean("circel", ["circle", "ellipse"])
-    '; did you mean "circle"?'
+    >>> did_you_mean("circel", ["circle", "ellipse"]), did_you_mean("SOLVER", ["solver"])
+    ('; did you mean "circle"?', '; did you mean "solver"?')
     """
-    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
-    return f"; did you mean {_toml_value(close[0])}?" if close else ""
+    # Case apart: `SOLVER` is as close to `solver` as a name gets.
+    by_lower = {option.lower(): option for option in options}
+    close = difflib.get_close_matches(word.lower(), list(by_lower), n=1, cutoff=0.6)
+    return f"; did you mean {_toml_value(by_lower[close[0]])}?" if close else ""
 
 
 @dataclass(frozen=True)
@@ -304,6 +306,8 @@ def _integer(low: int | None = None, high: int | None = None, what: str = "") ->
 
 _NODES = _integer(4, MAX_NODES, "the most nodes a curve may have")
 _COUNT = _integer(1, MAX_COUNT)
+_STATES_DRAWN = _integer(2, MAX_COUNT)
+"""Snapshots and frames: the first and the last state are always drawn, so 1 would mean 2."""
 
 
 def _string() -> _Check:
@@ -547,10 +551,16 @@ class AlphaExpression:
                 )
             if isinstance(node, ast.Call):
                 name = node.func.id if isinstance(node.func, ast.Name) else "?"
-                if name not in self.FUNCTIONS or node.keywords or len(node.args) != 1:
+                if name not in self.FUNCTIONS:
                     known = ", ".join(self.FUNCTIONS)
                     raise InvalidParameterError(
                         f"{shown}: unknown function {name} (known: {known}; one argument each)"
+                    )
+                if node.keywords or len(node.args) != 1:
+                    given = len(node.args) + len(node.keywords)
+                    raise InvalidParameterError(
+                        f"{shown}: {name} takes one argument, without a name, got "
+                        f"{given}{' by name' if node.keywords else ''}: {name}(theta)"
                     )
             elif isinstance(node, ast.Name) and node.id in self.FUNCTIONS and id(node) not in called:
                 raise InvalidParameterError(f"{shown}: {node.id} is a function; call it: {node.id}(theta)")
@@ -619,7 +629,9 @@ class RunSpec:
 
     def to_toml(self) -> str:
         """The run file with every default filled in; ``tomllib`` reads it back to the same run."""
-        lines = [f"# {self.source}, resolved by curveflow {curveflow.__version__}"]
+        # A file name may hold a line break, which would end the comment and break the TOML.
+        source = " ".join(str(self.source).splitlines())
+        lines = [f"# {source}, resolved by curveflow {curveflow.__version__}"]
         for section in SECTIONS:
             lines += ["", f"[{section}]"]
             for key, value in self.sections[section].items():
@@ -719,8 +731,13 @@ def resolve(data: Mapping[str, Any], *, origin: _Origin | None = None, name: str
         if key not in SECTIONS:
             owner = _OWNERS.get(key)
             hint = f"; it belongs in [{owner}]" if owner else did_you_mean(key, SECTIONS)
+            # A `--set solvr.dt=…` made the table: name it, not the file.
+            made = [
+                f"{how} {dotted}" for dotted, how in origin.overrides.items() if dotted.split(".")[0] == key
+            ]
+            where = made[0] if made else origin.where(key)
             raise RunFileError(
-                f"{origin.where(key)}: unknown table or key {key!r} at the top level{hint} "
+                f"{where}: unknown table or key {key!r} at the top level{hint} "
                 f"(the tables: {', '.join(SECTIONS)})"
             )
     tables = {s: _Table(origin, s, data.get(s, {})) for s in SECTIONS}
@@ -785,7 +802,7 @@ def _resolve_curve(table: _Table, origin: _Origin) -> tuple[dict[str, Any], Curv
         checks = {"index": _integer(), "n": _NODES, "level": _number()}
         out |= {key: table.get(key, checks[key], default) for key, default in io.READ_OPTIONS[fmt].items()}
         out["resample"] = table.get("resample", _NODES, None)
-        table.finish(f" for a {fmt} file")
+        table.finish(f" for {'an' if fmt[0] in 'aeiou' else 'a'} {fmt} file")
         options = {k: v for k, v in out.items() if k not in ("file", "format", "resample") and v is not None}
         try:
             curve = io.read_curve(path, format=fmt, **options)
@@ -915,9 +932,9 @@ def _resolve_output(table: _Table, name: str) -> dict[str, Any]:
         "dir": str(Path(table.get("dir", _path(), "curveflow-out")).resolve()),
         "name": table.get("name", _file_name(), name),
         "formats": table.get("formats", _choices(list(OUTPUT_FORMATS), "format"), list(_DEFAULT_FORMATS)),
-        "snapshots": table.get("snapshots", _COUNT, _PLOT_DEFAULTS["snapshots"]),
+        "snapshots": table.get("snapshots", _STATES_DRAWN, _PLOT_DEFAULTS["snapshots"]),
         "fps": table.get("fps", _COUNT, _PLOT_DEFAULTS["fps"]),
-        "frames": table.get("frames", _COUNT, _PLOT_DEFAULTS["frames"]),
+        "frames": table.get("frames", _STATES_DRAWN, _PLOT_DEFAULTS["frames"]),
     }
     table.finish()
     longest = max(_output_files(out), key=lambda p: len(os.fsencode(p.name)))
@@ -1068,7 +1085,8 @@ def write_outputs(solution: Solution, output: Mapping[str, Any]) -> list[Path]:
 
     A file that cannot be written does not stop the others: an :class:`~curveflow.OutputError`
     then names each that failed (removed, so that no cut-off or stale file is left) and lists
-    those written.
+    those written. Ctrl-C while writing removes the file being written and raises
+    :class:`~curveflow.RunInterrupted` with the files written before it.
     """
     formats = output["formats"]
 
@@ -1094,11 +1112,22 @@ def write_outputs(solution: Solution, output: Mapping[str, Any]) -> list[Path]:
             files.append(write(target))
         except _WRITE_FAILURES as err:
             failures.append((target, _reason(err)))
-            # A cut-off (or an earlier run's) file would read back as this run; a link or a
-            # device is not ours to remove.
-            if target.is_file() and not target.is_symlink():
-                with contextlib.suppress(OSError):
-                    target.unlink()
+            _remove_unfinished(target)
+        except KeyboardInterrupt:
+            # Ctrl-C while a file is written: that file goes as a failed one does, and the
+            # interrupt names what was written before it.
+            _remove_unfinished(target)
+            interrupt = RunInterrupted(solution)
+            interrupt.files, interrupt.failures = files, failures
+            raise interrupt from None
     if failures:
         raise OutputError(failures, files)
     return files
+
+
+def _remove_unfinished(target: Path) -> None:
+    """Removes an output whose writing failed: a cut-off (or an earlier run's) file would read
+    back as this run. A link or a device is not ours to remove."""
+    if target.is_file() and not target.is_symlink():
+        with contextlib.suppress(OSError):
+            target.unlink()

@@ -225,7 +225,9 @@ impl RunOptions {
     fn steps(&self) -> usize {
         let exact = self.t_end / self.dt;
         let rounded = exact.round();
-        if (exact - rounded).abs() <= 1e-9 * rounded.max(1.0) {
+        // Rounding to no step at all would drop a t_end far below dt (1e-12 of it ran no
+        // step and still reported reaching t_end): any t_end > 0 takes a step.
+        if rounded >= 1.0 && (exact - rounded).abs() <= 1e-9 * rounded {
             rounded as usize
         } else {
             exact.ceil() as usize
