@@ -226,6 +226,19 @@ def test_ctrl_c_stays_an_interrupt_when_an_output_cannot_be_written(tmp_path: Pa
     assert read_solution(tmp_path / "run.npz").times[-1] == pytest.approx(0.003)
 
 
+def cut_off_csv(monkeypatch: pytest.MonkeyPatch, failure: BaseException) -> None:
+    """Makes the csv writer write a first line and then raise ``failure``; the others write."""
+    real = cf_io.write_solution
+
+    def failing_csv(solution: Solution, path: Path, *, format: str) -> Path:
+        if format == "csv":
+            path.write_text("t,length\n0,1\n")
+            raise failure
+        return real(solution, path, format=format)
+
+    monkeypatch.setattr(cf_io, "write_solution", failing_csv)
+
+
 @pytest.mark.parametrize(
     ("failure", "reason"),
     [
@@ -238,15 +251,7 @@ def test_a_file_cut_off_by_a_failed_write_is_removed(
 ) -> None:
     """The writer fails half-way (as a full disk or netCDF4 does): no shorter ``run.csv`` is left
     to be read back as if it were the run, and the npz after it is still written."""
-    real = cf_io.write_solution
-
-    def failing_csv(solution: Solution, path: Path, *, format: str) -> Path:
-        if format == "csv":
-            path.write_text("t,length\n0,1\n")
-            raise failure
-        return real(solution, path, format=format)
-
-    monkeypatch.setattr(cf_io, "write_solution", failing_csv)
+    cut_off_csv(monkeypatch, failure)
     spec = resolve(output={"dir": str(tmp_path), "name": "run", "formats": ["csv", "npz"]})
     with pytest.raises(OutputError) as caught:
         runfile.execute(spec)
@@ -260,15 +265,7 @@ def test_ctrl_c_while_a_file_is_written_removes_it_and_names_those_written(
 ) -> None:
     """Ctrl-C half-way through the csv (after the npz): the cut-off csv is gone, and the interrupt
     says the npz was written; it used to leave a GIF of 143 frames out of 800 and say nothing."""
-    real = cf_io.write_solution
-
-    def interrupted_csv(solution: Solution, path: Path, *, format: str) -> Path:
-        if format == "csv":
-            path.write_text("t,length\n0,1\n")
-            raise KeyboardInterrupt
-        return real(solution, path, format=format)
-
-    monkeypatch.setattr(cf_io, "write_solution", interrupted_csv)
+    cut_off_csv(monkeypatch, KeyboardInterrupt())
     spec = resolve(output={"dir": str(tmp_path), "name": "run", "formats": ["npz", "csv"]})
     with pytest.raises(RunInterrupted) as caught:
         runfile.execute(spec)

@@ -125,27 +125,24 @@ fn the_last_step_is_shortened_to_land_on_t_end() {
 #[test]
 fn a_t_end_far_below_dt_is_one_short_step() {
     // t_end = 1e-12 dt used to round to no step at all, reported as reaching t_end at t = 0.
-    for (dt, t_end) in [(0.01, 1e-14), (0.01, 1e-11), (1.0, 4e-10)] {
+    let run = |dt: f64, t_end: f64| {
+        let alpha = TangentialVelocity::None;
         let mut s = stepper(
             &shapes::circle(32, 1.0),
             1.0,
             0.0,
-            TangentialVelocity::None,
+            alpha,
             Scheme::HigherOrder,
         );
-        let sol = evolve(&mut s, &RunOptions::new(dt, t_end), &mut NoObserver).unwrap();
+        evolve(&mut s, &RunOptions::new(dt, t_end), &mut NoObserver).unwrap()
+    };
+    for (dt, t_end) in [(0.01, 1e-14), (0.01, 1e-11), (1.0, 4e-10)] {
+        let sol = run(dt, t_end);
         assert_eq!(sol.stats.steps, 1, "t_end {t_end}");
         assert_eq!(sol.times, vec![0.0, t_end]);
     }
-    let mut s = stepper(
-        &shapes::circle(32, 1.0),
-        1.0,
-        0.0,
-        TangentialVelocity::None,
-        Scheme::HigherOrder,
-    );
-    let none = evolve(&mut s, &RunOptions::new(0.01, 0.0), &mut NoObserver).unwrap();
-    assert_eq!((none.stats.steps, none.times.clone()), (0, vec![0.0]));
+    let none = run(0.01, 0.0);
+    assert_eq!((none.stats.steps, none.times), (0, vec![0.0]));
 }
 
 struct StopAt(usize);
