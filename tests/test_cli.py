@@ -622,6 +622,21 @@ def test_too_long_output_name_fails_before_anything_is_computed(tmp_path: Path) 
             ["--set", "solver.condition=x"],
             '--set solver.condition: [solver]: unknown condition policy "x"',
         ),
+        (
+            (),
+            ["--set", "solver.t_end=1e9"],
+            "run.toml:13, --set solver.t_end: [solver] dt = 0.001: t_end / dt",
+        ),
+        (
+            ('shape = "ellipse"', 'shape = "ellipse"\nfile = "c.csv"'),
+            [],
+            "run.toml:2, run.toml:3: [curve] give either shape or file, not both",
+        ),
+        (
+            (),
+            ["--set", "curve.file=c.csv"],
+            "run.toml:2, --set curve.file: [curve] give either shape or file",
+        ),
     ],
     ids=[
         "eps-in-file",
@@ -632,6 +647,9 @@ def test_too_long_output_name_fails_before_anything_is_computed(tmp_path: Path) 
         "kappa1-by-set",
         "omega-and-kappa1-by-set",
         "condition-by-set",
+        "steps-by-set",
+        "shape-and-file-in-file",
+        "file-by-set",
     ],
 )
 def test_a_value_error_names_the_line_or_set_of_the_value(

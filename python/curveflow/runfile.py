@@ -422,11 +422,13 @@ class _Table:
         self.origin, self.section, self.data = origin, section, data
         self.asked: list[str] = []
 
-    def fail(self, key: str, problem: str) -> NoReturn:
+    def fail(self, key: str, problem: str, *also: str) -> NoReturn:
+        """Refuses ``key``'s value, at where it came from; ``also`` are keys of this table that the
+        problem is about too (``t_end`` with ``dt``), named beside it where given."""
         shown = f" = {_brief(self.data[key])}" if key in self.data else ""
-        raise RunFileError(
-            f"{self.origin.where(self.section, key)}: [{self.section}] {key}{shown}: {problem}"
-        )
+        keys = [key, *(k for k in also if k in self.data)]
+        where = ", ".join(dict.fromkeys(self.origin.where(self.section, k) for k in keys))
+        raise RunFileError(f"{where}: [{self.section}] {key}{shown}: {problem}")
 
     def refuse(self, err: InputError, *together: tuple[_Table, str]) -> NoReturn:
         """Raises ``err``, from building what the table describes (a shape, a flow, the run), as a
@@ -777,8 +779,12 @@ def _resolve_curve(table: _Table, origin: _Origin) -> tuple[dict[str, Any], Curv
         problem = (
             "give either shape or file, not both" if has_shape else "needs shape (a built-in curve) or file"
         )
+        # Both given: where each came from; neither: the table.
+        where = ", ".join(
+            dict.fromkeys(origin.where("curve", k) for k in ("shape", "file") if k in table.data)
+        )
         raise RunFileError(
-            f"{origin.where('curve')}: [curve] {problem} (shapes: {', '.join(catalog)}; "
+            f"{where or origin.where('curve')}: [curve] {problem} (shapes: {', '.join(catalog)}; "
             f"files: {', '.join(s for v in io.CURVE_FORMATS.values() for s in v)})"
         )
     out: dict[str, Any] = {}
@@ -912,6 +918,7 @@ def _resolve_solver(table: _Table, flow_kind: str) -> dict[str, Any]:
             "dt",
             f"t_end / dt = {out['t_end'] / out['dt']:.3g} steps, more than a run may take "
             f"({MAX_STEPS:.0e}): choose a larger dt or a smaller t_end",
+            "t_end",
         )
     if flow_kind != "curvature":
         # The iterations below belong to the curvature schemes; another flow has its own options in [flow].
