@@ -116,6 +116,12 @@ def read_only(array: _Array) -> _Array:
     return view
 
 
+def value_hash(*arrays: npt.NDArray[Any]) -> int:
+    """The hash of arrays that a value object compares with ``np.array_equal``: ``+ 0.0`` turns
+    −0.0 into 0.0, which ``==`` already takes for the same number."""
+    return hash(tuple((a + 0.0).tobytes() for a in arrays))
+
+
 def refuse_masked(name: str, value: Any, error: type[CurveflowError], *, item: str | None = None) -> None:
     """Refuses a masked array with masked entries, as a force returning one is refused: NumPy's
     conversions read through the mask and would take the hidden values as data. A masked array

@@ -8,7 +8,7 @@ import numpy as np
 import numpy.typing as npt
 
 from curveflow import _core
-from curveflow._checks import nodes, read_only, real_array, refuse_masked
+from curveflow._checks import nodes, read_only, real_array, refuse_masked, value_hash
 from curveflow.errors import InvalidCurveError
 
 __all__ = ["Curve"]
@@ -163,8 +163,7 @@ class Curve:
         return isinstance(other, Curve) and np.array_equal(self._xy, other._xy)
 
     def __hash__(self) -> int:
-        # `+ 0.0` turns −0.0 into 0.0, which `==` already takes for the same number.
-        return hash((self._xy + 0.0).tobytes())
+        return value_hash(self._xy)
 
     def __repr__(self) -> str:
         lo, hi = self._xy.min(axis=0), self._xy.max(axis=0)

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from curveflow._checks import read_only, real_array, refuse_masked
+from curveflow._checks import read_only, real_array, refuse_masked, value_hash
 from curveflow.errors import FieldError
 
 __all__ = ["ScalarField", "VectorField"]
@@ -34,8 +34,7 @@ class _GridValue:
         return all(np.array_equal(p, q) for p, q in zip(self._arrays(), other._arrays(), strict=True))
 
     def __hash__(self) -> int:
-        # `+ 0.0` turns −0.0 into 0.0, which `==` already takes for the same number (as Curve does).
-        return hash(tuple((a + 0.0).tobytes() for a in self._arrays()))
+        return value_hash(*self._arrays())
 
 
 def _axis(name: str, a: npt.ArrayLike) -> npt.NDArray[np.float64]:

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from curveflow._checks import positive, read_only, real, real_array, refuse_masked
+from curveflow._checks import positive, read_only, real, real_array, refuse_masked, value_hash
 from curveflow.errors import InvalidParameterError
 
 __all__ = ["Redistribution", "TangentialVelocity"]
@@ -137,8 +137,7 @@ class TangentialVelocity:
 
     def __hash__(self) -> int:
         a = self.alpha
-        # `+ 0.0` turns −0.0 into 0.0, which `==` already takes for the same number.
-        return hash((a + 0.0).tobytes() if isinstance(a, np.ndarray) else a)
+        return value_hash(a) if isinstance(a, np.ndarray) else hash(a)
 
     def __reduce__(self) -> tuple[Any, ...]:
         # Through the constructor: an array comes back read-only.

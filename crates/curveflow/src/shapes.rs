@@ -51,11 +51,15 @@ pub fn circle(n: usize, radius: f64) -> Curve {
 /// angles stop increasing and the polygon folds back on itself.
 pub fn nonuniform_circle(n: usize, radius: f64, amplitude: f64) -> Curve {
     assert!(
-        amplitude.abs() < 0.5,
+        amplitude.abs() < AMPLITUDE_BOUND,
         "the amplitude must lie in (-0.5, 0.5), got {amplitude}"
     );
     sample(n, nonuniform_circle_at(radius, amplitude))
 }
+
+/// The nonuniform circle's node angles `φ = z + a sin 2z` increase with z only while
+/// `|a|` stays below this (`φ' = 1 + 2a cos 2z`); past it the polygon folds back on itself.
+const AMPLITUDE_BOUND: f64 = 0.5;
 
 fn nonuniform_circle_at(radius: f64, amplitude: f64) -> impl Fn(f64) -> (f64, f64) {
     move |z| {
@@ -169,13 +173,12 @@ pub fn by_name(name: &str, n: usize, params: &[f64]) -> crate::Result<Curve> {
     for (i, (pname, _)) in spec.params.iter().enumerate() {
         // Sizes must be positive: a zero radius or half-axis would put all nodes on a point
         // or a segment. The angle amplitude of the nonuniform circle may take either sign,
-        // but the node angles z + a sin 2z only increase with z while |a| < 1/2; past it
-        // the polygon folds back on itself.
+        // within [`AMPLITUDE_BOUND`].
         let size = *pname != "amplitude";
         let allowed = if size {
             p(i).is_finite() && p(i) > 0.0
         } else {
-            p(i).abs() < 0.5
+            p(i).abs() < AMPLITUDE_BOUND
         };
         if !allowed {
             return Err(crate::Error::InvalidParameter {
