@@ -4,35 +4,51 @@ PY     := $(VENV)/bin/python
 export VIRTUAL_ENV := $(abspath $(VENV))
 export PATH := $(VIRTUAL_ENV)/bin:$(PATH)
 
-.PHONY: help setup build demo test test-rust test-python lint test-slow bench bench-python clean
+LOCK   := requirements-dev.txt
+CARGO  := cargo --locked
+
+.PHONY: help setup lock build demo test test-rust test-python lint test-slow bench clean
 
 help:  ## list the commands
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-13s %s\n", $$1, $$2}'
 
-$(VENV)/.installed: pyproject.toml
+# Every tool and test dependency at the exact version of $(LOCK), pip included, so that a new
+# release of any of them cannot change what `make test` runs; `make lock` moves the pins.
+$(VENV)/.installed: $(LOCK)
 	python3 -m venv $(VENV)
-	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q "maturin>=1.5,<2" "numpy>=1.24" "matplotlib>=3.7" "pytest>=8" "ruff>=0.6" "mypy>=1.10" \
-	    "tqdm>=4.66" "shapely>=2" "svgpathtools>=1.6" "scikit-image>=0.22" "xarray>=2023.1" "netCDF4>=1.6"
+	$(PY) -m pip install -q $$(grep '^pip==' $(LOCK))
+	$(PY) -m pip install -q -r $(LOCK)
 	touch $@
 
-setup: $(VENV)/.installed  ## create the virtual environment with every dependency
+setup: $(VENV)/.installed  ## create the virtual environment with every pinned dependency
 
+lock:  ## re-resolve the tools and test dependencies of pyproject.toml to today's newest and pin them in requirements-dev.txt (then run make test)
+	rm -rf .venv-lock
+	python3 -m venv .venv-lock
+	.venv-lock/bin/python -m pip install -q --upgrade pip
+	.venv-lock/bin/python -m pip install -q $$(python3 tools/dev_requirements.py)
+	{ echo "# The exact tools and test dependencies that make setup installs: written by make lock,"; \
+	  echo "# from tools/dev_requirements.py (pyproject.toml's build backend and dev extra)."; \
+	  .venv-lock/bin/python -m pip freeze --all; } > $(LOCK)
+	rm -rf .venv-lock
+
+# pip's editable install of the package alone (--no-deps: its dependencies are the pinned ones),
+# built by the pinned maturin in release mode against Cargo.lock as committed.
 build: setup  ## build the Rust core and install the Python package (editable) into the venv
-	maturin develop --release -q
+	MATURIN_PEP517_ARGS=--locked $(PY) -m pip install -q --no-deps --no-build-isolation -e .
 
 demo: build  ## build everything and run the demo (nonconvex curve, f = 10, writes ./curveflow-out/)
 	curveflow demo
 
 test-rust:  ## formatting, lints, API docs and tests of the Rust crates
 	cargo fmt --all --check
-	cargo clippy --workspace --all-targets -- -D warnings
-	RUSTDOCFLAGS="-D warnings" cargo doc -p curveflow --no-deps
-	cargo test -p curveflow --release
+	$(CARGO) clippy --workspace --all-targets -- -D warnings
+	RUSTDOCFLAGS="-D warnings" $(CARGO) doc -p curveflow --no-deps
+	$(CARGO) test -p curveflow --release
 
 lint: build  ## ruff, mypy (strict, as pyproject.toml says), and the .pyi stubs checked against the compiled extension
-	ruff check python tests examples benchmarks
-	ruff format --check python tests examples benchmarks
+	ruff check python tests examples benchmarks tools
+	ruff format --check python tests examples benchmarks tools
 	$(PY) -m mypy python/curveflow
 	$(PY) -m mypy.stubtest curveflow._core
 
@@ -50,4 +66,4 @@ bench: build  ## the criterion benches (best of 3 runs, with the target ratios) 
 
 clean:  ## remove build outputs and the venv
 	cargo clean
-	rm -rf $(VENV) curveflow-out
+	rm -rf $(VENV) .venv-lock curveflow-out

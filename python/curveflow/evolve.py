@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TypedDict
 
 import numpy as np
 import numpy.typing as npt
@@ -15,7 +16,7 @@ from curveflow.flows import CurvatureFlow, Flow, SurfaceDiffusion
 from curveflow.redistribution import Redistribution, TangentialVelocity
 from curveflow.solution import Solution, StepInfo
 
-__all__ = ["DEFAULT_SCHEME", "SCHEMES", "evolve"]
+__all__ = ["DEFAULT_SCHEME", "SCHEMES", "EvolveOptions", "evolve"]
 
 SCHEMES: tuple[str, ...] = tuple(_core.scheme_names())
 """Time discretisations of the curvature–force flow, in paper 1's order."""
@@ -32,6 +33,21 @@ ITERATION_DEFAULTS: dict[str, float | int | str] = {
 }
 """What :func:`evolve`'s curvature-flow iteration settings mean when left unset. They default
 to ``None`` so that a flow without them (surface diffusion) can tell whether they were given."""
+
+
+class EvolveOptions(TypedDict, total=False):
+    """The settings of :func:`evolve` that a run file's ``[solver]`` table gives, typed as
+    :func:`evolve` takes them, so that ``evolve(..., **options)`` is checked against its signature
+    instead of passing an untyped ``dict``."""
+
+    scheme: str | None
+    dt: float
+    t_end: float
+    save_every: int
+    tol: float | None
+    max_iter: int | None
+    initial_guess: str | None
+    condition: str | None
 
 
 def evolve(

@@ -72,7 +72,7 @@ from curveflow.errors import (
     OutputError,
     RunInterrupted,
 )
-from curveflow.evolve import DEFAULT_SCHEME, ITERATION_DEFAULTS, SCHEMES, evolve
+from curveflow.evolve import DEFAULT_SCHEME, ITERATION_DEFAULTS, SCHEMES, EvolveOptions, evolve
 from curveflow.redistribution import Redistribution, TangentialVelocity
 from curveflow.shapes import by_name
 from curveflow.solution import Solution, StepInfo
@@ -620,9 +620,9 @@ class RunSpec:
     source: str = "run"
 
     @property
-    def evolve_options(self) -> dict[str, Any]:
+    def evolve_options(self) -> EvolveOptions:
         """The keyword arguments of :func:`curveflow.evolve` (all but curve, flow, redistribution)."""
-        return {k: v for k, v in self.sections["solver"].items() if v is not None}
+        return _evolve_options(self.sections["solver"])
 
     @property
     def output(self) -> dict[str, Any]:
@@ -749,8 +749,9 @@ def resolve(data: Mapping[str, Any], *, origin: _Origin | None = None, name: str
     solver_section = _resolve_solver(tables["solver"], flow_section["kind"])
     output_section = _resolve_output(tables["output"], name)
     try:
-        check = {k: v for k, v in solver_section.items() if v is not None} | {"t_end": 0.0}
-        evolve(curve, flow, redistribution=redistribution, **check)
+        evolve(
+            curve, flow, redistribution=redistribution, **(_evolve_options(solver_section) | {"t_end": 0.0})
+        )
     except InputError as err:
         solver = tables["solver"]
         if flow_section["kind"] != "curvature":
@@ -932,6 +933,21 @@ def _resolve_solver(table: _Table, flow_kind: str) -> dict[str, Any]:
     }
     table.finish()
     return out
+
+
+def _evolve_options(solver: Mapping[str, Any]) -> EvolveOptions:
+    """The ``[solver]`` table as :func:`evolve`'s keywords (``None`` is "not given" there too; a flow
+    without iterations has no such keys)."""
+    return EvolveOptions(
+        scheme=solver["scheme"],
+        dt=solver["dt"],
+        t_end=solver["t_end"],
+        save_every=solver["save_every"],
+        tol=solver.get("tol"),
+        max_iter=solver.get("max_iter"),
+        initial_guess=solver.get("initial_guess"),
+        condition=solver.get("condition"),
+    )
 
 
 def _resolve_output(table: _Table, name: str) -> dict[str, Any]:
