@@ -63,6 +63,7 @@ test-slow: build  ## the full reproductions of every table of both papers
 bench: build  ## the criterion benches (best of 3 runs, with the target ratios) and the Python benchmarks
 	$(PY) benchmarks/ratios.py
 	$(PY) benchmarks/bench.py
+	$(PY) benchmarks/sweep.py
 
 clean:  ## remove build outputs and the venv
 	cargo clean

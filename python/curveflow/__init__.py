@@ -35,6 +35,7 @@ from curveflow.flows import CurvatureFlow, SurfaceDiffusion
 from curveflow.io import CurveFileError, read_curve
 from curveflow.redistribution import Redistribution, TangentialVelocity
 from curveflow.solution import Solution, Stats, StepInfo, StopReason
+from curveflow.sweeps import sweep
 
 try:
     __version__ = version("curveflow")
@@ -74,4 +75,5 @@ __all__ = [
     "plot",
     "read_curve",
     "shapes",
+    "sweep",
 ]

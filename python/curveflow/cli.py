@@ -6,6 +6,7 @@
     curveflow run RUN.toml [--set K=V]... [--out DIR] [--dry-run]
     curveflow reproduce PAPER [--table T] [--fast]
     curveflow figures PAPER [--figure F] [--out DIR]
+    curveflow sweep SWEEP.toml [--workers N] [--scheduler ADDRESS] [--out DIR]
     curveflow shapes
     curveflow --version
 
@@ -25,11 +26,11 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 import curveflow
 from curveflow import _core, runfile
-from curveflow._optional import MissingDependencyError
+from curveflow._optional import MissingDependencyError, require
 from curveflow.errors import BreakdownError, CurveflowError, InputError, OutputError, RunInterrupted
 from curveflow.solution import Solution, StepInfo
 
@@ -252,6 +253,32 @@ def _figures(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from curveflow.sweeps import sweep
+
+    executor: Any = "threads" if args.workers != 1 else "serial"
+    client = None
+    if args.scheduler:
+        distributed = require("distributed", extra="dask", purpose="curveflow sweep --scheduler")
+        client = executor = distributed.Client(args.scheduler)
+    path = Path(os.path.expanduser(args.sweep_file))
+    try:
+        show = not args.quiet and sys.stderr.isatty()
+        table = sweep(path, executor=executor, workers=args.workers, progress=show)
+    finally:
+        if client is not None:
+            client.close()
+    out = Path(os.path.expanduser(args.out))
+    out.mkdir(parents=True, exist_ok=True)
+    target = out / f"{path.stem}-sweep.csv"
+    table.to_csv(target, index=False)
+    failed = int((table["error"] != "").sum())
+    shown = [c for c in table.columns if c not in ("message", "error") or failed]
+    print(table[shown].to_string(index=False))
+    print(f"{len(table)} runs, {failed} failed; wrote {target.resolve()}")
+    return 0
+
+
 def _shapes(args: argparse.Namespace) -> int:
     print("Built-in shapes; in a run file: [curve] shape = NAME, n = NODES and the parameters.")
     print("In Python: curveflow.shapes.by_name(NAME, n, **parameters).\n")
@@ -259,6 +286,16 @@ def _shapes(args: argparse.Namespace) -> int:
         shown = ", ".join(f"{p} = {default:g}" for p, default in params) or "no parameters"
         print(f"  {name:<18} {shown}\n  {'':<18} {description}")
     return 0
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return value
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -320,6 +357,28 @@ def _parser() -> argparse.ArgumentParser:
         help="output folder (default: %(default)s)",
     )
     fig.set_defaults(command=_figures)
+
+    swp = commands.add_parser(
+        "sweep", help="run a base run for every combination of a sweep file's [sweep] grid (one table out)"
+    )
+    swp.add_argument(
+        "sweep_file", metavar="SWEEP.toml", help="a run file with a [sweep] table (docs/sweeps.md)"
+    )
+    swp.add_argument(
+        "--workers",
+        type=_positive_int,
+        metavar="N",
+        help="threads to run on (default: the CPU count; 1: serially)",
+    )
+    swp.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler to run on instead")
+    swp.add_argument(
+        "--out",
+        metavar="DIR",
+        default="curveflow-out",
+        help="folder of the table SWEEP-sweep.csv (default: %(default)s)",
+    )
+    quiet(swp)
+    swp.set_defaults(command=_sweep)
 
     shapes = commands.add_parser("shapes", help="list the built-in shapes and their parameters")
     shapes.set_defaults(command=_shapes)

@@ -1,4 +1,5 @@
-"""The papers' error norms and the experimental order of convergence (computed by the core)."""
+"""The papers' error norms and the experimental order of convergence (computed by the core), and
+the Hausdorff distance of two polygons."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ import numpy.typing as npt
 
 from curveflow import _core
 
-__all__ = ["eoc", "nodal_error_norm", "scalar_error_norm"]
+__all__ = ["eoc", "hausdorff", "nodal_error_norm", "scalar_error_norm"]
 
 
 def nodal_error_norm(errors: npt.ArrayLike, lengths: npt.ArrayLike, dt: float) -> float:
@@ -40,3 +41,33 @@ def eoc(coarse: float, fine: float) -> float:
     2.0
     """
     return float(_core.eoc(float(coarse), float(fine)))
+
+
+def hausdorff(a: npt.ArrayLike, b: npt.ArrayLike) -> float:
+    """The symmetric Hausdorff distance between two closed polygons given by their nodes,
+    measured from each polygon's nodes to the other polygon's segments (exact for polygons
+    whose farthest points are nodes, as they are for the convex and star-shaped curves of
+    the papers; within the node spacing otherwise).
+
+    >>> square = [[0, 0], [1, 0], [1, 1], [0, 1]]
+    >>> round(hausdorff(square, [[0, 0], [2, 0], [2, 2], [0, 2]]), 12)
+    1.414213562373
+    """
+    p, q = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return max(_one_sided(p, q), _one_sided(q, p))
+
+
+def _one_sided(points: npt.NDArray[np.float64], polygon: npt.NDArray[np.float64]) -> float:
+    start, end = polygon, np.roll(polygon, -1, axis=0)
+    edge = end - start
+    length2 = np.maximum(np.einsum("ij,ij->i", edge, edge), np.finfo(float).tiny)
+    worst = 0.0
+    # Blocks of points keep the points × segments temporaries at a few MB for any size.
+    step = max(1, 2**18 // len(polygon))
+    for k in range(0, len(points), step):
+        block = points[k : k + step, None, :]
+        s = np.clip(np.einsum("pij,ij->pi", block - start, edge) / length2, 0.0, 1.0)
+        nearest = start + s[..., None] * edge
+        distance = np.sqrt(np.min(np.sum((block - nearest) ** 2, axis=-1), axis=1))
+        worst = max(worst, float(distance.max()))
+    return worst
