@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from importlib.metadata import PackageNotFoundError, version
 
-from curveflow import diagnostics, io, plot, shapes
+from curveflow import diagnostics, io, plot, shapes, store
 from curveflow.curve import Curve
 from curveflow.errors import (
     BreakdownError,
@@ -35,6 +35,7 @@ from curveflow.flows import CurvatureFlow, SurfaceDiffusion
 from curveflow.io import CurveFileError, read_curve
 from curveflow.redistribution import Redistribution, TangentialVelocity
 from curveflow.solution import Solution, Stats, StepInfo, StopReason
+from curveflow.store import StoreError
 from curveflow.sweeps import sweep
 
 try:
@@ -65,6 +66,7 @@ __all__ = [
     "Stats",
     "StepInfo",
     "StopReason",
+    "StoreError",
     "SurfaceDiffusion",
     "TangentialVelocity",
     "VectorField",
@@ -75,5 +77,6 @@ __all__ = [
     "plot",
     "read_curve",
     "shapes",
+    "store",
     "sweep",
 ]

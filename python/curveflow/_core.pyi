@@ -57,6 +57,7 @@ def evolve_curvature(
     initial_guess: str,
     condition: str,
     callback: Callable[[int, float, _FloatArray, _FloatArray, _FloatArray, int], object] | None,
+    saved: Callable[[float, _FloatArray, _FloatArray, float, float, float, float, int], object] | None,
 ) -> dict[str, Any]: ...
 def evolve_surface_diffusion(
     x: _FloatArray,
@@ -68,4 +69,5 @@ def evolve_surface_diffusion(
     t_end: float,
     save_every: int,
     callback: Callable[[int, float, _FloatArray, _FloatArray, _FloatArray, int], object] | None,
+    saved: Callable[[float, _FloatArray, _FloatArray, float, float, float, float, int], object] | None,
 ) -> dict[str, Any]: ...

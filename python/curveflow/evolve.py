@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import TypedDict
 
 import numpy as np
@@ -64,6 +66,8 @@ def evolve(
     initial_guess: str | None = None,
     condition: str | None = None,
     callback: Callable[[StepInfo], object] | None = None,
+    store: str | os.PathLike[str] | None = None,
+    overwrite: bool = False,
 ) -> Solution:
     """Evolves ``curve`` by ``flow`` from t = 0 to ``t_end`` with fixed steps ``dt``.
 
@@ -104,6 +108,13 @@ def evolve(
     callback
         Called after every step with a :class:`StepInfo`; a truthy return value stops the
         run (``stop_reason`` ``"callback"``).
+    store, overwrite
+        A netCDF file (``"run.nc"``) that every saved state is written to as it is saved,
+        instead of being kept in memory: memory stays flat however long the run, a killed
+        process leaves the states saved before it readable, and the returned
+        :class:`Solution` reads its curves from the file (:func:`curveflow.store.open_store`
+        reads it again later; ``stats.step_solves`` is left empty). An existing file is
+        refused unless ``overwrite`` is true. Needs netCDF4 (``curveflow[io]``).
 
     Returns
     -------
@@ -138,7 +149,9 @@ def evolve(
                 f"{'it' if len(given) == 1 else 'them'} unset (its Gauss–Seidel solver takes tol "
                 "and max_sweeps: SurfaceDiffusion(solver='gauss-seidel', tol=..., max_sweeps=...))"
             )
-        return _evolve_surface_diffusion(curve, flow, scheme, redistribution, dt, t_end, save_every, callback)
+        return _evolve_surface_diffusion(
+            curve, flow, scheme, redistribution, dt, t_end, save_every, callback, _Store(store, overwrite)
+        )
     scheme = DEFAULT_SCHEME if scheme is None else scheme
     if scheme not in SCHEMES:
         raise InvalidParameterError(
@@ -158,7 +171,7 @@ def evolve(
             f"got {type(redistribution).__name__}"
         )
 
-    def run() -> dict[str, object]:
+    def run(saved: Callable[..., None] | None) -> dict[str, object]:
         return _core.evolve_curvature(
             curve.x,
             curve.y,
@@ -175,9 +188,11 @@ def evolve(
             initial_guess=_INITIAL_GUESS if initial_guess is None else initial_guess,
             condition=_CONDITION if condition is None else condition,
             callback=_step_callback(callback),
+            saved=saved,
         )
 
-    return _solve(run, flow, scheme)
+    meta = {"flow": str(flow), "scheme": scheme, "dt": dt, "t_end": t_end, "save_every": save_every}
+    return _solve(run, flow, scheme, _Store(store, overwrite), curve.n, meta)
 
 
 def _run_options(dt: float, t_end: float, save_every: int) -> tuple[float, float, int]:
@@ -199,11 +214,55 @@ def _step_callback(
     return step_callback
 
 
-def _solve(run: Callable[[], dict[str, object]], flow: Flow, scheme: str) -> Solution:
+@dataclass(frozen=True)
+class _Store:
+    """Where a run streams its states (``path`` ``None``: it keeps them)."""
+
+    path: str | os.PathLike[str] | None
+    overwrite: bool
+
+
+def _solve(
+    run: Callable[[Callable[..., None] | None], dict[str, object]],
+    flow: Flow,
+    scheme: str,
+    store: _Store,
+    n: int,
+    meta: dict[str, object],
+) -> Solution:
     """Runs the core and wraps its result; a breakdown or an interrupt (Ctrl-C) gets its
-    partial :class:`Solution` as ``solution``."""
+    partial :class:`Solution` as ``solution``. With a store, the states go to its file and
+    every solution is read from there."""
+    if store.path is None:
+        return _solve_keeping(run, flow, scheme)
+    from curveflow.store import StoreWriter, streamed
+
+    writer = StoreWriter(store.path, n, meta, overwrite=store.overwrite)
     try:
-        raw = run()
+        raw = run(writer.append)
+    except CurveflowError as err:
+        if err.raw_solution is None:  # refused before the first step: nothing to keep
+            writer.abandon()
+            raise
+        writer.close(err.raw_solution, failed=str(err))
+        err.solution = streamed(writer)
+        raise
+    except KeyboardInterrupt as interrupt:
+        writer.close(getattr(interrupt, "raw_solution", None), failed="interrupted")
+        raise RunInterrupted(streamed(writer)).with_traceback(interrupt.__traceback__) from None
+    except OSError as err:  # the store could not take a state (a full disk)
+        writer.close(None, failed=str(err))
+        streamed(writer, err)
+        raise
+    writer.close(raw)
+    return streamed(writer)
+
+
+def _solve_keeping(
+    run: Callable[[Callable[..., None] | None], dict[str, object]], flow: Flow, scheme: str
+) -> Solution:
+    try:
+        raw = run(None)
     except CurveflowError as err:
         if err.raw_solution is not None:
             err.solution = Solution(err.raw_solution, flow=flow, scheme=scheme)
@@ -225,6 +284,7 @@ def _evolve_surface_diffusion(
     t_end: float,
     save_every: int,
     callback: Callable[[StepInfo], object] | None,
+    store: _Store,
 ) -> Solution:
     if scheme not in (None, "semi-implicit"):
         raise InvalidParameterError(
@@ -243,7 +303,7 @@ def _evolve_surface_diffusion(
     weights = redistribution.weights if redistribution is not None else (0.0, 0.0, 0.0, 0.0)
     dt, t_end, save_every = _run_options(dt, t_end, save_every)
 
-    def run() -> dict[str, object]:
+    def run(saved: Callable[..., None] | None) -> dict[str, object]:
         return _core.evolve_surface_diffusion(
             curve.x,
             curve.y,
@@ -253,6 +313,8 @@ def _evolve_surface_diffusion(
             t_end=t_end,
             save_every=save_every,
             callback=_step_callback(callback),
+            saved=saved,
         )
 
-    return _solve(run, flow, "semi-implicit")
+    meta = {"flow": str(flow), "scheme": "semi-implicit", "dt": dt, "t_end": t_end, "save_every": save_every}
+    return _solve(run, flow, "semi-implicit", store, curve.n, meta)

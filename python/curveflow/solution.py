@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 import enum
 import pickle
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -139,7 +140,9 @@ class Solution:
 
     def __init__(self, raw: dict[str, Any], *, flow: object = None, scheme: str = "") -> None:
         self.times: FloatArray = read_only(np.asarray(raw["times"]))
-        self.curves: list[Curve] = [Curve.from_xy(x, y) for x, y in zip(raw["x"], raw["y"], strict=True)]
+        self.curves: Sequence[Curve] = [Curve.from_xy(x, y) for x, y in zip(raw["x"], raw["y"], strict=True)]
+        """The saved states' curves: a list, or for a run streamed to a store a sequence that
+        reads each from the file when it is asked for."""
         self.area: FloatArray = read_only(np.asarray(raw["area"]))
         """Fourth-order area (4.7), the area paper 1 reports."""
         self.polygon_area: FloatArray = read_only(np.asarray(raw["polygon_area"]))

@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
-use curveflow::{Cause, Control, DrivingForce, Error, Observer, Solution, StepView};
+use curveflow::{Cause, Control, DrivingForce, Error, Observer, SavedState, Solution, StepView};
 use pyo3::exceptions::{PyException, PyKeyboardInterrupt};
 
 use crate::convert::solution_dict;
@@ -150,9 +150,12 @@ impl DrivingForce for PyForce {
 }
 
 /// The per-step Python callback `callback(step, time, x, y, system_lengths, solves)`; a
-/// truthy return value stops the run.
+/// truthy return value stops the run. And the optional `saved(time, x, y, area,
+/// polygon_area, length, spacing_ratio, solves)` that gets every saved state (a store
+/// streaming them); an exception it raises stops the run and is re-raised.
 pub struct PyObserver {
     callback: Option<Py<PyAny>>,
+    saved: Option<Py<PyAny>>,
     failure: Option<PyErr>,
     next_signal_check: Instant,
 }
@@ -163,9 +166,10 @@ pub struct PyObserver {
 pub const SIGNAL_CHECK: Duration = Duration::from_millis(20);
 
 impl PyObserver {
-    pub fn new(callback: Option<Bound<'_, PyAny>>) -> Self {
+    pub fn new(callback: Option<Bound<'_, PyAny>>, saved: Option<Bound<'_, PyAny>>) -> Self {
         Self {
             callback: callback.map(Bound::unbind),
+            saved: saved.map(Bound::unbind),
             failure: None,
             next_signal_check: Instant::now() + SIGNAL_CHECK,
         }
@@ -219,6 +223,34 @@ impl PyObserver {
 }
 
 impl Observer for PyObserver {
+    fn saved(&mut self, state: &SavedState<'_>) -> Control {
+        let Some(saved) = &self.saved else {
+            return Control::Continue;
+        };
+        if self.failure.is_some() {
+            return Control::Stop; // a save failed: the run stops and writes no more
+        }
+        Python::attach(|py| {
+            let args = (
+                state.time,
+                PyArray1::from_slice(py, state.x),
+                PyArray1::from_slice(py, state.y),
+                state.area,
+                state.polygon_area,
+                state.length,
+                state.spacing_ratio,
+                state.solves,
+            );
+            match saved.call1(py, args) {
+                Ok(_) => Control::Continue,
+                Err(err) => {
+                    self.failure = Some(err);
+                    Control::Stop
+                }
+            }
+        })
+    }
+
     fn observe(&mut self, view: &StepView<'_>) -> Control {
         if self.callback.is_none() {
             let now = Instant::now();

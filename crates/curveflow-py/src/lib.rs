@@ -156,7 +156,7 @@ fn segment_curvatures<'py>(
 /// Runs the curvature–force flow; returns the solution as a dict of arrays.
 #[pyfunction]
 #[pyo3(signature = (x, y, *, eps, force, alpha, weights, scheme, dt, t_end, save_every, tol,
-                    max_iter, initial_guess, condition, callback))]
+                    max_iter, initial_guess, condition, callback, saved))]
 #[allow(clippy::too_many_arguments)]
 fn evolve_curvature<'py>(
     py: Python<'py>,
@@ -175,6 +175,7 @@ fn evolve_curvature<'py>(
     initial_guess: &str,
     condition: &str,
     callback: Option<Bound<'py, PyAny>>,
+    saved: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
     let scheme = Scheme::from_name(scheme).map_err(|e| to_py(py, e))?;
     let initial_guess = InitialGuess::from_name(initial_guess).map_err(|e| to_py(py, e))?;
@@ -212,9 +213,10 @@ fn evolve_curvature<'py>(
     let options = RunOptions {
         save_every,
         condition,
+        keep_states: saved.is_none(),
         ..RunOptions::new(dt, t_end)
     };
-    let mut observer = PyObserver::new(callback);
+    let mut observer = PyObserver::new(callback, saved);
     let result = py.detach(|| evolve(&mut stepper, &options, &mut observer));
     observer.raise_if_failed(py, &result)?;
     finish(py, result, reoriented, &slot)
@@ -223,7 +225,7 @@ fn evolve_curvature<'py>(
 /// Runs the surface-diffusion flow; `gauss_seidel = (tol, max_sweeps)` selects the paper's
 /// iterative solver instead of the direct one.
 #[pyfunction]
-#[pyo3(signature = (x, y, *, weights, gauss_seidel, dt, t_end, save_every, callback))]
+#[pyo3(signature = (x, y, *, weights, gauss_seidel, dt, t_end, save_every, callback, saved))]
 #[allow(clippy::too_many_arguments)]
 fn evolve_surface_diffusion<'py>(
     py: Python<'py>,
@@ -235,6 +237,7 @@ fn evolve_surface_diffusion<'py>(
     t_end: f64,
     save_every: usize,
     callback: Option<Bound<'py, PyAny>>,
+    saved: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
     let (curve, reoriented) = curve_from(py, &x, &y)?.into_counter_clockwise();
     let (eps1, kappa1, kappa2, eps2) = weights;
@@ -253,9 +256,10 @@ fn evolve_surface_diffusion<'py>(
     let mut stepper = SurfaceDiffusionStepper::new(&curve, options).map_err(|e| to_py(py, e))?;
     let run = RunOptions {
         save_every,
+        keep_states: saved.is_none(),
         ..RunOptions::new(dt, t_end)
     };
-    let mut observer = PyObserver::new(callback);
+    let mut observer = PyObserver::new(callback, saved);
     let result = py.detach(|| evolve(&mut stepper, &run, &mut observer));
     observer.raise_if_failed(py, &result)?;
     let dict = finish(py, result, reoriented, &PyForceSlot::default())?;

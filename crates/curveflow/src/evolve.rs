@@ -142,10 +142,39 @@ pub enum Control {
     Stop,
 }
 
-/// Called after every step.
+/// A state the run saves, with the diagnostics the [`Solution`] keeps of it.
+#[derive(Debug)]
+pub struct SavedState<'a> {
+    /// Time of the state.
+    pub time: f64,
+    /// Nodes.
+    pub x: &'a [f64],
+    /// Nodes.
+    pub y: &'a [f64],
+    /// Fourth-order area (4.7).
+    pub area: f64,
+    /// Polygon area (4.8).
+    pub polygon_area: f64,
+    /// Polygon length.
+    pub length: f64,
+    /// The stepper's [`Stepper::spacing_ratio`].
+    pub spacing_ratio: f64,
+    /// Linear solves of the step that made the state (0 for the initial one).
+    pub solves: u32,
+}
+
+/// Called after every step, and with every state the run saves.
 pub trait Observer {
     /// Looks at the state after a step.
     fn observe(&mut self, view: &StepView<'_>) -> Control;
+
+    /// Gets each saved state (the initial and the last among them) as it is saved, so that
+    /// a long run can stream its states to a file with [`RunOptions::keep_states`] off and
+    /// keep its memory flat. [`Control::Stop`] ends the run as a callback's stop does (an
+    /// observer that failed to write says so by its own means).
+    fn saved(&mut self, _state: &SavedState<'_>) -> Control {
+        Control::Continue
+    }
 }
 
 /// An observer that never stops the run.
@@ -170,6 +199,10 @@ pub struct RunOptions {
     pub condition: ConditionPolicy,
     /// Deepest recursion of [`ConditionPolicy::Halve`] (Δt / 2^depth).
     pub max_halvings: u32,
+    /// Whether the [`Solution`] keeps the saved states, their diagnostics and the solves of
+    /// every step. Off, it keeps only the counters, and the states reach the observer's
+    /// [`Observer::saved`] alone: a run of any length then holds one state in memory.
+    pub keep_states: bool,
 }
 
 impl RunOptions {
@@ -186,6 +219,7 @@ impl RunOptions {
             save_every: 1,
             condition: ConditionPolicy::Count,
             max_halvings: 20,
+            keep_states: true,
         }
     }
 
@@ -251,9 +285,17 @@ pub fn evolve(
     };
     let steps = options.steps();
     let mut sol = Solution::default();
-    record(&mut sol, stepper, 0.0, 0);
+    let mut saver = Saver {
+        observer,
+        keep: options.keep_states,
+        last_solves: 0,
+        saved_step: 0,
+    };
+    if saver.record(&mut sol, stepper, 0.0, 0) == Control::Stop {
+        sol.stop = Some(StopReason::Callback);
+        return Ok(sol);
+    }
     let mut time = 0.0;
-    let mut saved_step = 0;
     for step in 1..=steps {
         let next_time = if step == steps {
             options.t_end
@@ -270,7 +312,7 @@ pub fn evolve(
         let report = match outcome {
             Ok(report) => report,
             Err(Some(cause)) if !stepper.is_collapsing(2.0 * dt) => {
-                let solution = finish(sol, stepper, time, step - 1, saved_step, None);
+                let solution = saver.finish(sol, stepper, time, step - 1, None);
                 return Err(Error::Breakdown(Box::new(Breakdown {
                     cause,
                     time,
@@ -282,7 +324,7 @@ pub fn evolve(
             // extinction itself.
             Err(_) => {
                 let reason = Some(StopReason::Collapsed);
-                return Ok(finish(sol, stepper, time, step - 1, saved_step, reason));
+                return Ok(saver.finish(sol, stepper, time, step - 1, reason));
             }
         };
         time = next_time;
@@ -290,10 +332,14 @@ pub fn evolve(
         sol.stats.solves += report.solves as usize;
         sol.stats.condition_violations += report.condition_violations as usize;
         sol.stats.sweeps += report.sweeps as usize;
-        sol.stats.step_solves.push(report.solves);
+        if saver.keep {
+            sol.stats.step_solves.push(report.solves);
+        }
+        saver.last_solves = report.solves;
+        let mut stop = false;
         if step % options.save_every == 0 || step == steps {
-            record(&mut sol, stepper, time, report.solves);
-            saved_step = step;
+            stop = saver.record(&mut sol, stepper, time, report.solves) == Control::Stop;
+            saver.saved_step = step;
         }
         let view = StepView {
             step,
@@ -303,9 +349,9 @@ pub fn evolve(
             system_lengths: stepper.system_lengths(),
             solves: report.solves,
         };
-        if observer.observe(&view) == Control::Stop {
+        if saver.observer.observe(&view) == Control::Stop || stop {
             let reason = Some(StopReason::Callback);
-            return Ok(finish(sol, stepper, time, step, saved_step, reason));
+            return Ok(saver.finish(sol, stepper, time, step, reason));
         }
     }
     sol.stop = Some(StopReason::TEnd);
@@ -341,32 +387,63 @@ fn advance(
     }
 }
 
-/// Saves the current state unless it is already the last saved one, and sets the reason
-/// (`None` for the partial solution of a breakdown).
-fn finish(
-    mut sol: Solution,
-    stepper: &dyn Stepper,
-    time: f64,
-    step: usize,
+/// Where saved states go: into the [`Solution`] unless [`RunOptions::keep_states`] is
+/// off, and to the observer's [`Observer::saved`] always.
+struct Saver<'a> {
+    observer: &'a mut dyn Observer,
+    keep: bool,
+    /// Solves of the latest step, for a state saved by [`Saver::finish`].
+    last_solves: u32,
     saved_step: usize,
-    reason: Option<StopReason>,
-) -> Solution {
-    if step != saved_step {
-        let solves = sol.stats.step_solves.last().copied().unwrap_or(0);
-        record(&mut sol, stepper, time, solves);
-    }
-    sol.stop = reason;
-    sol
 }
 
-fn record(sol: &mut Solution, stepper: &dyn Stepper, time: f64, solves: u32) {
-    let (x, y) = (stepper.x(), stepper.y());
-    sol.times.push(time);
-    sol.area.push(geometry::fourth_order_area(x, y));
-    sol.polygon_area.push(geometry::polygon_area(x, y));
-    sol.length.push(geometry::length(x, y));
-    sol.spacing_ratio.push(stepper.spacing_ratio());
-    sol.solves.push(solves);
-    sol.x.push(x.to_vec());
-    sol.y.push(y.to_vec());
+impl Saver<'_> {
+    /// Saves the current state unless it is already the last saved one, and sets the
+    /// reason (`None` for the partial solution of a breakdown).
+    fn finish(
+        &mut self,
+        mut sol: Solution,
+        stepper: &dyn Stepper,
+        time: f64,
+        step: usize,
+        reason: Option<StopReason>,
+    ) -> Solution {
+        if step != self.saved_step {
+            // The run ends here whatever the observer answers.
+            let _ = self.record(&mut sol, stepper, time, self.last_solves);
+        }
+        sol.stop = reason;
+        sol
+    }
+
+    fn record(
+        &mut self,
+        sol: &mut Solution,
+        stepper: &dyn Stepper,
+        time: f64,
+        solves: u32,
+    ) -> Control {
+        let (x, y) = (stepper.x(), stepper.y());
+        let state = SavedState {
+            time,
+            x,
+            y,
+            area: geometry::fourth_order_area(x, y),
+            polygon_area: geometry::polygon_area(x, y),
+            length: geometry::length(x, y),
+            spacing_ratio: stepper.spacing_ratio(),
+            solves,
+        };
+        if self.keep {
+            sol.times.push(time);
+            sol.area.push(state.area);
+            sol.polygon_area.push(state.polygon_area);
+            sol.length.push(state.length);
+            sol.spacing_ratio.push(state.spacing_ratio);
+            sol.solves.push(solves);
+            sol.x.push(x.to_vec());
+            sol.y.push(y.to_vec());
+        }
+        self.observer.saved(&state)
+    }
 }

@@ -43,8 +43,8 @@ mod solution;
 pub use curve::Curve;
 pub use error::{Breakdown, Cause, Error, Result};
 pub use evolve::{
-    evolve, ConditionPolicy, Control, NoObserver, Observer, RunOptions, StepControl, StepReport,
-    StepView, Stepper,
+    evolve, ConditionPolicy, Control, NoObserver, Observer, RunOptions, SavedState, StepControl,
+    StepReport, StepView, Stepper,
 };
 pub use flow::curvature_force::CurvatureFlow;
 pub use flow::surface_diffusion::{

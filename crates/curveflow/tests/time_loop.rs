@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 use curveflow::{
     evolve, shapes, Cause, ConditionPolicy, ConstantForce, Control, CurvatureFlow,
     CurvatureStepper, Curve, Error, Iteration, NoObserver, Observer, Redistribution, RunOptions,
-    Scheme, StepView, StopReason, TangentialVelocity,
+    SavedState, Scheme, StepView, StopReason, TangentialVelocity,
 };
 
 fn stepper(
@@ -391,4 +391,85 @@ fn a_step_that_ends_at_a_point_the_area_law_rules_out_is_a_breakdown() {
             other => panic!("{scheme:?}: expected a breakdown, got {other:?}"),
         }
     }
+}
+
+/// Keeps what [`Observer::saved`] is given, as a store would write it.
+#[derive(Default)]
+struct Streamed {
+    times: Vec<f64>,
+    area: Vec<f64>,
+    polygon_area: Vec<f64>,
+    length: Vec<f64>,
+    spacing_ratio: Vec<f64>,
+    solves: Vec<u32>,
+    x: Vec<Vec<f64>>,
+    y: Vec<Vec<f64>>,
+    stop_after: Option<usize>,
+}
+
+impl Observer for Streamed {
+    fn observe(&mut self, _view: &StepView<'_>) -> Control {
+        Control::Continue
+    }
+
+    fn saved(&mut self, state: &SavedState<'_>) -> Control {
+        self.times.push(state.time);
+        self.area.push(state.area);
+        self.polygon_area.push(state.polygon_area);
+        self.length.push(state.length);
+        self.spacing_ratio.push(state.spacing_ratio);
+        self.solves.push(state.solves);
+        self.x.push(state.x.to_vec());
+        self.y.push(state.y.to_vec());
+        if self.stop_after == Some(self.times.len()) {
+            Control::Stop
+        } else {
+            Control::Continue
+        }
+    }
+}
+
+#[test]
+fn saved_states_streamed_without_keeping_them_are_the_kept_ones_bit_for_bit() {
+    let run = |keep_states: bool, observer: &mut dyn Observer| {
+        let mut s = stepper(
+            &shapes::ellipse(120, 2.0, 1.0),
+            1.0,
+            1.0,
+            TangentialVelocity::None,
+            Scheme::HigherOrder,
+        );
+        let options = RunOptions {
+            save_every: 7,
+            keep_states,
+            ..RunOptions::new(1e-4, 0.0101)
+        };
+        evolve(&mut s, &options, observer).unwrap()
+    };
+    let kept = run(true, &mut NoObserver);
+    let mut streamed = Streamed::default();
+    let lean = run(false, &mut streamed);
+    assert_eq!(kept.times.len(), 16); // 0, every 7th of 101 steps, and the last
+    assert_eq!(streamed.times, kept.times);
+    assert_eq!(streamed.area, kept.area);
+    assert_eq!(streamed.polygon_area, kept.polygon_area);
+    assert_eq!(streamed.length, kept.length);
+    assert_eq!(streamed.spacing_ratio, kept.spacing_ratio);
+    assert_eq!(streamed.solves, kept.solves);
+    assert_eq!((streamed.x, streamed.y), (kept.x, kept.y));
+    // The lean solution holds the counters only: nothing grows with the run.
+    assert!(lean.times.is_empty() && lean.x.is_empty() && lean.stats.step_solves.is_empty());
+    assert_eq!(
+        (lean.stats.steps, lean.stats.solves),
+        (kept.stats.steps, kept.stats.solves)
+    );
+    assert_eq!(lean.stop, Some(StopReason::TEnd));
+    // An observer that cannot take more states stops the run, as a callback does.
+    let mut full = Streamed {
+        stop_after: Some(3),
+        ..Streamed::default()
+    };
+    let stopped = run(false, &mut full);
+    assert_eq!(stopped.stop, Some(StopReason::Callback));
+    assert_eq!((full.times.len(), stopped.stats.steps), (3, 14));
 }

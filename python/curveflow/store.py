@@ -1,0 +1,231 @@
+"""Stores: a run's saved states streamed to a netCDF file as the run goes.
+
+``cf.evolve(..., store="run.nc")`` writes every saved state (nodes and diagnostics) to the
+file when it is saved, keeps none of them in memory, and returns a :class:`Solution` that
+reads its curves from the file when they are asked for: memory stays flat over a run of any
+length, and a run that is killed leaves every state saved before it readable.
+
+Why netCDF, in its classic 64-bit-offset form: the states are records along an unlimited
+``state`` dimension, and appending one rewrites only the record count in the header, so a
+process killed between two saves leaves a file that reads back whole (HDF5-based netCDF-4 can
+be left unreadable by a kill mid-write); xarray, netCDF4 and every netCDF tool read it; and
+netCDF4 is already the ``io`` extra's writer. The file says whether the run finished
+(``complete``); a store that did not is read as the partial solution of a breakdown is.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+from typing import Any, overload
+
+import numpy as np
+import numpy.typing as npt
+
+from curveflow._optional import require
+from curveflow.curve import Curve
+from curveflow.errors import InvalidParameterError, OutputError
+from curveflow.solution import Solution
+
+__all__ = ["StoreError", "open_store"]
+
+FORMAT = 1
+"""The layout of the file; a reader refuses another."""
+
+_FILL = 9.969209968386869e36
+"""netCDF's default fill value of a double: what a record reads that was never written."""
+_DIAGNOSTICS = ("area", "polygon_area", "length", "spacing_ratio")
+_COUNTERS = ("steps", "total_solves", "condition_violations", "halvings", "sweeps")
+
+
+class StoreError(InvalidParameterError):
+    """A store that cannot be used: one that exists where a new one is asked for, or a file
+    that is not a curveflow store."""
+
+
+class StoreWriter:
+    """Appends saved states to a new store; the core calls :meth:`append` with each one."""
+
+    def __init__(
+        self, path: str | os.PathLike[str], n: int, meta: dict[str, Any], *, overwrite: bool
+    ) -> None:
+        netcdf = require("netCDF4", extra="io", purpose="streaming a run to a store")
+        self.path = Path(os.path.expanduser(os.fspath(path)))
+        if self.path.exists() and not overwrite:
+            raise StoreError(
+                f"the store {self.path} exists: pass overwrite=True to replace it, or another path"
+            )
+        if not self.path.parent.is_dir():
+            raise StoreError(f"the folder of the store {self.path} does not exist: create it first")
+        self.path.unlink(missing_ok=True)
+        self.file = netcdf.Dataset(self.path, "w", format="NETCDF3_64BIT_OFFSET")
+        self.file.createDimension("state", None)
+        self.file.createDimension("node", n)
+        self.file.setncatts({"curveflow_store": FORMAT, "complete": 0, "meta": json.dumps(meta)})
+        for name in ("time", *_DIAGNOSTICS):
+            self.file.createVariable(name, "f8", ("state",))
+        self.file.createVariable("solves", "i4", ("state",))
+        self.file.createVariable("x", "f8", ("state", "node"))
+        self.file.createVariable("y", "f8", ("state", "node"))
+        self.count = 0
+        self.broken = False
+
+    def append(
+        self,
+        time: float,
+        x: npt.NDArray[np.float64],
+        y: npt.NDArray[np.float64],
+        area: float,
+        polygon_area: float,
+        length: float,
+        spacing_ratio: float,
+        solves: int,
+    ) -> None:
+        """Writes one state and flushes it, so that a process killed after it keeps it."""
+        k = self.count
+        v = self.file.variables
+        try:
+            # The nodes first and the time last: a record cut off by a kill has no time.
+            v["x"][k, :], v["y"][k, :] = x, y
+            v["area"][k], v["polygon_area"][k], v["length"][k], v["spacing_ratio"][k] = (
+                area,
+                polygon_area,
+                length,
+                spacing_ratio,
+            )
+            v["solves"][k], v["time"][k] = solves, time
+            self.file.sync()
+        except RuntimeError as err:  # netCDF's own failures (a full disk) are failures of the file
+            self.broken = True
+            raise OSError(f"cannot write to the store {self.path}: {err}") from err
+        self.count += 1
+
+    def close(self, raw: dict[str, Any] | None, *, failed: str = "") -> None:
+        """Records how the run ended (``raw``: the core's counters and stop reason; ``None``
+        after an interrupt) and closes the file."""
+        if self.broken:
+            # netCDF cannot close a file whose write failed (its close fails too, and the
+            # handle is then freed twice at exit): let go of it, as its finaliser does
+            # without checking. The records synced before the failure stay readable.
+            del self.file
+            return
+        if raw is not None:
+            counters = {name: int(raw[name]) for name in _COUNTERS}
+            self.file.setncatts(
+                {
+                    "counters": json.dumps(counters),
+                    "stop": raw["stop"] or "",
+                    "reoriented": int(bool(raw["reoriented"])),
+                    "rotation_index": json.dumps(raw.get("rotation_index")),
+                    "complete": int(raw["stop"] is not None),
+                }
+            )
+        if failed:
+            self.file.setncatts({"failed": failed})
+        self.file.close()
+
+    def abandon(self) -> None:
+        """Closes the file after the run could not start (the store holds no state)."""
+        self.file.close()
+        self.path.unlink(missing_ok=True)
+
+
+class StoredCurves(Sequence[Curve]):
+    """The curves of a store, read from the file one at a time when asked for."""
+
+    def __init__(self, path: Path, count: int) -> None:
+        self._path = path
+        self._count = count
+
+    def __len__(self) -> int:
+        return self._count
+
+    @overload
+    def __getitem__(self, index: int) -> Curve: ...
+    @overload
+    def __getitem__(self, index: slice) -> list[Curve]: ...
+    def __getitem__(self, index: int | slice) -> Curve | list[Curve]:
+        if isinstance(index, slice):
+            return [self[k] for k in range(*index.indices(self._count))]
+        k = range(self._count)[index]  # an IndexError with Python's own message
+        with _open(self._path) as file:
+            return Curve.from_xy(np.asarray(file["x"][k, :]), np.asarray(file["y"][k, :]))
+
+    def __iter__(self) -> Iterator[Curve]:
+        with _open(self._path) as file:
+            for k in range(self._count):
+                yield Curve.from_xy(np.asarray(file["x"][k, :]), np.asarray(file["y"][k, :]))
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Sequence) or len(other) != self._count:
+            return NotImplemented if not isinstance(other, Sequence) else False
+        return all(a == b for a, b in zip(self, other, strict=True))
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return f"StoredCurves({str(self._path)!r}, {self._count} states)"
+
+
+def _open(path: Path) -> Any:
+    netcdf = require("netCDF4", extra="io", purpose="reading a store")
+    try:
+        file = netcdf.Dataset(path, "r")
+    except FileNotFoundError:
+        raise StoreError(f"{path}: no such store") from None
+    except OSError as err:
+        raise StoreError(f"{path}: not a netCDF file: {err}") from None
+    file.set_auto_mask(False)
+    return file
+
+
+def open_store(path: str | os.PathLike[str]) -> Solution:
+    """The :class:`Solution` of a store: its diagnostics read at once, its curves when asked for.
+
+    A store whose run did not finish (a killed process, a breakdown) reads as the partial
+    solution it is: ``stop_reason`` ``None``, the states saved up to then.
+    """
+    file_path = Path(os.path.expanduser(os.fspath(path)))
+    with _open(file_path) as file:
+        attrs = file.__dict__
+        if attrs.get("curveflow_store") != FORMAT:
+            raise StoreError(
+                f"{file_path}: not a curveflow store (format {attrs.get('curveflow_store')!r}, "
+                f"this curveflow reads {FORMAT})"
+            )
+        count = len(file.dimensions["state"])
+        # A record counted by the header but cut off by a kill within an append has no time
+        # (it is written last): only the fill value.
+        times = np.asarray(file["time"][:count])
+        unwritten = np.flatnonzero(times == _FILL)
+        count = int(unwritten[0]) if unwritten.size else count
+        meta = json.loads(attrs["meta"])
+        raw: dict[str, Any] = {
+            "times": times[:count],
+            "x": [],
+            "y": [],
+            "solves": np.asarray(file["solves"][:count], dtype=np.uint32),
+            "step_solves": np.zeros(0, dtype=np.uint32),
+            "stop": attrs.get("stop") or None,
+            "reoriented": bool(attrs.get("reoriented", 0)),
+            "rotation_index": json.loads(attrs.get("rotation_index", "null")),
+        }
+        raw |= {name: np.asarray(file[name][:count]) for name in _DIAGNOSTICS}
+        counters = json.loads(attrs.get("counters", "null")) or dict.fromkeys(_COUNTERS, 0)
+        raw |= counters
+    solution = Solution(raw, flow=meta.get("flow"), scheme=meta.get("scheme", ""))
+    solution.curves = StoredCurves(file_path, count)
+    return solution
+
+
+def streamed(writer: StoreWriter, error: BaseException | None = None) -> Solution:
+    """The solution of a store just written; for a write that failed, an :class:`OutputError`
+    with it is raised instead."""
+    solution = open_store(writer.path)
+    if isinstance(error, OSError):
+        failure = OutputError([(writer.path, f"{error} (after {writer.count} states)")], [])
+        failure.solution = solution
+        raise failure from error
+    return solution
