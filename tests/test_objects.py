@@ -135,7 +135,8 @@ def test_errors_pickle_with_their_attributes() -> None:
             error = cls("step 3 failed", time=0.25, step=3, cause="nodes crossed", raw_solution={"a": 1})
             error.solution = partial
             errors.append(error)
-    assert {type(e) for e in errors} == {getattr(cf.errors, name) for name in cf.errors.__all__}
+    every_error = {getattr(cf.errors, name) for name in cf.errors.__all__} - {cf.DegenerateGridWarning}
+    assert {type(e) for e in errors} == every_error
     for error in errors:
         back = pickle.loads(pickle.dumps(error))
         assert type(back) is type(error) and str(back) == str(error) and back.args == error.args

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import curveflow as cf
+from curveflow.evolve import DEGENERATE_SPACING
 
 TIGHT_TOL = 1e-14
 """Stopping tolerance of the iterations where a theorem's exact value is checked: about ten units in the
@@ -157,3 +158,20 @@ def test_order_on_the_nonuniform_circle_area(scheme: str, order: int, coarsest: 
     reference = area(dts[-1] / 32)
     errors = [abs(area(dt) - reference) for dt in dts]
     assert abs(_order(dts, errors) - order) < 0.05
+
+
+def test_a_run_that_ends_with_a_degenerate_grid_warns_and_a_healthy_one_does_not() -> None:
+    # Table 4.12's nonconvex curve without redistribution: at n = 100, dt = 1e-3 it ends at
+    # min r / max r = 5.1e-5 (the reproduction, which shows what the paper shows, says nothing);
+    # with ω = 10 the grid stays healthy (0.85).
+    curve = cf.shapes.nonconvex(100)
+    flow = cf.CurvatureFlow(eps=1.0)
+    with pytest.warns(
+        cf.DegenerateGridWarning, match=r"ended at t = 0.3 with its shortest local length 5.1e-05"
+    ):
+        sol = cf.evolve(curve, flow, scheme="semi-implicit", dt=1e-3, t_end=0.3)
+    assert sol.stop_reason == "t_end" and sol.spacing_ratio[-1] < DEGENERATE_SPACING
+    healthy = cf.evolve(
+        curve, flow, scheme="semi-implicit", redistribution=cf.Redistribution(omega=10.0), dt=1e-3, t_end=0.3
+    )
+    assert healthy.spacing_ratio[-1] > 0.1

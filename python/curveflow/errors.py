@@ -23,6 +23,7 @@ __all__ = [
     "BreakdownError",
     "ConvergenceError",
     "CurveflowError",
+    "DegenerateGridWarning",
     "FieldError",
     "ForceError",
     "InputError",
@@ -153,3 +154,10 @@ class RunInterrupted(KeyboardInterrupt):
 
     def __reduce__(self) -> tuple[Any, ...]:
         return _reduce(self)
+
+
+class DegenerateGridWarning(RuntimeWarning):
+    """A run ended with its nodes so unevenly spaced (the shortest local length below
+    :data:`curveflow.evolve.DEGENERATE_SPACING` of the longest) that the grid no longer
+    resolves the curve: the numbers of that state mean little. Redistribution keeps the
+    grid healthy (``redistribution=cf.Redistribution(omega=...)``)."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TypedDict
@@ -13,7 +14,7 @@ import numpy.typing as npt
 from curveflow import _core
 from curveflow._checks import count, positive
 from curveflow.curve import Curve
-from curveflow.errors import CurveflowError, InvalidParameterError, RunInterrupted
+from curveflow.errors import CurveflowError, DegenerateGridWarning, InvalidParameterError, RunInterrupted
 from curveflow.flows import CurvatureFlow, Flow, SurfaceDiffusion
 from curveflow.redistribution import Redistribution, TangentialVelocity
 from curveflow.solution import Solution, StepInfo
@@ -149,8 +150,10 @@ def evolve(
                 f"{'it' if len(given) == 1 else 'them'} unset (its Gauss–Seidel solver takes tol "
                 "and max_sweeps: SurfaceDiffusion(solver='gauss-seidel', tol=..., max_sweeps=...))"
             )
-        return _evolve_surface_diffusion(
-            curve, flow, scheme, redistribution, dt, t_end, save_every, callback, _Store(store, overwrite)
+        return _checked(
+            _evolve_surface_diffusion(
+                curve, flow, scheme, redistribution, dt, t_end, save_every, callback, _Store(store, overwrite)
+            )
         )
     scheme = DEFAULT_SCHEME if scheme is None else scheme
     if scheme not in SCHEMES:
@@ -192,7 +195,29 @@ def evolve(
         )
 
     meta = {"flow": str(flow), "scheme": scheme, "dt": dt, "t_end": t_end, "save_every": save_every}
-    return _solve(run, flow, scheme, _Store(store, overwrite), curve.n, meta)
+    return _checked(_solve(run, flow, scheme, _Store(store, overwrite), curve.n, meta))
+
+
+DEGENERATE_SPACING = 1e-4
+"""Below this shortest-over-longest local length at its end, a run warns
+(:class:`~curveflow.errors.DegenerateGridWarning`): a semi-implicit run of a traced contour
+without redistribution returned ``"t_end"`` at 8.3e-14 without a word. Surface diffusion
+stops with a breakdown well before (below 1e-3)."""
+
+
+def _checked(solution: Solution) -> Solution:
+    ratio = float(solution.spacing_ratio[-1])
+    if ratio < DEGENERATE_SPACING:
+        warnings.warn(
+            DegenerateGridWarning(
+                f"the run ended at t = {solution.times[-1]:g} with its shortest local length "
+                f"{ratio:.2g} of its longest (below {DEGENERATE_SPACING:g}): the grid no longer "
+                "resolves the curve there; redistribute (redistribution=cf.Redistribution(omega=...)) "
+                "or use more nodes"
+            ),
+            stacklevel=3,
+        )
+    return solution
 
 
 def _run_options(dt: float, t_end: float, save_every: int) -> tuple[float, float, int]:

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -130,7 +131,14 @@ class Run:
     def evolve(
         self, callback: Callable[[cf.StepInfo], object] | None = None, save_every: int = 1
     ) -> cf.Solution:
-        """Runs it with the paper's iteration (the previous state as first guess, stopped at ``tol``)."""
+        """Runs it with the paper's iteration (the previous state as first guess, stopped at ``tol``).
+        The runs without redistribution end with the degenerate grids the paper shows them to
+        (Table 4.12: 2.2e-8 at T), so the :class:`~curveflow.DegenerateGridWarning` is not shown."""
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", cf.DegenerateGridWarning)
+            return self._evolve(callback, save_every)
+
+    def _evolve(self, callback: Callable[[cf.StepInfo], object] | None, save_every: int) -> cf.Solution:
         return cf.evolve(
             self.curve,
             cf.CurvatureFlow(eps=self.eps, force=self.force),
