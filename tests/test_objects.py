@@ -253,3 +253,18 @@ def test_a_solution_of_a_lambda_force_pickles_with_the_flow_s_text() -> None:
     assert back == sol and back.curves == sol.curves
     assert sol.flow is flow  # the solution itself keeps its flow
     assert copy.deepcopy(sol).flow == flow
+
+
+def test_resample_to_a_spacing() -> None:
+    ellipse = cf.shapes.ellipse(2000, a=2.0, b=1.0)
+    coarse = ellipse.resample(spacing=0.1)
+    assert coarse.n == round(ellipse.length / 0.1) == 97
+    segments = np.hypot(*np.diff(np.vstack([coarse.xy, coarse.xy[:1]]), axis=0).T)
+    # Equal in arc length along the 2000-gon: the chords differ from L/n by the sagitta only.
+    assert np.allclose(segments, ellipse.length / coarse.n, rtol=2e-3)
+    assert cf.shapes.circle(8).resample(spacing=100.0).n == 4  # never below the minimum
+    for bad in ({}, {"n": 10, "spacing": 0.1}):
+        with pytest.raises(cf.InvalidParameterError, match=r"either n .* or spacing"):
+            ellipse.resample(**bad)  # type: ignore[arg-type]
+    with pytest.raises(cf.InvalidParameterError, match=r"spacing = -1\.0 is not allowed"):
+        ellipse.resample(spacing=-1.0)

@@ -8,8 +8,8 @@ import numpy as np
 import numpy.typing as npt
 
 from curveflow import _core
-from curveflow._checks import nodes, read_only, real_array, refuse_masked, value_hash
-from curveflow.errors import InvalidCurveError
+from curveflow._checks import nodes, positive, read_only, real_array, refuse_masked, value_hash
+from curveflow.errors import InvalidCurveError, InvalidParameterError
 
 __all__ = ["Curve"]
 
@@ -143,14 +143,27 @@ class Curve:
         """The same polygon traversed the other way, node 0 kept in place."""
         return Curve(np.roll(self._xy[::-1], 1, axis=0))
 
-    def resample(self, n: int) -> Curve:
-        """``n`` nodes equally spaced in arc length along this polygon, starting at node 0.
+    def resample(self, n: int | None = None, *, spacing: float | None = None) -> Curve:
+        """``n`` nodes equally spaced in arc length along this polygon, starting at node 0; or,
+        with ``spacing`` instead, as many as make segments of that length (the nearest whole
+        number, at least 4): a traced contour at pixel spacing, resampled to a few pixels,
+        keeps its shape and loses the staircase's one-pixel segments.
 
         >>> import curveflow as cf
         >>> sq = cf.Curve([[0, 0], [2, 0], [2, 2], [0, 2]]).resample(8)
         >>> sq.xy[:3].tolist()
         [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]
+        >>> cf.Curve([[0, 0], [2, 0], [2, 2], [0, 2]]).resample(spacing=0.5).n
+        16
         """
+        if (n is None) == (spacing is None):
+            raise InvalidParameterError(
+                "resample takes either n (a node count) or spacing (a length), not both"
+            )
+        if spacing is not None:
+            spacing = positive("spacing", spacing)
+            n = max(4, round(self.length / spacing))
+        assert n is not None
         n = nodes("n", n)
         closed = np.vstack([self._xy, self._xy[:1]])
         arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(closed, axis=0).T))])
