@@ -57,7 +57,8 @@ def evolve_curvature(
     initial_guess: str,
     condition: str,
     callback: Callable[[int, float, _FloatArray, _FloatArray, _FloatArray, int], object] | None,
-    saved: Callable[[float, _FloatArray, _FloatArray, float, float, float, float, int], object] | None,
+    saved: Callable[[tuple[Any, ...], tuple[int, ...], dict[str, Any]], object] | None,
+    resume: tuple[int, dict[str, Any]] | None,
 ) -> dict[str, Any]: ...
 def evolve_surface_diffusion(
     x: _FloatArray,
@@ -69,5 +70,6 @@ def evolve_surface_diffusion(
     t_end: float,
     save_every: int,
     callback: Callable[[int, float, _FloatArray, _FloatArray, _FloatArray, int], object] | None,
-    saved: Callable[[float, _FloatArray, _FloatArray, float, float, float, float, int], object] | None,
+    saved: Callable[[tuple[Any, ...], tuple[int, ...], dict[str, Any]], object] | None,
+    resume: tuple[int, dict[str, Any]] | None,
 ) -> dict[str, Any]: ...

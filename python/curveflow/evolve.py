@@ -6,13 +6,14 @@ import os
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TypedDict
+from typing import Any, TypedDict
 
 import numpy as np
 import numpy.typing as npt
 
 from curveflow import _core
 from curveflow._checks import count, positive
+from curveflow._continuation import Continuation, continuation, joined
 from curveflow.curve import Curve
 from curveflow.errors import CurveflowError, DegenerateGridWarning, InvalidParameterError, RunInterrupted
 from curveflow.flows import CurvatureFlow, Flow, SurfaceDiffusion
@@ -69,6 +70,7 @@ def evolve(
     callback: Callable[[StepInfo], object] | None = None,
     store: str | os.PathLike[str] | None = None,
     overwrite: bool = False,
+    resume: Solution | str | os.PathLike[str] | None = None,
 ) -> Solution:
     """Evolves ``curve`` by ``flow`` from t = 0 to ``t_end`` with fixed steps ``dt``.
 
@@ -116,6 +118,13 @@ def evolve(
         :class:`Solution` reads its curves from the file (:func:`curveflow.store.open_store`
         reads it again later; ``stats.step_solves`` is left empty). An existing file is
         refused unless ``overwrite`` is true. Needs netCDF4 (``curveflow[io]``).
+    resume
+        Continue a run instead of starting one: a :class:`Solution` this function returned
+        (stopped by ``t_end``, a callback, Ctrl-C or a breakdown: ``err.solution``), or the
+        path of a store (then also ``store=`` that path; a killed process's store too). Call
+        with the same arguments and a later ``t_end``: the result is that of one run to the
+        new ``t_end``, bit for bit (the same states, counters and checkpoint). The flow,
+        scheme, ``dt`` and ``save_every`` must be those of the run continued.
 
     Returns
     -------
@@ -152,7 +161,15 @@ def evolve(
             )
         return _checked(
             _evolve_surface_diffusion(
-                curve, flow, scheme, redistribution, dt, t_end, save_every, callback, _Store(store, overwrite)
+                curve,
+                flow,
+                scheme,
+                redistribution,
+                dt,
+                t_end,
+                save_every,
+                callback,
+                _Store(store, overwrite, resume),
             )
         )
     scheme = DEFAULT_SCHEME if scheme is None else scheme
@@ -174,7 +191,9 @@ def evolve(
             f"got {type(redistribution).__name__}"
         )
 
-    def run(saved: Callable[..., None] | None) -> dict[str, object]:
+    def run(
+        saved: Callable[..., None] | None, resume: tuple[int, dict[str, Any]] | None
+    ) -> dict[str, object]:
         return _core.evolve_curvature(
             curve.x,
             curve.y,
@@ -192,10 +211,11 @@ def evolve(
             condition=_CONDITION if condition is None else condition,
             callback=_step_callback(callback),
             saved=saved,
+            resume=resume,
         )
 
     meta = {"flow": str(flow), "scheme": scheme, "dt": dt, "t_end": t_end, "save_every": save_every}
-    return _checked(_solve(run, flow, scheme, _Store(store, overwrite), curve.n, meta))
+    return _checked(_solve(run, flow, scheme, _Store(store, overwrite, resume), curve.n, meta))
 
 
 DEGENERATE_SPACING = 1e-4
@@ -245,26 +265,26 @@ class _Store:
 
     path: str | os.PathLike[str] | None
     overwrite: bool
+    resume: Solution | str | os.PathLike[str] | None = None
 
 
-def _solve(
-    run: Callable[[Callable[..., None] | None], dict[str, object]],
-    flow: Flow,
-    scheme: str,
-    store: _Store,
-    n: int,
-    meta: dict[str, object],
-) -> Solution:
+Run = Callable[[Callable[..., None] | None, tuple[int, dict[str, Any]] | None], dict[str, Any]]
+"""The core's run of a flow: ``run(saved, resume)``."""
+
+
+def _solve(run: Run, flow: Flow, scheme: str, store: _Store, n: int, meta: dict[str, Any]) -> Solution:
     """Runs the core and wraps its result; a breakdown or an interrupt (Ctrl-C) gets its
     partial :class:`Solution` as ``solution``. With a store, the states go to its file and
-    every solution is read from there."""
+    every solution is read from there; with ``resume``, the run continues another."""
+    go_on = continuation(store.resume, meta, store.path)
     if store.path is None:
-        return _solve_keeping(run, flow, scheme)
+        return _solve_keeping(run, flow, scheme, meta, go_on)
     from curveflow.store import StoreWriter, streamed
 
-    writer = StoreWriter(store.path, n, meta, overwrite=store.overwrite)
+    continued = None if go_on is None else (go_on.first_step, meta["save_every"], go_on.counters)
+    writer = StoreWriter(store.path, n, meta, overwrite=store.overwrite, continued=continued)
     try:
-        raw = run(writer.append)
+        raw = run(writer.append, None if go_on is None else go_on.core_argument)
     except CurveflowError as err:
         if err.raw_solution is None:  # refused before the first step: nothing to keep
             writer.abandon()
@@ -284,20 +304,25 @@ def _solve(
 
 
 def _solve_keeping(
-    run: Callable[[Callable[..., None] | None], dict[str, object]], flow: Flow, scheme: str
+    run: Run, flow: Flow, scheme: str, meta: dict[str, Any], go_on: Continuation | None
 ) -> Solution:
+    def solution(raw: dict[str, Any]) -> Solution:
+        if go_on is not None and go_on.previous is not None:
+            raw = joined(go_on.previous, raw, meta["save_every"])
+        return Solution(raw | {"settings": meta}, flow=flow, scheme=scheme)
+
     try:
-        raw = run(None)
+        raw = run(None, None if go_on is None else go_on.core_argument)
     except CurveflowError as err:
         if err.raw_solution is not None:
-            err.solution = Solution(err.raw_solution, flow=flow, scheme=scheme)
+            err.solution = solution(err.raw_solution)
         raise
     except KeyboardInterrupt as interrupt:
         # The binding hangs the states on the interrupt it re-raises (see its callbacks module).
         states = getattr(interrupt, "raw_solution", None)
-        partial = Solution(states, flow=flow, scheme=scheme) if states is not None else None
+        partial = solution(states) if states is not None else None
         raise RunInterrupted(partial).with_traceback(interrupt.__traceback__) from None
-    return Solution(raw, flow=flow, scheme=scheme)
+    return solution(raw)
 
 
 def _evolve_surface_diffusion(
@@ -328,7 +353,9 @@ def _evolve_surface_diffusion(
     weights = redistribution.weights if redistribution is not None else (0.0, 0.0, 0.0, 0.0)
     dt, t_end, save_every = _run_options(dt, t_end, save_every)
 
-    def run(saved: Callable[..., None] | None) -> dict[str, object]:
+    def run(
+        saved: Callable[..., None] | None, resume: tuple[int, dict[str, Any]] | None
+    ) -> dict[str, object]:
         return _core.evolve_surface_diffusion(
             curve.x,
             curve.y,
@@ -339,6 +366,7 @@ def _evolve_surface_diffusion(
             save_every=save_every,
             callback=_step_callback(callback),
             saved=saved,
+            resume=resume,
         )
 
     meta = {"flow": str(flow), "scheme": "semi-implicit", "dt": dt, "t_end": t_end, "save_every": save_every}

@@ -176,6 +176,12 @@ class Solution:
         """Why the run ended; ``None`` for the partial solution of a breakdown."""
         self.flow = flow
         self.scheme = scheme
+        self.checkpoint: dict[str, Any] | None = raw.get("checkpoint")
+        """The scheme's state after the last step (the last good one of a breakdown), which
+        ``evolve(..., resume=this)`` continues from; ``None`` for a solution read from a file."""
+        self.settings: dict[str, Any] = dict(raw.get("settings", {}))
+        """What the run was asked for that a continuation must ask for too (the flow's text,
+        scheme, dt, save_every)."""
 
     @property
     def isoperimetric_ratio(self) -> FloatArray:

@@ -22,14 +22,13 @@ from pathlib import Path
 from typing import Any, overload
 
 import numpy as np
-import numpy.typing as npt
 
 from curveflow._optional import require
 from curveflow.curve import Curve
 from curveflow.errors import InvalidParameterError, OutputError
 from curveflow.solution import Solution
 
-__all__ = ["StoreError", "open_store"]
+__all__ = ["StoreError", "open_store", "saved_checkpoint"]
 
 FORMAT = 1
 """The layout of the file; a reader refuses another."""
@@ -49,10 +48,35 @@ class StoreWriter:
     """Appends saved states to a new store; the core calls :meth:`append` with each one."""
 
     def __init__(
-        self, path: str | os.PathLike[str], n: int, meta: dict[str, Any], *, overwrite: bool
+        self,
+        path: str | os.PathLike[str],
+        n: int,
+        meta: dict[str, Any],
+        *,
+        overwrite: bool,
+        continued: tuple[int, int, tuple[int, ...]] | None = None,
     ) -> None:
+        """A new store, or with ``continued = (first_step, save_every, counters)`` the store
+        of the run that a continuation goes on with: its states after the checkpoint it
+        continues from are written again (a kill may have left one more than the checkpoint
+        has), and its counters go on from the checkpoint's."""
         netcdf = require("netCDF4", extra="io", purpose="streaming a run to a store")
         self.path = Path(os.path.expanduser(os.fspath(path)))
+        self.broken = False
+        self.skip_first = continued is not None
+        self.counter_offset: tuple[int, ...] = (0,) * len(_COUNTERS)
+        if continued is not None:
+            first_step, save_every, self.counter_offset = continued
+            self.file = netcdf.Dataset(self.path, "a")
+            self.file.set_auto_mask(False)
+            steps = np.asarray(self.file["step"][: len(self.file.dimensions["state"])])
+            # The state continued from stays where it is on the save grid (the continuation
+            # does not save it again), and goes where it is not (one run would not have it).
+            at = int(np.searchsorted(steps, first_step))
+            self.count = at + 1 if first_step % save_every == 0 else at
+            self.file.setncatts({"complete": 0, "meta": json.dumps(meta)})
+            self.slots_made = True
+            return
         if self.path.exists() and not overwrite:
             raise StoreError(
                 f"the store {self.path} exists: pass overwrite=True to replace it, or another path"
@@ -63,30 +87,29 @@ class StoreWriter:
         self.file = netcdf.Dataset(self.path, "w", format="NETCDF3_64BIT_OFFSET")
         self.file.createDimension("state", None)
         self.file.createDimension("node", n)
-        self.file.setncatts({"curveflow_store": FORMAT, "complete": 0, "meta": json.dumps(meta)})
+        self.file.setncatts({"curveflow_store": FORMAT, "complete": 0, "states": 0, "meta": json.dumps(meta)})
         for name in ("time", *_DIAGNOSTICS):
             self.file.createVariable(name, "f8", ("state",))
         self.file.createVariable("solves", "i4", ("state",))
+        self.file.createVariable("step", "i4", ("state",))
         self.file.createVariable("x", "f8", ("state", "node"))
         self.file.createVariable("y", "f8", ("state", "node"))
         self.count = 0
-        self.broken = False
+        self.slots_made = False
 
-    def append(
-        self,
-        time: float,
-        x: npt.NDArray[np.float64],
-        y: npt.NDArray[np.float64],
-        area: float,
-        polygon_area: float,
-        length: float,
-        spacing_ratio: float,
-        solves: int,
-    ) -> None:
-        """Writes one state and flushes it, so that a process killed after it keeps it."""
+    def append(self, state: tuple[Any, ...], counters: tuple[int, ...], checkpoint: dict[str, Any]) -> None:
+        """Writes one state (``(step, time, x, y, area, polygon_area, length, spacing_ratio,
+        solves)``), the run's counters to it and the scheme's checkpoint there, and flushes
+        them, so that a process killed after it keeps all three."""
+        if self.skip_first:  # a continuation's first state is the one it continues from
+            self.skip_first = False
+            return
+        step, time, x, y, area, polygon_area, length, spacing_ratio, solves = state
         k = self.count
         v = self.file.variables
         try:
+            if not self.slots_made:
+                self._make_slots(checkpoint)
             # The nodes first and the time last: a record cut off by a kill has no time.
             v["x"][k, :], v["y"][k, :] = x, y
             v["area"][k], v["polygon_area"][k], v["length"][k], v["spacing_ratio"][k] = (
@@ -95,12 +118,44 @@ class StoreWriter:
                 length,
                 spacing_ratio,
             )
-            v["solves"][k], v["time"][k] = solves, time
+            v["solves"][k], v["step"][k], v["time"][k] = solves, step, time
+            # Two slots taken in turn: a kill while one is written leaves the other whole,
+            # and the slot's state number, written last, says which state it belongs to.
+            slot = k % 2
+            for name, values in checkpoint["arrays"].items():
+                v[f"checkpoint_{name}"][slot, :] = values
+            names = json.loads(self.file.getncattr("checkpoint_numbers"))
+            v["checkpoint_number"][slot, :] = [checkpoint["numbers"][name] for name in names]
+            v["checkpoint_counters"][slot, :] = np.add(counters, self.counter_offset)
+            v["checkpoint_step"][slot], v["checkpoint_state"][slot] = step, k
             self.file.sync()
         except RuntimeError as err:  # netCDF's own failures (a full disk) are failures of the file
             self.broken = True
             raise OSError(f"cannot write to the store {self.path}: {err}") from err
         self.count += 1
+
+    def _make_slots(self, checkpoint: dict[str, Any]) -> None:
+        """The checkpoint's variables, made before the first record (a classic netCDF file
+        takes new variables cheaply only while it holds no data)."""
+        names = list(checkpoint["numbers"])
+        self.file.createDimension("slot", 2)
+        self.file.createDimension("checkpoint_numbers", max(1, len(names)))
+        for name in checkpoint["arrays"]:
+            self.file.createVariable(f"checkpoint_{name}", "f8", ("slot", "node"))
+        self.file.createVariable("checkpoint_number", "f8", ("slot", "checkpoint_numbers"))
+        self.file.createVariable("checkpoint_step", "i4", ("slot",))
+        self.file.createDimension("counter", len(_COUNTERS))
+        self.file.createVariable("checkpoint_counters", "f8", ("slot", "counter"))
+        state = self.file.createVariable("checkpoint_state", "i4", ("slot",), fill_value=-1)
+        state[:] = [-1, -1]
+        self.file.setncatts(
+            {
+                "checkpoint_kind": checkpoint["kind"],
+                "checkpoint_arrays": json.dumps(list(checkpoint["arrays"])),
+                "checkpoint_numbers": json.dumps(names),
+            }
+        )
+        self.slots_made = True
 
     def close(self, raw: dict[str, Any] | None, *, failed: str = "") -> None:
         """Records how the run ended (``raw``: the core's counters and stop reason; ``None``
@@ -112,7 +167,9 @@ class StoreWriter:
             del self.file
             return
         if raw is not None:
-            counters = {name: int(raw[name]) for name in _COUNTERS}
+            counters = {
+                name: int(raw[name]) + add for name, add in zip(_COUNTERS, self.counter_offset, strict=True)
+            }
             self.file.setncatts(
                 {
                     "counters": json.dumps(counters),
@@ -120,6 +177,7 @@ class StoreWriter:
                     "reoriented": int(bool(raw["reoriented"])),
                     "rotation_index": json.dumps(raw.get("rotation_index")),
                     "complete": int(raw["stop"] is not None),
+                    "states": self.count,
                 }
             )
         if failed:
@@ -201,6 +259,8 @@ def open_store(path: str | os.PathLike[str]) -> Solution:
         times = np.asarray(file["time"][:count])
         unwritten = np.flatnonzero(times == _FILL)
         count = int(unwritten[0]) if unwritten.size else count
+        if attrs.get("complete") == 1:  # a continuation that ended early leaves records past its end
+            count = min(count, int(attrs.get("states", count)))
         meta = json.loads(attrs["meta"])
         raw: dict[str, Any] = {
             "times": times[:count],
@@ -213,11 +273,48 @@ def open_store(path: str | os.PathLike[str]) -> Solution:
             "rotation_index": json.loads(attrs.get("rotation_index", "null")),
         }
         raw |= {name: np.asarray(file[name][:count]) for name in _DIAGNOSTICS}
-        counters = json.loads(attrs.get("counters", "null")) or dict.fromkeys(_COUNTERS, 0)
+        counters = json.loads(attrs.get("counters", "null"))
+        if counters is None:  # a run that did not close its store: the counters of its checkpoint
+            found = _slot(file, count)
+            kept = (
+                np.asarray(file["checkpoint_counters"][found, :])
+                if found is not None
+                else np.zeros(len(_COUNTERS))
+            )
+            counters = {name: int(value) for name, value in zip(_COUNTERS, kept, strict=True)}
         raw |= counters
+    raw["settings"] = meta
     solution = Solution(raw, flow=meta.get("flow"), scheme=meta.get("scheme", ""))
     solution.curves = StoredCurves(file_path, count)
     return solution
+
+
+def saved_checkpoint(path: str | os.PathLike[str]) -> tuple[int, dict[str, Any], tuple[int, ...]] | None:
+    """The steps taken, the scheme's checkpoint and the run's counters at the newest state a
+    store kept a checkpoint of (``None`` before the first), for ``evolve(..., resume=path)``."""
+    file_path = Path(os.path.expanduser(os.fspath(path)))
+    with _open(file_path) as file:
+        slot = _slot(file, len(open_store(file_path)))
+        if slot is None:
+            return None
+        arrays = {
+            name: np.asarray(file[f"checkpoint_{name}"][slot, :])
+            for name in json.loads(file.checkpoint_arrays)
+        }
+        values = np.asarray(file["checkpoint_number"][slot, :])
+        numbers = {name: float(values[i]) for i, name in enumerate(json.loads(file.checkpoint_numbers))}
+        counters = tuple(int(c) for c in np.asarray(file["checkpoint_counters"][slot, :]))
+        checkpoint = {"kind": file.checkpoint_kind, "arrays": arrays, "numbers": numbers}
+        return int(file["checkpoint_step"][slot]), checkpoint, counters
+
+
+def _slot(file: Any, count: int) -> int | None:
+    """The checkpoint slot of the newest of the first ``count`` states that has one."""
+    if "checkpoint_state" not in file.variables:
+        return None
+    states = np.asarray(file["checkpoint_state"][:])
+    usable = [slot for slot in (0, 1) if 0 <= states[slot] < count]
+    return max(usable, key=lambda s: states[s]) if usable else None
 
 
 def streamed(writer: StoreWriter, error: BaseException | None = None) -> Solution:

@@ -20,7 +20,7 @@ use pyo3::prelude::*;
 use curveflow::{Cause, Control, DrivingForce, Error, Observer, SavedState, Solution, StepView};
 use pyo3::exceptions::{PyException, PyKeyboardInterrupt};
 
-use crate::convert::solution_dict;
+use crate::convert::{checkpoint_dict, solution_dict};
 use crate::errors::to_py;
 
 /// Where a failing force callable leaves its Python exception.
@@ -150,9 +150,11 @@ impl DrivingForce for PyForce {
 }
 
 /// The per-step Python callback `callback(step, time, x, y, system_lengths, solves)`; a
-/// truthy return value stops the run. And the optional `saved(time, x, y, area,
-/// polygon_area, length, spacing_ratio, solves)` that gets every saved state (a store
-/// streaming them); an exception it raises stops the run and is re-raised.
+/// truthy return value stops the run. And the optional `saved((step, time, x, y, area,
+/// polygon_area, length, spacing_ratio, solves), (steps, solves, condition_violations,
+/// halvings, sweeps), checkpoint)` that gets every saved state, the counters so far
+/// with the stepper's checkpoint there (a store streaming them); an exception it raises
+/// stops the run and is re-raised.
 pub struct PyObserver {
     callback: Option<Py<PyAny>>,
     saved: Option<Py<PyAny>>,
@@ -232,6 +234,7 @@ impl Observer for PyObserver {
         }
         Python::attach(|py| {
             let args = (
+                state.step,
                 state.time,
                 PyArray1::from_slice(py, state.x),
                 PyArray1::from_slice(py, state.y),
@@ -241,7 +244,17 @@ impl Observer for PyObserver {
                 state.spacing_ratio,
                 state.solves,
             );
-            match saved.call1(py, args) {
+            let stats = state.stats;
+            let counters = (
+                stats.steps,
+                stats.solves,
+                stats.condition_violations,
+                stats.halvings,
+                stats.sweeps,
+            );
+            let call = checkpoint_dict(py, &state.stepper.checkpoint())
+                .and_then(|checkpoint| saved.call1(py, (args, counters, checkpoint)));
+            match call {
                 Ok(_) => Control::Continue,
                 Err(err) => {
                     self.failure = Some(err);

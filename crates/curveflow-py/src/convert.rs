@@ -5,7 +5,8 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 use curveflow::{
-    ConstantForce, Curve, DrivingForce, GridField, ScalarFieldForce, Solution, VectorFieldForce,
+    Checkpoint, ConstantForce, Curve, DrivingForce, GridField, ScalarFieldForce, Solution,
+    VectorFieldForce,
 };
 
 use crate::callbacks::{PyForce, PyForceSlot};
@@ -102,5 +103,43 @@ pub fn solution_dict<'py>(py: Python<'py>, sol: &Solution) -> PyResult<Bound<'py
     d.set_item("sweeps", sol.stats.sweeps)?;
     d.set_item("reoriented", sol.reoriented)?;
     d.set_item("stop", sol.stop.map(|s| s.name()))?;
+    d.set_item("checkpoint", checkpoint_dict(py, &sol.checkpoint)?)?;
     Ok(d)
+}
+
+/// `{"kind": str, "arrays": {name: array}, "numbers": {name: float}}`.
+pub fn checkpoint_dict<'py>(
+    py: Python<'py>,
+    checkpoint: &Checkpoint,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (arrays, numbers) = (PyDict::new(py), PyDict::new(py));
+    for (name, values) in &checkpoint.arrays {
+        arrays.set_item(name, PyArray1::from_slice(py, values))?;
+    }
+    for (name, value) in &checkpoint.numbers {
+        numbers.set_item(name, value)?;
+    }
+    let d = PyDict::new(py);
+    d.set_item("kind", &checkpoint.kind)?;
+    d.set_item("arrays", arrays)?;
+    d.set_item("numbers", numbers)?;
+    Ok(d)
+}
+
+/// The checkpoint of a dict [`checkpoint_dict`] made (or one read back from a store).
+pub fn checkpoint_from(dict: &Bound<'_, PyDict>) -> PyResult<Checkpoint> {
+    let item = |key: &str| -> PyResult<Bound<'_, PyAny>> {
+        dict.get_item(key)?.ok_or_else(|| {
+            pyo3::exceptions::PyValueError::new_err(format!("a checkpoint needs {key:?}"))
+        })
+    };
+    let mut checkpoint = Checkpoint::new(&item("kind")?.extract::<String>()?);
+    for (name, values) in item("arrays")?.cast::<PyDict>()?.iter() {
+        let values: PyReadonlyArray1<'_, f64> = values.extract()?;
+        checkpoint = checkpoint.array(&name.extract::<String>()?, values.as_slice()?);
+    }
+    for (name, value) in item("numbers")?.cast::<PyDict>()?.iter() {
+        checkpoint = checkpoint.number(&name.extract::<String>()?, value.extract()?);
+    }
+    Ok(checkpoint)
 }

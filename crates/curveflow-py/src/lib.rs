@@ -7,6 +7,7 @@ mod errors;
 
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use curveflow::diagnostics::{self, NodalErrorNorm, ScalarErrorNorm};
 use curveflow::flow::surface_diffusion::{
@@ -14,7 +15,7 @@ use curveflow::flow::surface_diffusion::{
 };
 use curveflow::{
     evolve, geometry, shapes, ConditionPolicy, CurvatureFlow, CurvatureStepper, Error,
-    InitialGuess, Iteration, Redistribution, RunOptions, Scheme, TangentialVelocity,
+    InitialGuess, Iteration, Redistribution, RunOptions, Scheme, Stepper, TangentialVelocity,
 };
 
 use callbacks::{PyForceSlot, PyObserver};
@@ -156,7 +157,7 @@ fn segment_curvatures<'py>(
 /// Runs the curvature–force flow; returns the solution as a dict of arrays.
 #[pyfunction]
 #[pyo3(signature = (x, y, *, eps, force, alpha, weights, scheme, dt, t_end, save_every, tol,
-                    max_iter, initial_guess, condition, callback, saved))]
+                    max_iter, initial_guess, condition, callback, saved, resume))]
 #[allow(clippy::too_many_arguments)]
 fn evolve_curvature<'py>(
     py: Python<'py>,
@@ -176,6 +177,7 @@ fn evolve_curvature<'py>(
     condition: &str,
     callback: Option<Bound<'py, PyAny>>,
     saved: Option<Bound<'py, PyAny>>,
+    resume: Option<(usize, Bound<'py, PyDict>)>,
 ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
     let scheme = Scheme::from_name(scheme).map_err(|e| to_py(py, e))?;
     let initial_guess = InitialGuess::from_name(initial_guess).map_err(|e| to_py(py, e))?;
@@ -210,9 +212,11 @@ fn evolve_curvature<'py>(
     };
     let mut stepper = CurvatureStepper::new(&curve, flow, tangential, scheme, iteration)
         .map_err(|e| slot.take_or(py, e))?;
+    let first_step = restore(py, &mut stepper, resume)?;
     let options = RunOptions {
         save_every,
         condition,
+        first_step,
         keep_states: saved.is_none(),
         ..RunOptions::new(dt, t_end)
     };
@@ -225,7 +229,7 @@ fn evolve_curvature<'py>(
 /// Runs the surface-diffusion flow; `gauss_seidel = (tol, max_sweeps)` selects the paper's
 /// iterative solver instead of the direct one.
 #[pyfunction]
-#[pyo3(signature = (x, y, *, weights, gauss_seidel, dt, t_end, save_every, callback, saved))]
+#[pyo3(signature = (x, y, *, weights, gauss_seidel, dt, t_end, save_every, callback, saved, resume))]
 #[allow(clippy::too_many_arguments)]
 fn evolve_surface_diffusion<'py>(
     py: Python<'py>,
@@ -238,6 +242,7 @@ fn evolve_surface_diffusion<'py>(
     save_every: usize,
     callback: Option<Bound<'py, PyAny>>,
     saved: Option<Bound<'py, PyAny>>,
+    resume: Option<(usize, Bound<'py, PyDict>)>,
 ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
     let (curve, reoriented) = curve_from(py, &x, &y)?.into_counter_clockwise();
     let (eps1, kappa1, kappa2, eps2) = weights;
@@ -254,8 +259,10 @@ fn evolve_surface_diffusion<'py>(
         },
     };
     let mut stepper = SurfaceDiffusionStepper::new(&curve, options).map_err(|e| to_py(py, e))?;
+    let first_step = restore(py, &mut stepper, resume)?;
     let run = RunOptions {
         save_every,
+        first_step,
         keep_states: saved.is_none(),
         ..RunOptions::new(dt, t_end)
     };
@@ -265,6 +272,22 @@ fn evolve_surface_diffusion<'py>(
     let dict = finish(py, result, reoriented, &PyForceSlot::default())?;
     dict.set_item("rotation_index", stepper.rotation_index())?;
     Ok(dict)
+}
+
+/// Puts a continued run's state back (`resume = (steps taken, checkpoint dict)`); returns
+/// the steps already taken (0 for a new run).
+fn restore(
+    py: Python<'_>,
+    stepper: &mut dyn Stepper,
+    resume: Option<(usize, Bound<'_, PyDict>)>,
+) -> PyResult<usize> {
+    let Some((first_step, checkpoint)) = resume else {
+        return Ok(0);
+    };
+    stepper
+        .restore(&convert::checkpoint_from(&checkpoint)?)
+        .map_err(|e| to_py(py, e))?;
+    Ok(first_step)
 }
 
 /// The solution dict of a finished run, or its error with the orientation recorded.

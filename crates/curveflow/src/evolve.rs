@@ -1,5 +1,6 @@
 //! The one time loop: stepping, saving, observing and stopping, for every flow.
 
+use crate::checkpoint::Checkpoint;
 use crate::error::{Breakdown, Cause, Error, Result};
 use crate::geometry;
 use crate::solution::{Solution, StopReason};
@@ -114,6 +115,11 @@ pub trait Stepper {
     fn is_collapsing(&self, dt: f64) -> bool;
     /// Segment lengths of the last linear system (the weights of the papers' norms).
     fn system_lengths(&self) -> &[f64];
+    /// Everything the next step needs of the current state.
+    fn checkpoint(&self) -> Checkpoint;
+    /// Puts back a state [`Stepper::checkpoint`] took (of a stepper made the same way,
+    /// from the same initial curve); the next step is then the one the run would have taken.
+    fn restore(&mut self, checkpoint: &Checkpoint) -> Result<()>;
 }
 
 /// What an observer sees after each step.
@@ -142,9 +148,15 @@ pub enum Control {
     Stop,
 }
 
-/// A state the run saves, with the diagnostics the [`Solution`] keeps of it.
-#[derive(Debug)]
+/// A state the run saves, with the diagnostics the [`Solution`] keeps of it, and the
+/// stepper it is the state of, whose [`Stepper::checkpoint`] a store keeps to continue from.
 pub struct SavedState<'a> {
+    /// The stepper, as it is after the saved step.
+    pub stepper: &'a dyn Stepper,
+    /// Steps taken to the state (of the whole run, a continued one's included).
+    pub step: usize,
+    /// The run's counters up to the state (of this call: a continuation counts from 0).
+    pub stats: &'a crate::Stats,
     /// Time of the state.
     pub time: f64,
     /// Nodes.
@@ -199,6 +211,10 @@ pub struct RunOptions {
     pub condition: ConditionPolicy,
     /// Deepest recursion of [`ConditionPolicy::Halve`] (Δt / 2^depth).
     pub max_halvings: u32,
+    /// Steps already taken when the stepper's state was restored from a [`Checkpoint`]: the
+    /// run goes on from step `first_step + 1` at time `first_step · dt`, on the time grid
+    /// of the run it continues (step k ends at `k · dt`), and saves where that run would.
+    pub first_step: usize,
     /// Whether the [`Solution`] keeps the saved states, their diagnostics and the solves of
     /// every step. Off, it keeps only the counters, and the states reach the observer's
     /// [`Observer::saved`] alone: a run of any length then holds one state in memory.
@@ -219,6 +235,7 @@ impl RunOptions {
             save_every: 1,
             condition: ConditionPolicy::Count,
             max_halvings: 20,
+            first_step: 0,
             keep_states: true,
         }
     }
@@ -250,6 +267,13 @@ impl RunOptions {
                 name: "t_end / dt",
                 value: self.t_end / self.dt,
                 allowed: "a run takes at most 1e9 steps: raise dt or lower t_end",
+            });
+        }
+        if self.first_step > 0 && self.first_step >= self.steps() {
+            return Err(Error::InvalidParameter {
+                name: "t_end",
+                value: self.t_end,
+                allowed: "a continued run must end after the state it continues from: raise t_end",
             });
         }
         Ok(())
@@ -289,14 +313,15 @@ pub fn evolve(
         observer,
         keep: options.keep_states,
         last_solves: 0,
-        saved_step: 0,
+        saved_step: options.first_step,
     };
-    if saver.record(&mut sol, stepper, 0.0, 0) == Control::Stop {
+    let mut time = options.first_step as f64 * options.dt;
+    if saver.record(&mut sol, stepper, options.first_step, time, 0) == Control::Stop {
         sol.stop = Some(StopReason::Callback);
+        sol.checkpoint = stepper.checkpoint();
         return Ok(sol);
     }
-    let mut time = 0.0;
-    for step in 1..=steps {
+    for step in options.first_step + 1..=steps {
         let next_time = if step == steps {
             options.t_end
         } else {
@@ -338,7 +363,7 @@ pub fn evolve(
         saver.last_solves = report.solves;
         let mut stop = false;
         if step % options.save_every == 0 || step == steps {
-            stop = saver.record(&mut sol, stepper, time, report.solves) == Control::Stop;
+            stop = saver.record(&mut sol, stepper, step, time, report.solves) == Control::Stop;
             saver.saved_step = step;
         }
         let view = StepView {
@@ -355,6 +380,7 @@ pub fn evolve(
         }
     }
     sol.stop = Some(StopReason::TEnd);
+    sol.checkpoint = stepper.checkpoint();
     Ok(sol)
 }
 
@@ -410,9 +436,10 @@ impl Saver<'_> {
     ) -> Solution {
         if step != self.saved_step {
             // The run ends here whatever the observer answers.
-            let _ = self.record(&mut sol, stepper, time, self.last_solves);
+            let _ = self.record(&mut sol, stepper, step, time, self.last_solves);
         }
         sol.stop = reason;
+        sol.checkpoint = stepper.checkpoint();
         sol
     }
 
@@ -420,30 +447,37 @@ impl Saver<'_> {
         &mut self,
         sol: &mut Solution,
         stepper: &dyn Stepper,
+        step: usize,
         time: f64,
         solves: u32,
     ) -> Control {
         let (x, y) = (stepper.x(), stepper.y());
-        let state = SavedState {
-            time,
-            x,
-            y,
-            area: geometry::fourth_order_area(x, y),
-            polygon_area: geometry::polygon_area(x, y),
-            length: geometry::length(x, y),
-            spacing_ratio: stepper.spacing_ratio(),
-            solves,
-        };
+        let area = geometry::fourth_order_area(x, y);
+        let polygon_area = geometry::polygon_area(x, y);
+        let length = geometry::length(x, y);
+        let spacing_ratio = stepper.spacing_ratio();
         if self.keep {
             sol.times.push(time);
-            sol.area.push(state.area);
-            sol.polygon_area.push(state.polygon_area);
-            sol.length.push(state.length);
-            sol.spacing_ratio.push(state.spacing_ratio);
+            sol.area.push(area);
+            sol.polygon_area.push(polygon_area);
+            sol.length.push(length);
+            sol.spacing_ratio.push(spacing_ratio);
             sol.solves.push(solves);
             sol.x.push(x.to_vec());
             sol.y.push(y.to_vec());
         }
-        self.observer.saved(&state)
+        self.observer.saved(&SavedState {
+            stepper,
+            step,
+            stats: &sol.stats,
+            time,
+            x,
+            y,
+            area,
+            polygon_area,
+            length,
+            spacing_ratio,
+            solves,
+        })
     }
 }

@@ -27,6 +27,7 @@
 //! ```
 
 pub mod banded;
+mod checkpoint;
 mod curve;
 pub mod diagnostics;
 mod error;
@@ -40,6 +41,7 @@ mod scheme;
 pub mod shapes;
 mod solution;
 
+pub use checkpoint::Checkpoint;
 pub use curve::Curve;
 pub use error::{Breakdown, Cause, Error, Result};
 pub use evolve::{

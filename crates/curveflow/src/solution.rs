@@ -70,6 +70,9 @@ pub struct Solution {
     pub reoriented: bool,
     /// Why the run ended; `None` only inside a breakdown.
     pub stop: Option<StopReason>,
+    /// The stepper's state at the end (the last good state of a breakdown): what a
+    /// continuation of the run starts from.
+    pub checkpoint: crate::Checkpoint,
 }
 
 /// A summary: a solution holds every saved state, far too much to print.

@@ -26,6 +26,7 @@ use crate::banded::{
     Bands, CyclicPentadiagonal, CyclicTridiagonal, GaussSeidel, GaussSeidelFailure,
     PentadiagonalMatrix, Rows, SingularPivot, SolveFailure, Tridiagonal, BLOCK_ROWS,
 };
+use crate::checkpoint::Checkpoint;
 use crate::curve::Curve;
 use crate::error::{Cause, Error, Result};
 use crate::evolve::{StepControl, StepReport, Stepper};
@@ -762,4 +763,49 @@ impl Stepper for SurfaceDiffusionStepper {
     fn system_lengths(&self) -> &[f64] {
         &self.now.r
     }
+
+    /// The nodes, η, k and ν of the current level, and the numbers the breakdown and
+    /// collapse tests keep from the initial curve and the last step.
+    fn checkpoint(&self) -> Checkpoint {
+        let now = &self.now;
+        Checkpoint::new(CHECKPOINT_KIND)
+            .array("x", &now.x)
+            .array("y", &now.y)
+            .array("eta", &now.eta)
+            .array("k", &now.k)
+            .array("nu", &now.nu)
+            .number("rotation_index", self.rotation_index as f64)
+            .number("isoperimetric_floor", self.isoperimetric_floor)
+            .number("length_ceiling", self.length_ceiling)
+            .number("length", self.length)
+            .number("length4_rate", self.length4_rate.unwrap_or(f64::NAN))
+    }
+
+    /// Makes the level's lengths and `r k β` again from η and k, by the code a step makes
+    /// them with, so that they are the run's to the last bit.
+    fn restore(&mut self, checkpoint: &Checkpoint) -> Result<()> {
+        checkpoint.expect_kind(CHECKPOINT_KIND)?;
+        let now = &mut self.now;
+        for (name, into) in [
+            ("x", &mut now.x),
+            ("y", &mut now.y),
+            ("eta", &mut now.eta),
+            ("k", &mut now.k),
+            ("nu", &mut now.nu),
+        ] {
+            checkpoint.read_array(name, into)?;
+        }
+        now.set_lengths(|_, _| {});
+        now.finish();
+        self.rotation_index = checkpoint.read_number("rotation_index")? as i64;
+        self.isoperimetric_floor = checkpoint.read_number("isoperimetric_floor")?;
+        self.length_ceiling = checkpoint.read_number("length_ceiling")?;
+        self.length = checkpoint.read_number("length")?;
+        let rate = checkpoint.read_number("length4_rate")?;
+        self.length4_rate = (!rate.is_nan()).then_some(rate);
+        Ok(())
+    }
 }
+
+/// The [`Checkpoint::kind`] of this scheme's state.
+const CHECKPOINT_KIND: &str = "surface-diffusion";

@@ -22,6 +22,7 @@ mod semi_implicit;
 use std::ops::Range;
 
 use crate::banded::{CyclicTridiagonal, RowBlocks, Tridiagonal, TridiagonalRows, BLOCK_ROWS};
+use crate::checkpoint::Checkpoint;
 use crate::error::{Cause, Error, Result};
 use crate::evolve::{StepControl, StepReport, Stepper};
 use crate::flow::curvature_force::{
@@ -908,5 +909,49 @@ impl Stepper for CurvatureStepper {
 
     fn system_lengths(&self) -> &[f64] {
         &self.system_h
+    }
+
+    /// The nodes and the two states before them (the extrapolated first iterate's), how
+    /// many equal steps led here, and what the collapse and area-law tests keep. The frame
+    /// of r^m is not kept: every step makes it again from the nodes.
+    fn checkpoint(&self) -> Checkpoint {
+        Checkpoint::new(self.scheme.name())
+            .array("x", &self.x)
+            .array("y", &self.y)
+            .array("px", &self.px)
+            .array("py", &self.py)
+            .array("ppx", &self.ppx)
+            .array("ppy", &self.ppy)
+            .array("system_h", &self.system_h)
+            .number("last_dt", self.last_dt.unwrap_or(f64::NAN))
+            .number("same_dt_steps", self.same_dt_steps as f64)
+            .number("initial_length", self.initial_length)
+            .number("rotation_index", self.rotation_index as f64)
+            .number("length", self.length)
+            .number("area", self.area)
+    }
+
+    fn restore(&mut self, checkpoint: &Checkpoint) -> Result<()> {
+        checkpoint.expect_kind(self.scheme.name())?;
+        for (name, into) in [
+            ("x", &mut self.x),
+            ("y", &mut self.y),
+            ("px", &mut self.px),
+            ("py", &mut self.py),
+            ("ppx", &mut self.ppx),
+            ("ppy", &mut self.ppy),
+            ("system_h", &mut self.system_h),
+        ] {
+            checkpoint.read_array(name, into)?;
+        }
+        let last_dt = checkpoint.read_number("last_dt")?;
+        self.last_dt = (!last_dt.is_nan()).then_some(last_dt);
+        self.same_dt_steps = checkpoint.read_number("same_dt_steps")? as usize;
+        self.initial_length = checkpoint.read_number("initial_length")?;
+        self.rotation_index = checkpoint.read_number("rotation_index")? as i64;
+        self.length = checkpoint.read_number("length")?;
+        self.area = checkpoint.read_number("area")?;
+        self.old_valid = false;
+        Ok(())
     }
 }

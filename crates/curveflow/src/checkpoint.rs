@@ -1,0 +1,84 @@
+//! What a stepper carries from one step to the next, taken out and put back, so that a run
+//! stopped at T/2 continues to T with the numbers of one run to T, bit for bit.
+//!
+//! Only the state is kept, never what a step derives from it again: the curvature schemes'
+//! nodes with the two earlier states the extrapolated first iterate needs; surface
+//! diffusion's nodes with η, k and ν, whose local lengths `r = exp η` are never reset from
+//! the polygon (NOTES item 2). The derived quantities are recomputed by the same code from
+//! the same numbers, so they come out the same.
+
+use crate::error::{Error, Result};
+
+/// Named arrays and numbers; a stepper writes its own names and reads them back.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Checkpoint {
+    /// The scheme that wrote it (`"higher-order"`, `"surface-diffusion"` …): a state is
+    /// continued only by its own scheme.
+    pub kind: String,
+    /// Per-node or per-volume arrays.
+    pub arrays: Vec<(String, Vec<f64>)>,
+    /// Scalars (an absent optional value is NaN).
+    pub numbers: Vec<(String, f64)>,
+}
+
+impl Checkpoint {
+    /// An empty checkpoint of `kind`, to be filled with [`Self::array`] and [`Self::number`].
+    pub fn new(kind: &str) -> Self {
+        Self {
+            kind: kind.to_owned(),
+            ..Self::default()
+        }
+    }
+
+    /// Adds an array.
+    pub fn array(mut self, name: &str, values: &[f64]) -> Self {
+        self.arrays.push((name.to_owned(), values.to_vec()));
+        self
+    }
+
+    /// Adds a number.
+    pub fn number(mut self, name: &str, value: f64) -> Self {
+        self.numbers.push((name.to_owned(), value));
+        self
+    }
+
+    /// Refuses a checkpoint another kind of stepper wrote.
+    pub fn expect_kind(&self, kind: &str) -> Result<()> {
+        if self.kind == kind {
+            Ok(())
+        } else {
+            Err(Error::Unsupported(format!(
+                "a checkpoint of a {} run cannot continue a {kind} run",
+                self.kind
+            )))
+        }
+    }
+
+    /// Copies the array `name` into `into`, which has its length.
+    pub fn read_array(&self, name: &str, into: &mut [f64]) -> Result<()> {
+        let values = self
+            .arrays
+            .iter()
+            .find(|(key, _)| *key == name)
+            .map(|(_, values)| values)
+            .ok_or_else(|| Error::Unsupported(format!("the checkpoint has no array {name}")))?;
+        if values.len() != into.len() {
+            return Err(Error::Unsupported(format!(
+                "the checkpoint's {name} has {} values where this run has {}",
+                values.len(),
+                into.len()
+            )));
+        }
+        into.copy_from_slice(values);
+        Ok(())
+    }
+
+    /// The number `name`.
+    pub fn read_number(&self, name: &str) -> Result<f64> {
+        self.numbers
+            .iter()
+            .find(|(key, _)| *key == name)
+            .map(|(_, value)| *value)
+            .ok_or_else(|| Error::Unsupported(format!("the checkpoint has no number {name}")))
+    }
+}
