@@ -24,7 +24,7 @@ from curveflow.papers.balazovjech_mikula_2011_data import TABLES
 ERROR_RTOL = 5e-6
 """Default relative tolerance of an error cell. The paper prints 7 significant digits (rounding: up to
 5e-7 relative); the remaining difference is how the iterations stop at TOL = 1e-8. Measured: every default
-cell of Tables 4.1-4.13 agrees to 2.5e-6 or better (most to 5e-7)."""
+cell of Tables 4.1-4.13 agrees to 2.8e-6 or better (most to 5e-7)."""
 
 EOC_PRINT_ATOL = 1e-5
 """The paper's EOC is log2 of its unrounded errors cut (not rounded) to five decimals: Table 4.1, n = 80,
@@ -67,7 +67,7 @@ def _tolerance(number: str, column: str, n: int) -> tuple[float, float] | None:
         # by 1e-5..5e-5 (test_table_4_9_marginal_stop shows it for n = 160); measured ≤ 4.7e-5.
         return (6e-5, 0.0)
     if number == "4.12":
-        # NOTES item 14: an independent implementation agrees to 3-4 digits (measured here: ≤ 5.4e-4 for
+        # NOTES item 14: an independent implementation agrees to 3-4 digits (measured here: ≤ 5.41e-4 for
         # n ≥ 100; without redistribution a step needs up to ~320 solves, each stopping at TOL).
         return None if n == 50 else (1e-3, 0.0)  # n = 50: test_table_4_12_n50
     return (ERROR_RTOL, 0.0)

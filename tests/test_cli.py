@@ -774,3 +774,44 @@ def test_any_other_file_system_error_is_one_line(
     monkeypatch.setattr(cli, "_shapes", failing)
     assert cli.main(["shapes"]) == 1
     assert capsys.readouterr().err == "curveflow: error: /mnt/gone/run.toml: Input/output error\n"
+
+
+def test_surface_diffusion_summary_leads_with_the_polygon_area(tmp_path: Path) -> None:
+    """Paper 2's diagnostic is the polygon area (Table 5.2, t = 2: 6.283582 printed, 6.283147 ours);
+    the summary led with the fourth-order area, 6.287283, which paper 2 never reports."""
+    path = EXAMPLES / "paper2" / "table-5.2-ellipse-asymptotically-uniform.toml"
+    result = curveflow("run", path, "--set", "output.formats=['csv']", "--out", tmp_path, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "  area   = 6.283147 (polygon; fourth-order (4.7) 6.287283)\n" in result.stdout
+    assert "SurfaceDiffusion(solver='direct'), dt = 0.001" in result.stdout  # no tol, max_sweeps
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="needs a POSIX pseudo-terminal")
+@pytest.mark.parametrize(
+    ("args", "shown"),
+    [
+        (
+            ["run", str(EXAMPLES / "paper2" / "figure-5.4-figure-eight.toml"), "--set", "solver.t_end=0.05"],
+            "writing figure-5.4-figure-eight.gif (4 of 4) |",
+        ),
+        (
+            ["reproduce", "balazovjech-mikula-2011", "--table", "4.14", "--fast"],
+            "reproducing Table 4.14 (1 of 1) |",
+        ),
+        (["figures", "mikula-sevcovic-2005", "--figure", "5.2"], "drawing Figure 5.2 (1 of 1) |"),
+    ],
+    ids=["writing", "reproduce", "figures"],
+)
+def test_progress_of_the_phases_that_report_nothing_themselves(
+    args: list[str], shown: str, tmp_path: Path
+) -> None:
+    """Writing a GIF (seconds), a table (Table 4.14 --fast: 6 s; in full minutes) and a figure
+    showed nothing; now a bar names the phase and its clock ticks, off with --quiet."""
+    args = [*args, "--out", str(tmp_path)] if args[0] != "reproduce" else args
+    status, stderr = run_in_terminal(args, tmp_path)
+    assert status == 0, stderr
+    assert shown in stderr
+    if args[0] == "run":  # the same switch turns every bar off
+        status, stderr = run_in_terminal([*args, "--quiet"], tmp_path)
+        assert status == 0, stderr
+        assert shown not in stderr

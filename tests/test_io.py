@@ -967,3 +967,30 @@ def test_xarray_and_netcdf_keep_the_rotation_index(tmp_path: Path, figure_eight_
     circle = cf.evolve(cf.shapes.circle(16), cf.CurvatureFlow(), dt=0.01, t_end=0.02)
     assert circle.rotation_index is None and "rotation_index" not in circle.to_xarray().attrs
     assert "rotation_index" not in np.load(circle.write(tmp_path / "circle.npz")).files
+
+
+def test_npy_header_claiming_more_than_the_file_holds(tmp_path: Path) -> None:
+    """A 192-byte .npy whose header claims shape (10¹¹, 2) made NumPy allocate 1.6 TB and raise its
+    _ArrayMemoryError; the header is now checked against the file's size before anything is read."""
+    (tmp_path / "big.npy").write_bytes(_npy_with_shape((100_000_000_000, 2)) + np.zeros(8).tobytes())
+    assert (tmp_path / "big.npy").stat().st_size == 192
+    message = (
+        "big.npy: the array: its header claims shape (100000000000, 2) of float64 (1,600,000,000,000 bytes), "
+        "but only 64 bytes follow it: the file is cut off or damaged; write it again (numpy.save)"
+    )
+    with pytest.raises(CurveFileError, match=re.escape(message)):
+        read_curve(tmp_path / "big.npy")
+    write_zip(tmp_path / "big.npz", {"xy.npy": (tmp_path / "big.npy").read_bytes()})
+    with pytest.raises(
+        CurveFileError, match=r"big\.npz: member 'xy': its header claims shape \(100000000000, 2\)"
+    ):
+        read_curve(tmp_path / "big.npz")
+
+
+def _npy_with_shape(shape: tuple[int, ...]) -> bytes:
+    """A version 1.0 .npy header of float64 and ``shape`` (128 bytes), without the data."""
+    import io as stdio
+
+    buffer = stdio.BytesIO()
+    np.lib.format.write_array_header_1_0(buffer, {"descr": "<f8", "fortran_order": False, "shape": shape})
+    return buffer.getvalue()

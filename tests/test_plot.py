@@ -363,3 +363,35 @@ def test_a_solution_without_states_is_refused(tmp_path: Path, solution: cf.Solut
             draw()
     assert plt.get_fignums() == []
     assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize(
+    ("flow", "shown", "title"),
+    [
+        (cf.SurfaceDiffusion(), "SurfaceDiffusion(solver='direct'), semi-implicit scheme, n = 100", 1),
+        (
+            cf.SurfaceDiffusion(solver="gauss-seidel"),
+            "SurfaceDiffusion(solver='gauss-seidel', tol=1e-10, max_sweeps=100000),\n"
+            "semi-implicit scheme, n = 100",
+            2,
+        ),
+    ],
+    ids=["direct", "gauss-seidel"],
+)
+def test_titles_fit_the_picture_and_name_only_the_settings_that_apply(
+    flow: cf.SurfaceDiffusion, shown: str, title: int
+) -> None:
+    """A surface-diffusion title ran past the left edge of the snapshot picture (about 90 characters
+    on one line) and listed the Gauss–Seidel tol and max_sweeps for the direct solve too."""
+    from matplotlib.figure import Figure
+
+    redistribution = cf.Redistribution(eps1=1.0, kappa1=1.0, kappa2=1.0)
+    sol = cf.evolve(cf.shapes.nonconvex(100), flow, redistribution=redistribution, dt=1e-6, t_end=2e-6)
+    fig = Figure(figsize=plot._snapshot_size(sol), dpi=150, layout="constrained")
+    ax = plot.plot_solution(sol, fig.add_subplot())
+    assert ax.get_title() == f"{shown}\n(every node marked)"
+    assert len(ax.get_title().splitlines()) == title + 1
+    fig.draw_without_rendering()
+    box = ax.title.get_window_extent()
+    assert box.x0 >= 0 and box.x1 <= fig.bbox.width
+    assert sol.plot_diagnostics().get_suptitle() == shown

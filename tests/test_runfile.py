@@ -42,7 +42,8 @@ def resolve(**tables: dict[str, Any]) -> runfile.RunSpec:
         ({"solver": {"max_iter": MAX_COUNT}}, ("solver", "max_iter", MAX_COUNT)),
         ({"flow": {"kind": "surface-diffusion", "max_sweeps": MAX_COUNT}}, ("flow", "max_sweeps", MAX_COUNT)),
         ({"output": {"fps": MAX_COUNT}}, ("output", "fps", MAX_COUNT)),
-        ({"solver": {"dt": 0.5, "t_end": 5e8}}, ("solver", "t_end", 5e8)),  # exactly MAX_STEPS steps
+        # exactly MAX_STEPS steps, saving only the first and the last state
+        ({"solver": {"dt": 0.5, "t_end": 5e8, "save_every": MAX_STEPS}}, ("solver", "t_end", 5e8)),
     ],
     ids=["save_every", "max_iter", "max_sweeps", "fps", "steps"],
 )
@@ -399,3 +400,37 @@ def test_the_resolved_run_of_a_file_whose_name_breaks_a_line_reads_back() -> Non
     printed = spec.to_toml()
     assert printed.splitlines()[0].startswith("# new line.toml, resolved by curveflow")
     assert runfile.loads(printed).to_toml().splitlines()[1:] == printed.splitlines()[1:]
+
+
+def test_a_run_file_may_start_with_a_byte_order_mark(tmp_path: Path) -> None:
+    """Windows editors start UTF-8 files with one; tomllib took it for a bad character."""
+    path = tmp_path / "bom.toml"
+    path.write_text(
+        '\ufeff[curve]\nshape = "circle"\nn = 16\n[solver]\ndt = 1e-3\nt_end = 0.01\n', encoding="utf-8"
+    )
+    spec = runfile.load(path)
+    assert spec.sections["curve"]["n"] == 16
+    assert spec.sections["solver"]["t_end"] == 0.01
+
+
+def test_saved_states_beyond_the_limit_are_refused_with_the_save_every_that_fits() -> None:
+    """Figure 5.2's run saving every step: 170 001 states of 100 nodes, 16 bytes a node, 272 MB."""
+    figure = {"curve": {"shape": "nonconvex", "n": 100}, "solver": {"dt": 1e-6, "t_end": 0.17}}
+    message = (
+        "run: [solver] save_every: the run would save 170_001 states of 100 nodes, 272 MB (16 bytes a "
+        "node a state, kept in memory and written to the .npz), more than [output] max_saved_mb = 256: "
+        "raise save_every to 2 or more, or [output] max_saved_mb above 272"
+    )
+    with pytest.raises(RunFileError, match=f"^{re.escape(message)}$"):
+        runfile.resolve(figure)
+    assert (
+        runfile.resolve(figure | {"output": {"max_saved_mb": 300}}).sections["output"]["max_saved_mb"] == 300
+    )
+    saved = runfile.resolve(figure | {"solver": figure["solver"] | {"save_every": 2}})
+    assert saved.sections["output"]["max_saved_mb"] == runfile.MAX_SAVED_MB == 256
+    one_step = {"curve": {"shape": "circle", "n": 100}, "solver": {"dt": 1.0, "t_end": 1.0}}
+    with pytest.raises(
+        RunFileError,
+        match=r"2 states of 100 nodes, 0\.0032 MB .* raise \[output\] max_saved_mb above 0\.0032$",
+    ):
+        runfile.resolve(one_step | {"output": {"max_saved_mb": 0.002}})

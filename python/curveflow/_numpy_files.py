@@ -7,11 +7,12 @@ Separate because both curve files and saved runs (:func:`curveflow.io.read_solut
 from __future__ import annotations
 
 import contextlib
+import math
 import zipfile
 import zlib
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -68,12 +69,39 @@ def _xy_rows(array: Any, what: str) -> FloatArray:
     return values
 
 
+def _check_header(fh: IO[bytes], size: int, what: str) -> None:
+    """Refuses an ``.npy`` header (read from ``fh``, a file of ``size`` bytes) that claims more data
+    than the file holds: NumPy allocates what the header claims before it reads, so that a damaged
+    or hostile 200-byte file claiming 10¹¹ rows would fail for memory, not as a bad file."""
+    try:
+        version = np.lib.format.read_magic(fh)
+        if version == (1, 0):
+            shape, _, dtype = np.lib.format.read_array_header_1_0(fh)
+        elif version in ((2, 0), (3, 0)):  # 3.0 differs in the text encoding of its names only
+            shape, _, dtype = np.lib.format.read_array_header_2_0(fh)
+        else:
+            return  # NumPy refuses it when read, before it allocates
+    except (ValueError, EOFError):
+        return  # likewise: an unreadable header is NumPy's to name
+    if dtype.hasobject:
+        return  # refused when read (no pickles), before anything is allocated
+    claimed = math.prod(shape) * dtype.itemsize
+    held = size - fh.tell()
+    if claimed > held:
+        raise CurveFileError(
+            f"{what}: its header claims shape {shape} of {dtype} ({claimed:,} bytes), but only {held:,} "
+            "bytes follow it: the file is cut off or damaged; write it again (numpy.save)"
+        )
+
+
 def _read_npy(file: Path) -> FloatArray:
     start = _magic(file)
     if start[:4] in _ZIP_MAGIC:
         raise CurveFileError("this is an .npz archive, not an .npy array: rename it to .npz")
     if start != _NPY_MAGIC:
         raise CurveFileError("not a NumPy .npy file (it does not start with the .npy header)")
+    with file.open("rb") as fh:
+        _check_header(fh, file.stat().st_size, "the array")
     try:
         array = np.load(file, allow_pickle=False)
     except (ValueError, EOFError) as err:
@@ -95,8 +123,24 @@ def _open_npz(file: Path) -> Iterator[np.lib.npyio.NpzFile]:
 
 def _member(archive: np.lib.npyio.NpzFile, name: str) -> npt.NDArray[Any]:
     """One array of the archive; a member that is not a readable ``.npy`` is named in the error."""
+    members = archive.zip
+    assert members is not None  # an open archive has its zip file
+    stored = f"{name}.npy" if f"{name}.npy" in members.namelist() else name
+    info = members.getinfo(stored)
+    # What the archive says the member holds; one stored uncompressed holds no more than its bytes.
+    size = (
+        min(info.file_size, info.compress_size)
+        if info.compress_type == zipfile.ZIP_STORED
+        else info.file_size
+    )
     try:
+        with members.open(info) as fh:
+            if fh.read(len(_NPY_MAGIC)) == _NPY_MAGIC:
+                fh.seek(0)
+                _check_header(fh, size, f"member {name!r}")
         value = archive[name]
+    except CurveFileError:
+        raise
     except _ARCHIVE_ERRORS as err:
         raise CurveFileError(f"member {name!r} cannot be read as a NumPy array: {err}") from err
     if not isinstance(value, np.ndarray):

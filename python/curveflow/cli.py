@@ -19,19 +19,20 @@ interrupted by Ctrl-C (so is everything computed up to then).
 from __future__ import annotations
 
 import argparse
-import math
+import contextlib
 import os
 import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
-from typing import IO
 
 import curveflow
 from curveflow import _core, runfile
 from curveflow._optional import MissingDependencyError
+from curveflow._progress import Phases, StepProgress, wanted
 from curveflow.errors import BreakdownError, CurveflowError, InputError, OutputError, RunInterrupted
-from curveflow.solution import Solution, StepInfo
+from curveflow.flows import SurfaceDiffusion, describe
+from curveflow.solution import Solution
 
 __all__ = ["DEMO_RUN", "main"]
 
@@ -61,67 +62,12 @@ formats = ["png", "gif", "csv"]
 """
 """The run that ``curveflow demo`` makes (a run file of its own)."""
 
-_PROGRESS_UPDATES = 400
-"""About this many progress-bar updates per run, whatever its number of steps."""
 
-
-class Progress:
-    """A tqdm bar on ``file`` of the time reached, steps per second and the time left.
-
-    It is the ``callback`` of :func:`curveflow.evolve` and does its work every k-th step only;
-    it appears after ``delay`` seconds, so quick runs show nothing, and redraws at most every
-    ``mininterval`` seconds.
-
-    >>> import io, numpy as np
-    >>> out = io.StringIO()
-    >>> bar = Progress(t_end=1.0, dt=0.5, file=out, delay=0.0, mininterval=0.0)
-    >>> for step in (1, 2):
-    ...     bar(StepInfo(step, 0.5 * step, np.zeros(4), np.zeros(4), np.zeros(4), 1))
-    >>> bar.close()
-    >>> "t = 1/1" in out.getvalue() and "steps/s" in out.getvalue()
-    True
-    """
-
-    def __init__(
-        self, *, t_end: float, dt: float, file: IO[str], delay: float = 1.0, mininterval: float = 0.2
-    ) -> None:
-        from tqdm import tqdm
-
-        self.every = max(1, math.ceil(t_end / dt / _PROGRESS_UPDATES))
-        self.start = time.perf_counter()
-        self.bar = tqdm(
-            total=t_end,
-            file=file,
-            delay=delay,
-            mininterval=mininterval,
-            desc="curveflow",
-            bar_format="{desc}: {percentage:3.0f}%|{bar}| t = {n:.4g}/{total:.4g} [{elapsed}<{remaining}"
-            "{postfix}]",
-            leave=False,
-        )
-
-    def __call__(self, info: StepInfo) -> None:
-        if info.step % self.every and info.time < self.bar.total:
-            return
-        elapsed = time.perf_counter() - self.start
-        if elapsed > 0:
-            self.bar.set_postfix_str(f"{info.step / elapsed:,.0f} steps/s", refresh=False)
-        self.bar.update(info.time - self.bar.n)
-
-    def close(self) -> None:
-        """Removes the bar."""
-        self.bar.close()
-
-
-def _progress(spec: runfile.RunSpec, quiet: bool) -> Progress | None:
-    if quiet or not sys.stderr.isatty():
+def _step_progress(spec: runfile.RunSpec, quiet: bool) -> StepProgress | None:
+    if not wanted(quiet):
         return None
-    try:
-        return Progress(
-            t_end=spec.sections["solver"]["t_end"], dt=spec.sections["solver"]["dt"], file=sys.stderr
-        )
-    except ImportError:
-        return None
+    solver = spec.sections["solver"]
+    return StepProgress(t_end=solver["t_end"], dt=solver["dt"], file=sys.stderr)
 
 
 def _describe(spec: runfile.RunSpec) -> str:
@@ -130,23 +76,45 @@ def _describe(spec: runfile.RunSpec) -> str:
     solver = spec.sections["solver"]
     scheme = f", {solver['scheme']} scheme" if solver["scheme"] else ""
     times = f"dt = {solver['dt']:g}, t_end = {solver['t_end']:g}"
-    return f"{source} (n = {spec.curve.n}), {spec.flow!r}{scheme}, {times}"
+    return f"{source} (n = {spec.curve.n}), {describe(spec.flow)}{scheme}, {times}"
 
 
 def _summary(sol: Solution) -> list[str]:
+    # Each flow's area first as its paper reports it: paper 1 the fourth-order area (4.7), paper 2
+    # (surface diffusion, which preserves area) the polygon's.
+    fourth, polygon = f"{sol.area[-1]:.7g}", f"{sol.polygon_area[-1]:.7g}"
+    area = (
+        f"{polygon} (polygon; fourth-order (4.7) {fourth})"
+        if isinstance(sol.flow, SurfaceDiffusion)
+        else f"{fourth} (fourth-order (4.7); polygon {polygon})"
+    )
     return [
         f"  t      = {sol.times[-1]:.6g} after {sol.stats.steps} steps ({sol.stats.solves} linear solves)",
-        f"  area   = {sol.area[-1]:.7g} (fourth-order (4.7); polygon {sol.polygon_area[-1]:.7g})",
+        f"  area   = {area}",
         f"  length = {sol.length[-1]:.7g}",
     ]
 
 
+def _phases(total: int, desc: str, quiet: bool) -> contextlib.AbstractContextManager[Phases | None]:
+    """A :class:`Phases` bar for ``total`` pieces of work, or nothing where no progress is wanted."""
+    return Phases(total, desc=desc, file=sys.stderr) if wanted(quiet) else contextlib.nullcontext()
+
+
 def _execute(spec: runfile.RunSpec, quiet: bool) -> int:
     print(f"curveflow: {_describe(spec)}")
-    progress = _progress(spec, quiet)
+    steps = _step_progress(spec, quiet)
     started = time.perf_counter()
+
+    def writing(name: str) -> None:
+        # The run's bar goes when its outputs start, and theirs takes its place.
+        if steps is not None:
+            steps.close()
+        if files is not None:
+            files.start(name)
+
     try:
-        result = runfile.execute(spec, callback=progress)
+        with _phases(len(spec.output_files), "writing", quiet) as files:
+            result = runfile.execute(spec, callback=steps, writing=writing)
     except RunInterrupted as interrupt:
         return _interrupted(interrupt)
     except OutputError as failed:
@@ -156,8 +124,8 @@ def _execute(spec: runfile.RunSpec, quiet: bool) -> int:
         print(f"curveflow: error: {failed}", file=sys.stderr)
         return 1
     finally:
-        if progress is not None:
-            progress.close()
+        if steps is not None:
+            steps.close()
     return 1 if _report_run(result.solution, result.error, result.files, started) else 0
 
 
@@ -235,7 +203,12 @@ def _reproduce(args: argparse.Namespace) -> int:
 
     if _unknown_paper(args.paper):
         return 2
-    print(papers.reproduce(args.paper, args.table, full=not args.fast))
+    total = 1 if args.table is not None else len(papers.PAPERS[args.paper].TABLES)
+    with _phases(total, "reproducing", args.quiet) as tables:
+        text = papers.reproduce(
+            args.paper, args.table, full=not args.fast, progress=None if tables is None else tables.start
+        )
+    print(text)
     return 0
 
 
@@ -245,8 +218,15 @@ def _figures(args: argparse.Namespace) -> int:
     if _unknown_paper(args.paper):
         return 2
     started = time.perf_counter()
-    # ~ is the home folder, as in a run file's paths, also where no shell expanded it (--out=~/figures)
-    paths = papers.figures(args.paper, args.figure, out=os.path.expanduser(args.out))
+    total = 1 if args.figure is not None else len(getattr(papers.PAPERS[args.paper], "FIGURES", {}))
+    with _phases(total, "drawing", args.quiet) as figures:
+        # ~ is the home folder, as in a run file's paths, also where no shell expanded it (--out=~/figures)
+        paths = papers.figures(
+            args.paper,
+            args.figure,
+            out=os.path.expanduser(args.out),
+            progress=None if figures is None else figures.start,
+        )
     print(f"wrote ({time.perf_counter() - started:.1f} s):")
     print("\n".join(f"  {path.resolve()}" for path in paths))
     return 0
@@ -272,7 +252,7 @@ def _parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(title="commands", metavar="COMMAND", required=True)
 
     def quiet(sub: argparse.ArgumentParser) -> None:
-        sub.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+        sub.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
 
     demo = commands.add_parser(
         "demo", help="run the built-in demo and write a picture, an animation and the diagnostics"
@@ -308,6 +288,7 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="the quick version of each table (paper 1: its cheap rows; paper 2: direct solves)",
     )
+    quiet(rep)
     rep.set_defaults(command=_reproduce)
 
     fig = commands.add_parser("figures", help="regenerate a paper's figures as PNG files")
@@ -319,6 +300,7 @@ def _parser() -> argparse.ArgumentParser:
         default=os.path.join("curveflow-out", "figures"),
         help="output folder (default: %(default)s)",
     )
+    quiet(fig)
     fig.set_defaults(command=_figures)
 
     shapes = commands.add_parser("shapes", help="list the built-in shapes and their parameters")

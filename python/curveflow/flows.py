@@ -12,7 +12,7 @@ from curveflow._checks import count, finite, positive
 from curveflow.errors import InvalidParameterError
 from curveflow.fields import ScalarField, VectorField
 
-__all__ = ["CurvatureFlow", "Flow", "Force", "SurfaceDiffusion"]
+__all__ = ["CurvatureFlow", "Flow", "Force", "SurfaceDiffusion", "describe"]
 
 Force = (
     float
@@ -95,3 +95,18 @@ class SurfaceDiffusion:
 
 
 Flow = CurvatureFlow | SurfaceDiffusion
+
+
+def describe(flow: object) -> str:
+    """``flow`` in a title or a summary, with only the settings that apply: ``tol`` and
+    ``max_sweeps`` of a :class:`SurfaceDiffusion` are its Gauss–Seidel iteration's, which the
+    direct solve does not have. Any other flow is its text (a flow read back from a file is text).
+
+    >>> describe(SurfaceDiffusion())
+    "SurfaceDiffusion(solver='direct')"
+    >>> describe(SurfaceDiffusion("gauss-seidel", tol=1e-9))
+    "SurfaceDiffusion(solver='gauss-seidel', tol=1e-09, max_sweeps=100000)"
+    """
+    if isinstance(flow, SurfaceDiffusion) and flow.solver == "direct":
+        return f"SurfaceDiffusion(solver={flow.solver!r})"
+    return str(flow)

@@ -28,6 +28,7 @@ import numpy.typing as npt
 from curveflow import _checks
 from curveflow._optional import require
 from curveflow.errors import InvalidParameterError
+from curveflow.flows import describe
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -180,13 +181,25 @@ def plot_curve(curve: Curve, ax: Axes | None = None, *, nodes: bool | int = True
     return ax
 
 
+_TITLE_WIDTH = 64
+"""The most characters in a line of a title. The snapshot picture's axes sit left of its legend,
+so that a title centred on them runs past the figure's left edge from about 80 characters of the
+medium font on; its parts (flow, scheme, n) go on lines of their own beyond this width."""
+
+
 def _describe(sol: Solution) -> str:
-    parts = [str(sol.flow)] if sol.flow is not None else []
+    parts = [describe(sol.flow)] if sol.flow is not None else []
     if sol.scheme:
         parts.append(f"{sol.scheme} scheme")
     if sol.curves:
         parts.append(f"n = {sol.curves[0].n}")
-    return ", ".join(parts)
+    lines: list[str] = []
+    for part in parts:
+        if lines and len(lines[-1]) + len(part) + 2 <= _TITLE_WIDTH:
+            lines[-1] += f", {part}"
+        else:
+            lines.append(part)
+    return ",\n".join(lines)
 
 
 def _snapshot_size(sol: Solution) -> tuple[float, float]:

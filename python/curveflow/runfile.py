@@ -81,6 +81,7 @@ __all__ = [
     "FLOW_KINDS",
     "MAX_COUNT",
     "MAX_NODES",
+    "MAX_SAVED_MB",
     "MAX_STEPS",
     "OUTPUT_FORMATS",
     "REDISTRIBUTION_KINDS",
@@ -132,6 +133,16 @@ MAX_COUNT = 10**9
 """The largest of the other counts (``max_iter``, ``max_sweeps`` and any integer of a flow,
 ``snapshots``, ``frames``, ``fps``): far above any useful value, and within the core's 32 bits."""
 
+MAX_SAVED_MB = 256
+"""The default of ``[output] max_saved_mb``: the most megabytes (10⁶ bytes) of saved states a run
+file may ask for. The states are kept in memory for the whole run and all of them go into the
+``.npz``; beyond a few hundred megabytes that is nearly always a ``save_every`` left at 1 with a
+small ``dt`` (170 000 states of the 100 nodes of Figure 5.2 are 272 MB), not a wish, and it is
+refused before the run, with the ``save_every`` that fits."""
+
+_STATE_BYTES_PER_NODE = 16
+"""What a saved state costs per node: x and y as float64 (its diagnostics add a few numbers a state)."""
+
 _WEIGHTS = ("eps1", "kappa1", "kappa2", "eps2")
 _EVOLVE_DEFAULTS: dict[str, Any] = {
     name: p.default for name, p in inspect.signature(evolve).parameters.items() if p.default is not p.empty
@@ -147,7 +158,7 @@ _OWNERS: dict[str, str] = {
     **dict.fromkeys(("eps", "force"), "flow"),
     **dict.fromkeys(("omega", "alpha", *_WEIGHTS), "redistribution"),
     **dict.fromkeys(("dt", "t_end", *(set(_EVOLVE_DEFAULTS) - {"redistribution", "callback"})), "solver"),
-    **dict.fromkeys(("dir", "name", "formats", *_PLOT_DEFAULTS), "output"),
+    **dict.fromkeys(("dir", "name", "formats", "max_saved_mb", *_PLOT_DEFAULTS), "output"),
 }
 """Which table a key belongs in, to say so when it is written at the top level."""
 
@@ -629,6 +640,11 @@ class RunSpec:
         """The ``[output]`` table."""
         return self.sections["output"]
 
+    @property
+    def output_files(self) -> list[Path]:
+        """Every file that the run writes (the files of each of `[output] formats`)."""
+        return _output_files(self.output)
+
     def to_toml(self) -> str:
         """The run file with every default filled in; ``tomllib`` reads it back to the same run."""
         # A file name may hold a line break, which would end the comment and break the TOML.
@@ -670,7 +686,9 @@ def loads(
 ) -> RunSpec:
     """Resolves the run file ``text``; ``overrides`` are ``"section.key=value"`` texts (values in
     TOML, bare words as strings), ``out`` replaces ``[output] dir``, ``base`` is the folder that
-    relative curve files are in (default: the current one) and ``name`` the default output name."""
+    relative curve files are in (default: the current one) and ``name`` the default output name.
+    A byte-order mark at the start (Windows editors write one) is not part of the TOML: it is dropped."""
+    text = text.removeprefix("\ufeff")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
@@ -748,6 +766,7 @@ def resolve(data: Mapping[str, Any], *, origin: _Origin | None = None, name: str
     red_section, redistribution = _resolve_redistribution(tables["redistribution"], curve.n)
     solver_section = _resolve_solver(tables["solver"], flow_section["kind"])
     output_section = _resolve_output(tables["output"], name)
+    _check_saved_size(tables["solver"], solver_section, curve.n, output_section["max_saved_mb"])
     try:
         evolve(
             curve, flow, redistribution=redistribution, **(_evolve_options(solver_section) | {"t_end": 0.0})
@@ -771,6 +790,32 @@ def resolve(data: Mapping[str, Any], *, origin: _Origin | None = None, name: str
         "output": output_section,
     }
     return RunSpec(sections, curve, flow, redistribution, source=origin.name)
+
+
+def _check_saved_size(table: _Table, solver: Mapping[str, Any], nodes: int, limit_mb: float) -> None:
+    """Refuses a run whose saved states would exceed ``limit_mb`` megabytes, before it runs: the
+    initial state, every ``save_every``-th step and the last (the last step lands on ``t_end``)."""
+    steps = math.ceil(solver["t_end"] / solver["dt"] * (1.0 - 1e-12))  # 0.17 / 1e-6 = 170000.00000000003
+    states = 1 + -(-steps // solver["save_every"])
+    size = states * nodes * _STATE_BYTES_PER_NODE
+    limit = limit_mb * 1e6
+    if size <= limit:
+        return
+    fits = int(limit // (nodes * _STATE_BYTES_PER_NODE)) - 1  # states besides the initial one
+    megabytes = f"{size / 1e6:,.0f}" if size >= 1e7 else f"{size / 1e6:.2g}"
+    fix = (
+        f"raise save_every to {-(-steps // fits):_} or more, or [output] max_saved_mb above {megabytes}"
+        if fits >= 1
+        else f"raise [output] max_saved_mb above {megabytes}"
+    )
+    table.fail(
+        "save_every",
+        f"the run would save {states:_} states of {nodes:_} nodes, {megabytes} MB "
+        f"({_STATE_BYTES_PER_NODE} bytes a node a state, kept in memory and written to the .npz), "
+        f"more than [output] max_saved_mb = {limit_mb:g}: {fix}",
+        "dt",
+        "t_end",
+    )
 
 
 def _resolve_curve(table: _Table, origin: _Origin) -> tuple[dict[str, Any], Curve]:
@@ -958,6 +1003,7 @@ def _resolve_output(table: _Table, name: str) -> dict[str, Any]:
         "snapshots": table.get("snapshots", _STATES_DRAWN, _PLOT_DEFAULTS["snapshots"]),
         "fps": table.get("fps", _COUNT, _PLOT_DEFAULTS["fps"]),
         "frames": table.get("frames", _STATES_DRAWN, _PLOT_DEFAULTS["frames"]),
+        "max_saved_mb": table.get("max_saved_mb", _number(0.0, strict=True), float(MAX_SAVED_MB)),
     }
     table.finish()
     longest = max(_output_files(out), key=lambda p: len(os.fsencode(p.name)))
@@ -1053,7 +1099,12 @@ def _prepare_directory(spec: RunSpec) -> Path:
     return folder
 
 
-def execute(spec: RunSpec, *, callback: Callable[[StepInfo], object] | None = None) -> RunResult:
+def execute(
+    spec: RunSpec,
+    *,
+    callback: Callable[[StepInfo], object] | None = None,
+    writing: Callable[[str], object] | None = None,
+) -> RunResult:
     """Runs ``spec`` and writes its outputs; a breakdown still writes everything computed up to it,
     and so does an interrupt (Ctrl-C), whose :class:`~curveflow.RunInterrupted` then goes on with the files
     written as its ``files`` (and any that could not be written as its ``failures``). An output that
@@ -1061,6 +1112,7 @@ def execute(spec: RunSpec, *, callback: Callable[[StepInfo], object] | None = No
     run as its ``solution`` and the run's breakdown, if any, as its ``__cause__``.
 
     The output directory is created (and checked to be writable) before the run starts.
+    ``callback`` is :func:`~curveflow.evolve`'s; ``writing`` is :func:`write_outputs`'.
     """
     _prepare_directory(spec)
     error: BreakdownError | None = None
@@ -1078,14 +1130,14 @@ def execute(spec: RunSpec, *, callback: Callable[[StepInfo], object] | None = No
         # Still the interrupt, whatever the writing does: Ctrl-C must end the program as such.
         if interrupt.solution is not None and len(interrupt.solution):
             try:
-                interrupt.files = write_outputs(interrupt.solution, spec.output)
+                interrupt.files = write_outputs(interrupt.solution, spec.output, writing=writing)
             except OutputError as err:
                 interrupt.files, interrupt.failures = err.files, err.failures
         raise
     if solution is None or not len(solution):
         return RunResult(solution, [], error)
     try:
-        files = write_outputs(solution, spec.output)
+        files = write_outputs(solution, spec.output, writing=writing)
     except OutputError as err:
         err.solution = solution
         raise err from error
@@ -1103,8 +1155,11 @@ def _reason(err: BaseException) -> str:
     return f"{type(err).__name__}: {err}" if str(err) else type(err).__name__
 
 
-def write_outputs(solution: Solution, output: Mapping[str, Any]) -> list[Path]:
-    """Writes ``solution`` in each of ``output["formats"]`` into ``output["dir"]``, pictures last.
+def write_outputs(
+    solution: Solution, output: Mapping[str, Any], *, writing: Callable[[str], object] | None = None
+) -> list[Path]:
+    """Writes ``solution`` in each of ``output["formats"]`` into ``output["dir"]``, pictures last;
+    ``writing`` is called with each file's name before it is written (the command's progress bar).
 
     A file that cannot be written does not stop the others: an :class:`~curveflow.OutputError`
     then names each that failed (removed, so that no cut-off or stale file is left) and lists
@@ -1132,6 +1187,8 @@ def write_outputs(solution: Solution, output: Mapping[str, Any]) -> list[Path]:
     failures: list[tuple[Path, str]] = []
     for target, write in writers:
         try:
+            if writing is not None:
+                writing(target.name)
             files.append(write(target))
         except _WRITE_FAILURES as err:
             failures.append((target, _reason(err)))

@@ -17,7 +17,7 @@ curveflow.errors.InvalidParameterError: unknown table '4.99' of 'balazovjech-mik
 from __future__ import annotations
 
 import importlib
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from types import ModuleType
 
@@ -55,13 +55,20 @@ PAPERS: Mapping[str, ModuleType] = _LazyModules(_MODULES)
 """The paper modules by name."""
 
 
-def reproduce(paper: str, table: str | None = None, *, full: bool = True) -> str:
+def reproduce(
+    paper: str,
+    table: str | None = None,
+    *,
+    full: bool = True,
+    progress: Callable[[str], object] | None = None,
+) -> str:
     """Recomputes one table of ``paper`` (all of them when ``table`` is ``None``) and returns the printed
     comparison: ours beside the paper's values with the ratio ours/paper.
 
     ``full=False`` is the quick version: paper 1 skips the rows that take minutes (the fine semi-implicit
     runs of Table 4.14), paper 2 solves its systems directly instead of by the paper's Gauss–Seidel
-    iterations.
+    iterations. ``progress`` is called with ``"Table N"`` as each table starts (the command's
+    progress bar).
 
     Raises
     ------
@@ -73,13 +80,24 @@ def reproduce(paper: str, table: str | None = None, *, full: bool = True) -> str
     if table is not None and table not in tables:
         valid = ", ".join(tables)
         raise InvalidParameterError(f"unknown table {table!r} of {paper!r}: choose one of {valid}")
-    numbers = list(tables) if table is None else [table]
-    return "\n\n".join(module.format_table(number, module.compute(number, full=full)) for number in numbers)
+    texts = []
+    for number in list(tables) if table is None else [table]:
+        if progress is not None:
+            progress(f"Table {number}")
+        texts.append(module.format_table(number, module.compute(number, full=full)))
+    return "\n\n".join(texts)
 
 
-def figures(paper: str, figure: str | None = None, *, out: str | Path = ".") -> list[Path]:
+def figures(
+    paper: str,
+    figure: str | None = None,
+    *,
+    out: str | Path = ".",
+    progress: Callable[[str], object] | None = None,
+) -> list[Path]:
     """Regenerates one figure of ``paper`` (all of them when ``figure`` is ``None``) as PNG files in the
-    folder ``out`` (created if needed); returns their paths.
+    folder ``out`` (created if needed); returns their paths. ``progress`` is called with
+    ``"Figure N"`` as each figure starts.
 
     Raises
     ------
@@ -106,6 +124,8 @@ def figures(paper: str, figure: str | None = None, *, out: str | Path = ".") -> 
         raise InvalidParameterError(f"cannot write the figures to {folder}: {err.strerror or err}") from None
     written: list[Path] = []
     for number in list(numbers) if figure is None else [figure]:
+        if progress is not None:
+            progress(f"Figure {number}")
         try:
             written.append(module.write_figure(number, folder))
         except OutputError as err:
