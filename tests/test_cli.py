@@ -815,3 +815,15 @@ def test_progress_of_the_phases_that_report_nothing_themselves(
         status, stderr = run_in_terminal([*args, "--quiet"], tmp_path)
         assert status == 0, stderr
         assert shown not in stderr
+
+
+def test_reproduce_help_lists_the_papers_and_how_long_their_tables_take(tmp_path: Path) -> None:
+    from curveflow import papers
+
+    result = curveflow("reproduce", "--help", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    for paper in papers.PAPERS:
+        assert f"\n  {paper}\n    Tables " in result.stdout
+        assert list(papers.DURATIONS[paper]) == list(papers.PAPERS[paper].TABLES)
+    assert "(measured 2026-12-21, on the\n2-core development machine" in result.stdout
+    assert "4.14: 1.2–3.0 min" in result.stdout and "5.4: 3.9–8.4" in result.stdout

@@ -22,6 +22,7 @@ import argparse
 import contextlib
 import os
 import sys
+import textwrap
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -278,10 +279,19 @@ def _parser() -> argparse.ArgumentParser:
     quiet(run)
     run.set_defaults(command=_run)
 
+    from curveflow import papers  # its durations only: the paper modules are imported when used
+
+    indent = {"initial_indent": "    ", "subsequent_indent": "    "}
+    timings = [f"  {paper}\n{textwrap.fill(papers.durations(paper), 79, **indent)}" for paper in papers.PAPERS]
+    heading = f"PAPER is one of these; how long each table takes (measured {papers.MEASURED}):"
     rep = commands.add_parser(
-        "reproduce", help="recompute a paper's tables and print them beside the printed ones"
+        "reproduce",
+        help="recompute a paper's tables and print them beside the printed ones",
+        description="Recompute a paper's tables and print them beside the printed ones.",
+        epilog="\n".join([textwrap.fill(heading, 79), *timings]),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    rep.add_argument("paper", metavar="PAPER", help="the paper's key (see curveflow.papers.PAPERS)")
+    rep.add_argument("paper", metavar="PAPER", help="the paper's key, listed below")
     rep.add_argument("--table", metavar="T", help="one table, e.g. 4.13 (default: all)")
     rep.add_argument(
         "--fast",

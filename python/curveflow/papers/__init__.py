@@ -23,13 +23,61 @@ from types import ModuleType
 
 from curveflow.errors import InvalidParameterError, OutputError
 
-__all__ = ["PAPERS", "figures", "reproduce"]
+__all__ = ["DURATIONS", "MEASURED", "PAPERS", "durations", "figures", "reproduce"]
 
 _MODULES: dict[str, str] = {
     "balazovjech-mikula-2011": "curveflow.papers.balazovjech_mikula_2011",
     "mikula-sevcovic-2005": "curveflow.papers.mikula_sevcovic_2005",
 }
 """Each paper's name and the module that reproduces its tables."""
+
+
+Seconds = tuple[float, float]
+"""The shortest and the longest of the measured durations of one table, in seconds."""
+
+MEASURED = "2026-12-21, on the 2-core development machine shared with other builds"
+"""When and where :data:`DURATIONS` were measured (``tools/time_reproductions.py`` measures them again)."""
+
+DURATIONS: dict[str, dict[str, tuple[Seconds, Seconds]]] = {
+    "balazovjech-mikula-2011": {
+        **{f"4.{k}": ((0.0, 0.2), (0.0, 0.2)) for k in range(1, 12)},
+        "4.12": ((1.0, 1.6), (1.0, 3.0)),
+        "4.13": ((0.0, 0.2), (0.0, 0.2)),
+        "4.14": ((6.2, 10.1), (74.0, 182.3)),
+    },
+    "mikula-sevcovic-2005": {
+        "5.1": ((0.0, 0.1), (68.6, 85.6)),
+        "5.2": ((0.0, 0.1), (8.8, 17.1)),
+        "5.3": ((0.0, 0.1), (11.6, 27.3)),
+        "5.4": ((0.4, 1.6), (232.0, 502.8)),
+    },
+}
+"""How long ``curveflow reproduce`` takes for each table of each paper, ``(--fast, full)``, each
+the range of the measurements of :data:`MEASURED`: the same table took twice as long when the
+machine's two cores were shared, which is why they are ranges; ``curveflow reproduce --help`` lists them."""
+
+
+def _seconds(span: Seconds) -> str:
+    low, high = span
+    if high < 120:
+        return f"{low:.2g}–{high:.2g} s"
+    return f"{low / 60:.1f}–{high / 60:.1f} min"
+
+
+def durations(paper: str) -> str:
+    """One line for ``paper``: its tables and those that take a second or more, with their ranges.
+
+    >>> durations("mikula-sevcovic-2005")  # doctest: +ELLIPSIS
+    'Tables 5.1–5.4; 5.1: 69–86 s, 5.2: 8.8–17 s, 5.3: 12–27 s, 5.4: 3.9–8.4 min; --fast: ... 5.4: 0.4–1.6 s'
+    """
+    tables = DURATIONS[paper]
+    numbers = list(tables)
+    slow = [f"{n}: {_seconds(tables[n][1])}" for n in numbers if tables[n][1][1] >= 1]
+    fast = [f"{n}: {_seconds(tables[n][0])}" for n in numbers if tables[n][0][1] >= 1]
+    line = f"Tables {numbers[0]}–{numbers[-1]}; {', '.join(slow)}"
+    others = "the others under a second" if len(slow) < len(numbers) else ""
+    line += f", {others}" if others else ""
+    return f"{line}; --fast: every table under a second{', but ' + ', '.join(fast) if fast else ''}"
 
 
 class _LazyModules(Mapping[str, ModuleType]):
