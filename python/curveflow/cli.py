@@ -281,8 +281,10 @@ def _parser() -> argparse.ArgumentParser:
 
     from curveflow import papers  # its durations only: the paper modules are imported when used
 
-    indent = {"initial_indent": "    ", "subsequent_indent": "    "}
-    timings = [f"  {paper}\n{textwrap.fill(papers.durations(paper), 79, **indent)}" for paper in papers.PAPERS]
+    timings = [
+        f"  {paper}\n{textwrap.indent(textwrap.fill(papers.durations(paper), 75), '    ')}"
+        for paper in papers.PAPERS
+    ]
     heading = f"PAPER is one of these; how long each table takes (measured {papers.MEASURED}):"
     rep = commands.add_parser(
         "reproduce",
