@@ -574,7 +574,9 @@ def test_figures_out_expands_the_home_folder(tmp_path: Path, monkeypatch: pytest
 
     received: list[object] = []
 
-    def figures(paper: str, figure: str | None = None, *, out: str | Path = ".") -> list[Path]:
+    def figures(
+        paper: str, figure: str | None = None, *, out: str | Path = ".", progress: object = None
+    ) -> list[Path]:
         received.append(out)
         return []
 

@@ -2,14 +2,15 @@
 
 ::
 
-    curveflow demo [--out DIR]            the nonconvex curve driven by f = 10 (paper 1, Table 4.14)
-    curveflow run RUN.toml [--set K=V]... [--out DIR] [--dry-run]
-    curveflow reproduce PAPER [--table T] [--fast]
-    curveflow figures PAPER [--figure F] [--out DIR]
+    curveflow demo [--out DIR] [-q]       the nonconvex curve driven by f = 10 (paper 1, Table 4.14)
+    curveflow run RUN.toml [--set K=V]... [--out DIR] [--dry-run] [-q]
+    curveflow reproduce PAPER [--table T] [--fast] [-q]
+    curveflow figures PAPER [--figure F] [--out DIR] [-q]
     curveflow shapes
     curveflow --version
 
-Paths (``--out``, the run file, the paths in it) may start with ``~``, the home folder.
+Paths (``--out``, the run file, the paths in it) may start with ``~``, the home folder. What
+takes longer than a second shows progress on stderr where it is a terminal, but for ``-q``.
 
 Exit status: 0 success, 2 bad input (the message names the key, value, file or line, and what
 is allowed), 1 numerical breakdown (everything computed up to it is still written), 130
