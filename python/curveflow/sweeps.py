@@ -22,6 +22,7 @@ import copy
 import itertools
 import math
 import os
+import sys
 import time
 import tomllib
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
@@ -269,8 +270,10 @@ def _reference(reference: Curve | Solution | npt.ArrayLike | None) -> Curve | No
 
 
 def _progress(total: int) -> Any:
-    tqdm = require("tqdm", extra="cli", purpose="a sweep's progress bar")
-    return tqdm.tqdm(total=total, unit="run", desc="sweep", leave=False)
+    require("tqdm", extra="cli", purpose="a sweep's progress bar")
+    from curveflow._progress import Finished
+
+    return Finished(total, desc="sweep", unit="run", file=sys.stderr, delay=0.0)
 
 
 def _execute(

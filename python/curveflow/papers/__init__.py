@@ -17,19 +17,67 @@ curveflow.errors.InvalidParameterError: unknown table '4.99' of 'balazovjech-mik
 from __future__ import annotations
 
 import importlib
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from types import ModuleType
 
 from curveflow.errors import InvalidParameterError, OutputError
 
-__all__ = ["PAPERS", "figures", "reproduce"]
+__all__ = ["DURATIONS", "MEASURED", "PAPERS", "durations", "figures", "reproduce"]
 
 _MODULES: dict[str, str] = {
     "balazovjech-mikula-2011": "curveflow.papers.balazovjech_mikula_2011",
     "mikula-sevcovic-2005": "curveflow.papers.mikula_sevcovic_2005",
 }
 """Each paper's name and the module that reproduces its tables."""
+
+
+Seconds = tuple[float, float]
+"""The shortest and the longest of the measured durations of one table, in seconds."""
+
+MEASURED = "2026-12-21, on the 2-core development machine shared with other builds"
+"""When and where :data:`DURATIONS` were measured (``tools/time_reproductions.py`` measures them again)."""
+
+DURATIONS: dict[str, dict[str, tuple[Seconds, Seconds]]] = {
+    "balazovjech-mikula-2011": {
+        **{f"4.{k}": ((0.0, 0.2), (0.0, 0.2)) for k in range(1, 12)},
+        "4.12": ((1.0, 1.6), (1.0, 3.0)),
+        "4.13": ((0.0, 0.2), (0.0, 0.2)),
+        "4.14": ((6.2, 10.1), (74.0, 182.3)),
+    },
+    "mikula-sevcovic-2005": {
+        "5.1": ((0.0, 0.1), (68.6, 85.6)),
+        "5.2": ((0.0, 0.1), (8.8, 17.1)),
+        "5.3": ((0.0, 0.1), (11.6, 27.3)),
+        "5.4": ((0.4, 1.6), (232.0, 502.8)),
+    },
+}
+"""How long ``curveflow reproduce`` takes for each table of each paper, ``(--fast, full)``, each
+the range of the measurements of :data:`MEASURED`: the same table took twice as long when the
+machine's two cores were shared, which is why they are ranges; ``curveflow reproduce --help`` lists them."""
+
+
+def _seconds(span: Seconds) -> str:
+    low, high = span
+    if high < 120:
+        return f"{low:.2g}–{high:.2g} s"
+    return f"{low / 60:.1f}–{high / 60:.1f} min"
+
+
+def durations(paper: str) -> str:
+    """One line for ``paper``: its tables and those that take a second or more, with their ranges.
+
+    >>> durations("mikula-sevcovic-2005")  # doctest: +ELLIPSIS
+    'Tables 5.1–5.4; 5.1: 69–86 s, 5.2: 8.8–17 s, 5.3: 12–27 s, 5.4: 3.9–8.4 min; --fast: ... 5.4: 0.4–1.6 s'
+    """
+    tables = DURATIONS[paper]
+    numbers = list(tables)
+    slow = [f"{n}: {_seconds(tables[n][1])}" for n in numbers if tables[n][1][1] >= 1]
+    fast = [f"{n}: {_seconds(tables[n][0])}" for n in numbers if tables[n][0][1] >= 1]
+    line = f"Tables {numbers[0]}–{numbers[-1]}; {', '.join(slow)}"
+    others = "the others under a second" if len(slow) < len(numbers) else ""
+    line += f", {others}" if others else ""
+    return f"{line}; --fast: every table under a second{', but ' + ', '.join(fast) if fast else ''}"
 
 
 class _LazyModules(Mapping[str, ModuleType]):
@@ -55,13 +103,20 @@ PAPERS: Mapping[str, ModuleType] = _LazyModules(_MODULES)
 """The paper modules by name."""
 
 
-def reproduce(paper: str, table: str | None = None, *, full: bool = True) -> str:
+def reproduce(
+    paper: str,
+    table: str | None = None,
+    *,
+    full: bool = True,
+    progress: Callable[[str], object] | None = None,
+) -> str:
     """Recomputes one table of ``paper`` (all of them when ``table`` is ``None``) and returns the printed
     comparison: ours beside the paper's values with the ratio ours/paper.
 
     ``full=False`` is the quick version: paper 1 skips the rows that take minutes (the fine semi-implicit
     runs of Table 4.14), paper 2 solves its systems directly instead of by the paper's Gauss–Seidel
-    iterations.
+    iterations. ``progress`` is called with ``"Table N"`` as each table starts (the command's
+    progress bar).
 
     Raises
     ------
@@ -73,13 +128,24 @@ def reproduce(paper: str, table: str | None = None, *, full: bool = True) -> str
     if table is not None and table not in tables:
         valid = ", ".join(tables)
         raise InvalidParameterError(f"unknown table {table!r} of {paper!r}: choose one of {valid}")
-    numbers = list(tables) if table is None else [table]
-    return "\n\n".join(module.format_table(number, module.compute(number, full=full)) for number in numbers)
+    texts = []
+    for number in list(tables) if table is None else [table]:
+        if progress is not None:
+            progress(f"Table {number}")
+        texts.append(module.format_table(number, module.compute(number, full=full)))
+    return "\n\n".join(texts)
 
 
-def figures(paper: str, figure: str | None = None, *, out: str | Path = ".") -> list[Path]:
+def figures(
+    paper: str,
+    figure: str | None = None,
+    *,
+    out: str | Path = ".",
+    progress: Callable[[str], object] | None = None,
+) -> list[Path]:
     """Regenerates one figure of ``paper`` (all of them when ``figure`` is ``None``) as PNG files in the
-    folder ``out`` (created if needed); returns their paths.
+    folder ``out`` (created if needed); returns their paths. ``progress`` is called with
+    ``"Figure N"`` as each figure starts.
 
     Raises
     ------
@@ -106,6 +172,8 @@ def figures(paper: str, figure: str | None = None, *, out: str | Path = ".") -> 
         raise InvalidParameterError(f"cannot write the figures to {folder}: {err.strerror or err}") from None
     written: list[Path] = []
     for number in list(numbers) if figure is None else [figure]:
+        if progress is not None:
+            progress(f"Figure {number}")
         try:
             written.append(module.write_figure(number, folder))
         except OutputError as err:
