@@ -7,7 +7,7 @@ export PATH := $(VIRTUAL_ENV)/bin:$(PATH)
 LOCK   := requirements-dev.txt
 CARGO  := cargo --locked
 
-.PHONY: help setup lock build demo test test-rust test-python lint test-slow bench clean
+.PHONY: help setup lock build demo test test-rust test-python lint test-slow fuzz bench clean
 
 help:  ## list the commands
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-13s %s\n", $$1, $$2}'
@@ -59,6 +59,16 @@ test: build test-rust lint test-python  ## build everything and run all the test
 
 test-slow: build  ## the full reproductions of every table of both papers
 	$(PY) -m pytest -q -m slow
+
+# The fuzz campaign of docs/testing.md on one core: FUZZ_CASES cases of seed FUZZ_SEED from
+# case FUZZ_FIRST; a progress line every 10⁶ cases, and the failing cases to replay alone with
+# CURVEFLOW_FUZZ_CASE. `cargo test` runs 4000 cases of seed 1 every time.
+FUZZ_SEED  ?= 1
+FUZZ_FIRST ?= 0
+FUZZ_CASES ?= 10000000
+fuzz:  ## fuzz every entry point of the Rust core (FUZZ_CASES=10000000 FUZZ_SEED=1: about 2 minutes)
+	CURVEFLOW_FUZZ_SEED=$(FUZZ_SEED) CURVEFLOW_FUZZ_FIRST=$(FUZZ_FIRST) CURVEFLOW_FUZZ_CASES=$(FUZZ_CASES) \
+	  nice $(CARGO) test -p curveflow --release --test fuzz fuzz_campaign -- --ignored --nocapture
 
 bench: build  ## the criterion benches (best of 3 runs, with the target ratios) and the Python benchmarks
 	$(PY) benchmarks/ratios.py

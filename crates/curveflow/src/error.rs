@@ -212,9 +212,12 @@ impl std::fmt::Display for Breakdown {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum Cause {
-    /// A coordinate or an intermediate quantity became NaN or infinite.
+    /// A coordinate or an intermediate quantity became NaN or infinite, or a coordinate
+    /// left ±[`crate::Curve::MAX_COORDINATE`], beyond which squared lengths and the area
+    /// overflow.
     #[error(
-        "the solution became non-finite (NaN or infinite): reduce dt or enable redistribution"
+        "the solution became non-finite (NaN or infinite, or coordinates beyond ±1e150): \
+         reduce dt or enable redistribution"
     )]
     NonFinite,
     /// Two neighbouring nodes swapped order or merged.

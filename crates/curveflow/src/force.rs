@@ -70,8 +70,14 @@ pub struct GridField {
 }
 
 impl GridField {
+    /// Largest value magnitude. Bilinear interpolation takes differences of neighbouring
+    /// values and of the two interpolated rows, which overflow for finite values near
+    /// `f64::MAX` (values of ±1.5e308 sampled NaN); below this bound they cannot.
+    pub const MAX_VALUE: f64 = 1e300;
+
     /// Builds a field from its grid lines (strictly increasing, equally spaced to 1e-9
-    /// relative) and row-major values of shape `(ys.len(), xs.len())`.
+    /// relative) and row-major values of shape `(ys.len(), xs.len())`, each finite and
+    /// within ±[`GridField::MAX_VALUE`].
     pub fn new(xs: &[f64], ys: &[f64], values: Vec<f64>) -> Result<Self> {
         let (x0, dx) = regular_axis("x", xs)?;
         let (y0, dy) = regular_axis("y", ys)?;
@@ -83,11 +89,12 @@ impl GridField {
                 xs.len()
             )));
         }
-        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+        if let Some(i) = values.iter().position(|v| !(v.abs() <= Self::MAX_VALUE)) {
             return Err(Error::FieldGrid(format!(
-                "value {i} (row {}, column {}) is not finite",
+                "value {i} (row {}, column {}) is {}: values must be finite and within ±1e300",
                 i / xs.len(),
-                i % xs.len()
+                i % xs.len(),
+                Shown(values[i])
             )));
         }
         Ok(Self {
@@ -286,6 +293,23 @@ mod tests {
             .collect();
         let g = GridField::new(&lines, &lines, vec![1.0; 41 * 41]).unwrap();
         assert_eq!(g.sample(0.05, -1.95), Some(1.0));
+    }
+
+    #[test]
+    fn rejects_values_whose_differences_overflow() {
+        // Found by the fuzz driver (tests/fuzz.rs): finite values of opposite sign near
+        // f64::MAX made the interpolated difference infinite and the sample NaN.
+        let err = GridField::new(&[0.0, 1.0], &[0.0, 1.0], vec![1.5e308, -1.5e308, 0.0, 0.0])
+            .unwrap_err();
+        assert!(err.to_string().contains("within ±1e300"), "{err}");
+        let extreme = GridField::MAX_VALUE;
+        let g = GridField::new(
+            &[0.0, 1.0],
+            &[0.0, 1.0],
+            vec![extreme, -extreme, -extreme, extreme],
+        )
+        .unwrap();
+        assert!(g.sample(0.3, 0.7).unwrap().is_finite());
     }
 
     #[test]

@@ -392,3 +392,62 @@ fn a_step_that_ends_at_a_point_the_area_law_rules_out_is_a_breakdown() {
         }
     }
 }
+
+#[test]
+fn a_step_beyond_the_coordinate_bound_is_a_breakdown() {
+    // Found by the fuzz driver (tests/fuzz.rs, seed 1, case 59757): a force of f64::MAX
+    // took this circle of near-coincident node pairs to 6e300 in one semi-implicit step;
+    // the step was accepted and its area was NaN. A state outside ±Curve::MAX_COORDINATE
+    // must be a breakdown that keeps the initial state.
+    let x = vec![
+        1.0,
+        1.0,
+        0.7071067811865476,
+        0.7071067811863999,
+        6.123233995736766e-17,
+        -2.0888274089449708e-13,
+        -0.7071067811865475,
+        -0.707106781186695,
+        -1.0,
+        -1.0,
+        -0.7071067811865477,
+        -0.7071067811864,
+        -1.8369701987210297e-16,
+        2.0853823160965731e-13,
+        0.7071067811865474,
+        0.707106781186695,
+    ];
+    let y = vec![
+        0.0,
+        2.087937114753924e-13,
+        0.7071067811865475,
+        0.7071067811866951,
+        1.0,
+        1.0,
+        0.7071067811865476,
+        0.7071067811864,
+        1.2246467991473532e-16,
+        -2.085994639496147e-13,
+        -0.7071067811865475,
+        -0.707106781186695,
+        -1.0,
+        -1.0,
+        -0.7071067811865477,
+        -0.7071067811864001,
+    ];
+    let curve = Curve::new(x, y).unwrap();
+    let mut s = stepper(
+        &curve,
+        1.5533153420353583,
+        f64::MAX,
+        TangentialVelocity::None,
+        Scheme::SemiImplicit,
+    );
+    let dt = 3.6768357978320195e-8;
+    let err = evolve(&mut s, &RunOptions::new(dt, dt), &mut NoObserver).unwrap_err();
+    let Error::Breakdown(b) = err else {
+        panic!("{err}")
+    };
+    assert_eq!(b.cause, Cause::NonFinite);
+    assert_eq!(b.solution.times, [0.0]);
+}

@@ -29,6 +29,7 @@ use crate::flow::curvature_force::{
 };
 use crate::geometry;
 use crate::redistribution::TangentialVelocity;
+use crate::Curve;
 
 /// The time discretisation of the curvature–force flow.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -705,7 +706,7 @@ pub struct CurvatureStepper {
 impl CurvatureStepper {
     /// Validates the parameters against the curve and builds the workspace.
     pub fn new(
-        curve: &crate::Curve,
+        curve: &Curve,
         flow: CurvatureFlow,
         tangential: TangentialVelocity,
         scheme: Scheme,
@@ -764,7 +765,9 @@ impl CurvatureStepper {
         Ok(())
     }
 
-    /// Accepts the iterate `(ix, iy)` as r^{m+1} after checking that it is finite, that
+    /// Accepts the iterate `(ix, iy)` as r^{m+1} after checking that it is finite and
+    /// within ±[`Curve::MAX_COORDINATE`] (as every curve is: a huge force took a unit
+    /// circle to 6e300 in one step, whose area overflowed to NaN), that
     /// no node crossed a neighbour and that it kept the area the area law leaves it
     /// ([`Self::check_area_law`]). A crossing shows as a fold: two consecutive segments
     /// pointing (nearly) opposite ways, or a segment of zero length. The test is geometric,
@@ -778,9 +781,10 @@ impl CurvatureStepper {
             let (bx, by) = (nx[i] - nx[j], ny[i] - ny[j]);
             let dot = ax * bx + ay * by;
             let norms = ((ax * ax + ay * ay) * (bx * bx + by * by)).sqrt();
-            // `!(>)` also catches NaN, so this one pass checks finiteness too.
-            if !(dot > -FOLD_COSINE * norms && norms > 0.0) {
-                return Err(if dot.is_finite() && norms.is_finite() {
+            // `!(<=)` and `!(>)` also catch NaN, so this one pass checks finiteness too.
+            let within = nx[i].abs().max(ny[i].abs()) <= Curve::MAX_COORDINATE;
+            if !(within && dot > -FOLD_COSINE * norms && norms > 0.0) {
+                return Err(if within && dot.is_finite() && norms.is_finite() {
                     Cause::NodesCrossed { node: j, next: i }
                 } else {
                     Cause::NonFinite
