@@ -57,7 +57,7 @@ test-python: build  ## the fast Python test suite (every table has a fast test)
 
 test: build test-rust lint test-python  ## build everything and run all the tests (what CI runs)
 
-test-slow: build  ## the full reproductions of every table of both papers
+test-slow: build  ## the full reproductions of every table of both papers, and the property tests with 1000 examples each
 	$(PY) -m pytest -q -m slow
 
 # The fuzz campaign of docs/testing.md on one core: FUZZ_CASES cases of seed FUZZ_SEED from

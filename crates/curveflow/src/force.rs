@@ -89,7 +89,10 @@ impl GridField {
                 xs.len()
             )));
         }
-        if let Some(i) = values.iter().position(|v| !(v.abs() <= Self::MAX_VALUE)) {
+        if let Some(i) = values
+            .iter()
+            .position(|v| !v.is_finite() || v.abs() > Self::MAX_VALUE)
+        {
             return Err(Error::FieldGrid(format!(
                 "value {i} (row {}, column {}) is {}: values must be finite and within ±1e300",
                 i / xs.len(),

@@ -399,10 +399,11 @@ fn a_step_beyond_the_coordinate_bound_is_a_breakdown() {
     // took this circle of near-coincident node pairs to 6e300 in one semi-implicit step;
     // the step was accepted and its area was NaN. A state outside ±Curve::MAX_COORDINATE
     // must be a breakdown that keeps the initial state.
+    use std::f64::consts::FRAC_1_SQRT_2;
     let x = vec![
         1.0,
         1.0,
-        0.7071067811865476,
+        FRAC_1_SQRT_2,
         0.7071067811863999,
         6.123233995736766e-17,
         -2.0888274089449708e-13,
@@ -424,7 +425,7 @@ fn a_step_beyond_the_coordinate_bound_is_a_breakdown() {
         0.7071067811866951,
         1.0,
         1.0,
-        0.7071067811865476,
+        FRAC_1_SQRT_2,
         0.7071067811864,
         1.2246467991473532e-16,
         -2.085994639496147e-13,
