@@ -17,7 +17,7 @@ pub struct Checkpoint {
     pub kind: String,
     /// Per-node or per-volume arrays.
     pub arrays: Vec<(String, Vec<f64>)>,
-    /// Scalars (an absent optional value is NaN).
+    /// Scalars (an optional one as its value and a `<name>_known` of 0 or 1).
     pub numbers: Vec<(String, f64)>,
 }
 

@@ -778,7 +778,11 @@ impl Stepper for SurfaceDiffusionStepper {
             .number("isoperimetric_floor", self.isoperimetric_floor)
             .number("length_ceiling", self.length_ceiling)
             .number("length", self.length)
-            .number("length4_rate", self.length4_rate.unwrap_or(f64::NAN))
+            .number("length4_rate", self.length4_rate.unwrap_or(0.0))
+            .number(
+                "length4_rate_known",
+                f64::from(u8::from(self.length4_rate.is_some())),
+            )
     }
 
     /// Makes the level's lengths and `r k β` again from η and k, by the code a step makes
@@ -802,7 +806,7 @@ impl Stepper for SurfaceDiffusionStepper {
         self.length_ceiling = checkpoint.read_number("length_ceiling")?;
         self.length = checkpoint.read_number("length")?;
         let rate = checkpoint.read_number("length4_rate")?;
-        self.length4_rate = (!rate.is_nan()).then_some(rate);
+        self.length4_rate = (checkpoint.read_number("length4_rate_known")? != 0.0).then_some(rate);
         Ok(())
     }
 }

@@ -30,6 +30,7 @@ use crate::flow::curvature_force::{
 };
 use crate::geometry;
 use crate::redistribution::TangentialVelocity;
+use crate::Curve;
 
 /// The time discretisation of the curvature–force flow.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -706,7 +707,7 @@ pub struct CurvatureStepper {
 impl CurvatureStepper {
     /// Validates the parameters against the curve and builds the workspace.
     pub fn new(
-        curve: &crate::Curve,
+        curve: &Curve,
         flow: CurvatureFlow,
         tangential: TangentialVelocity,
         scheme: Scheme,
@@ -765,7 +766,9 @@ impl CurvatureStepper {
         Ok(())
     }
 
-    /// Accepts the iterate `(ix, iy)` as r^{m+1} after checking that it is finite, that
+    /// Accepts the iterate `(ix, iy)` as r^{m+1} after checking that it is finite and
+    /// within ±[`Curve::MAX_COORDINATE`] (as every curve is: a huge force took a unit
+    /// circle to 6e300 in one step, whose area overflowed to NaN), that
     /// no node crossed a neighbour and that it kept the area the area law leaves it
     /// ([`Self::check_area_law`]). A crossing shows as a fold: two consecutive segments
     /// pointing (nearly) opposite ways, or a segment of zero length. The test is geometric,
@@ -779,9 +782,10 @@ impl CurvatureStepper {
             let (bx, by) = (nx[i] - nx[j], ny[i] - ny[j]);
             let dot = ax * bx + ay * by;
             let norms = ((ax * ax + ay * ay) * (bx * bx + by * by)).sqrt();
-            // `!(>)` also catches NaN, so this one pass checks finiteness too.
-            if !(dot > -FOLD_COSINE * norms && norms > 0.0) {
-                return Err(if dot.is_finite() && norms.is_finite() {
+            // `!(<=)` and `!(>)` also catch NaN, so this one pass checks finiteness too.
+            let within = nx[i].abs().max(ny[i].abs()) <= Curve::MAX_COORDINATE;
+            if !(within && dot > -FOLD_COSINE * norms && norms > 0.0) {
+                return Err(if within && dot.is_finite() && norms.is_finite() {
                     Cause::NodesCrossed { node: j, next: i }
                 } else {
                     Cause::NonFinite
@@ -923,7 +927,8 @@ impl Stepper for CurvatureStepper {
             .array("ppx", &self.ppx)
             .array("ppy", &self.ppy)
             .array("system_h", &self.system_h)
-            .number("last_dt", self.last_dt.unwrap_or(f64::NAN))
+            .number("last_dt", self.last_dt.unwrap_or(0.0))
+            .number("last_dt_known", f64::from(u8::from(self.last_dt.is_some())))
             .number("same_dt_steps", self.same_dt_steps as f64)
             .number("initial_length", self.initial_length)
             .number("rotation_index", self.rotation_index as f64)
@@ -945,7 +950,7 @@ impl Stepper for CurvatureStepper {
             checkpoint.read_array(name, into)?;
         }
         let last_dt = checkpoint.read_number("last_dt")?;
-        self.last_dt = (!last_dt.is_nan()).then_some(last_dt);
+        self.last_dt = (checkpoint.read_number("last_dt_known")? != 0.0).then_some(last_dt);
         self.same_dt_steps = checkpoint.read_number("same_dt_steps")? as usize;
         self.initial_length = checkpoint.read_number("initial_length")?;
         self.rotation_index = checkpoint.read_number("rotation_index")? as i64;
