@@ -3,10 +3,7 @@ T, bit for bit, for every flow and scheme, whatever stopped it, in memory and fr
 
 from __future__ import annotations
 
-import signal
-import subprocess
-import sys
-import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -14,7 +11,7 @@ import numpy as np
 import pytest
 
 import curveflow as cf
-from curveflow.store import StoreError, open_store
+from curveflow.store import open_store
 
 AU = cf.Redistribution(eps1=1.0, kappa1=2.0, kappa2=0.0, eps2=0.0)
 LD = cf.Redistribution(eps1=1.0, kappa1=2.0, kappa2=0.0, eps2=1.0)
@@ -137,22 +134,11 @@ cf.evolve(cf.shapes.nonconvex(400), cf.CurvatureFlow(force=10.0), redistribution
 """
 
 
-def test_a_killed_process_is_continued_from_its_store(tmp_path: Path) -> None:
+def test_a_killed_process_is_continued_from_its_store(
+    tmp_path: Path, kill_once_stored: Callable[..., None]
+) -> None:
     path, t_end = tmp_path / "killed.nc", 1.0
-    process = subprocess.Popen([sys.executable, "-c", _KILLED, str(path), str(t_end)])
-    try:
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline:
-            time.sleep(0.2)
-            try:
-                if len(open_store(path)) >= 6:
-                    break
-            except StoreError:
-                continue
-        process.send_signal(signal.SIGKILL)
-    finally:
-        process.wait()
-    assert process.returncode == -signal.SIGKILL
+    kill_once_stored(_KILLED, path, 6, str(t_end))
     killed = len(open_store(path))
     # Continue to a time a little past the kill, and compare with one run to that time.
     end = (killed + 3) * 50e-6

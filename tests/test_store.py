@@ -3,11 +3,10 @@ a breakdown, a stop, a killed process and a full disk leave in the file."""
 
 from __future__ import annotations
 
-import signal
 import subprocess
 import sys
 import textwrap
-import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -156,22 +155,11 @@ cf.evolve(cf.shapes.nonconvex(400), cf.CurvatureFlow(force=10.0), redistribution
 """
 
 
-def test_a_killed_process_leaves_every_state_it_saved_readable(tmp_path: Path) -> None:
+def test_a_killed_process_leaves_every_state_it_saved_readable(
+    tmp_path: Path, kill_once_stored: Callable[..., None]
+) -> None:
     path = tmp_path / "killed.nc"
-    process = subprocess.Popen([sys.executable, "-c", _LONG_RUN, str(path)])
-    try:
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline:
-            time.sleep(0.2)
-            try:
-                if len(open_store(path)) >= 5:
-                    break
-            except StoreError:
-                continue  # not created yet
-        process.send_signal(signal.SIGKILL)
-    finally:
-        process.wait()
-    assert process.returncode == -signal.SIGKILL
+    kill_once_stored(_LONG_RUN, path, 5)
     partial = open_store(path)
     assert partial.stop_reason is None and len(partial) >= 5
     # The states in the file are those of a run that keeps them, bit for bit.
