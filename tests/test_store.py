@@ -220,3 +220,40 @@ def test_the_soak_keeps_memory_flat() -> None:
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     assert int(done.stdout) < 8 * 2**20
+
+
+def test_a_run_file_streams_to_its_store_and_the_cli_resumes_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from curveflow import cli
+
+    run = tmp_path / "long.toml"
+    run.write_text(
+        '[curve]\nshape = "nonconvex"\nn = 150\n[flow]\nforce = 10.0\n[redistribution]\nomega = 1.0\n'
+        '[solver]\ndt = 1e-4\nt_end = 1e-3\nsave_every = 3\n[output]\nformats = ["csv"]\nstore = true\n',
+        encoding="utf-8",
+    )
+    out = ["--out", str(tmp_path), "-q"]
+    assert cli.main(["run", str(run), "--resume", *out]) == 2  # nothing to continue yet
+    assert "long-store.nc does not exist" in capsys.readouterr().err
+    assert cli.main(["run", str(run), *out]) == 0
+    assert "long-store.nc" in capsys.readouterr().out
+    assert cli.main(["run", str(run), "--set", "solver.t_end=2e-3", "--resume", *out]) == 0
+    whole = cf.evolve(
+        cf.shapes.nonconvex(150),
+        cf.CurvatureFlow(force=10.0),
+        redistribution=cf.Redistribution(omega=1.0),
+        dt=1e-4,
+        t_end=2e-3,
+        save_every=3,
+    )
+    stored = open_store(tmp_path / "long-store.nc")
+    assert np.array_equal(stored.times, whole.times) and list(stored.curves) == list(whole.curves)
+    assert stored.stats.steps == 20 and stored.stop_reason == "t_end"
+    # Without the store the .npz limit applies as before; with it, only formats holding every state.
+    big = run.read_text().replace("t_end = 1e-3", "t_end = 1e3").replace("save_every = 3", "save_every = 1")
+    run.write_text(big.replace("max_saved_mb", "x"), encoding="utf-8")
+    assert cli.main(["run", str(run), "--dry-run", *out]) == 0
+    run.write_text(big.replace('formats = ["csv"]', 'formats = ["npz"]'), encoding="utf-8")
+    assert cli.main(["run", str(run), "--dry-run", *out]) == 2
+    assert "max_saved_mb" in capsys.readouterr().err

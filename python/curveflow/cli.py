@@ -3,7 +3,7 @@
 ::
 
     curveflow demo [--out DIR] [-q]       the nonconvex curve driven by f = 10 (paper 1, Table 4.14)
-    curveflow run RUN.toml [--set K=V]... [--out DIR] [--dry-run] [-q]
+    curveflow run RUN.toml [--set K=V]... [--out DIR] [--dry-run] [--resume] [-q]
     curveflow reproduce PAPER [--table T] [--fast] [-q]
     curveflow figures PAPER [--figure F] [--out DIR] [-q]
     curveflow sweep SWEEP.toml [--workers N] [--scheduler ADDRESS] [--out DIR] [-q]
@@ -104,7 +104,7 @@ def _phases(total: int, desc: str, quiet: bool) -> contextlib.AbstractContextMan
     return Phases(total, desc=desc, file=sys.stderr) if wanted(quiet) else contextlib.nullcontext()
 
 
-def _execute(spec: runfile.RunSpec, quiet: bool) -> int:
+def _execute(spec: runfile.RunSpec, quiet: bool, resume: bool = False) -> int:
     print(f"curveflow: {_describe(spec)}")
     steps = _step_progress(spec, quiet)
     started = time.perf_counter()
@@ -117,8 +117,9 @@ def _execute(spec: runfile.RunSpec, quiet: bool) -> int:
             files.start(name)
 
     try:
-        with _phases(len(spec.output_files), "writing", quiet) as files:
-            result = runfile.execute(spec, callback=steps, writing=writing)
+        written_after = len(spec.output_files) - (runfile.store_path(spec.output) is not None)
+        with _phases(written_after, "writing", quiet) as files:
+            result = runfile.execute(spec, callback=steps, writing=writing, resume=resume)
     except RunInterrupted as interrupt:
         return _interrupted(interrupt)
     except OutputError as failed:
@@ -184,7 +185,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.dry_run:
         sys.stdout.write(spec.to_toml())
         return 0
-    return _execute(spec, args.quiet)
+    return _execute(spec, args.quiet, resume=args.resume)
 
 
 def _unknown_paper(name: str) -> bool:
@@ -313,6 +314,12 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--out", metavar="DIR", help="output folder, instead of [output] dir")
     run.add_argument(
         "--dry-run", action="store_true", help="print the resolved run file (defaults filled in) and exit"
+    )
+    run.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the run in the store an earlier run of this file left ([output] store = true), "
+        "to the file's t_end: the numbers of one run, bit for bit",
     )
     quiet(run)
     run.set_defaults(command=_run)

@@ -330,6 +330,15 @@ def _string() -> _Check:
     return _Check("a string", parse)
 
 
+def _boolean() -> _Check:
+    def parse(value: Any) -> bool:
+        if not isinstance(value, bool):
+            raise _BadValueError("expected true or false")
+        return value
+
+    return _Check("true or false", parse)
+
+
 def _path() -> _Check:
     """A path: a non-empty string, ``~`` expanded to the home folder (as a shell would, so that
     ``dir = "~/runs"`` does not make a folder named ``~``)."""
@@ -766,7 +775,8 @@ def resolve(data: Mapping[str, Any], *, origin: _Origin | None = None, name: str
     red_section, redistribution = _resolve_redistribution(tables["redistribution"], curve.n)
     solver_section = _resolve_solver(tables["solver"], flow_section["kind"])
     output_section = _resolve_output(tables["output"], name)
-    _check_saved_size(tables["solver"], solver_section, curve.n, output_section["max_saved_mb"])
+    if not output_section["store"] or set(output_section["formats"]) & _ALL_STATES_FORMATS:
+        _check_saved_size(tables["solver"], solver_section, curve.n, output_section["max_saved_mb"])
     try:
         evolve(
             curve, flow, redistribution=redistribution, **(_evolve_options(solver_section) | {"t_end": 0.0})
@@ -790,6 +800,11 @@ def resolve(data: Mapping[str, Any], *, origin: _Origin | None = None, name: str
         "output": output_section,
     }
     return RunSpec(sections, curve, flow, redistribution, source=origin.name)
+
+
+_ALL_STATES_FORMATS = {"npz", "netcdf", "geojson", "svg"}
+"""The outputs that hold every saved state; a streamed run (``[output] store``) keeps none in
+memory, so only these make its saved states' size matter."""
 
 
 def _check_saved_size(table: _Table, solver: Mapping[str, Any], nodes: int, limit_mb: float) -> None:
@@ -1004,6 +1019,7 @@ def _resolve_output(table: _Table, name: str) -> dict[str, Any]:
         "fps": table.get("fps", _COUNT, _PLOT_DEFAULTS["fps"]),
         "frames": table.get("frames", _STATES_DRAWN, _PLOT_DEFAULTS["frames"]),
         "max_saved_mb": table.get("max_saved_mb", _number(0.0, strict=True), float(MAX_SAVED_MB)),
+        "store": table.get("store", _boolean(), False),
     }
     table.finish()
     longest = max(_output_files(out), key=lambda p: len(os.fsencode(p.name)))
@@ -1037,10 +1053,20 @@ def _output_path(output: Mapping[str, Any], fmt: str, k: int = 0) -> Path:
 
 
 def _output_files(output: Mapping[str, Any]) -> list[Path]:
-    """Every file that the ``[output]`` table ``output`` asks for."""
-    return [
+    """Every file that the ``[output]`` table ``output`` asks for (the store first)."""
+    store = [] if (path := store_path(output)) is None else [path]
+    return store + [
         _output_path(output, fmt, k) for fmt in output["formats"] for k in range(len(OUTPUT_FORMATS[fmt]))
     ]
+
+
+STORE_SUFFIX = "-store.nc"
+"""The name of a run's store (``[output] store = true``) after its ``[output] name``."""
+
+
+def store_path(output: Mapping[str, Any]) -> Path | None:
+    """The store that ``[output] store = true`` streams the run to, or ``None``."""
+    return Path(output["dir"]) / f"{output['name']}{STORE_SUFFIX}" if output.get("store") else None
 
 
 _NAME_MAX = 255
@@ -1104,6 +1130,7 @@ def execute(
     *,
     callback: Callable[[StepInfo], object] | None = None,
     writing: Callable[[str], object] | None = None,
+    resume: bool = False,
 ) -> RunResult:
     """Runs ``spec`` and writes its outputs; a breakdown still writes everything computed up to it,
     and so does an interrupt (Ctrl-C), whose :class:`~curveflow.RunInterrupted` then goes on with the files
@@ -1112,8 +1139,16 @@ def execute(
     run as its ``solution`` and the run's breakdown, if any, as its ``__cause__``.
 
     The output directory is created (and checked to be writable) before the run starts.
-    ``callback`` is :func:`~curveflow.evolve`'s; ``writing`` is :func:`write_outputs`'.
+    ``callback`` is :func:`~curveflow.evolve`'s; ``writing`` is :func:`write_outputs`'. With
+    ``[output] store = true`` the states stream to the store (replaced, as every output is), and
+    ``resume`` continues the run in the store a run of this file left (stopped or killed).
     """
+    store = store_path(spec.output)
+    if resume and (store is None or not store.exists()):
+        raise RunFileError(
+            "--resume continues the store of an earlier run of this file: "
+            + ("set [output] store = true" if store is None else f"{store} does not exist")
+        )
     _prepare_directory(spec)
     error: BreakdownError | None = None
     try:
@@ -1122,6 +1157,9 @@ def execute(
             spec.flow,
             redistribution=spec.redistribution,
             callback=callback,
+            store=store,
+            overwrite=True,
+            resume=store if resume else None,
             **spec.evolve_options,
         )
     except BreakdownError as err:
@@ -1134,14 +1172,16 @@ def execute(
             except OutputError as err:
                 interrupt.files, interrupt.failures = err.files, err.failures
         raise
+    kept = [] if store is None else [store]
     if solution is None or not len(solution):
-        return RunResult(solution, [], error)
+        return RunResult(solution, kept, error)
     try:
         files = write_outputs(solution, spec.output, writing=writing)
     except OutputError as err:
         err.solution = solution
+        err.files = kept + err.files
         raise err from error
-    return RunResult(solution, files, error)
+    return RunResult(solution, kept + files, error)
 
 
 _WRITE_FAILURES = (OSError, RuntimeError, subprocess.SubprocessError)
