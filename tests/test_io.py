@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import io
 import itertools
 import json
 import re
@@ -994,3 +995,27 @@ def _npy_with_shape(shape: tuple[int, ...]) -> bytes:
     buffer = stdio.BytesIO()
     np.lib.format.write_array_header_1_0(buffer, {"descr": "<f8", "fortran_order": False, "shape": shape})
     return buffer.getvalue()
+
+
+def test_a_write_cut_off_leaves_the_file_before_it_whole(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Writes are atomic: a write that fails half way (Ctrl-C, a full disk) leaves the earlier
+    file as it was, or none, and no partial file beside it."""
+    sol = cf.evolve(cf.shapes.circle(16), cf.CurvatureFlow(), dt=0.01, t_end=0.02)
+    target = tmp_path / "run.npz"
+    sol.write(target)
+    before = target.read_bytes()
+
+    def cut_off(file: io.BufferedWriter, **arrays: object) -> None:
+        file.write(b"PK\x03\x04 half an archive")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(np, "savez", cut_off)
+    with pytest.raises(KeyboardInterrupt):
+        cf.evolve(cf.shapes.circle(32), cf.CurvatureFlow(), dt=0.01, t_end=0.05).write(target)
+    assert target.read_bytes() == before
+    with pytest.raises(KeyboardInterrupt):
+        sol.write(tmp_path / "new.npz")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.npz"]
+    assert cf.io.read_solution(target) == sol

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
+from curveflow._atomic import written
 from curveflow._files import (
     CurveFileError,
     FloatArray,
@@ -98,6 +99,12 @@ def write_solution(sol: Solution, path: PathLike, *, format: str | None = None, 
             f"cannot write a solution to {str(path)!r}: use one of the extensions {allowed}"
         )
     file = Path(path)
+    with written(file) as part:
+        _write_as(sol, fmt, part)
+    return file
+
+
+def _write_as(sol: Solution, fmt: str, file: Path) -> None:
     if fmt == "npz":
         with file.open("wb") as fh:
             np.savez(fh, **_npz_arrays(sol))
@@ -131,7 +138,6 @@ def write_solution(sol: Solution, path: PathLike, *, format: str | None = None, 
         file.write_text(_svg_document(sol.curves, [f"t = {t:g}" for t in sol.times]), encoding="utf-8")
     else:
         solution_to_xarray(sol).to_netcdf(file)
-    return file
 
 
 def _npz_arrays(sol: Solution) -> dict[str, Any]:

@@ -49,6 +49,7 @@ from typing import Any
 
 import numpy as np
 
+from curveflow._atomic import written
 from curveflow._checks import INT64_MAX, count, finite, nodes
 from curveflow._files import (
     CurveFileError,
@@ -245,6 +246,12 @@ def write_curve(curve: Curve, path: PathLike, *, format: str | None = None) -> P
         )
     fmt = _check_format(name, path, _WRITABLE_FORMATS)
     file = Path(path)
+    with written(file) as part:
+        _write_curve_as(curve, fmt, part)
+    return file
+
+
+def _write_curve_as(curve: Curve, fmt: str, file: Path) -> None:
     if fmt in ("csv", "txt"):
         sep = "," if fmt == "csv" else " "
         file.write_text(
@@ -264,4 +271,3 @@ def write_curve(curve: Curve, path: PathLike, *, format: str | None = None) -> P
     else:
         with file.open("wb") as fh:
             np.savez(fh, x=curve.x, y=curve.y)
-    return file

@@ -26,6 +26,7 @@ import numpy as np
 import numpy.typing as npt
 
 from curveflow import _checks
+from curveflow._atomic import written
 from curveflow._optional import require
 from curveflow.errors import InvalidParameterError
 from curveflow.flows import describe
@@ -327,7 +328,7 @@ def animate(
     title = ax.set_title(f"{_describe(sol)}\nt = {sol.times[picked[0]]:.5g}", fontsize="medium")
     fig.draw_without_rendering()
     fig.set_layout_engine("none")
-    with writer.saving(fig, str(out), dpi):
+    with written(out) as part, writer.saving(fig, str(part), dpi):
         for k in picked:
             moving.set_data(*_closed(sol.curves[k]))
             title.set_text(f"{_describe(sol)}\nt = {sol.times[k]:.5g}")
@@ -350,7 +351,8 @@ def write_snapshots(sol: Solution, path: str | Path, *, snapshots: int = 6, dpi:
     fig = _figure(_snapshot_size(sol))
     out = _picture_path(fig, path)
     plot_solution(sol, fig.add_subplot(), snapshots=snapshots)
-    fig.savefig(out, dpi=dpi)
+    with written(out) as part:
+        fig.savefig(part, dpi=dpi)
     return out
 
 
@@ -360,7 +362,8 @@ def write_diagnostics(sol: Solution, path: str | Path, *, dpi: float = 150) -> P
     fig = _figure((9.0, 6.0))
     out = _picture_path(fig, path)
     plot_diagnostics(sol, fig)
-    fig.savefig(out, dpi=dpi)
+    with written(out) as part:
+        fig.savefig(part, dpi=dpi)
     return out
 
 
@@ -458,5 +461,6 @@ def write_panels(
             )
     if title:
         fig.suptitle(title, fontsize="medium")
-    fig.savefig(out, dpi=dpi)
+    with written(out) as part:
+        fig.savefig(part, dpi=dpi)
     return out
