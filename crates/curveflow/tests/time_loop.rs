@@ -392,3 +392,60 @@ fn a_step_that_ends_at_a_point_the_area_law_rules_out_is_a_breakdown() {
         }
     }
 }
+
+/// A circle of 64 nodes driven by the uniform vector field `(0, v)` on the grid
+/// [−half, half]², with `eps` = 1, semi-implicit, Δt = 1e-3 to `t_end`.
+fn in_uniform_field(v: f64, half: f64, t_end: f64) -> Result<curveflow::Solution, Error> {
+    let lines = [-half, 0.0, half];
+    let grid = |value: f64| curveflow::GridField::new(&lines, &lines, vec![value; 9]).unwrap();
+    let field = curveflow::VectorFieldForce::new(grid(0.0), grid(v)).unwrap();
+    let flow = CurvatureFlow {
+        eps: 1.0,
+        force: Box::new(field),
+    };
+    let circle = shapes::circle(64, 1.0);
+    let mut s = CurvatureStepper::new(
+        &circle,
+        flow,
+        TangentialVelocity::None,
+        Scheme::SemiImplicit,
+        Iteration::default(),
+    )
+    .unwrap();
+    evolve(&mut s, &RunOptions::new(1e-3, t_end), &mut NoObserver)
+}
+
+#[test]
+fn a_huge_uniform_field_is_a_breakdown_not_a_collapse() {
+    // `f = V·n` of a uniform V sums to zero around the curve, so it takes no area; with
+    // |V| = 1e100 the round-off of that sum (some 1e86) used to read as an area loss that
+    // empties the circle at once: "collapsed" at t = 0 with the curve unchanged.
+    for (v, expect_non_finite) in [(1e100, false), (1e300, true)] {
+        match in_uniform_field(v, 2.0, 0.01) {
+            Err(Error::Breakdown(b)) => {
+                // The first step may succeed and carry the curve 1e97 off the grid.
+                assert!(b.step <= 2, "step {}", b.step);
+                assert_eq!(b.time, (b.step - 1) as f64 * 1e-3);
+                let left_grid = matches!(b.cause, Cause::OutsideField { .. });
+                let non_finite = b.cause == Cause::NonFinite;
+                assert!(
+                    if expect_non_finite {
+                        non_finite
+                    } else {
+                        left_grid
+                    },
+                    "{:?}",
+                    b.cause
+                );
+                assert_eq!(b.solution.times.len(), b.step);
+            }
+            other => panic!("v = {v:e}: expected a breakdown, got {other:?}"),
+        }
+    }
+    // A field that drifts the curve still lets it vanish at its extinction time r²/2 = 0.5:
+    // it moves 0.5 in y meanwhile, well inside the grid.
+    let sol = in_uniform_field(1.0, 4.0, 1.0).unwrap();
+    assert_eq!(sol.stop, Some(StopReason::Collapsed));
+    let end = *sol.times.last().unwrap();
+    assert!((end - 0.5).abs() < 5e-3, "collapsed at {end}");
+}

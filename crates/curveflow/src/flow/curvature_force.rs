@@ -222,11 +222,25 @@ impl Frame {
         }
     }
 
-    /// Mean driving force over the nodes.
-    pub fn mean_force(&self, flow: &CurvatureFlow) -> f64 {
-        flow.force
-            .constant()
-            .unwrap_or_else(|| self.f.iter().sum::<f64>() / self.f.len() as f64)
+    /// Mean driving force over the nodes, and a bound on its round-off.
+    ///
+    /// The bound matters where the forces cancel: a uniform vector field's `f = V·n` sums
+    /// to zero around a closed curve, and with |V| = 1e100 its sum's round-off alone was
+    /// some 1e86, which the collapse test read as an area loss that empties the curve in
+    /// no time. The bound is that of a summation, `n u Σ|f_i|` (u the unit round-off),
+    /// times 4 for the round-off already in each `f_i = V·n_i`.
+    pub fn mean_force(&self, flow: &CurvatureFlow) -> (f64, f64) {
+        match flow.force.constant() {
+            Some(c) => (c, 0.0),
+            None => {
+                let n = self.f.len() as f64;
+                let (sum, size) = self
+                    .f
+                    .iter()
+                    .fold((0.0, 0.0), |(s, a), &f| (s + f, a + f.abs()));
+                (sum / n, 4.0 * f64::EPSILON * size)
+            }
+        }
     }
 
     /// The driving force at the nodes: the constant, or one value per node.

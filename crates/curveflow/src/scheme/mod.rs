@@ -811,18 +811,24 @@ impl CurvatureStepper {
 }
 
 impl CurvatureStepper {
-    /// The rate `−dA/dt = 2πIε − ∫ f ds` at which the flow removes r^m's signed area, for
-    /// rotation index I (`∫ k ds = 2πI`); `∫ f ds` is taken as the mean force at the
-    /// nodes times the length, and as 0 for a varying force whose values at r^m are not
-    /// yet known.
-    fn area_loss_rate(&self) -> f64 {
-        let mean_force = if self.old_valid {
+    /// The least and the greatest rate `−dA/dt = 2πIε − ∫ f ds` at which the flow may
+    /// remove r^m's signed area, for rotation index I (`∫ k ds = 2πI`); `∫ f ds` is taken
+    /// as the mean force at the nodes times the length, give or take the mean's round-off
+    /// ([`Frame::mean_force`]), and as 0 for a varying force whose values at r^m are not
+    /// yet known. The collapse test takes the least, so that a loss made of round-off never
+    /// declares the curve gone; the area-law check the greatest, so that it only refuses
+    /// a step whose area loss no reading of the force explains.
+    fn area_loss_rates(&self) -> (f64, f64) {
+        let (mean_force, rounding) = if self.old_valid {
             self.old.mean_force(&self.flow)
         } else {
-            self.flow.force.constant().unwrap_or(0.0)
+            (self.flow.force.constant().unwrap_or(0.0), 0.0)
         };
-        2.0 * std::f64::consts::PI * self.rotation_index as f64 * self.flow.eps
-            - mean_force * self.length
+        let curvature = 2.0 * std::f64::consts::PI * self.rotation_index as f64 * self.flow.eps;
+        (
+            curvature - (mean_force + rounding) * self.length,
+            curvature - (mean_force - rounding) * self.length,
+        )
     }
 
     /// Refuses an iterate that has all but vanished (signed area `new_area`) where the
@@ -837,7 +843,7 @@ impl CurvatureStepper {
     /// area (a figure-eight) has no law to hold it to.
     fn check_area_law(&self, new_area: f64, dt: f64) -> std::result::Result<(), Cause> {
         let (area, length) = (self.area, self.length);
-        let loss = self.area_loss_rate() * dt;
+        let loss = self.area_loss_rates().1 * dt;
         if area <= 0.0 || geometry::area_vanishes(length, area) || 2.0 * loss >= area {
             return Ok(());
         }
@@ -901,7 +907,7 @@ impl Stepper for CurvatureStepper {
     /// has fallen to a round-off fraction of the initial one. A figure-eight (I = 0)
     /// starts with zero area and loses none, so only its length can tell.
     fn is_collapsing(&self, dt: f64) -> bool {
-        let loss_rate = self.area_loss_rate();
+        let loss_rate = self.area_loss_rates().0;
         (loss_rate > 0.0 && self.area <= loss_rate * dt)
             || self.length <= 1e-10 * self.initial_length
     }
