@@ -66,6 +66,9 @@ def test_invalid_curves_are_rejected_with_the_offending_node(xy: object, message
         ({"dt": "1e-3"}, "dt = '1e-3' is not allowed: it must be a finite number > 0"),
         ({"dt": True}, "dt = True is not allowed: it must be a finite number > 0"),
         ({"dt": 1e-300}, "t_end / dt = 1e298 is not allowed: a run takes at most 1e9 steps"),
+        # Subnormal times: t_end = 1e-310 was one step reported as a singular system.
+        ({"dt": 1e-310}, "dt = 1e-310 is not allowed: dt must be finite and at least 1e-300"),
+        ({"t_end": 1e-310}, "t_end = 1e-310 is not allowed: t_end must be finite and 0 or at least 1e-300"),
         ({"save_every": 2.5}, "save_every = 2.5 is not allowed: it must be an integer >= 1"),
         # Beyond the core's 64-bit counters: an error, not an OverflowError from the conversion.
         (
@@ -123,6 +126,31 @@ def test_shapes_out_of_the_curve_scale_are_rejected() -> None:
         cf.shapes.circle(8, radius=1e200)
     with pytest.raises(cf.InvalidCurveError, match=r"nodes 0 and 1 are only 7\.65366864730179\de-301 apart"):
         cf.shapes.circle(8, radius=1e-300)
+
+
+@pytest.mark.parametrize("flow", [cf.CurvatureFlow(), cf.SurfaceDiffusion()])
+def test_a_curve_at_the_small_end_of_its_range_evolves_as_the_unit_one_scaled(flow: cf.Flow) -> None:
+    """x → s·x maps each flow to itself with t → s²·t (curvature) or s⁴·t (surface diffusion)
+    down to the smallest curve it takes; curvature flow used to stop with "nodes crossed" below a
+    spacing of 1e-81 (its fold test's h⁴ underflowed)."""
+    # The iterated schemes' tol is a length, so it would have to scale too: semi-implicit.
+    scheme, power, s = ("semi-implicit", 2, 1e-140) if isinstance(flow, cf.CurvatureFlow) else (None, 4, 1e-72)
+    unit = cf.shapes.ellipse(64, 2.0, 1.0)
+    dt, t_end = 1e-4, 1e-2
+    tiny = cf.Curve(unit.xy * s)
+    ours = cf.evolve(tiny, flow, scheme=scheme, dt=dt * s**power, t_end=t_end * s**power)
+    reference = cf.evolve(unit, flow, scheme=scheme, dt=dt, t_end=t_end)
+    assert ours.stats.steps == 100
+    np.testing.assert_allclose(ours.curves[-1].xy / s, reference.curves[-1].xy, rtol=0, atol=1e-12)
+
+
+def test_surface_diffusion_refuses_curves_whose_time_scale_leaves_the_floats() -> None:
+    unit = cf.shapes.ellipse(64, 2.0, 1.0)
+    flow = cf.SurfaceDiffusion()
+    with pytest.raises(cf.InvalidCurveError, match=r"nodes 63 and 0 are only 9\.8\d+e-77 apart: surface diffusion takes segments of at least 1e-75"):
+        cf.evolve(cf.Curve(unit.xy * 1e-75), flow, dt=1e-300, t_end=1e-299)
+    with pytest.raises(cf.InvalidCurveError, match=r"the curve is 9\.68\d+e75 long: .* at most 1e75"):
+        cf.evolve(cf.Curve(unit.xy * 1e75), flow, dt=1.0, t_end=1.0)
 
 
 def test_a_curvature_flow_figure_eight_is_evolved_not_declared_collapsed() -> None:

@@ -17,7 +17,9 @@ fn class_of(e: &Error) -> &'static str {
         | Error::DuplicateNode { .. }
         | Error::TooManyNodes { .. }
         | Error::CoordinateTooLarge { .. }
-        | Error::NodesTooClose { .. } => "InvalidCurveError",
+        | Error::NodesTooClose { .. }
+        | Error::SegmentTooShort { .. }
+        | Error::CurveTooLong { .. } => "InvalidCurveError",
         Error::InvalidParameter { .. } | Error::WrongNodeCount { .. } | Error::Unsupported(_) => {
             "InvalidParameterError"
         }

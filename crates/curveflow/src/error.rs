@@ -84,6 +84,34 @@ pub enum Error {
         /// Their distance.
         distance: f64,
     },
+    /// A segment too short for surface diffusion, whose time scale is a length to the
+    /// fourth power: below 1e-75 it leaves the range of `f64`.
+    #[error(
+        "nodes {node} and {next} are only {} apart: surface diffusion takes segments of at \
+         least 1e-75, since its time scale, a length to the fourth power, underflows below; \
+         rescale the curve (x → s·x evolves the same way with t → s⁴·t)",
+        Shown(*.distance)
+    )]
+    SegmentTooShort {
+        /// Index of the first node.
+        node: usize,
+        /// Index of the second one.
+        next: usize,
+        /// Their distance.
+        distance: f64,
+    },
+    /// A curve too long for surface diffusion: its length to the fourth power, the time
+    /// scale of the flow and of its collapse test, overflows above 1e75.
+    #[error(
+        "the curve is {} long: surface diffusion takes curves of length at most 1e75, since \
+         its time scale, the length to the fourth power, overflows above; rescale the curve \
+         (x → s·x evolves the same way with t → s⁴·t)",
+        Shown(*.length)
+    )]
+    CurveTooLong {
+        /// The polygon's length.
+        length: f64,
+    },
     /// The x and y coordinate arrays differ in length.
     #[error("x has {nx} values but y has {ny}: give one (x, y) pair per node")]
     LengthMismatch {

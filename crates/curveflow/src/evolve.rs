@@ -178,6 +178,11 @@ impl RunOptions {
     /// (10⁻³⁰⁰ for `t_end = 1`) is a mistake to report, not a run that never ends.
     pub const MAX_STEPS: usize = 1_000_000_000;
 
+    /// Shortest step (and shortest `t_end` > 0) a run takes. The schemes' systems divide
+    /// lengths by the step; a subnormal one (`t_end = 1e-310`, run as one step of that
+    /// length) made them infinite and was reported as a singular system.
+    pub const MIN_TIME: f64 = 1e-300;
+
     /// Fixed steps of `dt` to `t_end`, saving every step, counting condition violations.
     pub fn new(dt: f64, t_end: f64) -> Self {
         Self {
@@ -190,18 +195,20 @@ impl RunOptions {
     }
 
     fn validate(&self) -> Result<()> {
-        if !(self.dt.is_finite() && self.dt > 0.0) {
+        if !(self.dt.is_finite() && self.dt >= Self::MIN_TIME) {
             return Err(Error::InvalidParameter {
                 name: "dt",
                 value: self.dt,
-                allowed: "dt must be finite and > 0",
+                allowed: "dt must be finite and at least 1e-300 (below, the mass terms h/dt \
+                          of the linear systems overflow)",
             });
         }
-        if !(self.t_end.is_finite() && self.t_end >= 0.0) {
+        if !(self.t_end.is_finite() && (self.t_end == 0.0 || self.t_end >= Self::MIN_TIME)) {
             return Err(Error::InvalidParameter {
                 name: "t_end",
                 value: self.t_end,
-                allowed: "t_end must be finite and >= 0",
+                allowed: "t_end must be finite and 0 or at least 1e-300 (a shorter run is one \
+                          step of t_end, whose mass terms h/t_end overflow)",
             });
         }
         if self.save_every == 0 {

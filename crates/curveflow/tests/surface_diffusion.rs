@@ -760,3 +760,46 @@ fn tangential_velocity_of_a_step_is_the_running_sum_of_its_increments() {
         }
     }
 }
+
+/// The ellipse 2 cos z, sin z of 100 nodes scaled by `s`, run without redistribution (its
+/// relaxation κ1 is a rate, which scaling would change too) with Δt = 1e-4·s⁴ to 1e-2·s⁴,
+/// and its nodes divided by `s`; the refusal where `s` is out of range.
+fn scaled_ellipse_run(s: f64) -> Result<(Vec<f64>, Vec<f64>), Error> {
+    let curve = shapes::ellipse(100, 2.0 * s, s);
+    let options = SurfaceDiffusionOptions {
+        redistribution: NONE,
+        ..SurfaceDiffusionOptions::default()
+    };
+    let mut st = SurfaceDiffusionStepper::new(&curve, options)?;
+    let s4 = s * s * s * s;
+    let sol = evolve(
+        &mut st,
+        &RunOptions::new(1e-4 * s4, 1e-2 * s4),
+        &mut NoObserver,
+    )?;
+    let scaled = |v: &[f64]| v.iter().map(|c| c / s).collect();
+    Ok((scaled(sol.x.last().unwrap()), scaled(sol.y.last().unwrap())))
+}
+
+#[test]
+fn surface_diffusion_is_scale_invariant_within_its_range_and_refuses_curves_beyond() {
+    // x → s·x, t → s⁴·t maps the flow to itself while s⁴ stays within f64's range. Beyond,
+    // a segment below 1e-75 stopped as a singular system (or had no representable Δt), and
+    // the collapse test's L⁴ overflowed above a length of 1e75: refused up front now.
+    let (ux, uy) = scaled_ellipse_run(1.0).unwrap();
+    for s in [1e-72, 1e-40, 1e40, 1e72] {
+        let (x, y) = scaled_ellipse_run(s).unwrap_or_else(|e| panic!("scale {s:e}: {e}"));
+        let worst = (0..x.len())
+            .map(|i| (x[i] - ux[i]).hypot(y[i] - uy[i]))
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-12, "scale {s:e}: nodes differ by {worst:e}");
+    }
+    match scaled_ellipse_run(1e-75) {
+        Err(Error::SegmentTooShort { distance, .. }) => assert!(distance < 1e-75),
+        other => panic!("expected SegmentTooShort, got {other:?}"),
+    }
+    match scaled_ellipse_run(1e75) {
+        Err(Error::CurveTooLong { length }) => assert!((length / 9.688e75 - 1.0).abs() < 1e-3),
+        other => panic!("expected CurveTooLong, got {other:?}"),
+    }
+}

@@ -304,6 +304,9 @@ fn bad_run_options_are_rejected_before_any_step() {
         // 10³⁰⁰ steps: refused, where the run would otherwise never end.
         (1e-300, 1.0, "t_end / dt"),
         (1e-9, 1.0 + 1e-9, "t_end / dt"),
+        // Subnormal times: 1e-310 ran as one step whose systems came out singular.
+        (1e-301, 1.0, "dt"),
+        (0.1, 1e-310, "t_end"),
     ] {
         let mut s = stepper(
             &shapes::circle(16, 1.0),
@@ -448,4 +451,39 @@ fn a_huge_uniform_field_is_a_breakdown_not_a_collapse() {
     assert_eq!(sol.stop, Some(StopReason::Collapsed));
     let end = *sol.times.last().unwrap();
     assert!((end - 0.5).abs() < 5e-3, "collapsed at {end}");
+}
+
+/// `circle(32, s)` shrinking by curvature (semi-implicit) with Δt = 1e-3·s² to 0.1·s², and
+/// its nodes divided by `s`.
+fn scaled_circle_run(s: f64) -> (Vec<f64>, Vec<f64>) {
+    let mut st = stepper(
+        &shapes::circle(32, s),
+        1.0,
+        0.0,
+        TangentialVelocity::None,
+        Scheme::SemiImplicit,
+    );
+    let sol = evolve(
+        &mut st,
+        &RunOptions::new(1e-3 * s * s, 0.1 * s * s),
+        &mut NoObserver,
+    )
+    .unwrap_or_else(|e| panic!("scale {s:e}: {e}"));
+    let scaled = |v: &[f64]| v.iter().map(|c| c / s).collect();
+    (scaled(sol.x.last().unwrap()), scaled(sol.y.last().unwrap()))
+}
+
+#[test]
+fn curvature_flow_is_scale_invariant_over_the_curves_range() {
+    // x → s·x, t → s²·t maps the flow to itself. Curves as small as the validator takes
+    // (spacing 1e-150) used to stop at once with "nodes crossed" below a spacing of 1e-81,
+    // where the fold test's h⁴ underflowed.
+    let (ux, uy) = scaled_circle_run(1.0);
+    for s in [1e-148, 1e-100, 1e100, 1e148] {
+        let (x, y) = scaled_circle_run(s);
+        let worst = (0..x.len())
+            .map(|i| (x[i] - ux[i]).hypot(y[i] - uy[i]))
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-13, "scale {s:e}: nodes differ by {worst:e}");
+    }
 }

@@ -257,6 +257,12 @@ impl Level {
 }
 
 impl SurfaceDiffusionStepper {
+    /// Shortest segment of a curve this flow takes: `1e-75⁴ = 1e-300`.
+    pub const MIN_SEGMENT: f64 = 1e-75;
+    /// Longest curve it takes: `1e75⁴ = 1e300`, so that the collapse test's `L⁴` and
+    /// the time steps it is compared with stay finite.
+    pub const MAX_LENGTH: f64 = 1e75;
+
     /// Validates the options and builds the initial quantities from the polygon.
     pub fn new(curve: &Curve, options: SurfaceDiffusionOptions) -> Result<Self> {
         options.redistribution.validate()?;
@@ -293,6 +299,27 @@ impl SurfaceDiffusionStepper {
             // turning angle is defined.
             r[i] = dx[i].hypot(dy[i]);
         }
+        // The flow's time scale is a length to the fourth power: refuse curves for which
+        // it leaves f64's range, instead of steps of 0 or infinite coefficients.
+        let (shortest, distance) =
+            r.iter()
+                .copied()
+                .enumerate()
+                .fold(
+                    (0, f64::INFINITY),
+                    |min, (i, v)| if v < min.1 { (i, v) } else { min },
+                );
+        if distance < Self::MIN_SEGMENT {
+            return Err(Error::SegmentTooShort {
+                node: (shortest + n - 1) % n,
+                next: shortest,
+                distance,
+            });
+        }
+        let length = geometry::length(&x, &y);
+        if length > Self::MAX_LENGTH {
+            return Err(Error::CurveTooLong { length });
+        }
         let turn: Vec<f64> = (0..n)
             .map(|i| {
                 let p = (i + n - 1) % n;
@@ -309,7 +336,6 @@ impl SurfaceDiffusionStepper {
             .map(|i| (turn[i] + turn[(i + 1) % n]) / (2.0 * r[i]))
             .collect();
         let eta: Vec<f64> = r.iter().map(|v| v.ln()).collect();
-        let length = geometry::length(&x, &y);
         let isoperimetric_floor = 4.0 * PI * geometry::polygon_area(&x, &y).abs();
         let mut now = Level {
             x,

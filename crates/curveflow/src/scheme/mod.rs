@@ -773,11 +773,16 @@ impl CurvatureStepper {
         let (nx, ny) = (&self.ix, &self.iy);
         let n = nx.len();
         let (mut ax, mut ay) = (nx[n - 1] - nx[n - 2], ny[n - 1] - ny[n - 2]);
+        let mut a = (ax * ax + ay * ay).sqrt();
         let mut j = n - 1;
         for i in 0..n {
             let (bx, by) = (nx[i] - nx[j], ny[i] - ny[j]);
+            let b = (bx * bx + by * by).sqrt();
             let dot = ax * bx + ay * by;
-            let norms = ((ax * ax + ay * ay) * (bx * bx + by * by)).sqrt();
+            // The product of the two lengths, not the root of the product of their squares:
+            // h⁴ underflows to 0 below h ~ 1e-81 (and overflows above 1e77), and every
+            // segment of a curve that small read as merged nodes.
+            let norms = a * b;
             // `!(>)` also catches NaN, so this one pass checks finiteness too.
             if !(dot > -FOLD_COSINE * norms && norms > 0.0) {
                 return Err(if dot.is_finite() && norms.is_finite() {
@@ -786,7 +791,7 @@ impl CurvatureStepper {
                     Cause::NonFinite
                 });
             }
-            (ax, ay) = (bx, by);
+            (ax, ay, a) = (bx, by, b);
             j = i;
         }
         let area = geometry::polygon_area(&self.ix, &self.iy);
