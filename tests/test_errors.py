@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from collections.abc import Callable
 
 import numpy as np
@@ -419,3 +421,33 @@ def test_a_callback_value_without_a_truth_value_is_a_typed_error() -> None:
     ) as info:
         run(callback=lambda step: np.array([True, False]))
     assert isinstance(info.value.__cause__, ValueError)
+
+
+_OUT_OF_MEMORY = """
+import resource, sys
+import curveflow as cf
+curve = cf.shapes.circle(10**6)
+with open("/proc/self/status") as status:
+    used = next(int(line.split()[1]) for line in status if line.startswith("VmSize:")) * 1024
+# 100 MB more than the process holds: the workspace of either flow is 0.2 to 0.3 GB.
+resource.setrlimit(resource.RLIMIT_AS, (used + 100 * 2**20, resource.RLIM_INFINITY))
+for flow in (cf.SurfaceDiffusion(), cf.CurvatureFlow()):
+    try:
+        cf.evolve(curve, flow, dt=1e-20, t_end=1e-20)
+    except cf.OutOfMemoryError as err:
+        assert isinstance(err, MemoryError) and err.solution is None, err
+        print(err)
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc and limits RLIMIT_AS")
+def test_a_workspace_that_does_not_fit_is_a_memory_error_not_an_abort() -> None:
+    """Under a limit on the address space, a curve of 10⁶ nodes used to abort the process
+    (``memory allocation of 8000000 bytes failed``, SIGABRT); each flow now raises an
+    OutOfMemoryError naming the size of the allocation that failed, and the process goes on."""
+    done = subprocess.run([sys.executable, "-c", _OUT_OF_MEMORY], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    assert lines == ["cannot allocate 8000000 bytes for the run's workspace: not enough memory is free "
+                     "(or the process's limit, ulimit -v, is lower); give fewer nodes (Curve.resample(n)) "
+                     "or free memory"] * 2

@@ -29,6 +29,7 @@ __all__ = [
     "InvalidCurveError",
     "InvalidParameterError",
     "NodesCrossedError",
+    "OutOfMemoryError",
     "OutputError",
     "RunInterrupted",
     "StabilityConditionError",
@@ -117,6 +118,15 @@ class NodesCrossedError(BreakdownError):
 
 class StabilityConditionError(BreakdownError):
     """The diagonal-dominance condition (3.6)/(3.15) failed with ``condition="raise"``."""
+
+
+class OutOfMemoryError(CurveflowError, MemoryError):
+    """A run's workspace could not be allocated; nothing was computed.
+
+    Also a :class:`MemoryError`, as the failure is, so that code that handles running out of
+    memory catches it. Raised where the process would otherwise abort: a curve of tens of
+    millions of nodes needs gigabytes (about 40 arrays of n values for surface diffusion).
+    """
 
 
 class OutputError(CurveflowError, OSError):

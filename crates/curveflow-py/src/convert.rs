@@ -17,7 +17,7 @@ pub fn curve_from(
     x: &PyReadonlyArray1<'_, f64>,
     y: &PyReadonlyArray1<'_, f64>,
 ) -> PyResult<Curve> {
-    Curve::new(x.as_array().to_vec(), y.as_array().to_vec()).map_err(|e| to_py(py, e))
+    Curve::from_slices(x.as_slice()?, y.as_slice()?).map_err(|e| to_py(py, e))
 }
 
 fn grid(

@@ -25,6 +25,7 @@ fn class_of(e: &Error) -> &'static str {
         }
         Error::FieldGrid(_) | Error::OutsideField { .. } => "FieldError",
         Error::Force(_) => "ForceError",
+        Error::OutOfMemory { .. } => "OutOfMemoryError",
         Error::Breakdown(b) => match b.cause {
             Cause::Force(_) => "ForceError",
             Cause::OutsideField { .. } => "FieldError",

@@ -24,7 +24,7 @@ fn tridiagonal(c: &mut Criterion) {
         let upper = vec![-1.2; n];
         let diag = vec![4.0; n];
         let (mut u, mut v) = (vec![1.0; n], vec![2.0; n]);
-        let mut solver = CyclicTridiagonal::new(n);
+        let mut solver = CyclicTridiagonal::new(n).unwrap();
         group.throughput(Throughput::Elements(n as u64));
         group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
             b.iter(|| {

@@ -18,7 +18,7 @@ const SIZES: [usize; 5] = [100, 1_000, 10_000, 100_000, 1_000_000];
 /// A system shaped like the scheme's k-system: a biharmonic stencil with a mass term and
 /// an advection skew, not diagonally dominant.
 fn biharmonic(n: usize) -> PentadiagonalMatrix {
-    let mut m = PentadiagonalMatrix::zeros(n);
+    let mut m = PentadiagonalMatrix::zeros(n).unwrap();
     for i in 0..n {
         let skew = 0.1 * (i as f64 * 0.01).sin();
         m.a[i] = 1.0;
@@ -39,7 +39,7 @@ fn pentadiagonal(c: &mut Criterion) {
     for n in SIZES {
         let m = biharmonic(n);
         let (mut u, mut v) = (vec![1.0; n], vec![2.0; n]);
-        let mut solver = CyclicPentadiagonal::new(n);
+        let mut solver = CyclicPentadiagonal::new(n).unwrap();
         group.throughput(Throughput::Elements(n as u64));
         group.bench_with_input(BenchmarkId::new("one_rhs", n), &n, |b, _| {
             b.iter(|| {

@@ -2,6 +2,7 @@
 
 use crate::error::{Error, Result};
 use crate::geometry;
+use crate::workspace;
 
 /// A closed plane curve given by its nodes; the last node connects back to the first.
 ///
@@ -30,6 +31,12 @@ impl Curve {
     /// Smallest distance between consecutive nodes (larger of |Δx| and |Δy|): squared
     /// segment lengths must not underflow to zero.
     pub const MIN_SEPARATION: f64 = 1e-150;
+
+    /// [`Curve::new`] of copies of `x` and `y`, made fallibly: [`Error::OutOfMemory`] where
+    /// there is no room for them (a binding's arrays of 10⁷–10⁸ nodes).
+    pub fn from_slices(x: &[f64], y: &[f64]) -> Result<Self> {
+        Self::new(workspace::copied(x)?, workspace::copied(y)?)
+    }
 
     /// Builds a curve, rejecting what no scheme could evolve: too few or too many nodes,
     /// non-finite coordinates, consecutive nodes that coincide (including last and first),

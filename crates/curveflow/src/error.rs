@@ -205,6 +205,17 @@ pub enum Error {
     /// The driving force could not be evaluated on the initial curve.
     #[error("driving force: {0}")]
     Force(String),
+    /// A workspace could not be allocated (the memory, or the process's limit on it, is
+    /// used up).
+    #[error(
+        "cannot allocate {bytes} bytes for the run's workspace: not enough memory is free \
+         (or the process's limit, ulimit -v, is lower); give fewer nodes (Curve.resample(n)) \
+         or free memory"
+    )]
+    OutOfMemory {
+        /// Size of the allocation that failed.
+        bytes: usize,
+    },
     /// The run broke down; the solution up to the last good step is attached.
     #[error("{}", .0)]
     Breakdown(Box<Breakdown>),

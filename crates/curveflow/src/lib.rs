@@ -39,6 +39,7 @@ mod redistribution;
 mod scheme;
 pub mod shapes;
 mod solution;
+mod workspace;
 
 pub use curve::Curve;
 pub use error::{Breakdown, Cause, Error, Result};

@@ -281,7 +281,7 @@ fn fourth_order_operator_is_symmetric_with_zero_row_sums() {
         q.iter().map(|v| 1.0 / v).collect(),
     );
     for (weight, mass) in [k_weights, x_weights] {
-        let mut m = PentadiagonalMatrix::zeros(n);
+        let mut m = PentadiagonalMatrix::zeros(n).unwrap();
         fourth_order_operator(&weight, &mass, &mut m);
         let scale = m.c.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
         for i in 0..n {
@@ -296,7 +296,7 @@ fn fourth_order_operator_is_symmetric_with_zero_row_sums() {
         }
     }
     // On a uniform grid it is the biharmonic stencil (1, −4, 6, −4, 1)/h³ times h.
-    let mut m = PentadiagonalMatrix::zeros(8);
+    let mut m = PentadiagonalMatrix::zeros(8).unwrap();
     fourth_order_operator(&[2.0; 8], &[2.0; 8], &mut m);
     assert_eq!(
         (m.a[3], m.b[3], m.c[3], m.d[3], m.e[3]),

@@ -13,6 +13,8 @@
 use std::ops::Range;
 
 use super::{SingularPivot, BLOCK_ROWS};
+use crate::error::Result;
+use crate::workspace;
 
 /// A cyclic pentadiagonal matrix: row `i` is
 /// `a[i] u[i−2] + b[i] u[i−1] + c[i] u[i] + d[i] u[i+1] + e[i] u[i+2]`, indices mod n.
@@ -33,16 +35,16 @@ pub struct PentadiagonalMatrix {
 }
 
 impl PentadiagonalMatrix {
-    /// The zero matrix of order `n`.
-    pub fn zeros(n: usize) -> Self {
-        let z = || vec![0.0; n];
-        Self {
-            a: z(),
-            b: z(),
-            c: z(),
-            d: z(),
-            e: z(),
-        }
+    /// The zero matrix of order `n`; [`crate::Error::OutOfMemory`] if it cannot be allocated.
+    pub fn zeros(n: usize) -> Result<Self> {
+        let z = || workspace::zeros(n);
+        Ok(Self {
+            a: z()?,
+            b: z()?,
+            c: z()?,
+            d: z()?,
+            e: z()?,
+        })
     }
 
     /// Order of the matrix.
@@ -281,20 +283,21 @@ pub struct CyclicPentadiagonal {
 }
 
 impl CyclicPentadiagonal {
-    /// Workspace for systems of `n ≥ 4` unknowns.
+    /// Workspace for systems of `n ≥ 4` unknowns; [`crate::Error::OutOfMemory`] if it cannot be
+    /// allocated.
     ///
     /// # Panics
     ///
     /// If `n < 4`.
-    pub fn new(n: usize) -> Self {
+    pub fn new(n: usize) -> Result<Self> {
         assert!(
             n >= 4,
             "a cyclic pentadiagonal system needs at least 4 unknowns"
         );
-        Self {
-            upper: vec![[0.0; 5]; n - 2],
-            border: vec![[0.0; 2]; n - 2],
-        }
+        Ok(Self {
+            upper: workspace::filled(n - 2, [0.0; 5])?,
+            border: workspace::filled(n - 2, [0.0; 2])?,
+        })
     }
 
     /// Number of unknowns.
@@ -954,7 +957,7 @@ mod tests {
     }
 
     fn random_matrix(rng: &mut Rng, n: usize, dominant: bool) -> PentadiagonalMatrix {
-        let mut m = PentadiagonalMatrix::zeros(n);
+        let mut m = PentadiagonalMatrix::zeros(n).unwrap();
         for i in 0..n {
             m.a[i] = rng.uniform();
             m.b[i] = rng.uniform();
@@ -976,7 +979,7 @@ mod tests {
     fn biharmonic_like(rng: &mut Rng, n: usize) -> PentadiagonalMatrix {
         let w: Vec<f64> = (0..n).map(|_| 1.0 + 0.5 * rng.uniform()).collect();
         let mass: Vec<f64> = (0..n).map(|_| 1.0 + 0.5 * rng.uniform()).collect();
-        let mut m = PentadiagonalMatrix::zeros(n);
+        let mut m = PentadiagonalMatrix::zeros(n).unwrap();
         for i in 0..n {
             let (im2, im1, ip1) = ((i + n - 2) % n, (i + n - 1) % n, (i + 1) % n);
             m.e[i] = w[i] * mass[ip1] * w[ip1];
@@ -1002,13 +1005,13 @@ mod tests {
         m.bands().mul_vec(&xs, &mut fx);
         m.bands().mul_vec(&ys, &mut fy);
         let [rx, ry] = dense_solve(dense(m), [fx.clone(), fy.clone()]);
-        let mut solver = CyclicPentadiagonal::new(n);
+        let mut solver = CyclicPentadiagonal::new(n).unwrap();
         let (mut u, mut v) = (fx.clone(), fy.clone());
         solver.solve2(m.bands(), &mut u, &mut v).unwrap();
         let mut single = fx.clone();
         solver.solve(m.bands(), &mut single).unwrap();
         let (mut pair_u, mut pair_v) = (fx, fy);
-        let mut other = CyclicPentadiagonal::new(n);
+        let mut other = CyclicPentadiagonal::new(n).unwrap();
         solver
             .solve_pair(
                 &mut other,
@@ -1045,7 +1048,7 @@ mod tests {
 
     /// Zero diagonal everywhere, regular: without pivoting the first step divides by zero.
     fn zero_diagonal(n: usize) -> PentadiagonalMatrix {
-        let mut m = PentadiagonalMatrix::zeros(n);
+        let mut m = PentadiagonalMatrix::zeros(n).unwrap();
         for i in 0..n {
             m.a[i] = 1.0;
             m.b[i] = 3.0 + i as f64 * 0.1;
@@ -1067,15 +1070,18 @@ mod tests {
             let g: Vec<f64> = (0..n).map(|i| (i as f64).cos()).collect();
             let (mut alone_u, mut alone_v) = (f.clone(), g.clone());
             CyclicPentadiagonal::new(n)
+                .unwrap()
                 .solve(swapping.bands(), &mut alone_u)
                 .unwrap();
             CyclicPentadiagonal::new(n)
+                .unwrap()
                 .solve(dominant.bands(), &mut alone_v)
                 .unwrap();
             let (mut u, mut v) = (f, g);
             CyclicPentadiagonal::new(n)
+                .unwrap()
                 .solve_pair(
-                    &mut CyclicPentadiagonal::new(n),
+                    &mut CyclicPentadiagonal::new(n).unwrap(),
                     (swapping.bands(), &mut u),
                     (dominant.bands(), &mut v),
                 )
@@ -1117,13 +1123,13 @@ mod tests {
         // interchanged rows (4 of the 10 columns at n = 12). The threshold does not, and U
         // keeps no fill beyond its second superdiagonal.
         for n in [12, 300, 3000] {
-            let mut m = PentadiagonalMatrix::zeros(n);
+            let mut m = PentadiagonalMatrix::zeros(n).unwrap();
             for i in 0..n {
                 let skew = 0.1 * (i as f64 * 0.01).sin();
                 (m.a[i], m.b[i], m.c[i]) = (1.0, -4.0 + skew, 6.01);
                 (m.d[i], m.e[i]) = (-4.0 - skew, 1.0);
             }
-            let mut solver = CyclicPentadiagonal::new(n);
+            let mut solver = CyclicPentadiagonal::new(n).unwrap();
             let mut u = vec![1.0; n];
             solver.solve(m.bands(), &mut u).unwrap();
             let filled = solver
@@ -1164,7 +1170,10 @@ mod tests {
             let mut m = zero_diagonal(n);
             m.c.fill(1e-9);
             let mut u = vec![1.0; n];
-            match CyclicPentadiagonal::new(n).solve(m.bands(), &mut u) {
+            match CyclicPentadiagonal::new(n)
+                .unwrap()
+                .solve(m.bands(), &mut u)
+            {
                 Err(SolveFailure::BorderCoupling { row, coupling }) => {
                     assert!(
                         row < n - 2 && (coupling > MAX_BORDER_COUPLING || coupling.is_nan()),
@@ -1180,21 +1189,25 @@ mod tests {
     fn reports_a_singular_system() {
         // Zero row sums: constants are in the kernel.
         let n = 12;
-        let mut m = PentadiagonalMatrix::zeros(n);
+        let mut m = PentadiagonalMatrix::zeros(n).unwrap();
         m.a.fill(1.0);
         m.b.fill(-4.0);
         m.c.fill(6.0);
         m.d.fill(-4.0);
         m.e.fill(1.0);
         let mut u = vec![1.0; n];
-        let solved = CyclicPentadiagonal::new(n).solve(m.bands(), &mut u);
+        let solved = CyclicPentadiagonal::new(n)
+            .unwrap()
+            .solve(m.bands(), &mut u);
         assert!(solved.is_err() || u.iter().any(|x| !x.is_finite() || x.abs() > 1e12));
-        let mut zero = PentadiagonalMatrix::zeros(n);
+        let mut zero = PentadiagonalMatrix::zeros(n).unwrap();
         zero.c.fill(1.0);
         zero.c[0] = 0.0;
         let mut u = vec![1.0; n];
         assert_eq!(
-            CyclicPentadiagonal::new(n).solve(zero.bands(), &mut u),
+            CyclicPentadiagonal::new(n)
+                .unwrap()
+                .solve(zero.bands(), &mut u),
             Err(SolveFailure::Singular(SingularPivot { row: 0 }))
         );
     }
@@ -1207,6 +1220,7 @@ mod tests {
         let f: Vec<f64> = (0..n).map(|i| (i as f64).cos()).collect();
         let mut direct = f.clone();
         CyclicPentadiagonal::new(n)
+            .unwrap()
             .solve(m.bands(), &mut direct)
             .unwrap();
         let mut u = vec![0.0; n];
@@ -1225,7 +1239,7 @@ mod tests {
     #[test]
     fn gauss_seidel_reports_non_convergence_and_zero_diagonals() {
         let n = 10;
-        let mut m = PentadiagonalMatrix::zeros(n);
+        let mut m = PentadiagonalMatrix::zeros(n).unwrap();
         m.c.fill(1.0);
         m.b.fill(-2.0);
         let f = vec![1.0; n];

@@ -4,6 +4,8 @@
 use std::ops::Range;
 
 use super::{SingularPivot, BLOCK_ROWS};
+use crate::error::Result;
+use crate::workspace;
 
 /// The diagonals of a cyclic tridiagonal matrix, or of a block of its rows: row `i` is
 /// `lower[i] u[i−1] + diag[i] u[i] + upper[i] u[i+1]`, indices mod n.
@@ -108,20 +110,21 @@ pub struct CyclicTridiagonal {
 }
 
 impl CyclicTridiagonal {
-    /// Workspace for systems of `n >= 3` unknowns.
+    /// Workspace for systems of `n >= 3` unknowns; [`crate::Error::OutOfMemory`] if it cannot be
+    /// allocated.
     ///
     /// # Panics
     ///
     /// If `n < 3`.
-    pub fn new(n: usize) -> Self {
+    pub fn new(n: usize) -> Result<Self> {
         assert!(
             n >= 3,
             "a cyclic tridiagonal system needs at least 3 unknowns"
         );
-        Self {
-            w: vec![0.0; n],
-            z: vec![0.0; n],
-        }
+        Ok(Self {
+            w: workspace::zeros(n)?,
+            z: workspace::zeros(n)?,
+        })
     }
 
     /// Number of unknowns.
@@ -356,7 +359,7 @@ mod tests {
             let ys: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
             let mut u = apply(&lower, &diag, &upper, &xs);
             let mut v = apply(&lower, &diag, &upper, &ys);
-            let mut solver = CyclicTridiagonal::new(n);
+            let mut solver = CyclicTridiagonal::new(n).unwrap();
             let m = Tridiagonal {
                 lower: &lower,
                 diag: &diag,
@@ -394,7 +397,10 @@ mod tests {
                 diag: &diag,
                 upper: &upper,
             };
-            CyclicTridiagonal::new(n).solve2(m, &mut u, &mut v).unwrap();
+            CyclicTridiagonal::new(n)
+                .unwrap()
+                .solve2(m, &mut u, &mut v)
+                .unwrap();
             for i in 0..n {
                 assert!(
                     (u[i] - xs[i]).abs() < 1e-13,
@@ -412,7 +418,7 @@ mod tests {
     fn reports_a_singular_system() {
         // Zero row sums with zero diagonal excess: constants are in the kernel.
         let n = 5;
-        let mut solver = CyclicTridiagonal::new(n);
+        let mut solver = CyclicTridiagonal::new(n).unwrap();
         let (mut u, mut v) = (vec![1.0; n], vec![1.0; n]);
         let m = Tridiagonal {
             lower: &[-1.0; 5],

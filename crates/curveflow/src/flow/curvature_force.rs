@@ -12,6 +12,7 @@ use crate::force::DrivingForce;
 use crate::geometry;
 use crate::numeric;
 use crate::redistribution::{tangential_velocity, Averages, SegmentData, TangentialVelocity};
+use crate::workspace;
 
 /// β = −εk + f with ε ≥ 0 and a driving force.
 pub struct CurvatureFlow {
@@ -82,22 +83,22 @@ pub struct Frame {
 
 impl Frame {
     /// Empty frame for `n` nodes: the methods take nodes and outputs of this length.
-    pub fn new(n: usize) -> Self {
-        let z = || vec![0.0; n];
-        Self {
-            h: z(),
-            inv_h: z(),
-            alpha: z(),
+    pub fn new(n: usize) -> Result<Self> {
+        let z = || workspace::zeros(n);
+        Ok(Self {
+            h: z()?,
+            inv_h: z()?,
+            alpha: z()?,
             constant_force: None,
-            f: z(),
+            f: z()?,
             length: 0.0,
-            nx: z(),
-            ny: z(),
-            rkb: z(),
-            scratch: z(),
+            nx: z()?,
+            ny: z()?,
+            rkb: z()?,
+            scratch: z()?,
             segment_buffers: geometry::SegmentBuffers::new(),
-            eta: z(),
-        }
+            eta: z()?,
+        })
     }
 
     /// Fills the frame from the nodes `(x, y)`, of the frame's n; fewer nodes are not

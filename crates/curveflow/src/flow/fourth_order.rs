@@ -72,9 +72,9 @@ impl Terms for NoTerms {
 pub struct Block(PentadiagonalMatrix);
 
 impl Block {
-    /// An empty block.
+    /// An empty block: a few kilobytes, allocated as any small value is.
     pub fn new() -> Self {
-        Self(PentadiagonalMatrix::zeros(BLOCK_ROWS))
+        Self(PentadiagonalMatrix::zeros(BLOCK_ROWS).expect("a block of rows is a few kilobytes"))
     }
 }
 
@@ -265,11 +265,11 @@ mod tests {
             let f: Vec<f64> = (0..n).map(|i| (i as f64 * 0.11).sin()).collect();
             for shift in [0, 1] {
                 let mut block = Block::new();
-                let mut stored = PentadiagonalMatrix::zeros(n);
+                let mut stored = PentadiagonalMatrix::zeros(n).unwrap();
                 let terms = || MassAndSkew(&diagonal);
                 SystemRows::new(&weight, shift, &mass, terms(), &mut block).write(&mut stored);
                 let (mut from_blocks, mut from_stored) = (f.clone(), f.clone());
-                let mut solver = CyclicPentadiagonal::new(n);
+                let mut solver = CyclicPentadiagonal::new(n).unwrap();
                 solver.solve(stored.bands(), &mut from_stored).unwrap();
                 let rows = SystemRows::new(&weight, shift, &mass, terms(), &mut block);
                 solver.solve(rows, &mut from_blocks).unwrap();

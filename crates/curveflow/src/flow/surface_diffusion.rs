@@ -30,7 +30,7 @@ use crate::curve::Curve;
 use crate::error::{Cause, Error, Result};
 use crate::evolve::{StepControl, StepReport, Stepper};
 use crate::redistribution::{tangential_velocity, Averages, Redistribution, SegmentData};
-use crate::{geometry, numeric};
+use crate::{geometry, numeric, workspace};
 
 /// Smallest `min r / max r` a step may produce before the run is declared broken down.
 ///
@@ -185,21 +185,21 @@ struct Level {
 }
 
 impl Level {
-    fn zeros(n: usize) -> Self {
-        let z = || vec![0.0; n];
-        Self {
-            x: z(),
-            y: z(),
-            eta: z(),
-            r: z(),
-            inv_r: z(),
-            q: z(),
-            inv_q: z(),
-            k: z(),
-            nu: z(),
-            rkb: z(),
+    fn zeros(n: usize) -> Result<Self> {
+        let z = || workspace::zeros(n);
+        Ok(Self {
+            x: z()?,
+            y: z()?,
+            eta: z()?,
+            r: z()?,
+            inv_r: z()?,
+            q: z()?,
+            inv_q: z()?,
+            k: z()?,
+            nu: z()?,
+            rkb: z()?,
             sums: [0.0; 2],
-        }
+        })
     }
 
     /// Fills η block by block (`eta_block(rows, η[rows])`) and, right after each block,
@@ -286,10 +286,10 @@ impl SurfaceDiffusionStepper {
                 Some(GaussSeidel { tol, max_sweeps })
             }
         };
-        let (x, y) = (curve.x().to_vec(), curve.y().to_vec());
+        let (x, y) = (workspace::copied(curve.x())?, workspace::copied(curve.y())?);
         let n = x.len();
-        let z = || vec![0.0; n];
-        let (mut dx, mut dy, mut r) = (z(), z(), z());
+        let z = || workspace::zeros(n);
+        let (mut dx, mut dy, mut r) = (z()?, z()?, z()?);
         for i in 0..n {
             let p = (i + n - 1) % n;
             dx[i] = x[i] - x[p];
@@ -320,34 +320,32 @@ impl SurfaceDiffusionStepper {
         if length > Self::MAX_LENGTH {
             return Err(Error::CurveTooLong { length });
         }
-        let turn: Vec<f64> = (0..n)
-            .map(|i| {
-                let p = (i + n - 1) % n;
-                geometry::turning_angle(dx[p], dy[p], dx[i], dy[i], r[p] * r[i])
-            })
-            .collect();
+        let (mut turn, mut k, mut eta, mut nu) = (z()?, z()?, z()?, z()?);
+        for i in 0..n {
+            let p = (i + n - 1) % n;
+            turn[i] = geometry::turning_angle(dx[p], dy[p], dx[i], dy[i], r[p] * r[i]);
+        }
         let rotation_index = geometry::rotation_index(&x, &y);
-        let mut nu = z();
         nu[0] = dy[0].atan2(dx[0]);
         for i in 1..n {
             nu[i] = nu[i - 1] + turn[i];
         }
-        let k: Vec<f64> = (0..n)
-            .map(|i| (turn[i] + turn[(i + 1) % n]) / (2.0 * r[i]))
-            .collect();
-        let eta: Vec<f64> = r.iter().map(|v| v.ln()).collect();
+        for i in 0..n {
+            k[i] = (turn[i] + turn[(i + 1) % n]) / (2.0 * r[i]);
+            eta[i] = r[i].ln();
+        }
         let isoperimetric_floor = 4.0 * PI * geometry::polygon_area(&x, &y).abs();
         let mut now = Level {
             x,
             y,
             eta,
             r,
-            inv_r: z(),
-            q: z(),
-            inv_q: z(),
+            inv_r: z()?,
+            q: z()?,
+            inv_q: z()?,
             k,
             nu,
-            rkb: z(),
+            rkb: z()?,
             sums: [0.0; 2],
         };
         // r = exp(ln r) differs from the polygon's lengths only by round-off, and this
@@ -359,17 +357,17 @@ impl SurfaceDiffusionStepper {
             gauss_seidel,
             rotation_index,
             now,
-            next: Level::zeros(n),
-            alpha: z(),
-            rhs: [z(), z()],
+            next: Level::zeros(n)?,
+            alpha: z()?,
+            rhs: [z()?, z()?],
             blocks: [Block::new(), Block::new()],
-            matrix: PentadiagonalMatrix::zeros(n),
-            penta: [CyclicPentadiagonal::new(n), CyclicPentadiagonal::new(n)],
-            tri_lower: z(),
-            tri_diag: z(),
-            tri_upper: z(),
-            tri_scratch: z(),
-            tri: CyclicTridiagonal::new(n),
+            matrix: PentadiagonalMatrix::zeros(n)?,
+            penta: [CyclicPentadiagonal::new(n)?, CyclicPentadiagonal::new(n)?],
+            tri_lower: z()?,
+            tri_diag: z()?,
+            tri_upper: z()?,
+            tri_scratch: z()?,
+            tri: CyclicTridiagonal::new(n)?,
             last_sweeps: 0,
             isoperimetric_floor,
             length_ceiling: 2.0 * length,

@@ -29,6 +29,7 @@ use crate::flow::curvature_force::{
 };
 use crate::geometry;
 use crate::redistribution::TangentialVelocity;
+use crate::workspace;
 
 /// The time discretisation of the curvature–force flow.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -631,11 +632,11 @@ impl Solved {
 }
 
 impl System {
-    fn new(n: usize) -> Self {
-        Self {
+    fn new(n: usize) -> Result<Self> {
+        Ok(Self {
             blocks: [RowBlock::new(), RowBlock::new()],
-            solver: CyclicTridiagonal::new(n),
-        }
+            solver: CyclicTridiagonal::new(n)?,
+        })
     }
 
     /// Solves the system `assembly` describes for `r = (u, v)`.
@@ -716,31 +717,31 @@ impl CurvatureStepper {
         let n = curve.len();
         tangential.validate(n)?;
         flow.force.check_domain(curve.x(), curve.y())?;
-        let z = || vec![0.0; n];
+        let z = || workspace::zeros(n);
         let mut stepper = Self {
             flow,
             tangential,
             scheme,
             iteration,
-            x: curve.x().to_vec(),
-            y: curve.y().to_vec(),
-            old: Frame::new(n),
+            x: workspace::copied(curve.x())?,
+            y: workspace::copied(curve.y())?,
+            old: Frame::new(n)?,
             old_valid: false,
-            ix: z(),
-            iy: z(),
-            iterate: Frame::new(n),
-            jx: z(),
-            jy: z(),
-            ex: z(),
-            ey: z(),
-            system: System::new(n),
-            px: z(),
-            py: z(),
-            ppx: z(),
-            ppy: z(),
+            ix: z()?,
+            iy: z()?,
+            iterate: Frame::new(n)?,
+            jx: z()?,
+            jy: z()?,
+            ex: z()?,
+            ey: z()?,
+            system: System::new(n)?,
+            px: z()?,
+            py: z()?,
+            ppx: z()?,
+            ppy: z()?,
             last_dt: None,
             same_dt_steps: 0,
-            system_h: z(),
+            system_h: z()?,
             initial_length: geometry::length(curve.x(), curve.y()),
             rotation_index: geometry::rotation_index(curve.x(), curve.y()),
             length: geometry::length(curve.x(), curve.y()),
