@@ -48,7 +48,7 @@ def _tolerance(number: str, column: str, n: int) -> tuple[float, float] | None:
     """``(rtol, atol)`` of one error cell against the printed value; ``None`` where a dedicated test
     asserts something else."""
     if number in ("4.1", "4.2") and n == 160:
-        return None  # the unstable explicit run: test_explicit_n160_blows_up
+        return None  # the unstable explicit run: test_explicit_n160_is_computed_on_through_the_instability
     if number == "4.7" and column == "uniform_radius_error":
         # Theorem 3.1 makes this the floor of the fixed-point iteration stopped at TOL (1e-11 to 1e-15):
         # digits are matched to the round-off of a norm of unit radii, ~1e-16 (measured: ≤ 8e-17) for
@@ -151,18 +151,41 @@ def test_table_full(number: str) -> None:
     assert _mismatches(number, rows) == []
 
 
+UNSTABLE_FACTOR = {
+    ("4.1", 2): 2.0,
+    ("4.1", 4): 2.0,
+    ("4.2", 2): 200.0,
+    ("4.2", 4): 10.0,
+}
+"""How far the n = 160 explicit cells may lie from the printed ones, as a factor either way. The run is
+unstable from its first step (Δt = 4h², growth ~15× a step), seeded by round-off, so only magnitudes can
+agree. Measured ours/paper: radius 1.17 (uniform) and 1.35 (nonuniform; an independent implementation
+0.97 and 1.27); area 0.21 (nonuniform) and 0.0059 (uniform: the paper's 3.117283 is consistent with its
+EOC −11.8534, so no misprint; it is the one cell two orders apart: the fourth-order area (4.7), a quartic
+interpolant through the zigzag, amplifies the blown-up mode by an amount that depends on its phase)."""
+
+
 @pytest.mark.parametrize("number", ["4.1", "4.2"])
-def test_explicit_n160_blows_up(number: str) -> None:
+def test_explicit_n160_is_computed_on_through_the_instability(number: str) -> None:
     """n = 160, Δt = 6.25e-3 breaks the explicit scheme's stability (Δt far above h²/2): round-off in the
-    non-circular modes grows by ~15× a step until neighbouring nodes cross. The paper records a huge
-    error; our run stops with a breakdown, after several steps (not at once) and before T."""
-    (row,) = bm.TABLE_FUNCTIONS[number](rows=[4])
+    non-circular modes grows by ~15× a step until neighbouring nodes cross, after several steps, before T.
+    The paper's code had no crossing check and printed the errors at T of the unstable run; the reproduction
+    computes on through the crossings (``crossing="ignore"``) and marks the cells unstable."""
+    run = bm.Run(bm.unit_circle(160, None), "explicit", 6.25e-3, bm.SHRINKING_T)
+    with pytest.raises(cf.NodesCrossedError) as crossed:
+        run.evolve()
+    assert crossed.value.step is not None and 5 <= crossed.value.step < 16
+    (stable, row) = bm.TABLE_FUNCTIONS[number](rows=[3, 4])
+    paper = TABLES[number].rows[4]
     for c in (2, 4):
         cell = row[c]
-        assert isinstance(cell, bm.Crash), cell
-        assert cell.error == "NodesCrossedError"
-        assert 5 <= cell.step < 16
-        assert 0.0 < cell.time < bm.SHRINKING_T
+        assert isinstance(cell, bm.Unstable), cell
+        assert str(cell).endswith(" unstable")
+        factor = UNSTABLE_FACTOR[number, c]
+        assert 1.0 / factor < cell / _num(paper[c]) < factor, (cell, paper[c])
+        # Unstable, as in the paper: 10-100 times the n = 80 error, where a stable run would halve it.
+        assert cell > 8.0 * _num(stable[c])
+        assert _num(row[c + 1]) < -3.0
     # The same n and Δt are fine for the semi-implicit scheme (Table 4.3, n = 160).
     (semi,) = bm.table_4_3(rows=[4])
     assert math.isclose(_num(semi[2]), _num(TABLES["4.3"].rows[4][2]), rel_tol=ERROR_RTOL)

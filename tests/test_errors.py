@@ -80,6 +80,7 @@ def test_invalid_curves_are_rejected_with_the_offending_node(xy: object, message
         ({"max_iter": 10**30}, "max_iter = 10{30} is not allowed: it must be an integer from 2 to"),
         ({"condition": "ignore"}, 'unknown condition policy "ignore"'),
         ({"initial_guess": "zero"}, 'unknown initial guess "zero"'),
+        ({"crossing": "skip"}, 'unknown crossing policy "skip": choose "raise" or "ignore"'),
     ],
 )
 def test_invalid_run_options_are_rejected(kwargs: dict[str, object], message: str) -> None:
@@ -136,7 +137,9 @@ def test_a_curve_at_the_small_end_of_its_range_evolves_as_the_unit_one_scaled(fl
     down to the smallest curve it takes; curvature flow used to stop with "nodes crossed" below a
     spacing of 1e-81 (its fold test's h⁴ underflowed)."""
     # The iterated schemes' tol is a length, so it would have to scale too: semi-implicit.
-    scheme, power, s = ("semi-implicit", 2, 1e-140) if isinstance(flow, cf.CurvatureFlow) else (None, 4, 1e-72)
+    scheme, power, s = (
+        ("semi-implicit", 2, 1e-140) if isinstance(flow, cf.CurvatureFlow) else (None, 4, 1e-72)
+    )
     unit = cf.shapes.ellipse(64, 2.0, 1.0)
     dt, t_end = 1e-4, 1e-2
     tiny = cf.Curve(unit.xy * s)
@@ -149,7 +152,10 @@ def test_a_curve_at_the_small_end_of_its_range_evolves_as_the_unit_one_scaled(fl
 def test_surface_diffusion_refuses_curves_whose_time_scale_leaves_the_floats() -> None:
     unit = cf.shapes.ellipse(64, 2.0, 1.0)
     flow = cf.SurfaceDiffusion()
-    with pytest.raises(cf.InvalidCurveError, match=r"nodes 63 and 0 are only 9\.8\d+e-77 apart: surface diffusion takes segments of at least 1e-75"):
+    with pytest.raises(
+        cf.InvalidCurveError,
+        match=r"only 9\.8\d+e-77 apart: surface diffusion takes segments of at least 1e-75",
+    ):
         cf.evolve(cf.Curve(unit.xy * 1e-75), flow, dt=1e-300, t_end=1e-299)
     with pytest.raises(cf.InvalidCurveError, match=r"the curve is 9\.68\d+e75 long: .* at most 1e75"):
         cf.evolve(cf.Curve(unit.xy * 1e75), flow, dt=1.0, t_end=1.0)
@@ -448,6 +454,17 @@ def test_a_workspace_that_does_not_fit_is_a_memory_error_not_an_abort() -> None:
     done = subprocess.run([sys.executable, "-c", _OUT_OF_MEMORY], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     lines = done.stdout.splitlines()
-    assert lines == ["cannot allocate 8000000 bytes for the run's workspace: not enough memory is free "
-                     "(or the process's limit, ulimit -v, is lower); give fewer nodes (Curve.resample(n)) "
-                     "or free memory"] * 2
+    assert (
+        lines
+        == [
+            "cannot allocate 8000000 bytes for the run's workspace: not enough memory is free "
+            "(or the process's limit, ulimit -v, is lower); give fewer nodes (Curve.resample(n)) "
+            "or free memory"
+        ]
+        * 2
+    )
+
+
+def test_surface_diffusion_refuses_the_crossing_policy_of_curvature_flow() -> None:
+    with pytest.raises(cf.InvalidParameterError, match="crossing = 'ignore' is a setting of CurvatureFlow"):
+        cf.evolve(cf.shapes.ellipse(32), cf.SurfaceDiffusion(), dt=1e-4, t_end=1e-3, crossing="ignore")

@@ -56,6 +56,7 @@ def evolve_curvature(
     max_iter: int,
     initial_guess: str,
     condition: str,
+    crossing: str,
     callback: Callable[[int, float, _FloatArray, _FloatArray, _FloatArray, int], object] | None,
 ) -> dict[str, Any]: ...
 def evolve_surface_diffusion(

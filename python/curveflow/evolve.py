@@ -63,6 +63,7 @@ def evolve(
     max_iter: int | None = None,
     initial_guess: str | None = None,
     condition: str | None = None,
+    crossing: str = "raise",
     callback: Callable[[StepInfo], object] | None = None,
 ) -> Solution:
     """Evolves ``curve`` by ``flow`` from t = 0 to ``t_end`` with fixed steps ``dt``.
@@ -101,6 +102,12 @@ def evolve(
 
         These four are curvature-flow settings. :class:`SurfaceDiffusion` refuses them: it has
         no such iterations (its Gauss–Seidel option takes ``tol`` and ``max_sweeps`` on the flow).
+    crossing
+        For a :class:`CurvatureFlow`, when two neighbouring nodes have overtaken each other (the
+        polygon folds): ``"raise"`` a :class:`~curveflow.NodesCrossedError` (the default), or
+        ``"ignore"`` it and go on, as the papers' codes did (the reproduction of the unstable
+        explicit rows of Tables 4.1/4.2 does). Merged nodes and non-finite values still stop
+        the run. Surface diffusion has no such check.
     callback
         Called after every step with a :class:`StepInfo`; a truthy return value stops the
         run (``stop_reason`` ``"callback"``).
@@ -130,6 +137,11 @@ def evolve(
         )
     iteration = {"tol": tol, "max_iter": max_iter, "initial_guess": initial_guess, "condition": condition}
     if isinstance(flow, SurfaceDiffusion):
+        if crossing != "raise":
+            raise InvalidParameterError(
+                f"crossing = {crossing!r} is a setting of CurvatureFlow, whose fold test SurfaceDiffusion "
+                "does not have: leave it unset"
+            )
         given = [name for name, value in iteration.items() if value is not None]
         if given:
             raise InvalidParameterError(
@@ -174,6 +186,7 @@ def evolve(
             max_iter=max_iter,
             initial_guess=_INITIAL_GUESS if initial_guess is None else initial_guess,
             condition=_CONDITION if condition is None else condition,
+            crossing=crossing,
             callback=_step_callback(callback),
         )
 

@@ -146,7 +146,10 @@ _OWNERS: dict[str, str] = {
     **dict.fromkeys(("shape", "file", "format", "n", "resample", "index", "level"), "curve"),
     **dict.fromkeys(("eps", "force"), "flow"),
     **dict.fromkeys(("omega", "alpha", *_WEIGHTS), "redistribution"),
-    **dict.fromkeys(("dt", "t_end", *(set(_EVOLVE_DEFAULTS) - {"redistribution", "callback"})), "solver"),
+    # crossing = "ignore" is for reproducing the papers' unstable runs, not a run file's setting.
+    **dict.fromkeys(
+        ("dt", "t_end", *(set(_EVOLVE_DEFAULTS) - {"redistribution", "callback", "crossing"})), "solver"
+    ),
     **dict.fromkeys(("dir", "name", "formats", *_PLOT_DEFAULTS), "output"),
 }
 """Which table a key belongs in, to say so when it is written at the top level."""

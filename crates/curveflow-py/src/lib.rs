@@ -13,8 +13,8 @@ use curveflow::flow::surface_diffusion::{
     PentadiagonalSolver, SurfaceDiffusionOptions, SurfaceDiffusionStepper,
 };
 use curveflow::{
-    evolve, geometry, shapes, ConditionPolicy, CurvatureFlow, CurvatureStepper, Error,
-    InitialGuess, Iteration, Redistribution, RunOptions, Scheme, TangentialVelocity,
+    evolve, geometry, shapes, ConditionPolicy, CrossingPolicy, CurvatureFlow, CurvatureStepper,
+    Error, InitialGuess, Iteration, Redistribution, RunOptions, Scheme, TangentialVelocity,
 };
 
 use callbacks::{PyForceSlot, PyObserver};
@@ -156,7 +156,7 @@ fn segment_curvatures<'py>(
 /// Runs the curvature–force flow; returns the solution as a dict of arrays.
 #[pyfunction]
 #[pyo3(signature = (x, y, *, eps, force, alpha, weights, scheme, dt, t_end, save_every, tol,
-                    max_iter, initial_guess, condition, callback))]
+                    max_iter, initial_guess, condition, crossing, callback))]
 #[allow(clippy::too_many_arguments)]
 fn evolve_curvature<'py>(
     py: Python<'py>,
@@ -174,9 +174,11 @@ fn evolve_curvature<'py>(
     max_iter: usize,
     initial_guess: &str,
     condition: &str,
+    crossing: &str,
     callback: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
     let scheme = Scheme::from_name(scheme).map_err(|e| to_py(py, e))?;
+    let crossing = CrossingPolicy::from_name(crossing).map_err(|e| to_py(py, e))?;
     let initial_guess = InitialGuess::from_name(initial_guess).map_err(|e| to_py(py, e))?;
     let condition = ConditionPolicy::from_name(condition).map_err(|e| to_py(py, e))?;
     let (curve, reoriented) = curve_from(py, &x, &y)?.into_counter_clockwise();
@@ -208,7 +210,8 @@ fn evolve_curvature<'py>(
         initial_guess,
     };
     let mut stepper = CurvatureStepper::new(&curve, flow, tangential, scheme, iteration)
-        .map_err(|e| slot.take_or(py, e))?;
+        .map_err(|e| slot.take_or(py, e))?
+        .with_crossing(crossing);
     let options = RunOptions {
         save_every,
         condition,

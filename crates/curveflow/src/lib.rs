@@ -55,5 +55,5 @@ pub use force::{ConstantForce, DrivingForce, GridField, ScalarFieldForce, Vector
 pub use redistribution::{
     tangential_velocity, Averages, Redistribution, SegmentData, TangentialVelocity,
 };
-pub use scheme::{CurvatureStepper, InitialGuess, Iteration, Scheme};
+pub use scheme::{CrossingPolicy, CurvatureStepper, InitialGuess, Iteration, Scheme};
 pub use solution::{Solution, Stats, StopReason};

@@ -4,7 +4,7 @@
 use std::f64::consts::PI;
 
 use curveflow::{
-    evolve, shapes, Cause, ConditionPolicy, ConstantForce, Control, CurvatureFlow,
+    evolve, shapes, Cause, ConditionPolicy, ConstantForce, Control, CrossingPolicy, CurvatureFlow,
     CurvatureStepper, Curve, Error, Iteration, NoObserver, Observer, Redistribution, RunOptions,
     Scheme, StepView, StopReason, TangentialVelocity,
 };
@@ -205,6 +205,24 @@ fn an_unstable_explicit_run_breaks_down_and_keeps_its_last_good_state() {
         }
         other => panic!("expected a breakdown, got {other:?}"),
     }
+    // Without the fold test, as in the paper's code, the same run reaches T: its radius is
+    // off by tenths (the unstable row of Table 4.1), where a stable run is off by 1e-4.
+    let mut s = stepper(
+        &shapes::circle(160, 1.0),
+        1.0,
+        0.0,
+        TangentialVelocity::None,
+        Scheme::Explicit,
+    )
+    .with_crossing(CrossingPolicy::Ignore);
+    let sol = evolve(&mut s, &options, &mut NoObserver).unwrap();
+    assert_eq!(sol.stop, Some(StopReason::TEnd));
+    let exact = (1.0f64 - 2.0 * 0.1).sqrt();
+    let (x, y) = (sol.x.last().unwrap(), sol.y.last().unwrap());
+    let worst = (0..160)
+        .map(|i| (x[i].hypot(y[i]) - exact).abs())
+        .fold(0.0, f64::max);
+    assert!((0.01..1.0).contains(&worst), "{worst}");
 }
 
 fn fast_rotation(policy: ConditionPolicy) -> Result<curveflow::Solution, Error> {

@@ -10,7 +10,9 @@ The setups follow ``shared/papers/NOTES.md``: iterations stopped at ``TOL = 1e-8
 state (item 7), norm weights from the step's last linear system (item 8), the two amplitudes of the
 nonuniform circle (item 9), the reference areas of item 11, wrapped angle errors (item 12) and the inferred
 run parameters of items 13-16. A run that breaks down (raises :class:`curveflow.BreakdownError`) gives a
-:class:`Crash` in every cell it would have filled.
+:class:`Crash` in every cell it would have filled, but for an explicit run whose nodes crossed: the paper's
+code had no such check and printed the errors at T of the run gone unstable (Tables 4.1/4.2, n = 160), so that
+run is redone with ``crossing="ignore"`` and its cells are :class:`Unstable` numbers.
 
 >>> rows = table_4_13(rows=[0])
 >>> rows[0][:2], round(rows[0][2] / 9.400042e-3, 5)
@@ -22,7 +24,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -47,6 +49,7 @@ __all__ = [
     "NodalError",
     "Row",
     "Run",
+    "Unstable",
     "angle_error",
     "area_norm",
     "compute",
@@ -108,6 +111,18 @@ class Crash:
         return f"crash t={self.time:.4g}"
 
 
+class Unstable(float):
+    """An error of a run that went unstable and was computed on past its crossed nodes, as the paper did
+    (Tables 4.1/4.2, n = 160). A number like any other (EOCs and ratios use it), printed as unstable: its
+    value depends on how round-off seeded the blow-up, so only its order of magnitude means anything."""
+
+    def __str__(self) -> str:
+        return f"{float(self):.4e} unstable"
+
+    def __repr__(self) -> str:
+        return f"Unstable({float(self)!r})"
+
+
 Cell = float | int | Crash | None
 Row = tuple[Cell, ...]
 NodalError = Callable[[cf.StepInfo], FloatArray]
@@ -126,6 +141,7 @@ class Run:
     force: float = 0.0
     redistribution: cf.Redistribution | cf.TangentialVelocity | None = None
     tol: float = TOL
+    crossing: str = "raise"
 
     def evolve(
         self, callback: Callable[[cf.StepInfo], object] | None = None, save_every: int = 1
@@ -142,6 +158,7 @@ class Run:
             tol=self.tol,
             max_iter=MAX_ITER,
             initial_guess="previous",
+            crossing=self.crossing,
             callback=callback,
         )
 
@@ -150,33 +167,56 @@ def _crash(err: cf.BreakdownError) -> Crash:
     return Crash(time=float(err.time or 0.0), step=int(err.step or 0), error=type(err).__name__)
 
 
+def _cells(run: Run, count: int, compute: Callable[[Run], list[float]]) -> list[float | Crash]:
+    """``compute(run)``, or a :class:`Crash` in each of its ``count`` cells where the run breaks down. An
+    explicit run whose nodes crossed is computed on through the crossing (the paper's code did not check)
+    and its cells are :class:`Unstable`."""
+    try:
+        return list(compute(run))
+    except cf.NodesCrossedError as err:
+        if run.scheme != "explicit":
+            return [_crash(err)] * count
+        crossed = err
+    except cf.BreakdownError as err:
+        return [_crash(err)] * count
+    try:
+        return [Unstable(value) for value in compute(replace(run, crossing="ignore"))]
+    except cf.BreakdownError:
+        return [_crash(crossed)] * count
+
+
 def nodal_norms(run: Run, errors: Sequence[NodalError]) -> list[float | Crash]:
     """Norms (4.5), (4.12), (4.13) of several nodal errors of one run, summed over m = 1..M with the weights
     ``(h_i + h_{i+1})/2`` of each step's last linear system (NOTES item 8)."""
-    levels: list[list[FloatArray]] = [[] for _ in errors]
-    lengths: list[FloatArray] = []
 
-    def record(info: cf.StepInfo) -> None:
-        lengths.append(np.array(info.system_lengths))
-        for level, error in zip(levels, errors, strict=True):
-            level.append(error(info))
+    def compute(run: Run) -> list[float]:
+        levels: list[list[FloatArray]] = [[] for _ in errors]
+        lengths: list[FloatArray] = []
 
-    try:
+        def record(info: cf.StepInfo) -> None:
+            lengths.append(np.array(info.system_lengths))
+            for level, error in zip(levels, errors, strict=True):
+                level.append(error(info))
+
         run.evolve(callback=record, save_every=_FINAL_ONLY)
-    except cf.BreakdownError as err:
-        return [_crash(err)] * len(errors)
-    return [cf.diagnostics.nodal_error_norm(np.array(level), np.array(lengths), run.dt) for level in levels]
+        return [
+            cf.diagnostics.nodal_error_norm(np.array(level), np.array(lengths), run.dt) for level in levels
+        ]
+
+    return _cells(run, len(errors), compute)
 
 
 def area_norm(run: Run, reference: Callable[[FloatArray, float], FloatArray]) -> float | Crash:
     """Norm (4.6) of the fourth-order area (4.7) against ``reference(t, A0)``, A0 the fourth-order area of
     the discrete initial curve, summed over m = 1..M."""
-    try:
+
+    def compute(run: Run) -> list[float]:
         sol = run.evolve()
-    except cf.BreakdownError as err:
-        return _crash(err)
-    errors = sol.area[1:] - reference(sol.times[1:], float(sol.area[0]))
-    return cf.diagnostics.scalar_error_norm(errors, run.dt)
+        errors = sol.area[1:] - reference(sol.times[1:], float(sol.area[0]))
+        return [cf.diagnostics.scalar_error_norm(errors, run.dt)]
+
+    (cell,) = _cells(run, 1, compute)
+    return cell
 
 
 def radius_error(exact: Callable[[float], float]) -> NodalError:
@@ -320,12 +360,14 @@ def _circle_area_table(number: str, scheme: str, rows: Sequence[int] | None) -> 
 
 
 def table_4_1(rows: Sequence[int] | None = None) -> list[Row]:
-    """Table 4.1: explicit scheme, radius error of the shrinking circle (n = 160 blows up)."""
+    """Table 4.1: explicit scheme, radius error of the shrinking circle (n = 160 goes unstable: computed on
+    through the crossed nodes, :class:`Unstable`)."""
     return _circle_radius_table("4.1", "explicit", rows)
 
 
 def table_4_2(rows: Sequence[int] | None = None) -> list[Row]:
-    """Table 4.2: explicit scheme, area error of the shrinking circle (n = 160 blows up)."""
+    """Table 4.2: explicit scheme, area error of the shrinking circle (n = 160 goes unstable: computed on
+    through the crossed nodes, :class:`Unstable`)."""
     return _circle_area_table("4.2", "explicit", rows)
 
 
@@ -546,6 +588,8 @@ def _format_cell(value: object, column: str) -> str:
     """EOCs and areas with 8 significant digits, errors, times and steps as 7-digit mantissas."""
     if value is None:
         return ""
+    if isinstance(value, Unstable):
+        return str(value)
     if isinstance(value, float):
         return f"{value:.8g}" if column.endswith(("_eoc", "_area")) else f"{value:.6e}"
     return str(value)

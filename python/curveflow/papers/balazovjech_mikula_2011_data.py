@@ -82,8 +82,9 @@ TABLE_4_1 = PrintedTable(
         "note": (
             "The nonuniform circle (4.2) uses amplitude 0.2 here, not the printed 0.125 (NOTES item 9). The "
             "n = 160 row (dt = 6.25e-3) is the unstable explicit run ('the stability of the explicit scheme "
-            "is broken'): it blows up from round-off and cannot be matched digit for digit; assert that it "
-            "blows up (NOTES item 18)."
+            "is broken'): it blows up from round-off and cannot be matched digit for digit. The paper's code "
+            "computed on through the crossed nodes; so does the reproduction (crossing='ignore'), marking "
+            "the cells unstable and asserting their order of magnitude (NOTES item 18)."
         ),
     },
     columns=(
@@ -128,8 +129,8 @@ TABLE_4_2 = PrintedTable(
             "Nonuniform amplitude 0.125 as printed in (4.2) (NOTES item 9). The area is the fourth-order "
             "area (4.7): quartic Lagrange interpolation by node index (NOTES item 10); the reference is A0 - "
             "2*pi*t with A0 the fourth-order area of the discrete initial curve (NOTES item 11). The n = 160 "
-            "row (uniform error printed as 3.117283, without exponent) is the unstable explicit run: assert "
-            "that it blows up (NOTES item 18)."
+            "row (uniform error printed as 3.117283, without exponent, as its EOC confirms) is the unstable "
+            "explicit run, computed on through the crossed nodes and marked unstable (NOTES item 18)."
         ),
     },
     columns=(

@@ -123,6 +123,40 @@ impl InitialGuess {
     }
 }
 
+/// What a step does when two neighbouring nodes have overtaken each other: a fold in the
+/// polygon, two consecutive segments pointing (nearly) opposite ways.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CrossingPolicy {
+    /// Stop with [`Cause::NodesCrossed`] (the default): a folded polygon no longer
+    /// describes the curve, and what follows is the scheme's noise.
+    Raise,
+    /// Accept the step and go on. The papers' codes had no such check: the n = 160 rows of
+    /// Tables 4.1/4.2 are the errors at T of the explicit run that went unstable, folds and
+    /// all, and this reproduces them. Merged nodes and non-finite values still stop the run.
+    Ignore,
+}
+
+impl CrossingPolicy {
+    /// The name used in the Python API.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Raise => "raise",
+            Self::Ignore => "ignore",
+        }
+    }
+
+    /// Parses a name; the error lists the valid ones.
+    pub fn from_name(name: &str) -> Result<Self> {
+        match name {
+            "raise" => Ok(Self::Raise),
+            "ignore" => Ok(Self::Ignore),
+            _ => Err(Error::Unsupported(format!(
+                "unknown crossing policy \"{name}\": choose \"raise\" or \"ignore\""
+            ))),
+        }
+    }
+}
+
 /// Stopping rule of the semi-implicit iterations.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Iteration {
@@ -666,6 +700,7 @@ pub struct CurvatureStepper {
     tangential: TangentialVelocity,
     scheme: Scheme,
     iteration: Iteration,
+    crossing: CrossingPolicy,
     /// The accepted state r^m.
     x: Vec<f64>,
     y: Vec<f64>,
@@ -723,6 +758,7 @@ impl CurvatureStepper {
             tangential,
             scheme,
             iteration,
+            crossing: CrossingPolicy::Raise,
             x: workspace::copied(curve.x())?,
             y: workspace::copied(curve.y())?,
             old: Frame::new(n)?,
@@ -756,6 +792,14 @@ impl CurvatureStepper {
         Ok(stepper)
     }
 
+    /// The stepper with `policy` for crossed nodes (made with [`CrossingPolicy::Raise`]).
+    pub fn with_crossing(self, policy: CrossingPolicy) -> Self {
+        Self {
+            crossing: policy,
+            ..self
+        }
+    }
+
     fn ensure_old_frame(&mut self) -> std::result::Result<(), Cause> {
         if !self.old_valid {
             self.old
@@ -773,6 +817,11 @@ impl CurvatureStepper {
     fn commit(&mut self, dt: f64) -> std::result::Result<(), Cause> {
         let (nx, ny) = (&self.ix, &self.iy);
         let n = nx.len();
+        // Under `Ignore` no turn is too sharp: only merged nodes and non-finite values stop.
+        let fold_cosine = match self.crossing {
+            CrossingPolicy::Raise => FOLD_COSINE,
+            CrossingPolicy::Ignore => f64::INFINITY,
+        };
         let (mut ax, mut ay) = (nx[n - 1] - nx[n - 2], ny[n - 1] - ny[n - 2]);
         let mut a = (ax * ax + ay * ay).sqrt();
         let mut j = n - 1;
@@ -785,7 +834,7 @@ impl CurvatureStepper {
             // segment of a curve that small read as merged nodes.
             let norms = a * b;
             // `!(>)` also catches NaN, so this one pass checks finiteness too.
-            if !(dot > -FOLD_COSINE * norms && norms > 0.0) {
+            if !(dot > -fold_cosine * norms && norms > 0.0 && dot.is_finite()) {
                 return Err(if dot.is_finite() && norms.is_finite() {
                     Cause::NodesCrossed { node: j, next: i }
                 } else {
