@@ -179,13 +179,16 @@ fn an_observer_stops_the_run_and_the_state_is_saved() {
 #[test]
 fn an_unstable_explicit_run_breaks_down_and_keeps_its_last_good_state() {
     // Table 4.1's n = 160, Δt = 6.25e-3 row: far beyond the explicit stability limit h²/2.
-    let mut s = stepper(
-        &shapes::circle(160, 1.0),
-        1.0,
-        0.0,
-        TangentialVelocity::None,
-        Scheme::Explicit,
-    );
+    let explicit_160 = || {
+        stepper(
+            &shapes::circle(160, 1.0),
+            1.0,
+            0.0,
+            TangentialVelocity::None,
+            Scheme::Explicit,
+        )
+    };
+    let mut s = explicit_160();
     let options = RunOptions {
         save_every: 1000,
         ..RunOptions::new(6.25e-3, 0.1)
@@ -207,14 +210,7 @@ fn an_unstable_explicit_run_breaks_down_and_keeps_its_last_good_state() {
     }
     // Without the fold test, as in the paper's code, the same run reaches T: its radius is
     // off by tenths (the unstable row of Table 4.1), where a stable run is off by 1e-4.
-    let mut s = stepper(
-        &shapes::circle(160, 1.0),
-        1.0,
-        0.0,
-        TangentialVelocity::None,
-        Scheme::Explicit,
-    )
-    .with_crossing(CrossingPolicy::Ignore);
+    let mut s = explicit_160().with_crossing(CrossingPolicy::Ignore);
     let sol = evolve(&mut s, &options, &mut NoObserver).unwrap();
     assert_eq!(sol.stop, Some(StopReason::TEnd));
     let exact = (1.0f64 - 2.0 * 0.1).sqrt();
