@@ -137,7 +137,7 @@ def test_dry_run_prints_the_resolved_run(tmp_path: Path) -> None:
         "save_every": 1,
         "tol": 1e-8,
         "max_iter": 100,
-        "initial_guess": "previous",
+        "initial_guess": "extrapolate",
         "condition": "count",
     }
     assert resolved["output"]["dir"] == str(tmp_path / "curveflow-out")

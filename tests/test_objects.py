@@ -24,8 +24,8 @@ def test_a_curve_names_its_size_length_polygon_area_and_turn() -> None:
 def test_a_large_run_is_summarised_not_listed() -> None:
     sol = cf.evolve(cf.shapes.circle(1000), cf.CurvatureFlow(), dt=1e-3, t_end=0.01)
     text = repr(sol)
-    assert text == "Solution(11 states of 1000 nodes, t = 0..0.01, steps=10, solves=40, stop_reason=t_end)"
-    assert repr(sol.stats) == "Stats(steps=10, solves=40, condition_violations=0, halvings=0, sweeps=0)"
+    assert text == "Solution(11 states of 1000 nodes, t = 0..0.01, steps=10, solves=31, stop_reason=t_end)"
+    assert repr(sol.stats) == "Stats(steps=10, solves=31, condition_violations=0, halvings=0, sweeps=0)"
     assert len(repr(sol.curves[-1])) < 120
 
 

@@ -128,6 +128,11 @@ class OutOfMemoryError(CurveflowError, MemoryError):
     millions of nodes needs gigabytes (about 40 arrays of n values for surface diffusion).
     """
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        # Through the class, whose arguments are its args: MemoryError's __new__ refuses to make
+        # an instance of a class whose layout comes from CurveflowError, as _rebuild would.
+        return (type(self), self.args, dict(self.__dict__))
+
 
 class OutputError(CurveflowError, OSError):
     """An output file of a run could not be written (a full disk, a file in the way).

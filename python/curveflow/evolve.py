@@ -24,7 +24,7 @@ SCHEMES: tuple[str, ...] = tuple(_core.scheme_names())
 DEFAULT_SCHEME = "higher-order"
 """The scheme of a :class:`CurvatureFlow` run when none is named."""
 
-_TOL, _MAX_ITER, _INITIAL_GUESS, _CONDITION = 1e-8, 100, "previous", "count"
+_TOL, _MAX_ITER, _INITIAL_GUESS, _CONDITION = 1e-8, 100, "extrapolate", "count"
 ITERATION_DEFAULTS: dict[str, float | int | str] = {
     "tol": _TOL,
     "max_iter": _MAX_ITER,
@@ -92,9 +92,12 @@ def evolve(
         ``|L^{m(l)} − L^{m(l+1)}| ≤ tol`` (a length, default 1e-8), then one more solve; at most
         ``max_iter`` solves (default 100).
     initial_guess
-        First iterate of those iterations: ``"previous"`` (r^m, as in the paper; the default) or
-        ``"extrapolate"`` (3r^m − 3r^{m−1} + r^{m−2}, linear while only one earlier step of this
-        Δt exists; fewer solves per step).
+        First iterate of those iterations: ``"extrapolate"`` (the default: 3r^m − 3r^{m−1} +
+        r^{m−2}; fewer solves per step, 2.18 against 3.85 in the Table 4.14 gold run, the same
+        result to the tolerance) or ``"previous"`` (r^m, as in the paper; the reproductions pin it).
+        The extrapolation uses the accepted states of this run only: the first step, and the first
+        after a change of Δt (a shortened last step, a halved one), start from r^m; the next from
+        the linear 2r^m − r^{m−1}; a new :func:`evolve` from a saved state starts afresh.
     condition
         When a system fails the diagonal-dominance condition (3.6)/(3.15): ``"count"`` it (the
         default), ``"raise"`` a :class:`~curveflow.StabilityConditionError`, or ``"halve"`` the

@@ -97,8 +97,13 @@ pub enum InitialGuess {
     /// Polynomial extrapolation of the last accepted states with the same Δt:
     /// `3 r^m − 3 r^{m−1} + r^{m−2}` (linear after a single such step, `r^m` on the first
     /// step and after a change of Δt). The iterations start closer to their fixed point, so
-    /// the length test is met after fewer solves; the accepted state differs from the
-    /// paper's only by what the tolerance allows.
+    /// the length test is met after fewer solves (2.18 a step against 3.85 in the Table 4.14
+    /// gold run); the accepted state differs from the paper's only by what the tolerance
+    /// allows. The default.
+    ///
+    /// Its state is the stepper's own: the accepted r^{m−1}, r^{m−2} and the number of
+    /// consecutive accepted steps of the current Δt (a refused step changes none of them).
+    /// A new stepper, as a run restarted from a saved state makes, starts from r^m again.
     Extrapolate,
 }
 
@@ -173,7 +178,7 @@ impl Default for Iteration {
         Self {
             tol: 1e-8,
             max_iter: 100,
-            initial_guess: InitialGuess::Previous,
+            initial_guess: InitialGuess::Extrapolate,
         }
     }
 }
