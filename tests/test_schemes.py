@@ -157,3 +157,23 @@ def test_order_on_the_nonuniform_circle_area(scheme: str, order: int, coarsest: 
     reference = area(dts[-1] / 32)
     errors = [abs(area(dt) - reference) for dt in dts]
     assert abs(_order(dts, errors) - order) < 0.05
+
+
+def test_the_extrapolated_first_iterate_starts_from_each_runs_own_states() -> None:
+    """The default ``initial_guess="extrapolate"`` has no history at a run's start: its first step
+    starts from r^m exactly as ``"previous"`` does (the same solves, the same state), the second from
+    the linear extrapolation, later ones from the quadratic, with fewer solves; a run started again
+    from a saved state starts afresh the same way."""
+    flow, curve = cf.CurvatureFlow(eps=1.0, force=10.0), cf.shapes.nonconvex(200)
+    options = {"redistribution": cf.Redistribution(omega=1.0), "dt": 1e-5, "t_end": 4e-4}
+    paper = cf.evolve(curve, flow, initial_guess="previous", **options)  # type: ignore[arg-type]
+    ours = cf.evolve(curve, flow, **options)  # type: ignore[arg-type]
+    assert ours.stats.step_solves[0] == paper.stats.step_solves[0]
+    np.testing.assert_array_equal(ours.curves[1].xy, paper.curves[1].xy)
+    assert ours.stats.solves < 0.75 * paper.stats.solves  # measured 135 against 199
+    # Both stop within TOL = 1e-8 of a length change; measured 8.9e-9 apart after 40 steps.
+    np.testing.assert_allclose(ours.curves[-1].xy, paper.curves[-1].xy, rtol=0, atol=2e-8)
+    resumed = cf.evolve(ours.curves[-1], flow, **options)  # type: ignore[arg-type]
+    fresh = cf.evolve(ours.curves[-1], flow, initial_guess="previous", **options)  # type: ignore[arg-type]
+    assert resumed.stats.step_solves[0] == fresh.stats.step_solves[0]
+    np.testing.assert_array_equal(resumed.curves[1].xy, fresh.curves[1].xy)
