@@ -92,8 +92,19 @@ def test_the_reference_columns_and_a_measure() -> None:
     assert hausdorff(rotated, outer) == pytest.approx(r2 - r1 * np.cos(turn), rel=1e-14)
     # A fine run as the reference: the error falls at the higher-order scheme's second order in dt
     # (the nonconvex curve, where the scheme is not exact).
-    base = {"curve": {"shape": "nonconvex", "n": 200}, "flow": {"force": 10.0}, "solver": {"t_end": 0.01}}
-    reference = cf.evolve(cf.shapes.nonconvex(200), cf.CurvatureFlow(force=10.0), dt=2.5e-5, t_end=0.01)
+    base = {
+        "curve": {"shape": "nonconvex", "n": 200},
+        "flow": {"force": 10.0},
+        "redistribution": {"omega": 1.0},
+        "solver": {"t_end": 0.01},
+    }
+    reference = cf.evolve(
+        cf.shapes.nonconvex(200),
+        cf.CurvatureFlow(force=10.0),
+        redistribution=cf.Redistribution(omega=1.0),
+        dt=2.5e-5,
+        t_end=0.01,
+    )
     table = cf.sweep(
         base, {"solver.dt": [1e-3, 5e-4, 2.5e-4]}, reference=reference, measure=_measure, executor="threads"
     )

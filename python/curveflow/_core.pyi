@@ -56,6 +56,7 @@ def evolve_curvature(
     max_iter: int,
     initial_guess: str,
     condition: str,
+    crossing: str,
     callback: Callable[[int, float, _FloatArray, _FloatArray, _FloatArray, int], object] | None,
     saved: Callable[[tuple[Any, ...], tuple[int, ...], dict[str, Any]], object] | None,
     resume: tuple[int, dict[str, Any]] | None,

@@ -30,6 +30,7 @@ __all__ = [
     "InvalidCurveError",
     "InvalidParameterError",
     "NodesCrossedError",
+    "OutOfMemoryError",
     "OutputError",
     "RunInterrupted",
     "StabilityConditionError",
@@ -118,6 +119,20 @@ class NodesCrossedError(BreakdownError):
 
 class StabilityConditionError(BreakdownError):
     """The diagonal-dominance condition (3.6)/(3.15) failed with ``condition="raise"``."""
+
+
+class OutOfMemoryError(CurveflowError, MemoryError):
+    """A run's workspace could not be allocated; nothing was computed.
+
+    Also a :class:`MemoryError`, as the failure is, so that code that handles running out of
+    memory catches it. Raised where the process would otherwise abort: a curve of tens of
+    millions of nodes needs gigabytes (about 40 arrays of n values for surface diffusion).
+    """
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # Through the class, whose arguments are its args: MemoryError's __new__ refuses to make
+        # an instance of a class whose layout comes from CurveflowError, as _rebuild would.
+        return (type(self), self.args, dict(self.__dict__))
 
 
 class OutputError(CurveflowError, OSError):

@@ -28,7 +28,7 @@ SCHEMES: tuple[str, ...] = tuple(_core.scheme_names())
 DEFAULT_SCHEME = "higher-order"
 """The scheme of a :class:`CurvatureFlow` run when none is named."""
 
-_TOL, _MAX_ITER, _INITIAL_GUESS, _CONDITION = 1e-8, 100, "previous", "count"
+_TOL, _MAX_ITER, _INITIAL_GUESS, _CONDITION = 1e-8, 100, "extrapolate", "count"
 ITERATION_DEFAULTS: dict[str, float | int | str] = {
     "tol": _TOL,
     "max_iter": _MAX_ITER,
@@ -67,6 +67,7 @@ def evolve(
     max_iter: int | None = None,
     initial_guess: str | None = None,
     condition: str | None = None,
+    crossing: str = "raise",
     callback: Callable[[StepInfo], object] | None = None,
     store: str | os.PathLike[str] | None = None,
     overwrite: bool = False,
@@ -98,9 +99,12 @@ def evolve(
         ``|L^{m(l)} − L^{m(l+1)}| ≤ tol`` (a length, default 1e-8), then one more solve; at most
         ``max_iter`` solves (default 100).
     initial_guess
-        First iterate of those iterations: ``"previous"`` (r^m, as in the paper; the default) or
-        ``"extrapolate"`` (3r^m − 3r^{m−1} + r^{m−2}, linear while only one earlier step of this
-        Δt exists; fewer solves per step).
+        First iterate of those iterations: ``"extrapolate"`` (the default: 3r^m − 3r^{m−1} +
+        r^{m−2}; fewer solves per step, 2.18 against 3.85 in the Table 4.14 gold run, the same
+        result to the tolerance) or ``"previous"`` (r^m, as in the paper; the reproductions pin it).
+        The extrapolation uses the accepted states of this run only: the first step, and the first
+        after a change of Δt (a shortened last step, a halved one), start from r^m; the next from
+        the linear 2r^m − r^{m−1}; a new :func:`evolve` from a saved state starts afresh.
     condition
         When a system fails the diagonal-dominance condition (3.6)/(3.15): ``"count"`` it (the
         default), ``"raise"`` a :class:`~curveflow.StabilityConditionError`, or ``"halve"`` the
@@ -108,6 +112,12 @@ def evolve(
 
         These four are curvature-flow settings. :class:`SurfaceDiffusion` refuses them: it has
         no such iterations (its Gauss–Seidel option takes ``tol`` and ``max_sweeps`` on the flow).
+    crossing
+        For a :class:`CurvatureFlow`, when two neighbouring nodes have overtaken each other (the
+        polygon folds): ``"raise"`` a :class:`~curveflow.NodesCrossedError` (the default), or
+        ``"ignore"`` it and go on, as the papers' codes did (the reproduction of the unstable
+        explicit rows of Tables 4.1/4.2 does). Merged nodes and non-finite values still stop
+        the run. Surface diffusion has no such check.
     callback
         Called after every step with a :class:`StepInfo`; a truthy return value stops the
         run (``stop_reason`` ``"callback"``).
@@ -151,6 +161,11 @@ def evolve(
         )
     iteration = {"tol": tol, "max_iter": max_iter, "initial_guess": initial_guess, "condition": condition}
     if isinstance(flow, SurfaceDiffusion):
+        if crossing != "raise":
+            raise InvalidParameterError(
+                f"crossing = {crossing!r} is a setting of CurvatureFlow, whose fold test SurfaceDiffusion "
+                "does not have: leave it unset"
+            )
         given = [name for name, value in iteration.items() if value is not None]
         if given:
             raise InvalidParameterError(
@@ -209,6 +224,7 @@ def evolve(
             max_iter=max_iter,
             initial_guess=_INITIAL_GUESS if initial_guess is None else initial_guess,
             condition=_CONDITION if condition is None else condition,
+            crossing=crossing,
             callback=_step_callback(callback),
             saved=saved,
             resume=resume,

@@ -17,12 +17,15 @@ fn class_of(e: &Error) -> &'static str {
         | Error::DuplicateNode { .. }
         | Error::TooManyNodes { .. }
         | Error::CoordinateTooLarge { .. }
-        | Error::NodesTooClose { .. } => "InvalidCurveError",
+        | Error::NodesTooClose { .. }
+        | Error::SegmentTooShort { .. }
+        | Error::CurveTooLong { .. } => "InvalidCurveError",
         Error::InvalidParameter { .. } | Error::WrongNodeCount { .. } | Error::Unsupported(_) => {
             "InvalidParameterError"
         }
         Error::FieldGrid(_) | Error::OutsideField { .. } => "FieldError",
         Error::Force(_) => "ForceError",
+        Error::OutOfMemory { .. } => "OutOfMemoryError",
         Error::Breakdown(b) => match b.cause {
             Cause::Force(_) => "ForceError",
             Cause::OutsideField { .. } => "FieldError",

@@ -14,8 +14,9 @@ use curveflow::flow::surface_diffusion::{
     PentadiagonalSolver, SurfaceDiffusionOptions, SurfaceDiffusionStepper,
 };
 use curveflow::{
-    evolve, geometry, shapes, ConditionPolicy, CurvatureFlow, CurvatureStepper, Error,
-    InitialGuess, Iteration, Redistribution, RunOptions, Scheme, Stepper, TangentialVelocity,
+    evolve, geometry, shapes, ConditionPolicy, CrossingPolicy, CurvatureFlow, CurvatureStepper,
+    Error, InitialGuess, Iteration, Redistribution, RunOptions, Scheme, Stepper,
+    TangentialVelocity,
 };
 
 use callbacks::{PyForceSlot, PyObserver};
@@ -157,7 +158,7 @@ fn segment_curvatures<'py>(
 /// Runs the curvature–force flow; returns the solution as a dict of arrays.
 #[pyfunction]
 #[pyo3(signature = (x, y, *, eps, force, alpha, weights, scheme, dt, t_end, save_every, tol,
-                    max_iter, initial_guess, condition, callback, saved, resume))]
+                    max_iter, initial_guess, condition, crossing, callback, saved, resume))]
 #[allow(clippy::too_many_arguments)]
 fn evolve_curvature<'py>(
     py: Python<'py>,
@@ -175,11 +176,13 @@ fn evolve_curvature<'py>(
     max_iter: usize,
     initial_guess: &str,
     condition: &str,
+    crossing: &str,
     callback: Option<Bound<'py, PyAny>>,
     saved: Option<Bound<'py, PyAny>>,
     resume: Option<(usize, Bound<'py, PyDict>)>,
 ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
     let scheme = Scheme::from_name(scheme).map_err(|e| to_py(py, e))?;
+    let crossing = CrossingPolicy::from_name(crossing).map_err(|e| to_py(py, e))?;
     let initial_guess = InitialGuess::from_name(initial_guess).map_err(|e| to_py(py, e))?;
     let condition = ConditionPolicy::from_name(condition).map_err(|e| to_py(py, e))?;
     let (curve, reoriented) = curve_from(py, &x, &y)?.into_counter_clockwise();
@@ -211,7 +214,8 @@ fn evolve_curvature<'py>(
         initial_guess,
     };
     let mut stepper = CurvatureStepper::new(&curve, flow, tangential, scheme, iteration)
-        .map_err(|e| slot.take_or(py, e))?;
+        .map_err(|e| slot.take_or(py, e))?
+        .with_crossing(crossing);
     let first_step = restore(py, &mut stepper, resume)?;
     let options = RunOptions {
         save_every,

@@ -40,6 +40,7 @@ mod redistribution;
 mod scheme;
 pub mod shapes;
 mod solution;
+mod workspace;
 
 pub use checkpoint::Checkpoint;
 pub use curve::Curve;
@@ -56,5 +57,5 @@ pub use force::{ConstantForce, DrivingForce, GridField, ScalarFieldForce, Vector
 pub use redistribution::{
     tangential_velocity, Averages, Redistribution, SegmentData, TangentialVelocity,
 };
-pub use scheme::{CurvatureStepper, InitialGuess, Iteration, Scheme};
+pub use scheme::{CrossingPolicy, CurvatureStepper, InitialGuess, Iteration, Scheme};
 pub use solution::{Solution, Stats, StopReason};

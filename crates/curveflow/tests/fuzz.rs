@@ -508,7 +508,9 @@ fn fuzz_banded(rng: &mut Rng) -> Result<Reached, String> {
             diag: &diag,
             upper: &upper,
         };
-        let solved = CyclicTridiagonal::new(n).solve2(m, &mut u, &mut v);
+        let solved = CyclicTridiagonal::new(n)
+            .map_err(|e| e.to_string())?
+            .solve2(m, &mut u, &mut v);
         if dominant {
             solved.map_err(|e| format!("dominant tridiagonal refused: {e:?}"))?;
             let r = (0..n)
@@ -534,7 +536,9 @@ fn fuzz_banded(rng: &mut Rng) -> Result<Reached, String> {
         let mut u = rhs.clone();
         let mut au = vec![0.0; n];
         if rng.chance(0.5) {
-            let solved = CyclicPentadiagonal::new(n).solve(m, &mut u);
+            let solved = CyclicPentadiagonal::new(n)
+                .map_err(|e| e.to_string())?
+                .solve(m, &mut u);
             if dominant {
                 solved.map_err(|e| format!("dominant pentadiagonal refused: {e:?}"))?;
                 m.mul_vec(&u, &mut au);

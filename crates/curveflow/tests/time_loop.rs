@@ -4,7 +4,7 @@
 use std::f64::consts::PI;
 
 use curveflow::{
-    evolve, shapes, Cause, ConditionPolicy, ConstantForce, Control, CurvatureFlow,
+    evolve, shapes, Cause, ConditionPolicy, ConstantForce, Control, CrossingPolicy, CurvatureFlow,
     CurvatureStepper, Curve, Error, Iteration, NoObserver, Observer, Redistribution, RunOptions,
     SavedState, Scheme, StepView, StopReason, TangentialVelocity,
 };
@@ -179,13 +179,16 @@ fn an_observer_stops_the_run_and_the_state_is_saved() {
 #[test]
 fn an_unstable_explicit_run_breaks_down_and_keeps_its_last_good_state() {
     // Table 4.1's n = 160, Δt = 6.25e-3 row: far beyond the explicit stability limit h²/2.
-    let mut s = stepper(
-        &shapes::circle(160, 1.0),
-        1.0,
-        0.0,
-        TangentialVelocity::None,
-        Scheme::Explicit,
-    );
+    let explicit_160 = || {
+        stepper(
+            &shapes::circle(160, 1.0),
+            1.0,
+            0.0,
+            TangentialVelocity::None,
+            Scheme::Explicit,
+        )
+    };
+    let mut s = explicit_160();
     let options = RunOptions {
         save_every: 1000,
         ..RunOptions::new(6.25e-3, 0.1)
@@ -205,6 +208,17 @@ fn an_unstable_explicit_run_breaks_down_and_keeps_its_last_good_state() {
         }
         other => panic!("expected a breakdown, got {other:?}"),
     }
+    // Without the fold test, as in the paper's code, the same run reaches T: its radius is
+    // off by tenths (the unstable row of Table 4.1), where a stable run is off by 1e-4.
+    let mut s = explicit_160().with_crossing(CrossingPolicy::Ignore);
+    let sol = evolve(&mut s, &options, &mut NoObserver).unwrap();
+    assert_eq!(sol.stop, Some(StopReason::TEnd));
+    let exact = (1.0f64 - 2.0 * 0.1).sqrt();
+    let (x, y) = (sol.x.last().unwrap(), sol.y.last().unwrap());
+    let worst = (0..160)
+        .map(|i| (x[i].hypot(y[i]) - exact).abs())
+        .fold(0.0, f64::max);
+    assert!((0.01..1.0).contains(&worst), "{worst}");
 }
 
 fn fast_rotation(policy: ConditionPolicy) -> Result<curveflow::Solution, Error> {
@@ -304,6 +318,9 @@ fn bad_run_options_are_rejected_before_any_step() {
         // 10³⁰⁰ steps: refused, where the run would otherwise never end.
         (1e-300, 1.0, "t_end / dt"),
         (1e-9, 1.0 + 1e-9, "t_end / dt"),
+        // Subnormal times: 1e-310 ran as one step whose systems came out singular.
+        (1e-301, 1.0, "dt"),
+        (0.1, 1e-310, "t_end"),
     ] {
         let mut s = stepper(
             &shapes::circle(16, 1.0),
@@ -532,4 +549,96 @@ fn a_step_beyond_the_coordinate_bound_is_a_breakdown() {
     };
     assert_eq!(b.cause, Cause::NonFinite);
     assert_eq!(b.solution.times, [0.0]);
+}
+
+/// A circle of 64 nodes driven by the uniform vector field `(0, v)` on the grid
+/// [−half, half]², with `eps` = 1, semi-implicit, Δt = 1e-3 to `t_end`.
+fn in_uniform_field(v: f64, half: f64, t_end: f64) -> Result<curveflow::Solution, Error> {
+    let lines = [-half, 0.0, half];
+    let grid = |value: f64| curveflow::GridField::new(&lines, &lines, vec![value; 9]).unwrap();
+    let field = curveflow::VectorFieldForce::new(grid(0.0), grid(v)).unwrap();
+    let flow = CurvatureFlow {
+        eps: 1.0,
+        force: Box::new(field),
+    };
+    let circle = shapes::circle(64, 1.0);
+    let mut s = CurvatureStepper::new(
+        &circle,
+        flow,
+        TangentialVelocity::None,
+        Scheme::SemiImplicit,
+        Iteration::default(),
+    )
+    .unwrap();
+    evolve(&mut s, &RunOptions::new(1e-3, t_end), &mut NoObserver)
+}
+
+#[test]
+fn a_huge_uniform_field_is_a_breakdown_not_a_collapse() {
+    // `f = V·n` of a uniform V sums to zero around the curve, so it takes no area; with
+    // |V| = 1e100 the round-off of that sum (some 1e86) used to read as an area loss that
+    // empties the circle at once: "collapsed" at t = 0 with the curve unchanged.
+    for (v, expect_non_finite) in [(1e100, false), (1e300, true)] {
+        match in_uniform_field(v, 2.0, 0.01) {
+            Err(Error::Breakdown(b)) => {
+                // The first step may succeed and carry the curve 1e97 off the grid.
+                assert!(b.step <= 2, "step {}", b.step);
+                assert_eq!(b.time, (b.step - 1) as f64 * 1e-3);
+                let left_grid = matches!(b.cause, Cause::OutsideField { .. });
+                let non_finite = b.cause == Cause::NonFinite;
+                assert!(
+                    if expect_non_finite {
+                        non_finite
+                    } else {
+                        left_grid
+                    },
+                    "{:?}",
+                    b.cause
+                );
+                assert_eq!(b.solution.times.len(), b.step);
+            }
+            other => panic!("v = {v:e}: expected a breakdown, got {other:?}"),
+        }
+    }
+    // A field that drifts the curve still lets it vanish at its extinction time r²/2 = 0.5:
+    // it moves 0.5 in y meanwhile, well inside the grid.
+    let sol = in_uniform_field(1.0, 4.0, 1.0).unwrap();
+    assert_eq!(sol.stop, Some(StopReason::Collapsed));
+    let end = *sol.times.last().unwrap();
+    assert!((end - 0.5).abs() < 5e-3, "collapsed at {end}");
+}
+
+/// `circle(32, s)` shrinking by curvature (semi-implicit) with Δt = 1e-3·s² to 0.1·s², and
+/// its nodes divided by `s`.
+fn scaled_circle_run(s: f64) -> (Vec<f64>, Vec<f64>) {
+    let mut st = stepper(
+        &shapes::circle(32, s),
+        1.0,
+        0.0,
+        TangentialVelocity::None,
+        Scheme::SemiImplicit,
+    );
+    let sol = evolve(
+        &mut st,
+        &RunOptions::new(1e-3 * s * s, 0.1 * s * s),
+        &mut NoObserver,
+    )
+    .unwrap_or_else(|e| panic!("scale {s:e}: {e}"));
+    let scaled = |v: &[f64]| v.iter().map(|c| c / s).collect();
+    (scaled(sol.x.last().unwrap()), scaled(sol.y.last().unwrap()))
+}
+
+#[test]
+fn curvature_flow_is_scale_invariant_over_the_curves_range() {
+    // x → s·x, t → s²·t maps the flow to itself. Curves as small as the validator takes
+    // (spacing 1e-150) used to stop at once with "nodes crossed" below a spacing of 1e-81,
+    // where the fold test's h⁴ underflowed.
+    let (ux, uy) = scaled_circle_run(1.0);
+    for s in [1e-148, 1e-100, 1e100, 1e148] {
+        let (x, y) = scaled_circle_run(s);
+        let worst = (0..x.len())
+            .map(|i| (x[i] - ux[i]).hypot(y[i] - uy[i]))
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-13, "scale {s:e}: nodes differ by {worst:e}");
+    }
 }

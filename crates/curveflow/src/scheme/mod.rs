@@ -30,6 +30,7 @@ use crate::flow::curvature_force::{
 };
 use crate::geometry;
 use crate::redistribution::TangentialVelocity;
+use crate::workspace;
 use crate::Curve;
 
 /// The time discretisation of the curvature–force flow.
@@ -98,8 +99,13 @@ pub enum InitialGuess {
     /// Polynomial extrapolation of the last accepted states with the same Δt:
     /// `3 r^m − 3 r^{m−1} + r^{m−2}` (linear after a single such step, `r^m` on the first
     /// step and after a change of Δt). The iterations start closer to their fixed point, so
-    /// the length test is met after fewer solves; the accepted state differs from the
-    /// paper's only by what the tolerance allows.
+    /// the length test is met after fewer solves (2.18 a step against 3.85 in the Table 4.14
+    /// gold run); the accepted state differs from the paper's only by what the tolerance
+    /// allows. The default.
+    ///
+    /// Its state is the stepper's own: the accepted r^{m−1}, r^{m−2} and the number of
+    /// consecutive accepted steps of the current Δt (a refused step changes none of them).
+    /// A new stepper, as a run restarted from a saved state makes, starts from r^m again.
     Extrapolate,
 }
 
@@ -124,6 +130,40 @@ impl InitialGuess {
     }
 }
 
+/// What a step does when two neighbouring nodes have overtaken each other: a fold in the
+/// polygon, two consecutive segments pointing (nearly) opposite ways.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CrossingPolicy {
+    /// Stop with [`Cause::NodesCrossed`] (the default): a folded polygon no longer
+    /// describes the curve, and what follows is the scheme's noise.
+    Raise,
+    /// Accept the step and go on. The papers' codes had no such check: the n = 160 rows of
+    /// Tables 4.1/4.2 are the errors at T of the explicit run that went unstable, folds and
+    /// all, and this reproduces them. Merged nodes and non-finite values still stop the run.
+    Ignore,
+}
+
+impl CrossingPolicy {
+    /// The name used in the Python API.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Raise => "raise",
+            Self::Ignore => "ignore",
+        }
+    }
+
+    /// Parses a name; the error lists the valid ones.
+    pub fn from_name(name: &str) -> Result<Self> {
+        match name {
+            "raise" => Ok(Self::Raise),
+            "ignore" => Ok(Self::Ignore),
+            _ => Err(Error::Unsupported(format!(
+                "unknown crossing policy \"{name}\": choose \"raise\" or \"ignore\""
+            ))),
+        }
+    }
+}
+
 /// Stopping rule of the semi-implicit iterations.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Iteration {
@@ -140,7 +180,7 @@ impl Default for Iteration {
         Self {
             tol: 1e-8,
             max_iter: 100,
-            initial_guess: InitialGuess::Previous,
+            initial_guess: InitialGuess::Extrapolate,
         }
     }
 }
@@ -633,11 +673,11 @@ impl Solved {
 }
 
 impl System {
-    fn new(n: usize) -> Self {
-        Self {
+    fn new(n: usize) -> Result<Self> {
+        Ok(Self {
             blocks: [RowBlock::new(), RowBlock::new()],
-            solver: CyclicTridiagonal::new(n),
-        }
+            solver: CyclicTridiagonal::new(n)?,
+        })
     }
 
     /// Solves the system `assembly` describes for `r = (u, v)`.
@@ -667,6 +707,7 @@ pub struct CurvatureStepper {
     tangential: TangentialVelocity,
     scheme: Scheme,
     iteration: Iteration,
+    crossing: CrossingPolicy,
     /// The accepted state r^m.
     x: Vec<f64>,
     y: Vec<f64>,
@@ -718,31 +759,32 @@ impl CurvatureStepper {
         let n = curve.len();
         tangential.validate(n)?;
         flow.force.check_domain(curve.x(), curve.y())?;
-        let z = || vec![0.0; n];
+        let z = || workspace::zeros(n);
         let mut stepper = Self {
             flow,
             tangential,
             scheme,
             iteration,
-            x: curve.x().to_vec(),
-            y: curve.y().to_vec(),
-            old: Frame::new(n),
+            crossing: CrossingPolicy::Raise,
+            x: workspace::copied(curve.x())?,
+            y: workspace::copied(curve.y())?,
+            old: Frame::new(n)?,
             old_valid: false,
-            ix: z(),
-            iy: z(),
-            iterate: Frame::new(n),
-            jx: z(),
-            jy: z(),
-            ex: z(),
-            ey: z(),
-            system: System::new(n),
-            px: z(),
-            py: z(),
-            ppx: z(),
-            ppy: z(),
+            ix: z()?,
+            iy: z()?,
+            iterate: Frame::new(n)?,
+            jx: z()?,
+            jy: z()?,
+            ex: z()?,
+            ey: z()?,
+            system: System::new(n)?,
+            px: z()?,
+            py: z()?,
+            ppx: z()?,
+            ppy: z()?,
             last_dt: None,
             same_dt_steps: 0,
-            system_h: z(),
+            system_h: z()?,
             initial_length: geometry::length(curve.x(), curve.y()),
             rotation_index: geometry::rotation_index(curve.x(), curve.y()),
             length: geometry::length(curve.x(), curve.y()),
@@ -755,6 +797,14 @@ impl CurvatureStepper {
             return Err(Error::Force(msg));
         }
         Ok(stepper)
+    }
+
+    /// The stepper with `policy` for crossed nodes (made with [`CrossingPolicy::Raise`]).
+    pub fn with_crossing(self, policy: CrossingPolicy) -> Self {
+        Self {
+            crossing: policy,
+            ..self
+        }
     }
 
     fn ensure_old_frame(&mut self) -> std::result::Result<(), Cause> {
@@ -776,22 +826,32 @@ impl CurvatureStepper {
     fn commit(&mut self, dt: f64) -> std::result::Result<(), Cause> {
         let (nx, ny) = (&self.ix, &self.iy);
         let n = nx.len();
+        // Under `Ignore` no turn is too sharp: only merged nodes and non-finite values stop.
+        let fold_cosine = match self.crossing {
+            CrossingPolicy::Raise => FOLD_COSINE,
+            CrossingPolicy::Ignore => f64::INFINITY,
+        };
         let (mut ax, mut ay) = (nx[n - 1] - nx[n - 2], ny[n - 1] - ny[n - 2]);
+        let mut a = (ax * ax + ay * ay).sqrt();
         let mut j = n - 1;
         for i in 0..n {
             let (bx, by) = (nx[i] - nx[j], ny[i] - ny[j]);
+            let b = (bx * bx + by * by).sqrt();
             let dot = ax * bx + ay * by;
-            let norms = ((ax * ax + ay * ay) * (bx * bx + by * by)).sqrt();
+            // The product of the two lengths, not the root of the product of their squares:
+            // h⁴ underflows to 0 below h ~ 1e-81 (and overflows above 1e77), and every
+            // segment of a curve that small read as merged nodes.
+            let norms = a * b;
             // `!(<=)` and `!(>)` also catch NaN, so this one pass checks finiteness too.
             let within = nx[i].abs().max(ny[i].abs()) <= Curve::MAX_COORDINATE;
-            if !(within && dot > -FOLD_COSINE * norms && norms > 0.0) {
+            if !(within && dot > -fold_cosine * norms && norms > 0.0 && dot.is_finite()) {
                 return Err(if within && dot.is_finite() && norms.is_finite() {
                     Cause::NodesCrossed { node: j, next: i }
                 } else {
                     Cause::NonFinite
                 });
             }
-            (ax, ay) = (bx, by);
+            (ax, ay, a) = (bx, by, b);
             j = i;
         }
         let area = geometry::polygon_area(&self.ix, &self.iy);
@@ -816,18 +876,24 @@ impl CurvatureStepper {
 }
 
 impl CurvatureStepper {
-    /// The rate `−dA/dt = 2πIε − ∫ f ds` at which the flow removes r^m's signed area, for
-    /// rotation index I (`∫ k ds = 2πI`); `∫ f ds` is taken as the mean force at the
-    /// nodes times the length, and as 0 for a varying force whose values at r^m are not
-    /// yet known.
-    fn area_loss_rate(&self) -> f64 {
-        let mean_force = if self.old_valid {
+    /// The least and the greatest rate `−dA/dt = 2πIε − ∫ f ds` at which the flow may
+    /// remove r^m's signed area, for rotation index I (`∫ k ds = 2πI`); `∫ f ds` is taken
+    /// as the mean force at the nodes times the length, give or take the mean's round-off
+    /// ([`Frame::mean_force`]), and as 0 for a varying force whose values at r^m are not
+    /// yet known. The collapse test takes the least, so that a loss made of round-off never
+    /// declares the curve gone; the area-law check the greatest, so that it only refuses
+    /// a step whose area loss no reading of the force explains.
+    fn area_loss_rates(&self) -> (f64, f64) {
+        let (mean_force, rounding) = if self.old_valid {
             self.old.mean_force(&self.flow)
         } else {
-            self.flow.force.constant().unwrap_or(0.0)
+            (self.flow.force.constant().unwrap_or(0.0), 0.0)
         };
-        2.0 * std::f64::consts::PI * self.rotation_index as f64 * self.flow.eps
-            - mean_force * self.length
+        let curvature = 2.0 * std::f64::consts::PI * self.rotation_index as f64 * self.flow.eps;
+        (
+            curvature - (mean_force + rounding) * self.length,
+            curvature - (mean_force - rounding) * self.length,
+        )
     }
 
     /// Refuses an iterate that has all but vanished (signed area `new_area`) where the
@@ -842,7 +908,7 @@ impl CurvatureStepper {
     /// area (a figure-eight) has no law to hold it to.
     fn check_area_law(&self, new_area: f64, dt: f64) -> std::result::Result<(), Cause> {
         let (area, length) = (self.area, self.length);
-        let loss = self.area_loss_rate() * dt;
+        let loss = self.area_loss_rates().1 * dt;
         if area <= 0.0 || geometry::area_vanishes(length, area) || 2.0 * loss >= area {
             return Ok(());
         }
@@ -906,7 +972,7 @@ impl Stepper for CurvatureStepper {
     /// has fallen to a round-off fraction of the initial one. A figure-eight (I = 0)
     /// starts with zero area and loses none, so only its length can tell.
     fn is_collapsing(&self, dt: f64) -> bool {
-        let loss_rate = self.area_loss_rate();
+        let loss_rate = self.area_loss_rates().0;
         (loss_rate > 0.0 && self.area <= loss_rate * dt)
             || self.length <= 1e-10 * self.initial_length
     }
