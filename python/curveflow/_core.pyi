@@ -23,6 +23,7 @@ __all__ = [
     "segment_curvatures",
     "shape",
     "shape_catalog",
+    "surface_diffusion_scheme_names",
     "validate_curve",
 ]
 
@@ -40,6 +41,7 @@ def is_counter_clockwise(x: _FloatArray, y: _FloatArray) -> bool: ...
 def isoperimetric_ratio(lengths: _FloatArray, areas: _FloatArray) -> _FloatArray: ...
 def segment_curvatures(x: _FloatArray, y: _FloatArray) -> tuple[_FloatArray, _FloatArray]: ...
 def scheme_names() -> list[str]: ...
+def surface_diffusion_scheme_names() -> list[str]: ...
 def evolve_curvature(
     x: _FloatArray,
     y: _FloatArray,
@@ -62,7 +64,8 @@ def evolve_surface_diffusion(
     x: _FloatArray,
     y: _FloatArray,
     *,
-    weights: tuple[float, float, float, float],
+    scheme: str,
+    weights: tuple[float, float, float, float] | None,
     gauss_seidel: tuple[float, int] | None,
     dt: float,
     t_end: float,

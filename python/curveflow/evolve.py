@@ -16,10 +16,13 @@ from curveflow.flows import CurvatureFlow, Flow, SurfaceDiffusion
 from curveflow.redistribution import Redistribution, TangentialVelocity
 from curveflow.solution import Solution, StepInfo
 
-__all__ = ["DEFAULT_SCHEME", "SCHEMES", "EvolveOptions", "evolve"]
+__all__ = ["DEFAULT_SCHEME", "SCHEMES", "SURFACE_DIFFUSION_SCHEMES", "EvolveOptions", "evolve"]
 
 SCHEMES: tuple[str, ...] = tuple(_core.scheme_names())
 """Time discretisations of the curvature–force flow, in paper 1's order."""
+
+SURFACE_DIFFUSION_SCHEMES: tuple[str, ...] = tuple(_core.surface_diffusion_scheme_names())
+"""Discretisations of :class:`SurfaceDiffusion`, the default (the paper's) first."""
 
 DEFAULT_SCHEME = "higher-order"
 """The scheme of a :class:`CurvatureFlow` run when none is named."""
@@ -77,8 +80,11 @@ def evolve(
         :class:`SurfaceDiffusion`.
     scheme
         For a :class:`CurvatureFlow`: ``"explicit"``, ``"semi-implicit"``,
-        ``"fully-implicit"`` or ``"higher-order"`` (the default). :class:`SurfaceDiffusion`
-        has its own semi-implicit scheme: leave it unset (or ``"semi-implicit"``).
+        ``"fully-implicit"`` or ``"higher-order"`` (the default). For a :class:`SurfaceDiffusion`:
+        ``"semi-implicit"`` (the default, the paper's flowing finite volumes) or
+        ``"structure-preserving"`` (parametric finite elements that keep the enclosed area to
+        round-off and never lengthen the curve, at any ``dt``; it moves its nodes by itself and
+        refuses ``redistribution`` and the Gauss–Seidel solver).
     redistribution
         The tangential velocity: ``None`` (α = 0), a :class:`Redistribution`, or a prescribed
         :class:`TangentialVelocity`.
@@ -226,10 +232,11 @@ def _evolve_surface_diffusion(
     save_every: int,
     callback: Callable[[StepInfo], object] | None,
 ) -> Solution:
-    if scheme not in (None, "semi-implicit"):
+    scheme = SURFACE_DIFFUSION_SCHEMES[0] if scheme is None else scheme
+    if scheme not in SURFACE_DIFFUSION_SCHEMES:
         raise InvalidParameterError(
-            f"scheme {scheme!r} does not apply to SurfaceDiffusion, which has its own semi-implicit "
-            "scheme: leave scheme unset"
+            f"scheme {scheme!r} does not apply to SurfaceDiffusion: choose "
+            f"{' or '.join(repr(s) for s in SURFACE_DIFFUSION_SCHEMES)} (the default, the paper's)"
         )
     if isinstance(redistribution, TangentialVelocity):
         raise InvalidParameterError(
@@ -240,13 +247,14 @@ def _evolve_surface_diffusion(
         raise InvalidParameterError(
             f"redistribution must be None or a Redistribution, got {type(redistribution).__name__}"
         )
-    weights = redistribution.weights if redistribution is not None else (0.0, 0.0, 0.0, 0.0)
+    weights = redistribution.weights if redistribution is not None else None
     dt, t_end, save_every = _run_options(dt, t_end, save_every)
 
     def run() -> dict[str, object]:
         return _core.evolve_surface_diffusion(
             curve.x,
             curve.y,
+            scheme=scheme,
             weights=weights,
             gauss_seidel=flow._core_gauss_seidel(),
             dt=dt,
@@ -255,4 +263,4 @@ def _evolve_surface_diffusion(
             callback=_step_callback(callback),
         )
 
-    return _solve(run, flow, "semi-implicit")
+    return _solve(run, flow, scheme)

@@ -9,12 +9,11 @@ use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 
 use curveflow::diagnostics::{self, NodalErrorNorm, ScalarErrorNorm};
-use curveflow::flow::surface_diffusion::{
-    PentadiagonalSolver, SurfaceDiffusionOptions, SurfaceDiffusionStepper,
-};
 use curveflow::{
     evolve, geometry, shapes, ConditionPolicy, CurvatureFlow, CurvatureStepper, Error,
-    InitialGuess, Iteration, Redistribution, RunOptions, Scheme, TangentialVelocity,
+    InitialGuess, Iteration, PentadiagonalSolver, Redistribution, RunOptions, Scheme,
+    StructurePreservingStepper, SurfaceDiffusionOptions, SurfaceDiffusionScheme,
+    SurfaceDiffusionStepper, TangentialVelocity,
 };
 
 use callbacks::{PyForceSlot, PyObserver};
@@ -220,46 +219,62 @@ fn evolve_curvature<'py>(
     finish(py, result, reoriented, &slot)
 }
 
-/// Runs the surface-diffusion flow; `gauss_seidel = (tol, max_sweeps)` selects the paper's
-/// iterative solver instead of the direct one.
+/// Runs the surface-diffusion flow by `scheme`; `weights = None` is no redistribution, and
+/// `gauss_seidel = (tol, max_sweeps)` selects the paper's iterative solver instead of the
+/// direct one.
 #[pyfunction]
-#[pyo3(signature = (x, y, *, weights, gauss_seidel, dt, t_end, save_every, callback))]
+#[pyo3(signature = (x, y, *, scheme, weights, gauss_seidel, dt, t_end, save_every, callback))]
 #[allow(clippy::too_many_arguments)]
 fn evolve_surface_diffusion<'py>(
     py: Python<'py>,
     x: PyReadonlyArray1<'py, f64>,
     y: PyReadonlyArray1<'py, f64>,
-    weights: (f64, f64, f64, f64),
+    scheme: &str,
+    weights: Option<(f64, f64, f64, f64)>,
     gauss_seidel: Option<(f64, u32)>,
     dt: f64,
     t_end: f64,
     save_every: usize,
     callback: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    let scheme = SurfaceDiffusionScheme::from_name(scheme).map_err(|e| to_py(py, e))?;
     let (curve, reoriented) = curve_from(py, &x, &y)?.into_counter_clockwise();
-    let (eps1, kappa1, kappa2, eps2) = weights;
-    let options = SurfaceDiffusionOptions {
-        redistribution: Redistribution {
-            eps1,
-            kappa1,
-            kappa2,
-            eps2,
-        },
-        solver: match gauss_seidel {
-            Some((tol, max_sweeps)) => PentadiagonalSolver::GaussSeidel { tol, max_sweeps },
-            None => PentadiagonalSolver::Direct,
-        },
+    let redistribution = weights.map(|(eps1, kappa1, kappa2, eps2)| Redistribution {
+        eps1,
+        kappa1,
+        kappa2,
+        eps2,
+    });
+    let solver = match gauss_seidel {
+        Some((tol, max_sweeps)) => PentadiagonalSolver::GaussSeidel { tol, max_sweeps },
+        None => PentadiagonalSolver::Direct,
     };
-    let mut stepper = SurfaceDiffusionStepper::new(&curve, options).map_err(|e| to_py(py, e))?;
     let run = RunOptions {
         save_every,
         ..RunOptions::new(dt, t_end)
     };
     let mut observer = PyObserver::new(callback);
-    let result = py.detach(|| evolve(&mut stepper, &run, &mut observer));
+    let (result, rotation_index) = match scheme {
+        SurfaceDiffusionScheme::SemiImplicit => {
+            let options = SurfaceDiffusionOptions {
+                redistribution: redistribution.unwrap_or(Redistribution::NONE),
+                solver,
+            };
+            let mut stepper =
+                SurfaceDiffusionStepper::new(&curve, options).map_err(|e| to_py(py, e))?;
+            let result = py.detach(|| evolve(&mut stepper, &run, &mut observer));
+            (result, stepper.rotation_index())
+        }
+        SurfaceDiffusionScheme::StructurePreserving => {
+            let mut stepper = StructurePreservingStepper::new(&curve, redistribution, solver)
+                .map_err(|e| to_py(py, e))?;
+            let result = py.detach(|| evolve(&mut stepper, &run, &mut observer));
+            (result, stepper.rotation_index())
+        }
+    };
     observer.raise_if_failed(py, &result)?;
     let dict = finish(py, result, reoriented, &PyForceSlot::default())?;
-    dict.set_item("rotation_index", stepper.rotation_index())?;
+    dict.set_item("rotation_index", rotation_index)?;
     Ok(dict)
 }
 
@@ -289,6 +304,15 @@ fn scheme_names() -> Vec<&'static str> {
     Scheme::ALL.iter().map(|s| s.name()).collect()
 }
 
+/// The surface-diffusion scheme names, the default first.
+#[pyfunction]
+fn surface_diffusion_scheme_names() -> Vec<&'static str> {
+    SurfaceDiffusionScheme::ALL
+        .iter()
+        .map(|s| s.name())
+        .collect()
+}
+
 /// The extension module.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -307,5 +331,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evolve_curvature, m)?)?;
     m.add_function(wrap_pyfunction!(evolve_surface_diffusion, m)?)?;
     m.add_function(wrap_pyfunction!(scheme_names, m)?)?;
+    m.add_function(wrap_pyfunction!(surface_diffusion_scheme_names, m)?)?;
     Ok(())
 }

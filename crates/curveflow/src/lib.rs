@@ -8,7 +8,8 @@
 //! the [`RunOptions`] (Δt, final time, what to save). [`evolve`] is the one time loop; a
 //! [`Stepper`] is a flow with its scheme: [`CurvatureStepper`] for β = −εk + f
 //! (Balažovjech & Mikula 2011, four schemes) and [`SurfaceDiffusionStepper`] for β = −∂s²k
-//! (Mikula & Ševčovič 2005).
+//! (Mikula & Ševčovič 2005), or [`StructurePreservingStepper`] for the same flow with its
+//! area kept exactly.
 //!
 //! ```
 //! use curveflow::{evolve, shapes, ConstantForce, CurvatureFlow, CurvatureStepper, Iteration,
@@ -47,8 +48,9 @@ pub use evolve::{
     StepView, Stepper,
 };
 pub use flow::curvature_force::CurvatureFlow;
+pub use flow::structure_preserving::StructurePreservingStepper;
 pub use flow::surface_diffusion::{
-    PentadiagonalSolver, SurfaceDiffusionOptions, SurfaceDiffusionStepper,
+    PentadiagonalSolver, SurfaceDiffusionOptions, SurfaceDiffusionScheme, SurfaceDiffusionStepper,
 };
 pub use force::{ConstantForce, DrivingForce, GridField, ScalarFieldForce, VectorFieldForce};
 pub use redistribution::{

@@ -23,6 +23,14 @@ pub struct Redistribution {
 }
 
 impl Redistribution {
+    /// No tangential velocity: every weight zero.
+    pub const NONE: Self = Self {
+        eps1: 0.0,
+        kappa1: 0.0,
+        kappa2: 0.0,
+        eps2: 0.0,
+    };
+
     /// Paper 1's tangential velocity (1.3) with relaxation `omega` (0 preserves relative local length).
     pub fn with_relaxation(omega: f64) -> Self {
         Self {

@@ -1,9 +1,11 @@
-//! Solvers for the cyclic (periodic) banded systems of the schemes. Each owns its
+//! Solvers for the cyclic (periodic) banded and block-banded systems of the schemes. Each owns its
 //! workspace, sized once for `n` unknowns, so that a time step allocates nothing.
 
+mod block_tridiagonal;
 mod pentadiagonal;
 mod tridiagonal;
 
+pub use block_tridiagonal::{Block3, BlockRow, CyclicBlockTridiagonal};
 pub use pentadiagonal::{
     Bands, CyclicPentadiagonal, GaussSeidel, GaussSeidelFailure, PentadiagonalMatrix, Rows,
     SolveFailure,

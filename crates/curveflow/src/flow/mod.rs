@@ -2,4 +2,5 @@
 
 pub mod curvature_force;
 pub mod fourth_order;
+pub mod structure_preserving;
 pub mod surface_diffusion;

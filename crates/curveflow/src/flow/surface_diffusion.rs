@@ -753,13 +753,61 @@ impl Stepper for SurfaceDiffusionStepper {
     /// too large for the curve's time scale can do that), is a breakdown: a step fails
     /// once `L² < 2π|A⁰|`, half the isoperimetric bound.
     fn is_collapsing(&self, dt: f64) -> bool {
-        let length4 = self.length.powi(4);
-        self.isoperimetric_floor <= 0.01 * self.length * self.length
-            && matches!(self.length4_rate, Some(rate) if rate > 0.0 && length4 <= rate * dt)
+        collapses_by_length(self.isoperimetric_floor, self.length, self.length4_rate, dt)
     }
 
     /// The local lengths `r = exp η` of the last step's systems (the current state's).
     fn system_lengths(&self) -> &[f64] {
         &self.now.r
+    }
+}
+
+/// [`SurfaceDiffusionStepper::is_collapsing`]'s test, shared with the structure-preserving
+/// scheme: from `4π|A⁰|`, the polygon's length now and the last step's fall rate of `L⁴`.
+pub(crate) fn collapses_by_length(
+    isoperimetric_floor: f64,
+    length: f64,
+    length4_rate: Option<f64>,
+    dt: f64,
+) -> bool {
+    let length4 = length.powi(4);
+    isoperimetric_floor <= 0.01 * length * length
+        && matches!(length4_rate, Some(rate) if rate > 0.0 && length4 <= rate * dt)
+}
+
+/// The time discretisation of a surface-diffusion run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SurfaceDiffusionScheme {
+    /// Mikula & Ševčovič's flowing finite volumes ([`SurfaceDiffusionStepper`]), the
+    /// default and what the paper's tables are reproduced with.
+    SemiImplicit,
+    /// The structure-preserving finite elements of
+    /// [`StructurePreservingStepper`](super::structure_preserving::StructurePreservingStepper):
+    /// area kept to round-off, length never growing, at any τ.
+    StructurePreserving,
+}
+
+impl SurfaceDiffusionScheme {
+    /// Every scheme, the default first.
+    pub const ALL: [Self; 2] = [Self::SemiImplicit, Self::StructurePreserving];
+
+    /// The name used in the Python API.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::SemiImplicit => "semi-implicit",
+            Self::StructurePreserving => "structure-preserving",
+        }
+    }
+
+    /// Parses a name; the error lists the valid ones.
+    pub fn from_name(name: &str) -> Result<Self> {
+        match name {
+            "semi-implicit" => Ok(Self::SemiImplicit),
+            "structure-preserving" => Ok(Self::StructurePreserving),
+            _ => Err(Error::Unsupported(format!(
+                "unknown surface-diffusion scheme \"{name}\": choose \"semi-implicit\" (the \
+                 paper's, the default) or \"structure-preserving\""
+            ))),
+        }
     }
 }

@@ -1,0 +1,434 @@
+//! Surface diffusion by a structure-preserving parametric finite-element scheme (of the
+//! Barrett–Garcke–Nürnberg kind, with the area-preserving normal of Bao & Zhao, SIAM J.
+//! Numer. Anal. 2021): the enclosed area is kept exactly and the length never grows, at
+//! every time step.
+//!
+//! Piecewise-linear nodes `X_i` and nodal curvatures `κ_i`, mass-lumped. With `A` the
+//! stiffness matrix of the *old* polygon, `(A u)_i = (u_i − u_{i−1})/|h_i| −
+//! (u_{i+1} − u_i)/|h_{i+1}|` (segment `i` joins node `i−1` to node `i`), one step solves
+//!
+//! ```text
+//! ν_i · (X_i − X_i^m) + τ (A κ)_i = 0,        κ_i ν_i − (A X)_i = 0,
+//! ν_i = ¼ R(X_{i+1} − X_{i−1} + X^m_{i+1} − X^m_{i−1}),   R(a, b) = (b, −a),
+//! ```
+//!
+//! for `X = X^{m+1}` and `κ = κ^{m+1}`. The polygon's area is quadratic in the nodes and
+//! `ν_i` is its gradient at the midpoint of the step, so the area changes by exactly
+//! `Σ ν_i · (X_i − X_i^m) = −τ Σ (A κ)_i = 0` (the rows of `A` sum to zero). Dotting the
+//! second equation with `X − X^m` and using the first gives
+//! `(X − X^m)ᵀ A X = −τ κᵀ A κ ≤ 0`, and since
+//! `Σ_j (|h_j|² − h_j^m · h_j) / |h_j^m| ≥ L − L^m`, the length cannot grow for any τ.
+//! With `ν_i` frozen at the old nodes this is BGN's linear scheme, which keeps the length
+//! decreasing but the area only to O(τ).
+//!
+//! The system is quadratic through `ν_i` alone, and Newton's method solves it: each
+//! iteration is one cyclic block-tridiagonal solve (3×3 blocks, unknowns `(x_i, y_i, κ_i)`),
+//! O(n). The first iterate is the last step's increment extrapolated (the increment of the
+//! previous step scaled to this step's τ), or, on the first step and after a failed
+//! attempt, the old curve itself.
+//!
+//! # Node distribution
+//!
+//! No tangential velocity is prescribed: the second equation asks the discrete curvature
+//! vector `(A X)_i` to be normal, which moves the nodes along the curve by itself (BGN's
+//! implicit tangential motion), and for curves the nodes become asymptotically
+//! equidistributed. The paper's tangential [`Redistribution`] has no place in these
+//! equations, and its Gauss–Seidel solver none in a Newton solve; both are refused.
+//!
+//! # Rotation index
+//!
+//! Nothing in the scheme depends on it: curves of any rotation index run, a figure-eight
+//! included (its kept area is the signed area, zero for a symmetric one, and its length
+//! still falls every step).
+
+use std::f64::consts::PI;
+
+use super::surface_diffusion::{collapses_by_length, PentadiagonalSolver};
+use crate::banded::{BlockRow, CyclicBlockTridiagonal};
+use crate::curve::Curve;
+use crate::error::{Cause, Error, Result};
+use crate::evolve::{StepControl, StepReport, Stepper};
+use crate::geometry;
+use crate::redistribution::Redistribution;
+
+/// Newton stops once an update moves no node by more than this fraction of the curve's
+/// length and changes no curvature by more than this fraction of `max |κ| + 2π/L`.
+///
+/// The residual left after an update is exactly its quadratic part (the equations are
+/// quadratic), so an update of relative size ε leaves residuals of size ε², and the area
+/// error of the step is the signed area of the polygon of the last updates: below 1e-22 L²
+/// at this tolerance, far under round-off. Updates reach round-off (about 1e-16) one
+/// iteration after they fall below 1e-8, so the tolerance costs no extra iteration.
+pub const NEWTON_TOL: f64 = 1e-11;
+
+/// Most Newton iterations of one attempt at a step.
+pub const MAX_NEWTON_ITERATIONS: usize = 30;
+
+/// State and workspace of a structure-preserving surface-diffusion run.
+///
+/// # Failure
+///
+/// A step fails, leaving the state untouched, when Newton's method does not converge
+/// within [`MAX_NEWTON_ITERATIONS`] from the extrapolated first iterate nor from the old
+/// curve ([`Cause::NotConverged`]), when a Newton system is singular, or when a segment of
+/// the new polygon vanishes ([`Cause::Degenerate`]).
+pub struct StructurePreservingStepper {
+    /// The nodes `X^m` and nodal curvatures `κ^m`.
+    x: Vec<f64>,
+    y: Vec<f64>,
+    kappa: Vec<f64>,
+    /// The iterate: increments `X − X^m` and curvature.
+    dx: Vec<f64>,
+    dy: Vec<f64>,
+    next_kappa: Vec<f64>,
+    /// The last accepted step's increments and its τ, for the first iterate.
+    last_dx: Vec<f64>,
+    last_dy: Vec<f64>,
+    last_dkappa: Vec<f64>,
+    last_dt: Option<f64>,
+    /// Of the old polygon: segment lengths `|h_i|` and their reciprocals, the frozen half
+    /// `½ R(X^m_{i+1} − X^m_{i−1})` of ν, and `(A X^m)_i`.
+    h: Vec<f64>,
+    inv_h: Vec<f64>,
+    nx: Vec<f64>,
+    ny: Vec<f64>,
+    ax: Vec<f64>,
+    ay: Vec<f64>,
+    /// Newton's right-hand side, then its update.
+    rhs: Vec<[f64; 3]>,
+    solver: CyclicBlockTridiagonal,
+    rotation_index: i64,
+    /// `4π |A⁰|`, for the collapse test shared with the paper's scheme.
+    isoperimetric_floor: f64,
+    length: f64,
+    length4_rate: Option<f64>,
+    last_iterations: usize,
+}
+
+impl StructurePreservingStepper {
+    /// Builds the state from the polygon. The initial `κ_i` is the normal component of
+    /// `(A X)_i / |ν_i|`, what the scheme's second equation gives on the initial nodes.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Unsupported`] for a `redistribution` (the scheme moves its nodes by
+    /// itself) or the Gauss–Seidel `solver` (it solves Newton systems, not the paper's
+    /// pentadiagonal ones).
+    pub fn new(
+        curve: &Curve,
+        redistribution: Option<Redistribution>,
+        solver: PentadiagonalSolver,
+    ) -> Result<Self> {
+        if redistribution.is_some() {
+            return Err(Error::Unsupported(
+                "the structure-preserving scheme takes no redistribution: its nodes spread \
+                 by themselves (BGN's implicit tangential motion); leave redistribution unset"
+                    .into(),
+            ));
+        }
+        if solver != PentadiagonalSolver::Direct {
+            return Err(Error::Unsupported(
+                "the structure-preserving scheme solves its Newton systems directly: the \
+                 Gauss-Seidel solver is an option of the paper's semi-implicit scheme only"
+                    .into(),
+            ));
+        }
+        let (x, y) = (curve.x().to_vec(), curve.y().to_vec());
+        let n = x.len();
+        let z = || vec![0.0; n];
+        let length = geometry::length(&x, &y);
+        let mut stepper = Self {
+            isoperimetric_floor: 4.0 * PI * geometry::polygon_area(&x, &y).abs(),
+            rotation_index: geometry::rotation_index(&x, &y),
+            x,
+            y,
+            kappa: z(),
+            dx: z(),
+            dy: z(),
+            next_kappa: z(),
+            last_dx: z(),
+            last_dy: z(),
+            last_dkappa: z(),
+            last_dt: None,
+            h: z(),
+            inv_h: z(),
+            nx: z(),
+            ny: z(),
+            ax: z(),
+            ay: z(),
+            rhs: vec![[0.0; 3]; n],
+            solver: CyclicBlockTridiagonal::new(n),
+            length,
+            length4_rate: None,
+            last_iterations: 0,
+        };
+        stepper.prepare();
+        for i in 0..n {
+            let (nx, ny) = (stepper.nx[i], stepper.ny[i]);
+            stepper.kappa[i] = (nx * stepper.ax[i] + ny * stepper.ay[i]) / (nx * nx + ny * ny);
+        }
+        Ok(stepper)
+    }
+
+    /// Nodal curvatures `κ_i` of the current state (positive on a counter-clockwise
+    /// circle).
+    pub fn curvature(&self) -> &[f64] {
+        &self.kappa
+    }
+
+    /// Rotation index of the initial polygon (it is invariant).
+    pub fn rotation_index(&self) -> i64 {
+        self.rotation_index
+    }
+
+    /// Newton iterations of the last step, over its attempts.
+    pub fn last_iterations(&self) -> usize {
+        self.last_iterations
+    }
+
+    /// The old polygon's quantities of the next step: segment lengths, the frozen half of
+    /// ν and `A X^m`.
+    fn prepare(&mut self) {
+        let n = self.x.len();
+        let (x, y) = (&self.x[..n], &self.y[..n]);
+        for i in 0..n {
+            let p = if i == 0 { n - 1 } else { i - 1 };
+            self.h[i] = (x[i] - x[p]).hypot(y[i] - y[p]);
+            self.inv_h[i] = 1.0 / self.h[i];
+        }
+        for i in 0..n {
+            let (p, q) = neighbours(i, n);
+            self.nx[i] = 0.5 * (y[q] - y[p]);
+            self.ny[i] = 0.5 * (x[p] - x[q]);
+            let (w, wn) = (self.inv_h[i], self.inv_h[q]);
+            self.ax[i] = w * (x[i] - x[p]) - wn * (x[q] - x[i]);
+            self.ay[i] = w * (y[i] - y[p]) - wn * (y[q] - y[i]);
+        }
+    }
+
+    /// The first iterate: the last increments scaled to `dt`, or the old curve.
+    fn start(&mut self, dt: f64, extrapolate: bool) {
+        match self.last_dt {
+            Some(last) if extrapolate => {
+                let s = dt / last;
+                for i in 0..self.x.len() {
+                    self.dx[i] = s * self.last_dx[i];
+                    self.dy[i] = s * self.last_dy[i];
+                    self.next_kappa[i] = self.kappa[i] + s * self.last_dkappa[i];
+                }
+            }
+            _ => {
+                self.dx.fill(0.0);
+                self.dy.fill(0.0);
+                self.next_kappa.copy_from_slice(&self.kappa);
+            }
+        }
+    }
+
+    /// Newton's method from the iterate in place; returns the iterations made.
+    fn newton(&mut self, dt: f64) -> std::result::Result<usize, Cause> {
+        let n = self.x.len();
+        let scale_x = 1.0 / self.length;
+        let mut change = f64::INFINITY;
+        for iteration in 1..=MAX_NEWTON_ITERATIONS {
+            self.residual(dt);
+            let Self {
+                dx,
+                dy,
+                next_kappa,
+                inv_h,
+                nx,
+                ny,
+                rhs,
+                solver,
+                ..
+            } = self;
+            let (dx, dy, k, inv_h, nx, ny) = (
+                &dx[..n],
+                &dy[..n],
+                &next_kappa[..n],
+                &inv_h[..n],
+                &nx[..n],
+                &ny[..n],
+            );
+            let rows = |i: usize| {
+                let (p, q) = neighbours(i, n);
+                let (w, wn) = (inv_h[i], inv_h[q]);
+                let vx = nx[i] + 0.25 * (dy[q] - dy[p]);
+                let vy = ny[i] - 0.25 * (dx[q] - dx[p]);
+                let (qx, qy, qk) = (0.25 * dx[i], 0.25 * dy[i], 0.25 * k[i]);
+                BlockRow {
+                    lower: [[qy, -qx, -dt * w], [w, -qk, 0.0], [qk, w, 0.0]],
+                    diag: [
+                        [vx, vy, dt * (w + wn)],
+                        [-(w + wn), 0.0, vx],
+                        [0.0, -(w + wn), vy],
+                    ],
+                    upper: [[-qy, qx, -dt * wn], [wn, qk, 0.0], [-qk, wn, 0.0]],
+                }
+            };
+            solver
+                .solve(rows, rhs)
+                .map_err(|p| Cause::SingularSystem { row: p.row })?;
+            let (dx, dy, k) = (
+                &mut self.dx[..n],
+                &mut self.dy[..n],
+                &mut self.next_kappa[..n],
+            );
+            let (mut moved, mut bent, mut curved) = (0.0_f64, 0.0_f64, 0.0_f64);
+            for (i, u) in self.rhs[..n].iter().enumerate() {
+                dx[i] += u[0];
+                dy[i] += u[1];
+                k[i] += u[2];
+                moved = moved.max(u[0].abs().max(u[1].abs()));
+                bent = bent.max(u[2].abs());
+                curved = curved.max(k[i].abs());
+            }
+            change = (moved * scale_x).max(bent / (curved + 2.0 * PI * scale_x));
+            if !change.is_finite() {
+                return Err(Cause::NonFinite);
+            }
+            if change <= NEWTON_TOL {
+                return Ok(iteration);
+            }
+        }
+        Err(Cause::NotConverged {
+            iterations: MAX_NEWTON_ITERATIONS,
+            change,
+        })
+    }
+
+    /// `rhs = −F` at the iterate: the two equations of the scheme, the first times τ.
+    fn residual(&mut self, dt: f64) {
+        let n = self.x.len();
+        let (dx, dy, k) = (&self.dx[..n], &self.dy[..n], &self.next_kappa[..n]);
+        let (inv_h, nx, ny) = (&self.inv_h[..n], &self.nx[..n], &self.ny[..n]);
+        let (ax, ay) = (&self.ax[..n], &self.ay[..n]);
+        for (i, r) in self.rhs[..n].iter_mut().enumerate() {
+            let (p, q) = neighbours(i, n);
+            let (w, wn) = (inv_h[i], inv_h[q]);
+            let vx = nx[i] + 0.25 * (dy[q] - dy[p]);
+            let vy = ny[i] - 0.25 * (dx[q] - dx[p]);
+            let a_kappa = w * (k[i] - k[p]) - wn * (k[q] - k[i]);
+            let a_dx = w * (dx[i] - dx[p]) - wn * (dx[q] - dx[i]);
+            let a_dy = w * (dy[i] - dy[p]) - wn * (dy[q] - dy[i]);
+            *r = [
+                -(vx * dx[i] + vy * dy[i] + dt * a_kappa),
+                -(k[i] * vx - ax[i] - a_dx),
+                -(k[i] * vy - ay[i] - a_dy),
+            ];
+        }
+    }
+
+    /// The shortest segment of the iterate's polygon and its length.
+    fn new_polygon(&self) -> (f64, f64) {
+        let n = self.x.len();
+        let (mut shortest, mut length) = (f64::INFINITY, 0.0);
+        for i in 0..n {
+            let p = if i == 0 { n - 1 } else { i - 1 };
+            let ex = self.x[i] + self.dx[i] - self.x[p] - self.dx[p];
+            let ey = self.y[i] + self.dy[i] - self.y[p] - self.dy[p];
+            let h = ex.hypot(ey);
+            shortest = f64::min(shortest, h);
+            length += h;
+        }
+        (shortest, length)
+    }
+
+    /// Accepts the iterate as the new state.
+    fn commit(&mut self, dt: f64, length: f64) {
+        let n = self.x.len();
+        for i in 0..n {
+            self.x[i] += self.dx[i];
+            self.y[i] += self.dy[i];
+            self.last_dkappa[i] = self.next_kappa[i] - self.kappa[i];
+        }
+        std::mem::swap(&mut self.kappa, &mut self.next_kappa);
+        std::mem::swap(&mut self.last_dx, &mut self.dx);
+        std::mem::swap(&mut self.last_dy, &mut self.dy);
+        self.last_dt = Some(dt);
+        self.length4_rate = Some((self.length.powi(4) - length.powi(4)) / dt);
+        self.length = length;
+        self.prepare();
+    }
+}
+
+/// The cyclic neighbours `(i − 1, i + 1)` of node `i`.
+#[inline(always)]
+fn neighbours(i: usize, n: usize) -> (usize, usize) {
+    (
+        if i == 0 { n - 1 } else { i - 1 },
+        if i + 1 == n { 0 } else { i + 1 },
+    )
+}
+
+impl Stepper for StructurePreservingStepper {
+    fn x(&self) -> &[f64] {
+        &self.x
+    }
+
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    fn step(&mut self, dt: f64, _control: &StepControl) -> std::result::Result<StepReport, Cause> {
+        let mut iterations = 0;
+        // The extrapolated first iterate saves iterations; a large step that turns the
+        // curve around can throw it out of Newton's reach, and the old curve is closer.
+        let starts: &[bool] = if self.last_dt.is_some() {
+            &[true, false]
+        } else {
+            &[false]
+        };
+        let mut failure = Cause::NonFinite;
+        for &extrapolate in starts {
+            self.start(dt, extrapolate);
+            match self.newton(dt) {
+                Ok(made) => {
+                    iterations += made;
+                    let (shortest, length) = self.new_polygon();
+                    if !(shortest > 1e-14 * length && length.is_finite()) {
+                        return Err(Cause::Degenerate(format!(
+                            "a segment shrank to {shortest:.3e} of the length {length:.3e}: \
+                             reduce dt or take more nodes"
+                        )));
+                    }
+                    self.commit(dt, length);
+                    self.last_iterations = iterations;
+                    return Ok(StepReport {
+                        solves: iterations as u32,
+                        ..StepReport::default()
+                    });
+                }
+                Err(cause) => {
+                    iterations += MAX_NEWTON_ITERATIONS;
+                    failure = match cause {
+                        Cause::NotConverged { change, .. } => {
+                            Cause::NotConverged { iterations, change }
+                        }
+                        other => other,
+                    };
+                }
+            }
+        }
+        Err(failure)
+    }
+
+    /// Shortest over longest segment of the polygon.
+    fn spacing_ratio(&self) -> f64 {
+        geometry::spacing_ratio(&self.h)
+    }
+
+    /// The paper scheme's test ([`SurfaceDiffusionStepper`]'s): only a curve of
+    /// negligible area, such as a figure-eight, can shrink to a point.
+    ///
+    /// [`SurfaceDiffusionStepper`]: super::surface_diffusion::SurfaceDiffusionStepper
+    fn is_collapsing(&self, dt: f64) -> bool {
+        collapses_by_length(self.isoperimetric_floor, self.length, self.length4_rate, dt)
+    }
+
+    /// The old polygon's segment lengths, those of the next step's stiffness matrix.
+    fn system_lengths(&self) -> &[f64] {
+        &self.h
+    }
+}
