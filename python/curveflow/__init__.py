@@ -29,7 +29,7 @@ from curveflow.errors import (
     RunInterrupted,
     StabilityConditionError,
 )
-from curveflow.evolve import SCHEMES, evolve
+from curveflow.evolve import SCHEMES, SURFACE_DIFFUSION_SCHEMES, evolve
 from curveflow.fields import ScalarField, VectorField
 from curveflow.flows import CurvatureFlow, SurfaceDiffusion
 from curveflow.io import CurveFileError, read_curve
@@ -43,6 +43,7 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree wi
 
 __all__ = [
     "SCHEMES",
+    "SURFACE_DIFFUSION_SCHEMES",
     "BreakdownError",
     "ConvergenceError",
     "CurvatureFlow",

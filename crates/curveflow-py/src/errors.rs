@@ -26,7 +26,9 @@ fn class_of(e: &Error) -> &'static str {
         Error::Breakdown(b) => match b.cause {
             Cause::Force(_) => "ForceError",
             Cause::OutsideField { .. } => "FieldError",
-            Cause::NotConverged { .. } | Cause::SweepsNotConverged { .. } => "ConvergenceError",
+            Cause::NotConverged { .. }
+            | Cause::NewtonNotConverged { .. }
+            | Cause::SweepsNotConverged { .. } => "ConvergenceError",
             Cause::NodesCrossed { .. } => "NodesCrossedError",
             Cause::ConditionViolated { .. } => "StabilityConditionError",
             _ => "BreakdownError",

@@ -2,7 +2,9 @@
 //! cost shows as a flat line: (a) the bare cyclic pentadiagonal solve with one and with
 //! two right-hand sides, the floor of every step; (b) one whole step (α, η, the k-, ν-
 //! and x-systems) on a uniform circle; (c) one step of the Table 5.2 run with the direct
-//! solver against the paper's Gauss–Seidel, whose cost is dominated by its sweeps.
+//! solver against the paper's Gauss–Seidel, whose cost is dominated by its sweeps; (d) one
+//! step of the structure-preserving scheme in the setting of (b), and in (b)'s and (d)'s
+//! setting on an ellipse, which moves (a circle is a steady state of both schemes).
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -11,7 +13,7 @@ use curveflow::banded::{CyclicPentadiagonal, PentadiagonalMatrix};
 use curveflow::flow::surface_diffusion::{
     PentadiagonalSolver, SurfaceDiffusionOptions, SurfaceDiffusionStepper,
 };
-use curveflow::{shapes, Redistribution, StepControl, Stepper};
+use curveflow::{shapes, Redistribution, StepControl, Stepper, StructurePreservingStepper};
 
 const SIZES: [usize; 5] = [100, 1_000, 10_000, 100_000, 1_000_000];
 
@@ -119,5 +121,47 @@ fn gauss_seidel_vs_direct(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, pentadiagonal, step, gauss_seidel_vs_direct);
+/// Steps of both schemes at τ = 6.4/n² (as in [`step`]) on the circle and on the ellipse
+/// x = 2 cos z, y = sin z, each measured after three warm-up steps (the structure-preserving
+/// scheme's first iterate is the extrapolated increment from its second step on).
+fn structure_preserving(c: &mut Criterion) {
+    let mut group = c.benchmark_group("structure_preserving_step");
+    group
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(1))
+        .sample_size(10);
+    let control = StepControl::counting();
+    for n in SIZES {
+        let dt = 6.4 / (n * n) as f64;
+        group.throughput(Throughput::Elements(n as u64));
+        for (shape, curve) in [
+            ("circle", shapes::circle(n, 1.0)),
+            ("ellipse", shapes::ellipse(n, 2.0, 1.0)),
+        ] {
+            let mut ours =
+                StructurePreservingStepper::new(&curve, None, PentadiagonalSolver::Direct).unwrap();
+            let mut paper =
+                SurfaceDiffusionStepper::new(&curve, SurfaceDiffusionOptions::default()).unwrap();
+            for _ in 0..3 {
+                ours.step(dt, &control).expect("a step");
+                paper.step(dt, &control).expect("a step");
+            }
+            group.bench_with_input(BenchmarkId::new(shape, n), &n, |b, _| {
+                b.iter(|| black_box(ours.step(dt, &control).unwrap()))
+            });
+            group.bench_with_input(BenchmarkId::new(format!("{shape}_paper"), n), &n, |b, _| {
+                b.iter(|| black_box(paper.step(dt, &control).unwrap()))
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    pentadiagonal,
+    step,
+    gauss_seidel_vs_direct,
+    structure_preserving
+);
 criterion_main!(benches);

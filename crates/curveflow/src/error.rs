@@ -239,6 +239,19 @@ pub enum Cause {
         /// Last change of the iterated quantity.
         change: f64,
     },
+    /// The Newton iterations of the structure-preserving surface-diffusion scheme did not
+    /// settle, from the extrapolated first iterate nor from the old curve.
+    #[error(
+        "Newton's method did not converge in {iterations} iterations (last relative update {} \
+         is above 1e-8): reduce dt",
+        Shown(*.change)
+    )]
+    NewtonNotConverged {
+        /// Iterations made, over both starts.
+        iterations: usize,
+        /// Relative size of the last update.
+        change: f64,
+    },
     /// Surface diffusion's Gauss–Seidel did not settle within its cap of sweeps.
     #[error(
         "Gauss–Seidel did not converge in {sweeps} sweep{} (last change {} is above its tol): \

@@ -12,7 +12,7 @@ use curveflow::flow::surface_diffusion::{
 };
 use curveflow::{
     shapes, ConstantForce, CurvatureFlow, CurvatureStepper, InitialGuess, Iteration,
-    Redistribution, Scheme, StepControl, Stepper, TangentialVelocity,
+    Redistribution, Scheme, StepControl, Stepper, StructurePreservingStepper, TangentialVelocity,
 };
 
 struct Counting;
@@ -113,4 +113,22 @@ fn no_surface_diffusion_step_allocates() {
         let during = allocations() - before;
         assert_eq!(during, 0, "{solver:?} allocated {during} times in 20 steps");
     }
+}
+
+#[test]
+fn no_structure_preserving_step_allocates() {
+    let control = StepControl::counting();
+    // The nonconvex curve at τ = 1e-3 takes up to six Newton iterations a step, and the
+    // first step starts from the old curve, later ones from the extrapolated increment.
+    let mut stepper =
+        StructurePreservingStepper::new(&shapes::nonconvex(100), None, PentadiagonalSolver::Direct)
+            .unwrap();
+    let before = allocations();
+    let mut iterations = 0;
+    for _ in 0..20 {
+        iterations += stepper.step(1e-3, &control).unwrap().solves;
+    }
+    let during = allocations() - before;
+    assert_eq!(during, 0, "allocated {during} times in 20 steps");
+    assert!(iterations > 20);
 }

@@ -151,8 +151,11 @@ impl CyclicBlockTridiagonal {
 
 /// LU factors of a 3×3 block with partial pivoting: `P A = L U`, `L` unit lower.
 struct Lu3 {
-    /// `L` below the diagonal and `U` on and above it, in pivoted row order.
+    /// `L` below the diagonal and `U` above it, in pivoted row order.
     f: Block3,
+    /// Reciprocals of `U`'s diagonal: a solve then multiplies, and the block row's seven
+    /// right-hand sides share the factorisation's three divisions.
+    inv: [f64; 3],
     /// Original row of each pivoted row.
     perm: [usize; 3],
 }
@@ -162,6 +165,7 @@ impl Lu3 {
     #[inline(always)]
     fn factor(mut a: Block3) -> Result<Self, usize> {
         let mut perm = [0, 1, 2];
+        let mut inv = [0.0; 3];
         for k in 0..3 {
             let mut p = k;
             for r in k + 1..3 {
@@ -175,27 +179,27 @@ impl Lu3 {
             if pivot == 0.0 || !pivot.is_finite() {
                 return Err(k);
             }
-            let inv = 1.0 / pivot;
+            inv[k] = 1.0 / pivot;
             for r in k + 1..3 {
-                let f = a[r][k] * inv;
+                let f = a[r][k] * inv[k];
                 a[r][k] = f;
                 for c in k + 1..3 {
                     a[r][c] -= f * a[k][c];
                 }
             }
         }
-        Ok(Self { f: a, perm })
+        Ok(Self { f: a, inv, perm })
     }
 
     #[inline(always)]
     fn solve(&self, b: [f64; 3]) -> [f64; 3] {
-        let f = &self.f;
+        let (f, inv) = (&self.f, &self.inv);
         let z0 = b[self.perm[0]];
         let z1 = b[self.perm[1]] - f[1][0] * z0;
         let z2 = b[self.perm[2]] - f[2][0] * z0 - f[2][1] * z1;
-        let x2 = z2 / f[2][2];
-        let x1 = (z1 - f[1][2] * x2) / f[1][1];
-        let x0 = (z0 - f[0][1] * x1 - f[0][2] * x2) / f[0][0];
+        let x2 = z2 * inv[2];
+        let x1 = (z1 - f[1][2] * x2) * inv[1];
+        let x0 = (z0 - f[0][1] * x1 - f[0][2] * x2) * inv[0];
         [x0, x1, x2]
     }
 

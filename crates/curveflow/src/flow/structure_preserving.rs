@@ -52,14 +52,20 @@ use crate::geometry;
 use crate::redistribution::Redistribution;
 
 /// Newton stops once an update moves no node by more than this fraction of the curve's
-/// length and changes no curvature by more than this fraction of `max |κ| + 2π/L`.
+/// length and changes no curvature by more than this fraction of `max |κ| + 2π/L`, and
+/// leaves an area error below [`AREA_TOL`]` · L²`.
 ///
-/// The residual left after an update is exactly its quadratic part (the equations are
-/// quadratic), so an update of relative size ε leaves residuals of size ε², and the area
-/// error of the step is the signed area of the polygon of the last updates: below 1e-22 L²
-/// at this tolerance, far under round-off. Updates reach round-off (about 1e-16) one
-/// iteration after they fall below 1e-8, so the tolerance costs no extra iteration.
-pub const NEWTON_TOL: f64 = 1e-11;
+/// The equations are quadratic, so the residual an update leaves is exactly its quadratic
+/// part: an update of relative size ε leaves residuals of relative size ε², at round-off
+/// for ε = 1e-8. The area part of that remainder is known exactly,
+/// `Σ_i ¼ R(Δ_{i+1} − Δ_{i−1}) · Δ_i` for the update Δ of the nodes, and is checked on its
+/// own.
+pub const NEWTON_TOL: f64 = 1e-8;
+
+/// Largest area error, over `L²`, that the last Newton update of a step may leave (as a sum
+/// of the absolute values of its terms): a hundredth of the round-off of an area evaluation,
+/// so that even 10⁶ steps whose errors all had one sign could not move the area by 1e-12 L².
+pub const AREA_TOL: f64 = 1e-18;
 
 /// Most Newton iterations of one attempt at a step.
 pub const MAX_NEWTON_ITERATIONS: usize = 30;
@@ -70,7 +76,7 @@ pub const MAX_NEWTON_ITERATIONS: usize = 30;
 ///
 /// A step fails, leaving the state untouched, when Newton's method does not converge
 /// within [`MAX_NEWTON_ITERATIONS`] from the extrapolated first iterate nor from the old
-/// curve ([`Cause::NotConverged`]), when a Newton system is singular, or when a segment of
+/// curve ([`Cause::NewtonNotConverged`]), when a Newton system is singular, or when a segment of
 /// the new polygon vanishes ([`Cause::Degenerate`]).
 pub struct StructurePreservingStepper {
     /// The nodes `X^m` and nodal curvatures `κ^m`.
@@ -275,24 +281,30 @@ impl StructurePreservingStepper {
                 &mut self.dy[..n],
                 &mut self.next_kappa[..n],
             );
-            let (mut moved, mut bent, mut curved) = (0.0_f64, 0.0_f64, 0.0_f64);
-            for (i, u) in self.rhs[..n].iter().enumerate() {
-                dx[i] += u[0];
-                dy[i] += u[1];
-                k[i] += u[2];
-                moved = moved.max(u[0].abs().max(u[1].abs()));
-                bent = bent.max(u[2].abs());
+            let u = &self.rhs[..n];
+            let (mut moved, mut bent, mut curved, mut area) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0);
+            for i in 0..n {
+                let (p, q) = neighbours(i, n);
+                let ui = u[i];
+                dx[i] += ui[0];
+                dy[i] += ui[1];
+                k[i] += ui[2];
+                moved = moved.max(ui[0].abs().max(ui[1].abs()));
+                bent = bent.max(ui[2].abs());
                 curved = curved.max(k[i].abs());
+                // ¼ R(Δ_{i+1} − Δ_{i−1}) · Δ_i, R(a, b) = (b, −a).
+                let (ex, ey) = (u[q][0] - u[p][0], u[q][1] - u[p][1]);
+                area += (0.25 * (ey * ui[0] - ex * ui[1])).abs();
             }
             change = (moved * scale_x).max(bent / (curved + 2.0 * PI * scale_x));
-            if !change.is_finite() {
+            if !(change.is_finite() && area.is_finite()) {
                 return Err(Cause::NonFinite);
             }
-            if change <= NEWTON_TOL {
+            if change <= NEWTON_TOL && area <= AREA_TOL * self.length * self.length {
                 return Ok(iteration);
             }
         }
-        Err(Cause::NotConverged {
+        Err(Cause::NewtonNotConverged {
             iterations: MAX_NEWTON_ITERATIONS,
             change,
         })
@@ -403,8 +415,8 @@ impl Stepper for StructurePreservingStepper {
                 Err(cause) => {
                     iterations += MAX_NEWTON_ITERATIONS;
                     failure = match cause {
-                        Cause::NotConverged { change, .. } => {
-                            Cause::NotConverged { iterations, change }
+                        Cause::NewtonNotConverged { change, .. } => {
+                            Cause::NewtonNotConverged { iterations, change }
                         }
                         other => other,
                     };
