@@ -66,8 +66,13 @@ fn the_ellipse_becomes_the_circle_of_its_area() {
     // The polygon of 100 nodes inscribed in a circle of the same area has its nodes
     // 3.3e-4 outside the radius √(A/π).
     assert!(spread < 5e-4, "nodes {spread:e} from the radius");
-    let ratio = geometry::spacing_ratio(&sol.x.last().map(|_| segment_lengths(x, y)).unwrap());
-    assert!(ratio > 0.999, "nodes equidistributed: min/max h = {ratio}");
+    // BGN's equidistribution is asymptotic: at t = 10 min h / max h is 0.832 (0.66 at t = 0).
+    let ratio = geometry::spacing_ratio(&segment_lengths(x, y));
+    let start = geometry::spacing_ratio(&segment_lengths(&sol.x[0], &sol.y[0]));
+    assert!(
+        ratio > 0.8 && ratio > start,
+        "min/max h = {start} -> {ratio}"
+    );
 }
 
 fn segment_lengths(x: &[f64], y: &[f64]) -> Vec<f64> {
@@ -103,4 +108,29 @@ fn refuses_redistribution_and_gauss_seidel() {
     let r =
         StructurePreservingStepper::new(&curve, None, PentadiagonalSolver::paper_gauss_seidel());
     assert!(matches!(r, Err(Error::Unsupported(m)) if m.contains("Gauss-Seidel")));
+}
+
+#[test]
+fn a_curve_of_any_size_takes_the_same_steps() {
+    // Surface diffusion has no length scale: the curve scaled by s with τ scaled by s⁴ is
+    // the same run, and Newton, working on the curve scaled to unit length, takes the same
+    // iterations.
+    let small = shapes::nonconvex(60);
+    for s in [1e-3, 1e4] {
+        let (x, y): (Vec<f64>, Vec<f64>) = small
+            .x()
+            .iter()
+            .zip(small.y())
+            .map(|(a, b)| (s * a, s * b))
+            .unzip();
+        let big = Curve::new(x, y).unwrap();
+        let (a, b) = (
+            run(&small, 1e-3, 0.05),
+            run(&big, 1e-3 * s.powi(4), 0.05 * s.powi(4)),
+        );
+        assert_eq!(a.stats.step_solves, b.stats.step_solves, "s = {s}");
+        for (u, v) in a.x.last().unwrap().iter().zip(b.x.last().unwrap()) {
+            assert!((s * u - v).abs() <= 1e-12 * s, "s = {s}: {u} vs {v}");
+        }
+    }
 }

@@ -23,7 +23,10 @@
 //!
 //! The system is quadratic through `ν_i` alone, and Newton's method solves it: each
 //! iteration is one cyclic block-tridiagonal solve (3×3 blocks, unknowns `(x_i, y_i, κ_i)`),
-//! O(n). The first iterate is the last step's increment extrapolated (the increment of the
+//! O(n). Newton works on the curve scaled to unit length (coordinates over L, curvature
+//! times L, τ over L⁴; surface diffusion has no length scale of its own), so that its
+//! tolerances, and the pivot choices inside the 3×3 blocks, are the same for a curve of any
+//! size. The first iterate is the last step's increment extrapolated (the increment of the
 //! previous step scaled to this step's τ), or, on the first step and after a failed
 //! attempt, the old curve itself.
 //!
@@ -83,7 +86,8 @@ pub struct StructurePreservingStepper {
     x: Vec<f64>,
     y: Vec<f64>,
     kappa: Vec<f64>,
-    /// The iterate: increments `X − X^m` and curvature.
+    /// The iterate, scaled by the old polygon's length `L`: increments `(X − X^m)/L` and
+    /// curvature times `L`.
     dx: Vec<f64>,
     dy: Vec<f64>,
     next_kappa: Vec<f64>,
@@ -92,8 +96,10 @@ pub struct StructurePreservingStepper {
     last_dy: Vec<f64>,
     last_dkappa: Vec<f64>,
     last_dt: Option<f64>,
-    /// Of the old polygon: segment lengths `|h_i|` and their reciprocals, the frozen half
-    /// `½ R(X^m_{i+1} − X^m_{i−1})` of ν, and `(A X^m)_i`.
+    /// Of the old polygon: its length `L`, segment lengths `|h_i|`, and, scaled by `L`,
+    /// `L/|h_i|`, the frozen half `½ R(X^m_{i+1} − X^m_{i−1}) / L` of ν, and `(A X^m)_i`
+    /// (which has no unit).
+    scale: f64,
     h: Vec<f64>,
     inv_h: Vec<f64>,
     nx: Vec<f64>,
@@ -156,6 +162,7 @@ impl StructurePreservingStepper {
             last_dy: z(),
             last_dkappa: z(),
             last_dt: None,
+            scale: length,
             h: z(),
             inv_h: z(),
             nx: z(),
@@ -171,7 +178,8 @@ impl StructurePreservingStepper {
         stepper.prepare();
         for i in 0..n {
             let (nx, ny) = (stepper.nx[i], stepper.ny[i]);
-            stepper.kappa[i] = (nx * stepper.ax[i] + ny * stepper.ay[i]) / (nx * nx + ny * ny);
+            let scaled = (nx * stepper.ax[i] + ny * stepper.ay[i]) / (nx * nx + ny * ny);
+            stepper.kappa[i] = scaled / stepper.scale;
         }
         Ok(stepper)
     }
@@ -192,41 +200,46 @@ impl StructurePreservingStepper {
         self.last_iterations
     }
 
-    /// The old polygon's quantities of the next step: segment lengths, the frozen half of
-    /// ν and `A X^m`.
+    /// The old polygon's quantities of the next step, scaled by its length: segment
+    /// lengths, the frozen half of ν and `A X^m`.
     fn prepare(&mut self) {
         let n = self.x.len();
         let (x, y) = (&self.x[..n], &self.y[..n]);
+        self.scale = self.length;
+        let (l, inv_l) = (self.scale, 1.0 / self.scale);
         for i in 0..n {
             let p = if i == 0 { n - 1 } else { i - 1 };
             self.h[i] = (x[i] - x[p]).hypot(y[i] - y[p]);
-            self.inv_h[i] = 1.0 / self.h[i];
         }
         for i in 0..n {
             let (p, q) = neighbours(i, n);
-            self.nx[i] = 0.5 * (y[q] - y[p]);
-            self.ny[i] = 0.5 * (x[p] - x[q]);
-            let (w, wn) = (self.inv_h[i], self.inv_h[q]);
+            self.nx[i] = 0.5 * inv_l * (y[q] - y[p]);
+            self.ny[i] = 0.5 * inv_l * (x[p] - x[q]);
+            let (w, wn) = (1.0 / self.h[i], 1.0 / self.h[q]);
             self.ax[i] = w * (x[i] - x[p]) - wn * (x[q] - x[i]);
             self.ay[i] = w * (y[i] - y[p]) - wn * (y[q] - y[i]);
+            self.inv_h[i] = l * w;
         }
     }
 
     /// The first iterate: the last increments scaled to `dt`, or the old curve.
     fn start(&mut self, dt: f64, extrapolate: bool) {
+        let (l, inv_l) = (self.scale, 1.0 / self.scale);
         match self.last_dt {
             Some(last) if extrapolate => {
                 let s = dt / last;
                 for i in 0..self.x.len() {
-                    self.dx[i] = s * self.last_dx[i];
-                    self.dy[i] = s * self.last_dy[i];
-                    self.next_kappa[i] = self.kappa[i] + s * self.last_dkappa[i];
+                    self.dx[i] = s * inv_l * self.last_dx[i];
+                    self.dy[i] = s * inv_l * self.last_dy[i];
+                    self.next_kappa[i] = l * (self.kappa[i] + s * self.last_dkappa[i]);
                 }
             }
             _ => {
                 self.dx.fill(0.0);
                 self.dy.fill(0.0);
-                self.next_kappa.copy_from_slice(&self.kappa);
+                for (k, &kappa) in self.next_kappa.iter_mut().zip(&self.kappa) {
+                    *k = l * kappa;
+                }
             }
         }
     }
@@ -234,7 +247,7 @@ impl StructurePreservingStepper {
     /// Newton's method from the iterate in place; returns the iterations made.
     fn newton(&mut self, dt: f64) -> std::result::Result<usize, Cause> {
         let n = self.x.len();
-        let scale_x = 1.0 / self.length;
+        let dt = dt / self.scale.powi(4);
         let mut change = f64::INFINITY;
         for iteration in 1..=MAX_NEWTON_ITERATIONS {
             self.residual(dt);
@@ -296,11 +309,11 @@ impl StructurePreservingStepper {
                 let (ex, ey) = (u[q][0] - u[p][0], u[q][1] - u[p][1]);
                 area += (0.25 * (ey * ui[0] - ex * ui[1])).abs();
             }
-            change = (moved * scale_x).max(bent / (curved + 2.0 * PI * scale_x));
+            change = moved.max(bent / (curved + 2.0 * PI));
             if !(change.is_finite() && area.is_finite()) {
                 return Err(Cause::NonFinite);
             }
-            if change <= NEWTON_TOL && area <= AREA_TOL * self.length * self.length {
+            if change <= NEWTON_TOL && area <= AREA_TOL {
                 return Ok(iteration);
             }
         }
@@ -310,7 +323,8 @@ impl StructurePreservingStepper {
         })
     }
 
-    /// `rhs = −F` at the iterate: the two equations of the scheme, the first times τ.
+    /// `rhs = −F` at the iterate: the two equations of the scheme, the first times τ, on
+    /// the scaled curve (`dt` is scaled too).
     fn residual(&mut self, dt: f64) {
         let n = self.x.len();
         let (dx, dy, k) = (&self.dx[..n], &self.dy[..n], &self.next_kappa[..n]);
@@ -338,8 +352,9 @@ impl StructurePreservingStepper {
         let (mut shortest, mut length) = (f64::INFINITY, 0.0);
         for i in 0..n {
             let p = if i == 0 { n - 1 } else { i - 1 };
-            let ex = self.x[i] + self.dx[i] - self.x[p] - self.dx[p];
-            let ey = self.y[i] + self.dy[i] - self.y[p] - self.dy[p];
+            let l = self.scale;
+            let ex = self.x[i] - self.x[p] + l * (self.dx[i] - self.dx[p]);
+            let ey = self.y[i] - self.y[p] + l * (self.dy[i] - self.dy[p]);
             let h = ex.hypot(ey);
             shortest = f64::min(shortest, h);
             length += h;
@@ -350,9 +365,13 @@ impl StructurePreservingStepper {
     /// Accepts the iterate as the new state.
     fn commit(&mut self, dt: f64, length: f64) {
         let n = self.x.len();
+        let (l, inv_l) = (self.scale, 1.0 / self.scale);
         for i in 0..n {
+            self.dx[i] *= l;
+            self.dy[i] *= l;
             self.x[i] += self.dx[i];
             self.y[i] += self.dy[i];
+            self.next_kappa[i] *= inv_l;
             self.last_dkappa[i] = self.next_kappa[i] - self.kappa[i];
         }
         std::mem::swap(&mut self.kappa, &mut self.next_kappa);
