@@ -3,7 +3,8 @@
 Runs each criterion bench of the core several times (``--runs``, default 3), keeps for every
 benchmark the fastest of its runs, and prints per-node costs and the ratios the targets are
 about: (b) one higher-order iteration over (a) the two-right-hand-side tridiagonal solve, and a
-surface-diffusion step over the one- and two-right-hand-side pentadiagonal solves. Numerator and
+surface-diffusion step over the one- and two-right-hand-side pentadiagonal solves, and a
+structure-preserving step over the paper scheme's step on the same curve. Numerator and
 denominator of each ratio come from the same runs, so machine noise that slows one run of
 everything cancels, and one that slows a single benchmark is dropped by the minimum.
 
@@ -86,6 +87,20 @@ def main() -> None:
             ("step", "surface_diffusion_step"),
         ],
         [("step/1 RHS", "step", "solve 1 RHS"), ("step/2 RHS", "step", "solve 2 RHS")],
+        diffusion,
+    )
+    table(
+        "structure-preserving surface diffusion, ns per node (target step / paper's step <= 2 at 1e3-1e5)",
+        [
+            ("paper, circle", "structure_preserving_step/circle_paper"),
+            ("SP, circle", "structure_preserving_step/circle"),
+            ("paper, ellipse", "structure_preserving_step/ellipse_paper"),
+            ("SP, ellipse", "structure_preserving_step/ellipse"),
+        ],
+        [
+            ("circle SP/paper", "SP, circle", "paper, circle"),
+            ("ellipse SP/paper", "SP, ellipse", "paper, ellipse"),
+        ],
         diffusion,
     )
 

@@ -158,6 +158,42 @@ def test_the_nonconvex_curve_becomes_a_circle_at_large_steps(n: int, dt: float) 
     assert length_growth(sol) <= 1e-14
 
 
+# The structure-preserving scheme at n = 400, τ = 2.5e-5, t = 2 (benchmarks/structure_preserving.py): the fine
+# reference of the Tables 5.1-5.3 comparison.
+REFERENCE_LENGTH_AT_2 = 8.885681
+
+
+def test_tables_5_1_to_5_3_setting() -> None:
+    """The ellipse, n = 100, τ = 1e-3 to t = 2: the length within 1.4e-3 of the fine reference (measured 1.37e-3;
+    the paper's scheme: 1.15e-2 without redistribution, 1.53e-3 with AU, 6.20e-3 with LD), the area kept to 1e-15
+    (the paper's drifts by 2.5e-3, 6.5e-4 and 1.1e-3)."""
+    sol = run(cf.shapes.ellipse(100), 1e-3, 2.0, save_every=1)
+    assert abs(sol.length[-1] - REFERENCE_LENGTH_AT_2) < 1.4e-3
+    assert area_drift(sol) <= 1e-15
+    assert length_growth(sol) < 0
+
+
+@pytest.mark.slow
+def test_tables_5_1_to_5_3_reference() -> None:
+    """The reference itself, and the structure-preserving run against the paper's three (Table 5.2's AU the closest
+    of those, 1.53e-3 from the reference)."""
+    from curveflow.papers import mikula_sevcovic_2005 as paper
+
+    reference = run(cf.shapes.ellipse(400), 2.5e-5, 2.0, save_every=10**9)
+    assert abs(reference.length[-1] - REFERENCE_LENGTH_AT_2) < 1e-6
+    ours = abs(run(cf.shapes.ellipse(100), 1e-3, 2.0, save_every=10**9).length[-1] - reference.length[-1])
+    for number in ("5.1", "5.2", "5.3"):
+        theirs = cf.evolve(
+            cf.shapes.ellipse(100),
+            FLOW,
+            redistribution=paper.table_redistribution(number),
+            dt=1e-3,
+            t_end=2.0,
+            save_every=10**9,
+        )
+        assert ours < abs(theirs.length[-1] - reference.length[-1])
+
+
 def test_a_figure_eight_runs_with_its_length_falling() -> None:
     """Rotation index 0 and a signed area of zero: the scheme needs neither. The length falls every step (to
     0.81 of its start by t = 0.2) and the signed area stays zero to round-off."""

@@ -26,9 +26,8 @@
 //! O(n). Newton works on the curve scaled to unit length (coordinates over L, curvature
 //! times L, τ over L⁴; surface diffusion has no length scale of its own), so that its
 //! tolerances, and the pivot choices inside the 3×3 blocks, are the same for a curve of any
-//! size. The first iterate is the last step's increment extrapolated (the increment of the
-//! previous step scaled to this step's τ), or, on the first step and after a failed
-//! attempt, the old curve itself.
+//! size. The first iterate extrapolates the velocity of the last two steps, or, on the
+//! first step and after a failed attempt, is the old curve itself.
 //!
 //! # Node distribution
 //!
@@ -91,11 +90,15 @@ pub struct StructurePreservingStepper {
     dx: Vec<f64>,
     dy: Vec<f64>,
     next_kappa: Vec<f64>,
-    /// The last accepted step's increments and its τ, for the first iterate.
+    /// The last two accepted steps' increments and their τ, for the first iterate.
     last_dx: Vec<f64>,
     last_dy: Vec<f64>,
     last_dkappa: Vec<f64>,
     last_dt: Option<f64>,
+    before_dx: Vec<f64>,
+    before_dy: Vec<f64>,
+    before_dkappa: Vec<f64>,
+    before_dt: Option<f64>,
     /// Of the old polygon: its length `L`, segment lengths `|h_i|`, and, scaled by `L`,
     /// `L/|h_i|`, the frozen half `½ R(X^m_{i+1} − X^m_{i−1}) / L` of ν, and `(A X^m)_i`
     /// (which has no unit).
@@ -162,6 +165,10 @@ impl StructurePreservingStepper {
             last_dy: z(),
             last_dkappa: z(),
             last_dt: None,
+            before_dx: z(),
+            before_dy: z(),
+            before_dkappa: z(),
+            before_dt: None,
             scale: length,
             h: z(),
             inv_h: z(),
@@ -222,19 +229,37 @@ impl StructurePreservingStepper {
         }
     }
 
-    /// The first iterate: the last increments scaled to `dt`, or the old curve.
+    /// The first iterate: the old curve moved by the velocity of the last two steps
+    /// extrapolated to the middle of this one (linearly; with one step behind, that step's
+    /// velocity), or the old curve itself.
+    ///
+    /// The velocity `v₁ = ΔX/τ₁` of the last step belongs to its midpoint, `v₀` of the step
+    /// before to its own, and `v = v₁ + f (v₁ − v₀)` with `f = (τ₁ + τ)/(τ₁ + τ₀)` continues
+    /// the line to this step's; the increment `τ v` is then off by O(τ³) where the linear
+    /// `τ v₁` is off by O(τ²). Newton iterations per step, linear → this: 2.00 → 1.06 on the
+    /// bench's ellipse at n = 10⁴ (the first update was 6.7e-8 of the length, above
+    /// [`NEWTON_TOL`]), 2.04 → 1.37 and 2.41 → 2.16 on the nonconvex curve (n = 150) at
+    /// τ = 1e-4 and 1e-3.
     fn start(&mut self, dt: f64, extrapolate: bool) {
         let (l, inv_l) = (self.scale, 1.0 / self.scale);
-        match self.last_dt {
-            Some(last) if extrapolate => {
-                let s = dt / last;
+        let weights = match (self.last_dt, self.before_dt) {
+            (Some(last), Some(before)) if extrapolate => {
+                let f = (last + dt) / (last + before);
+                Some((dt * (1.0 + f) / last, -dt * f / before))
+            }
+            (Some(last), _) if extrapolate => Some((dt / last, 0.0)),
+            _ => None,
+        };
+        match weights {
+            Some((a, b)) => {
                 for i in 0..self.x.len() {
-                    self.dx[i] = s * inv_l * self.last_dx[i];
-                    self.dy[i] = s * inv_l * self.last_dy[i];
-                    self.next_kappa[i] = l * (self.kappa[i] + s * self.last_dkappa[i]);
+                    self.dx[i] = inv_l * (a * self.last_dx[i] + b * self.before_dx[i]);
+                    self.dy[i] = inv_l * (a * self.last_dy[i] + b * self.before_dy[i]);
+                    let dk = a * self.last_dkappa[i] + b * self.before_dkappa[i];
+                    self.next_kappa[i] = l * (self.kappa[i] + dk);
                 }
             }
-            _ => {
+            None => {
                 self.dx.fill(0.0);
                 self.dy.fill(0.0);
                 for (k, &kappa) in self.next_kappa.iter_mut().zip(&self.kappa) {
@@ -366,6 +391,10 @@ impl StructurePreservingStepper {
     fn commit(&mut self, dt: f64, length: f64) {
         let n = self.x.len();
         let (l, inv_l) = (self.scale, 1.0 / self.scale);
+        // The last increments become the ones before; their old buffers take the new ones.
+        std::mem::swap(&mut self.before_dx, &mut self.last_dx);
+        std::mem::swap(&mut self.before_dy, &mut self.last_dy);
+        std::mem::swap(&mut self.before_dkappa, &mut self.last_dkappa);
         for i in 0..n {
             self.dx[i] *= l;
             self.dy[i] *= l;
@@ -377,6 +406,7 @@ impl StructurePreservingStepper {
         std::mem::swap(&mut self.kappa, &mut self.next_kappa);
         std::mem::swap(&mut self.last_dx, &mut self.dx);
         std::mem::swap(&mut self.last_dy, &mut self.dy);
+        self.before_dt = self.last_dt;
         self.last_dt = Some(dt);
         self.length4_rate = Some((self.length.powi(4) - length.powi(4)) / dt);
         self.length = length;
