@@ -8,7 +8,10 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use criterion::measurement::WallTime;
+use criterion::{
+    criterion_group, criterion_main, BenchmarkGroup, BenchmarkId, Criterion, Throughput,
+};
 use curveflow::banded::{CyclicPentadiagonal, PentadiagonalMatrix};
 use curveflow::flow::surface_diffusion::{
     PentadiagonalSolver, SurfaceDiffusionOptions, SurfaceDiffusionStepper,
@@ -32,12 +35,18 @@ fn biharmonic(n: usize) -> PentadiagonalMatrix {
     m
 }
 
-fn pentadiagonal(c: &mut Criterion) {
-    let mut group = c.benchmark_group("pentadiagonal_solve");
+/// A group of 10 samples after half a second's warm-up, measured for `seconds`.
+fn short_group<'a>(c: &'a mut Criterion, name: &str, seconds: u64) -> BenchmarkGroup<'a, WallTime> {
+    let mut group = c.benchmark_group(name);
     group
         .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(seconds))
         .sample_size(10);
+    group
+}
+
+fn pentadiagonal(c: &mut Criterion) {
+    let mut group = short_group(c, "pentadiagonal_solve", 1);
     for n in SIZES {
         let m = biharmonic(n);
         let (mut u, mut v) = (vec![1.0; n], vec![2.0; n]);
@@ -63,11 +72,7 @@ fn pentadiagonal(c: &mut Criterion) {
 }
 
 fn step(c: &mut Criterion) {
-    let mut group = c.benchmark_group("surface_diffusion_step");
-    group
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(1))
-        .sample_size(10);
+    let mut group = short_group(c, "surface_diffusion_step", 1);
     let control = StepControl::counting();
     for n in SIZES {
         let mut stepper = SurfaceDiffusionStepper::new(
@@ -87,11 +92,7 @@ fn step(c: &mut Criterion) {
 }
 
 fn gauss_seidel_vs_direct(c: &mut Criterion) {
-    let mut group = c.benchmark_group("table_5_2_step");
-    group
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(2))
-        .sample_size(10);
+    let mut group = short_group(c, "table_5_2_step", 2);
     let control = StepControl::counting();
     let redistribution = Redistribution {
         eps1: 1.0,
@@ -125,11 +126,7 @@ fn gauss_seidel_vs_direct(c: &mut Criterion) {
 /// x = 2 cos z, y = sin z, each measured after three warm-up steps (the structure-preserving
 /// scheme's first iterate is the extrapolated increment from its second step on).
 fn structure_preserving(c: &mut Criterion) {
-    let mut group = c.benchmark_group("structure_preserving_step");
-    group
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(1))
-        .sample_size(10);
+    let mut group = short_group(c, "structure_preserving_step", 1);
     let control = StepControl::counting();
     for n in SIZES {
         let dt = 6.4 / (n * n) as f64;
