@@ -1,15 +1,17 @@
 """The structure-preserving surface-diffusion scheme beside the paper's, end to end from Python.
 
-1. The settings of Tables 5.1-5.3 (ellipse x = 2 cos z, y = sin z, n = 100, τ = 1e-3, t = 2) run with the paper's
-   scheme (none, AU, LD redistribution) and with the structure-preserving one (which takes no redistribution):
-   length and area at t = 2 against a fine reference (the structure-preserving scheme at n = 400, τ = 2.5e-5),
-   the largest area drift over the run, and the time per step (best of 5).
+1. The settings of Tables 5.1-5.3 (ellipse x = 2 cos z, y = sin z, n = 100, τ = 1e-3, t = 2) run with
+   the paper's scheme (none, AU, LD redistribution) and with the structure-preserving one (which takes
+   no redistribution): length and area at t = 2 against a fine reference (the structure-preserving
+   scheme at n = 400, τ = 2.5e-5), the largest area drift over the run, the time per step (best of 5).
 2. The nonconvex curve (4.15) to t = 0.17 (the end of Figure 5.2): the paper's scheme with the figure's
-   redistribution at τ = 1e-6 (what it needs) and at 1e-5, 1e-4 (where it breaks down), the structure-preserving
-   one at τ = 1e-4 and 1e-3 for n = 100, 150, 200: wall time to the circle, the final L²/(4πA), the area drift.
+   redistribution at τ = 1e-6 (what it needs) and at 1e-5, 1e-4 (where it breaks down), the
+   structure-preserving one at τ = 1e-4 and 1e-3 for n = 100, 150, 200: wall time to the circle, the
+   final L²/(4πA), the area drift.
 3. Coarse regular polygons (n = 4, 8, 12, τ = 1e-3, t = 2): the area ratio A(2)/A(0) of both schemes.
 
-Run with ``python benchmarks/structure_preserving.py`` (about a minute); results go to BENCHMARKS.md by hand.
+Run with ``python benchmarks/structure_preserving.py`` (about a minute); results go to BENCHMARKS.md by
+hand.
 """
 
 from __future__ import annotations
@@ -45,7 +47,9 @@ def tables() -> None:
         for number in ("5.1", "5.2", "5.3")
     ]
     runs.append(("structure-preserving", {"scheme": SP}))
-    print("  run                          L(2)       |L-Lref|   A(2)       |A-Aref|   max area drift  us/step")
+    print(
+        "  run                          L(2)       |L-Lref|   A(2)       |A-Aref|   max area drift  us/step"
+    )
     for name, options in runs:
         results = [timed(cf.shapes.ellipse(100), dt=1e-3, t_end=2.0, **options) for _ in range(5)]
         seconds, sol = min(results, key=lambda r: r[0])
@@ -65,15 +69,18 @@ def nonconvex() -> None:
                 cf.shapes.nonconvex(100), redistribution=figure, dt=dt, t_end=0.17, save_every=10**9
             )
             print(
-                f"  paper n = 100 tau = {dt:.0e}: {seconds:7.3f} s  L^2/(4 pi A) = {sol.isoperimetric_ratio[-1]:.5f}"
+                f"  paper n = 100 tau = {dt:.0e}: {seconds:7.3f} s  "
+                f"L^2/(4 pi A) = {sol.isoperimetric_ratio[-1]:.5f}"
                 f"  area drift {drift(sol):.2e}"
             )
         except cf.BreakdownError as err:
             print(f"  paper n = 100 tau = {dt:.0e}: breaks down at t = {err.time:.2e} (step {err.step})")
     for n in (100, 150, 200):
         for dt in (1e-4, 1e-3):
-            seconds, sol = min((timed(cf.shapes.nonconvex(n), scheme=SP, dt=dt, t_end=0.17) for _ in range(3)),
-                               key=lambda r: r[0])
+            seconds, sol = min(
+                (timed(cf.shapes.nonconvex(n), scheme=SP, dt=dt, t_end=0.17) for _ in range(3)),
+                key=lambda r: r[0],
+            )
             print(
                 f"  structure-preserving n = {n} tau = {dt:.0e}: {seconds:7.3f} s  "
                 f"L^2/(4 pi A) = {sol.isoperimetric_ratio[-1]:.5f}  area drift {drift(sol):.2e}  "
@@ -87,7 +94,8 @@ def polygons() -> None:
         _, ours = timed(cf.shapes.circle(n), scheme=SP, dt=1e-3, t_end=2.0, save_every=10**9)
         _, theirs = timed(cf.shapes.circle(n), dt=1e-3, t_end=2.0, save_every=10**9)
         ratio = theirs.polygon_area[-1] / theirs.polygon_area[0]
-        print(f"  n = {n:2d}: paper {ratio:.4f}   structure-preserving {ours.polygon_area[-1] / ours.polygon_area[0]:.16f}")
+        kept = ours.polygon_area[-1] / ours.polygon_area[0]
+        print(f"  n = {n:2d}: paper {ratio:.4f}   structure-preserving {kept:.16f}")
 
 
 if __name__ == "__main__":

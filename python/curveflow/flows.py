@@ -73,6 +73,10 @@ class SurfaceDiffusion:
     elimination; ``solver="gauss-seidel"`` uses the paper's iteration, stopped once a sweep
     changes no unknown by more than ``tol`` (at most ``max_sweeps`` sweeps a system).
 
+    ``evolve(..., scheme="structure-preserving")`` runs the flow by parametric finite elements instead,
+    which keep the enclosed area to round-off and never lengthen the curve, at any ``dt``; they move
+    their nodes by themselves and refuse ``solver="gauss-seidel"`` and any redistribution.
+
     >>> SurfaceDiffusion()
     SurfaceDiffusion(solver='direct', tol=1e-10, max_sweeps=100000)
     """

@@ -341,6 +341,19 @@ mod tests {
     }
 
     #[test]
+    fn newton_says_what_to_change() {
+        let cause = Cause::NewtonNotConverged {
+            iterations: 60,
+            change: 3.5e-5,
+        };
+        assert_eq!(
+            cause.to_string(),
+            "Newton's method did not converge in 60 iterations (last relative update 3.5e-5 is \
+             above 1e-8): reduce dt"
+        );
+    }
+
+    #[test]
     fn an_inaccurate_solve_is_not_called_singular() {
         let cause = Cause::InaccurateSolve {
             row: 61,
