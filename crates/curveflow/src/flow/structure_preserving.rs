@@ -117,12 +117,11 @@ pub struct StructurePreservingStepper {
     isoperimetric_floor: f64,
     length: f64,
     length4_rate: Option<f64>,
-    last_iterations: usize,
 }
 
 impl StructurePreservingStepper {
-    /// Builds the state from the polygon. The initial `κ_i` is the normal component of
-    /// `(A X)_i / |ν_i|`, what the scheme's second equation gives on the initial nodes.
+    /// Builds the state from the polygon. The initial `κ_i = ν_i · (A X)_i / |ν_i|²` is what
+    /// the scheme's second equation gives on the initial nodes (its normal part).
     ///
     /// # Errors
     ///
@@ -180,7 +179,6 @@ impl StructurePreservingStepper {
             solver: CyclicBlockTridiagonal::new(n),
             length,
             length4_rate: None,
-            last_iterations: 0,
         };
         stepper.prepare();
         for i in 0..n {
@@ -200,11 +198,6 @@ impl StructurePreservingStepper {
     /// Rotation index of the initial polygon (it is invariant).
     pub fn rotation_index(&self) -> i64 {
         self.rotation_index
-    }
-
-    /// Newton iterations of the last step, over its attempts.
-    pub fn last_iterations(&self) -> usize {
-        self.last_iterations
     }
 
     /// The old polygon's quantities of the next step, scaled by its length: segment
@@ -455,7 +448,6 @@ impl Stepper for StructurePreservingStepper {
                         )));
                     }
                     self.commit(dt, length);
-                    self.last_iterations = iterations;
                     return Ok(StepReport {
                         solves: iterations as u32,
                         ..StepReport::default()
