@@ -17,6 +17,7 @@ from curveflow import (
     OutputError,
     RunInterrupted,
     StepInfo,
+    evolve,
     runfile,
 )
 from curveflow import io as cf_io
@@ -366,12 +367,24 @@ SURFACE_DIFFUSION = RUN_TEXT.replace("eps = 1.0\nforce = 0.5", 'kind = "surface-
             ["redistribution.alpha=1"],
             "run.toml:6, --set redistribution.alpha: [flow], [redistribution]: SurfaceDiffusion",
         ),
+        (
+            ["solver.scheme=structure-preserving", "redistribution.omega=1"],
+            "--set solver.scheme, --set redistribution.omega: [solver], [redistribution]: the "
+            "structure-preserving scheme takes no redistribution",
+        ),
     ],
-    ids=["scheme", "alpha"],
+    ids=["scheme", "alpha", "structure-preserving-with-redistribution"],
 )
 def test_what_surface_diffusion_does_not_take_names_its_kind_too(overrides: list[str], location: str) -> None:
     with pytest.raises(RunFileError, match="^" + re.escape(location)):
         runfile.loads(SURFACE_DIFFUSION, overrides, source="run.toml")
+
+
+def test_a_run_file_selects_the_structure_preserving_scheme() -> None:
+    spec = runfile.loads(SURFACE_DIFFUSION, ["solver.scheme=structure-preserving"], source="run.toml")
+    sol = evolve(spec.curve, spec.flow, redistribution=spec.redistribution, **spec.evolve_options)
+    assert sol.scheme == "structure-preserving"
+    assert abs(sol.polygon_area[-1] / sol.polygon_area[0] - 1) < 1e-14
 
 
 def test_a_curve_refused_as_a_whole_names_its_table_and_each_set() -> None:

@@ -762,6 +762,11 @@ def resolve(data: Mapping[str, Any], *, origin: _Origin | None = None, name: str
                 solver.refuse(err, kind, (solver, "scheme"))
             if isinstance(redistribution, TangentialVelocity):
                 solver.refuse(err, kind, (tables["redistribution"], "alpha"))
+            if "takes no redistribution" in str(err):
+                # A scheme that moves its nodes by itself (structure-preserving): the scheme and the
+                # redistribution given together.
+                weights = tables["redistribution"]
+                solver.refuse(err, (solver, "scheme"), *[(weights, key) for key in weights.data])
         solver.refuse(err)  # a name that only the core knows (initial_guess, condition)
     sections = {
         "curve": curve_section,
