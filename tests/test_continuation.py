@@ -43,6 +43,11 @@ CASES: dict[str, tuple[Any, Any, dict[str, Any]]] = {
         cf.SurfaceDiffusion(),
         {"dt": 1e-3, "redistribution": AU},
     ),
+    "surface diffusion, structure-preserving": (
+        cf.shapes.nonconvex(100),
+        cf.SurfaceDiffusion(),
+        {"dt": 1e-4, "scheme": "structure-preserving"},
+    ),
     "surface diffusion, LD, Gauss-Seidel": (
         cf.shapes.ellipse(60),
         cf.SurfaceDiffusion(solver="gauss-seidel"),

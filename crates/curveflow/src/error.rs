@@ -281,6 +281,19 @@ pub enum Cause {
         /// Last change of the iterated quantity.
         change: f64,
     },
+    /// The Newton iterations of the structure-preserving surface-diffusion scheme did not
+    /// settle, from the extrapolated first iterate nor from the old curve.
+    #[error(
+        "Newton's method did not converge in {iterations} iterations (last relative update {} \
+         is above 1e-8): reduce dt",
+        Shown(*.change)
+    )]
+    NewtonNotConverged {
+        /// Iterations made, over both starts.
+        iterations: usize,
+        /// Relative size of the last update.
+        change: f64,
+    },
     /// Surface diffusion's Gauss–Seidel did not settle within its cap of sweeps.
     #[error(
         "Gauss–Seidel did not converge in {sweeps} sweep{} (last change {} is above its tol): \
@@ -367,6 +380,19 @@ mod tests {
         assert!(duplicate
             .to_string()
             .starts_with("nodes 0 and 1 coincide at (3.5e-104, 0): "));
+    }
+
+    #[test]
+    fn newton_says_what_to_change() {
+        let cause = Cause::NewtonNotConverged {
+            iterations: 60,
+            change: 3.5e-5,
+        };
+        assert_eq!(
+            cause.to_string(),
+            "Newton's method did not converge in 60 iterations (last relative update 3.5e-5 is \
+             above 1e-8): reduce dt"
+        );
     }
 
     #[test]

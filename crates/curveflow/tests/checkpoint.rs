@@ -7,7 +7,7 @@ use curveflow::flow::surface_diffusion::{
 use curveflow::{
     evolve, shapes, ConstantForce, CurvatureFlow, CurvatureStepper, Curve, Error, InitialGuess,
     Iteration, NoObserver, Redistribution, RunOptions, Scheme, Solution, Stepper,
-    TangentialVelocity,
+    StructurePreservingStepper, TangentialVelocity,
 };
 
 /// One run to `t_end` against a run to `t_half`, continued by a fresh stepper restored from
@@ -121,6 +121,20 @@ fn surface_diffusion_continues_exactly_with_its_local_lengths() {
             let make = || surface_diffusion(&ellipse, redistribution, solver);
             continues_exactly(&make, 1e-3, 12, 30);
         }
+    }
+}
+
+#[test]
+fn the_structure_preserving_scheme_continues_exactly_with_its_extrapolated_iterate() {
+    // Its first Newton iterate extrapolates the last two steps' increments: the checkpoint
+    // carries them, so the continuation starts Newton where the run would have.
+    for curve in [shapes::ellipse(80, 2.0, 1.0), shapes::nonconvex(120)] {
+        let make = || -> Box<dyn Stepper> {
+            Box::new(
+                StructurePreservingStepper::new(&curve, None, PentadiagonalSolver::Direct).unwrap(),
+            )
+        };
+        continues_exactly(&make, 1e-3, 9, 20);
     }
 }
 
