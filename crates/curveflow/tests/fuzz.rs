@@ -17,8 +17,8 @@ use curveflow::{
     evolve, geometry, shapes, ConditionPolicy, ConstantForce, Control, CurvatureFlow,
     CurvatureStepper, Curve, DrivingForce, Error, GridField, InitialGuess, Iteration, NoObserver,
     Observer, PentadiagonalSolver, Redistribution, RunOptions, ScalarFieldForce, Scheme, Solution,
-    StepView, Stepper, SurfaceDiffusionOptions, SurfaceDiffusionStepper, TangentialVelocity,
-    VectorFieldForce,
+    StepView, Stepper, StructurePreservingStepper, SurfaceDiffusionOptions,
+    SurfaceDiffusionStepper, TangentialVelocity, VectorFieldForce,
 };
 
 /// SplitMix64: tiny, fast, and every seed gives a full-period stream, so one `u64` per
@@ -432,6 +432,21 @@ fn fuzz_surface_diffusion(rng: &mut Rng, curve: &Curve) -> Result<Reached, Strin
     } else {
         PentadiagonalSolver::Direct
     };
+    if rng.chance(0.3) {
+        // The structure-preserving scheme refuses a redistribution and Gauss–Seidel.
+        let redistribution = if rng.chance(0.2) {
+            Some(weights(rng))
+        } else {
+            None
+        };
+        let Ok(mut stepper) = StructurePreservingStepper::new(curve, redistribution, solver) else {
+            return Ok(Reached::Refused);
+        };
+        let run = run_options(rng);
+        let reached = check_run(evolve(&mut stepper, &run, &mut NoObserver))?;
+        check_restore(&mut stepper)?;
+        return Ok(reached);
+    }
     let options = SurfaceDiffusionOptions {
         redistribution: weights(rng),
         solver,

@@ -488,7 +488,7 @@ impl Stepper for StructurePreservingStepper {
 
     /// The nodes and curvatures, the last two steps' increments and steps that the first
     /// iterate extrapolates, and what the collapse test keeps; the old polygon's frame is
-    /// made again from the nodes ([`Self::prepare`]).
+    /// made again from the nodes, as every step makes it.
     fn checkpoint(&self) -> Checkpoint {
         let known = |v: Option<f64>| f64::from(u8::from(v.is_some()));
         Checkpoint::new(CHECKPOINT_KIND)
