@@ -1,6 +1,6 @@
 """The speed-up of :func:`curveflow.sweep` on several workers, measured in one run: 64 runs
-(the nonconvex curve, n = 800, f = 10, ω = 1, higher-order, Δt = 2e-5 to T = 0.004, 200
-steps each) serially, on 2 threads, on 2 processes and on a Dask LocalCluster of 2 worker
+(the nonconvex curve, n = 800, f = 10, ω = 1, higher-order, Δt = 2e-5 to T = 0.02, 1000
+steps each, about 0.07 s) serially, on 2 threads, on 2 processes and on a Dask LocalCluster of 2 worker
 processes (one task per run, and batches of 8); then Dask's overhead per task from 256 runs of
 one step each.
 
@@ -19,7 +19,7 @@ BASE = {
     "curve": {"shape": "nonconvex", "n": 800},
     "flow": {"eps": 1.0, "force": 10.0},
     "redistribution": {"omega": 1.0},
-    "solver": {"scheme": "higher-order", "dt": 2e-5, "t_end": 0.004, "save_every": 1000},
+    "solver": {"scheme": "higher-order", "dt": 2e-5, "t_end": 0.02, "save_every": 1000},
 }
 # 64 runs that differ a little, so that no two are the same work.
 GRID = {"flow.force": [10.0 + k / 8 for k in range(64)]}
@@ -39,7 +39,8 @@ def main() -> None:
     import distributed
 
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs")
-    print("64 runs, n = 800, 200 steps each")
+    print("64 runs, n = 800, 1000 steps each")
+    cf.sweep(BASE, GRID)  # warm-up: the first sweep pays for imports and cold caches
     serial = timed("serial", None)
     timed("2 threads", serial, executor="threads", workers=2)
     timed("2 processes", serial, executor="processes", workers=2)
