@@ -253,3 +253,15 @@ def test_the_cli_refuses_a_bad_sweep_file(tmp_path: Path, capsys: pytest.Capture
     assert "[sweep] takes grid, runs, batch; got ['gird']" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         cli.main(["sweep", str(bad), "--workers", "0"])
+
+
+def test_a_papers_tables_side_by_side_in_processes_print_the_same() -> None:
+    from curveflow import papers
+
+    serial = papers.reproduce("mikula-sevcovic-2005", full=False)
+    started: list[str] = []
+    parallel = papers.reproduce("mikula-sevcovic-2005", full=False, workers=2, progress=started.append)
+    assert parallel == serial and "Table 5.4" in serial
+    assert sorted(started) == [f"Table 5.{k} done" for k in range(1, 5)]
+    with pytest.raises(cf.InvalidParameterError, match="workers"):
+        papers.reproduce("mikula-sevcovic-2005", full=False, workers=0)

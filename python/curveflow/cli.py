@@ -4,7 +4,7 @@
 
     curveflow demo [--out DIR] [-q]       the nonconvex curve driven by f = 10 (paper 1, Table 4.14)
     curveflow run RUN.toml [--set K=V]... [--out DIR] [--dry-run] [--resume] [-q]
-    curveflow reproduce PAPER [--table T] [--fast] [-q]
+    curveflow reproduce PAPER [--table T] [--fast] [--workers N] [-q]
     curveflow figures PAPER [--figure F] [--out DIR] [-q]
     curveflow sweep SWEEP.toml [--workers N] [--scheduler ADDRESS] [--out DIR] [-q]
     curveflow shapes
@@ -211,7 +211,11 @@ def _reproduce(args: argparse.Namespace) -> int:
     total = 1 if args.table is not None else len(papers.PAPERS[args.paper].TABLES)
     with _phases(total, "reproducing", args.quiet) as tables:
         text = papers.reproduce(
-            args.paper, args.table, full=not args.fast, progress=None if tables is None else tables.start
+            args.paper,
+            args.table,
+            full=not args.fast,
+            progress=None if tables is None else tables.start,
+            workers=args.workers,
         )
     print(text)
     return 0
@@ -340,6 +344,13 @@ def _parser() -> argparse.ArgumentParser:
     )
     rep.add_argument("paper", metavar="PAPER", help="the paper's key, listed below")
     rep.add_argument("--table", metavar="T", help="one table, e.g. 4.13 (default: all)")
+    rep.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=1,
+        metavar="N",
+        help="compute the tables side by side in N processes (default: 1, one after the other)",
+    )
     rep.add_argument(
         "--fast",
         action="store_true",

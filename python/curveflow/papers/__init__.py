@@ -16,11 +16,13 @@ curveflow.errors.InvalidParameterError: unknown table '4.99' of 'balazovjech-mik
 
 from __future__ import annotations
 
+import concurrent.futures
 import importlib
 from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from types import ModuleType
 
+from curveflow import _checks
 from curveflow.errors import InvalidParameterError, OutputError
 
 __all__ = ["DURATIONS", "MEASURED", "PAPERS", "durations", "figures", "reproduce"]
@@ -109,9 +111,14 @@ def reproduce(
     *,
     full: bool = True,
     progress: Callable[[str], object] | None = None,
+    workers: int = 1,
 ) -> str:
     """Recomputes one table of ``paper`` (all of them when ``table`` is ``None``) and returns the printed
     comparison: ours beside the paper's values with the ratio ours/paper.
+
+    ``workers > 1`` computes the tables side by side in that many processes (processes, not
+    threads: a table runs many short runs, and each holds the interpreter lock between them); the
+    text is the same, but for the CPU seconds that Table 4.14 prints.
 
     ``full=False`` is the quick version: paper 1 skips the rows that take minutes (the fine semi-implicit
     runs of Table 4.14), paper 2 solves its systems directly instead of by the paper's Gauss–Seidel
@@ -128,12 +135,27 @@ def reproduce(
     if table is not None and table not in tables:
         valid = ", ".join(tables)
         raise InvalidParameterError(f"unknown table {table!r} of {paper!r}: choose one of {valid}")
-    texts = []
-    for number in list(tables) if table is None else [table]:
-        if progress is not None:
-            progress(f"Table {number}")
-        texts.append(module.format_table(number, module.compute(number, full=full)))
-    return "\n\n".join(texts)
+    numbers = list(tables) if table is None else [table]
+    workers = _checks.count("workers", workers)
+    if workers == 1 or len(numbers) == 1:
+        texts = []
+        for number in numbers:
+            if progress is not None:
+                progress(f"Table {number}")
+            texts.append(_table_text(paper, number, full))
+        return "\n\n".join(texts)
+    with concurrent.futures.ProcessPoolExecutor(min(workers, len(numbers))) as pool:
+        futures = {pool.submit(_table_text, paper, number, full): number for number in numbers}
+        for done in concurrent.futures.as_completed(futures):
+            if progress is not None:
+                progress(f"Table {futures[done]} done")
+        return "\n\n".join(future.result() for future in futures)
+
+
+def _table_text(paper: str, number: str, full: bool) -> str:
+    """One table recomputed and printed beside the paper's (module-level, for the processes)."""
+    module = _paper(paper)
+    return str(module.format_table(number, module.compute(number, full=full)))
 
 
 def figures(
