@@ -134,3 +134,38 @@ fn a_curve_of_any_size_takes_the_same_steps() {
         }
     }
 }
+
+#[test]
+fn a_step_whose_rounded_nodes_coincide_is_a_breakdown() {
+    // Found by the fuzz driver (seed 5, case 405537): a flat four-node rectangle, two pairs of
+    // nodes 8e-15 apart. Its segments taken from the Newton increments were long enough, but the
+    // rounded new nodes of a pair coincided; the step was accepted with a NaN spacing ratio (and
+    // a state no curve may have). The new polygon is now measured as the commit rounds it.
+    let x = vec![
+        1.8821096975431972,
+        1.8821096975431972,
+        -1.8821096975431972,
+        -1.8821096975431972,
+    ];
+    let y = vec![
+        0.0,
+        8.520601352264572e-15,
+        2.3049196167404697e-16,
+        -7.291929514223843e-15,
+    ];
+    let curve = Curve::new(x, y).unwrap();
+    let mut stepper =
+        StructurePreservingStepper::new(&curve, None, PentadiagonalSolver::Direct).unwrap();
+    let options = RunOptions::new(0.03829108005991158, 0.13401878020969055);
+    match evolve(&mut stepper, &options, &mut NoObserver) {
+        Ok(sol) => assert!(sol.spacing_ratio.iter().all(|r| r.is_finite()), "{sol:?}"),
+        Err(Error::Breakdown(b)) => {
+            assert!(b
+                .solution
+                .spacing_ratio
+                .iter()
+                .all(|r| r.is_finite() && *r > 0.0));
+        }
+        Err(other) => panic!("{other}"),
+    }
+}

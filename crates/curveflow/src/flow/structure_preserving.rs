@@ -365,20 +365,27 @@ impl StructurePreservingStepper {
         }
     }
 
-    /// The shortest segment of the iterate's polygon and its length.
-    fn new_polygon(&self) -> (f64, f64) {
+    /// The shortest segment of the iterate's polygon, its length, and whether every node lies
+    /// within ±[`Curve::MAX_COORDINATE`].
+    fn new_polygon(&self) -> (f64, f64, bool) {
         let n = self.x.len();
+        let l = self.scale;
+        // The nodes as the commit rounds them: segments taken from the increments can stay
+        // finite and long while the rounded nodes coincide or leave the floating-point
+        // range (both found by the fuzz driver, as a solution with a NaN spacing ratio).
+        let node = |i: usize| (self.x[i] + l * self.dx[i], self.y[i] + l * self.dy[i]);
         let (mut shortest, mut length) = (f64::INFINITY, 0.0);
+        let mut farthest = 0.0_f64;
+        let mut before = node(n - 1);
         for i in 0..n {
-            let p = if i == 0 { n - 1 } else { i - 1 };
-            let l = self.scale;
-            let ex = self.x[i] - self.x[p] + l * (self.dx[i] - self.dx[p]);
-            let ey = self.y[i] - self.y[p] + l * (self.dy[i] - self.dy[p]);
-            let h = ex.hypot(ey);
+            let (x, y) = node(i);
+            let h = (x - before.0).hypot(y - before.1);
             shortest = f64::min(shortest, h);
             length += h;
+            farthest = farthest.max(x.abs()).max(y.abs());
+            before = (x, y);
         }
-        (shortest, length)
+        (shortest, length, farthest <= Curve::MAX_COORDINATE)
     }
 
     /// Accepts the iterate as the new state.
@@ -441,7 +448,10 @@ impl Stepper for StructurePreservingStepper {
             match self.newton(dt) {
                 Ok(made) => {
                     iterations += made;
-                    let (shortest, length) = self.new_polygon();
+                    let (shortest, length, within) = self.new_polygon();
+                    if !within {
+                        return Err(Cause::NonFinite);
+                    }
                     if !(shortest > 1e-14 * length && length.is_finite()) {
                         return Err(Cause::Degenerate(format!(
                             "a segment shrank to {shortest:.3e} of the length {length:.3e}: \
