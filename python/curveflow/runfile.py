@@ -678,13 +678,29 @@ def load(path: str | Path, overrides: Sequence[str] = (), *, out: str | None = N
     """Reads and resolves the run file at ``path``: :func:`loads` of its text, curve files
     relative to its folder; ``~`` in ``path`` is the home folder."""
     file = Path(os.path.expanduser(path))  # ~user of no such user stays as it is: "no such run file"
+    text = read_text(file)
+    return loads(text, overrides, out=out, source=str(file), base=file.resolve().parent, name=file.stem)
+
+
+def read_text(file: Path) -> str:
+    """The text of the run file ``file``, or a :class:`RunFileError` saying why it cannot be read."""
     try:
-        text = file.read_text(encoding="utf-8")
+        return file.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise RunFileError(f"{file}: no such run file") from None
     except (OSError, UnicodeDecodeError) as err:
         raise RunFileError(f"{file}: cannot read the run file: {err}") from None
-    return loads(text, overrides, out=out, source=str(file), base=file.resolve().parent, name=file.stem)
+
+
+def parse(text: str, source: str) -> dict[str, Any]:
+    """The tables of the run file ``text`` (from ``source``, for the messages). A byte-order mark
+    at the start (Windows editors write one) is not part of the TOML: it is dropped."""
+    try:
+        return tomllib.loads(text.removeprefix("\ufeff"))
+    except tomllib.TOMLDecodeError as err:
+        raise RunFileError(f"{source}: not valid TOML: {err}") from None
+    except ValueError:  # tomllib's only other error: Python reads no integer of more than 4300 digits
+        raise RunFileError(f"{source}: not valid TOML: {_TOO_MANY_DIGITS}") from None
 
 
 def loads(
@@ -699,15 +715,9 @@ def loads(
     """Resolves the run file ``text``; ``overrides`` are ``"section.key=value"`` texts (values in
     TOML, bare words as strings), ``out`` replaces ``[output] dir``, ``base`` is the folder that
     relative curve files are in (default: the current one) and ``name`` the default output name.
-    A byte-order mark at the start (Windows editors write one) is not part of the TOML: it is dropped."""
+    A byte-order mark at the start is dropped (:func:`parse`)."""
     text = text.removeprefix("\ufeff")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise RunFileError(f"{source}: not valid TOML: {err}") from None
-    except ValueError:  # tomllib's only other error: Python reads no integer of more than 4300 digits
-        raise RunFileError(f"{source}: not valid TOML: {_TOO_MANY_DIGITS}") from None
-    data = apply_overrides(data, overrides)
+    data = apply_overrides(parse(text, source), overrides)
     changed = {item.partition("=")[0].strip(): "--set" for item in overrides}
     if out is not None:
         output = data.setdefault("output", {})

@@ -24,7 +24,6 @@ import math
 import os
 import sys
 import time
-import tomllib
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -37,7 +36,7 @@ from curveflow.curve import Curve
 from curveflow.diagnostics import hausdorff
 from curveflow.errors import InvalidParameterError
 from curveflow.evolve import evolve
-from curveflow.runfile import RunFileError, RunSpec, _Origin, resolve
+from curveflow.runfile import RunFileError, RunSpec, _Origin, parse, read_text, resolve
 from curveflow.solution import Solution
 
 __all__ = ["EXECUTORS", "sweep"]
@@ -185,14 +184,8 @@ def _base(
         data, origin = copy.deepcopy(dict(base)), _Origin("sweep base")
     else:
         path = Path(os.path.expanduser(os.fspath(base)))
-        try:
-            text = path.read_text(encoding="utf-8-sig")
-        except OSError as err:
-            raise RunFileError(f"{path}: cannot read the sweep's base run file: {err}") from None
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as err:
-            raise RunFileError(f"{path}: not valid TOML: {err}") from None
+        text = read_text(path).removeprefix("\ufeff")  # as loads reads it, for the line numbers
+        data = parse(text, str(path))
         origin = _Origin(str(path), text, {}, path.resolve().parent)
     data.pop("output", None)
     table = data.pop("sweep", {})

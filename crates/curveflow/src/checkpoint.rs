@@ -17,7 +17,7 @@ pub struct Checkpoint {
     pub kind: String,
     /// Per-node or per-volume arrays.
     pub arrays: Vec<(String, Vec<f64>)>,
-    /// Scalars (an optional one as its value and a `<name>_known` of 0 or 1).
+    /// Scalars (an optional one as its value and a `<name>_known` of 0 or 1: [`Self::optional`]).
     pub numbers: Vec<(String, f64)>,
 }
 
@@ -40,6 +40,14 @@ impl Checkpoint {
     pub fn number(mut self, name: &str, value: f64) -> Self {
         self.numbers.push((name.to_owned(), value));
         self
+    }
+
+    /// Adds an optional number: its value (0 when absent) and `<name>_known`, 1 or 0, so that
+    /// any value the run made, NaN included, comes back as it was.
+    pub fn optional(self, name: &str, value: Option<f64>) -> Self {
+        let known = f64::from(u8::from(value.is_some()));
+        self.number(name, value.unwrap_or(0.0))
+            .number(&format!("{name}_known"), known)
     }
 
     /// Refuses a checkpoint another kind of stepper wrote.
@@ -71,6 +79,20 @@ impl Checkpoint {
         }
         into.copy_from_slice(values);
         Ok(())
+    }
+
+    /// Copies each named array into its destination, as [`Self::read_array`].
+    pub fn read_arrays<const N: usize>(&self, arrays: [(&str, &mut [f64]); N]) -> Result<()> {
+        for (name, into) in arrays {
+            self.read_array(name, into)?;
+        }
+        Ok(())
+    }
+
+    /// The optional number `name` that [`Self::optional`] added.
+    pub fn read_optional(&self, name: &str) -> Result<Option<f64>> {
+        let value = self.read_number(name)?;
+        Ok((self.read_number(&format!("{name}_known"))? != 0.0).then_some(value))
     }
 
     /// The number `name`.

@@ -500,7 +500,6 @@ impl Stepper for StructurePreservingStepper {
     /// iterate extrapolates, and what the collapse test keeps; the old polygon's frame is
     /// made again from the nodes, as every step makes it.
     fn checkpoint(&self) -> Checkpoint {
-        let known = |v: Option<f64>| f64::from(u8::from(v.is_some()));
         Checkpoint::new(CHECKPOINT_KIND)
             .array("x", &self.x)
             .array("y", &self.y)
@@ -511,20 +510,17 @@ impl Stepper for StructurePreservingStepper {
             .array("before_dx", &self.before_dx)
             .array("before_dy", &self.before_dy)
             .array("before_dkappa", &self.before_dkappa)
-            .number("last_dt", self.last_dt.unwrap_or(0.0))
-            .number("last_dt_known", known(self.last_dt))
-            .number("before_dt", self.before_dt.unwrap_or(0.0))
-            .number("before_dt_known", known(self.before_dt))
+            .optional("last_dt", self.last_dt)
+            .optional("before_dt", self.before_dt)
             .number("length", self.length)
-            .number("length4_rate", self.length4_rate.unwrap_or(0.0))
-            .number("length4_rate_known", known(self.length4_rate))
+            .optional("length4_rate", self.length4_rate)
             .number("isoperimetric_floor", self.isoperimetric_floor)
             .number("rotation_index", self.rotation_index as f64)
     }
 
     fn restore(&mut self, checkpoint: &Checkpoint) -> Result<()> {
         checkpoint.expect_kind(CHECKPOINT_KIND)?;
-        for (name, into) in [
+        checkpoint.read_arrays([
             ("x", &mut self.x),
             ("y", &mut self.y),
             ("kappa", &mut self.kappa),
@@ -534,16 +530,10 @@ impl Stepper for StructurePreservingStepper {
             ("before_dx", &mut self.before_dx),
             ("before_dy", &mut self.before_dy),
             ("before_dkappa", &mut self.before_dkappa),
-        ] {
-            checkpoint.read_array(name, into)?;
-        }
-        let optional = |name: &str| -> Result<Option<f64>> {
-            let value = checkpoint.read_number(name)?;
-            Ok((checkpoint.read_number(&format!("{name}_known"))? != 0.0).then_some(value))
-        };
-        self.last_dt = optional("last_dt")?;
-        self.before_dt = optional("before_dt")?;
-        self.length4_rate = optional("length4_rate")?;
+        ])?;
+        self.last_dt = checkpoint.read_optional("last_dt")?;
+        self.before_dt = checkpoint.read_optional("before_dt")?;
+        self.length4_rate = checkpoint.read_optional("length4_rate")?;
         self.length = checkpoint.read_number("length")?;
         self.isoperimetric_floor = checkpoint.read_number("isoperimetric_floor")?;
         self.rotation_index = checkpoint.read_number("rotation_index")? as i64;

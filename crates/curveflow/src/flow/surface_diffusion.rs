@@ -800,11 +800,7 @@ impl Stepper for SurfaceDiffusionStepper {
             .number("isoperimetric_floor", self.isoperimetric_floor)
             .number("length_ceiling", self.length_ceiling)
             .number("length", self.length)
-            .number("length4_rate", self.length4_rate.unwrap_or(0.0))
-            .number(
-                "length4_rate_known",
-                f64::from(u8::from(self.length4_rate.is_some())),
-            )
+            .optional("length4_rate", self.length4_rate)
     }
 
     /// Makes the level's lengths and `r k β` again from η and k, by the code a step makes
@@ -812,23 +808,20 @@ impl Stepper for SurfaceDiffusionStepper {
     fn restore(&mut self, checkpoint: &Checkpoint) -> Result<()> {
         checkpoint.expect_kind(CHECKPOINT_KIND)?;
         let now = &mut self.now;
-        for (name, into) in [
+        checkpoint.read_arrays([
             ("x", &mut now.x),
             ("y", &mut now.y),
             ("eta", &mut now.eta),
             ("k", &mut now.k),
             ("nu", &mut now.nu),
-        ] {
-            checkpoint.read_array(name, into)?;
-        }
+        ])?;
         now.set_lengths(|_, _| {});
         now.finish();
         self.rotation_index = checkpoint.read_number("rotation_index")? as i64;
         self.isoperimetric_floor = checkpoint.read_number("isoperimetric_floor")?;
         self.length_ceiling = checkpoint.read_number("length_ceiling")?;
         self.length = checkpoint.read_number("length")?;
-        let rate = checkpoint.read_number("length4_rate")?;
-        self.length4_rate = (checkpoint.read_number("length4_rate_known")? != 0.0).then_some(rate);
+        self.length4_rate = checkpoint.read_optional("length4_rate")?;
         Ok(())
     }
 }

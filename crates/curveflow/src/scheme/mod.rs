@@ -993,8 +993,7 @@ impl Stepper for CurvatureStepper {
             .array("ppx", &self.ppx)
             .array("ppy", &self.ppy)
             .array("system_h", &self.system_h)
-            .number("last_dt", self.last_dt.unwrap_or(0.0))
-            .number("last_dt_known", f64::from(u8::from(self.last_dt.is_some())))
+            .optional("last_dt", self.last_dt)
             .number("same_dt_steps", self.same_dt_steps as f64)
             .number("initial_length", self.initial_length)
             .number("rotation_index", self.rotation_index as f64)
@@ -1004,7 +1003,7 @@ impl Stepper for CurvatureStepper {
 
     fn restore(&mut self, checkpoint: &Checkpoint) -> Result<()> {
         checkpoint.expect_kind(self.scheme.name())?;
-        for (name, into) in [
+        checkpoint.read_arrays([
             ("x", &mut self.x),
             ("y", &mut self.y),
             ("px", &mut self.px),
@@ -1012,11 +1011,8 @@ impl Stepper for CurvatureStepper {
             ("ppx", &mut self.ppx),
             ("ppy", &mut self.ppy),
             ("system_h", &mut self.system_h),
-        ] {
-            checkpoint.read_array(name, into)?;
-        }
-        let last_dt = checkpoint.read_number("last_dt")?;
-        self.last_dt = (checkpoint.read_number("last_dt_known")? != 0.0).then_some(last_dt);
+        ])?;
+        self.last_dt = checkpoint.read_optional("last_dt")?;
         self.same_dt_steps = checkpoint.read_number("same_dt_steps")? as usize;
         self.initial_length = checkpoint.read_number("initial_length")?;
         self.rotation_index = checkpoint.read_number("rotation_index")? as i64;
