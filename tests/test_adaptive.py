@@ -4,6 +4,7 @@ kept, and every contradictory or out-of-range setting is refused with its name."
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 import tomllib
@@ -53,17 +54,17 @@ def reference(curve: cf.Curve, flow: cf.CurvatureFlow, t_end: float, steps: int)
 
 @pytest.mark.parametrize("scheme", cf.SCHEMES)
 def test_a_traced_contour_runs_with_every_default_and_agrees_with_a_fine_run(scheme: str) -> None:
-    # The default rtol 1e-3 of the curve's size R (30.5 pixels here). The higher-order scheme (step
-    # doubling, second order) lands within rtol · R of the reference (measured 0.05); a first-order
-    # scheme's error per step adds up over its steps to about √rtol · R / 10 (measured 0.2-0.9
-    # √rtol · R / 10).
+    # The default rtol 1e-3 of the curve's size R (30.5 pixels here). Every scheme lands within
+    # rtol · R of the reference, measured 2026-12-22: higher-order (second order) 0.05, explicit 0.30,
+    # semi-implicit 0.25, fully implicit 0.10. The first-order schemes propagate the local
+    # extrapolation of their step doubling (second order); without it their errors per step added
+    # up to 0.2-0.9 √rtol · R / 10 (6-28 rtol · R).
     curve, flow, t_end = traced_blob(), cf.CurvatureFlow(eps=1.0), 40.0
     sol = cf.evolve(curve, flow, t_end=t_end, scheme=scheme)
     assert sol.stop_reason == "t_end" and sol.times[-1] == t_end
     assert sol.spacing_ratio[-1] > 0.1  # the default redistribution keeps the grid
     error = shape_distance(sol.curves[-1], reference(curve, flow, t_end, 20_000))
-    bound = 1e-3 * size(curve) if scheme == "higher-order" else 0.1 * math.sqrt(1e-3) * size(curve)
-    assert error <= bound, (scheme, error, bound)
+    assert error <= 1e-3 * size(curve), (scheme, error)
     # The area law dA/dt = −2π of curve shortening, to the staircase's spatial error.
     assert sol.polygon_area[-1] == pytest.approx(curve.polygon_area - 2 * math.pi * t_end, rel=2e-3)
 
@@ -105,13 +106,14 @@ def test_the_statistics_of_an_adaptive_run() -> None:
 
 def test_the_explicit_scheme_runs_at_its_stability_limit_by_rejections() -> None:
     # Forward Euler is stable only for Δt below about h²/2; the controller finds that limit from
-    # the error estimate (steps that grow past it are rejected) and the run stays accurate.
+    # the error estimate (steps that grow past it are rejected) and the run stays accurate: within
+    # rtol · R of a fine run (measured 0.30, 2026-12-22).
     curve, flow = cf.shapes.nonconvex(200), cf.CurvatureFlow(eps=1.0)
     sol = cf.evolve(curve, flow, scheme="explicit", t_end=2e-3)
     assert sol.stop_reason == "t_end"
     assert sol.stats.rejected.get("error", 0) >= 1
     error = shape_distance(sol.curves[-1], reference(curve, flow, 2e-3, 2000))
-    assert error <= 0.1 * math.sqrt(1e-3) * size(curve), error
+    assert error <= 1e-3 * size(curve), error
 
 
 def test_save_at_lands_exactly_in_both_modes() -> None:
@@ -182,28 +184,115 @@ def test_a_run_file_without_dt_is_adaptive() -> None:
         runfile.resolve(tomllib.loads(text.replace("t_end = 0.2", "t_end = 0.2\ndt = 0.01")))
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("scheme", cf.SCHEMES)
-def test_the_horse_runs_with_every_default(scheme: str) -> None:
-    # Issue 24 §3: skimage's horse traced raw (2644 nodes, staircase curvature up to 1.67 a pixel),
-    # `cf.evolve(curve, cf.CurvatureFlow(eps=1.0), t_end=200)` and no other argument but the
-    # scheme, against 8000 fixed higher-order steps. Measured (2026-12-22, R = 366 px): the
-    # higher-order scheme 1.79 rtol · R from it, the first-order ones 12-38 rtol · R (their
-    # errors per step add up, see docs/adaptive-steps.md); a force f = -0.05 0.79 rtol · R.
+@functools.cache
+def horse() -> cf.Curve:
+    """skimage's horse traced raw: 2644 nodes at pixel spacing, staircase curvature up to 1.67."""
     skimage_data = pytest.importorskip("skimage.data")
     curve = cf.io.curve_from_image(~skimage_data.horse())
     assert curve.n == 2644
-    flow = cf.CurvatureFlow(eps=1.0)
-    sol = cf.evolve(curve, flow, t_end=200, scheme=scheme)
+    return curve
+
+
+@functools.cache
+def horse_reference(force: float) -> cf.Curve:
+    """8000 fixed higher-order steps to t = 200: 0.025 rtol · R from 16 000 (measured), so the
+    reference's own error is far below every bound below."""
+    return reference(horse(), cf.CurvatureFlow(eps=1.0, force=force), 200.0, 8000)
+
+
+# The final distance from the reference in units of rtol · R (R = 366 px, rtol = 1e-3: 0.37 px),
+# measured 2026-12-22, and the bound each scheme is held to. Every step's error is bounded
+# (error per step); the final error is what the steps' errors add up to over the run.
+# - fully implicit 0.59: within rtol · R. Its local extrapolation (second order) leaves local errors
+#   a few % of the estimate, and its steps are limited by the iterations' 10 solves (328 steps).
+# - higher-order 1.79: its estimate is its own local error, and 79 steps of errors up to the
+#   tolerance add up to twice it (second order, no extrapolation: it would be unstable, R(∞) -> 5/3).
+# - explicit 4.25: steps at its stability limit (1169); the extrapolated forward Euler damps the modes
+#   at that limit by 1 + z + z²/2 -> 1 as z -> -2, so a zigzag the estimate allows up to the tolerance
+#   (a third of the node spacing here) stays; at rtol 5e-4 it is 0.39, within.
+# - semi-implicit 11.6: its accurate, extrapolated steps (126) each leave about 7 % of the tolerance,
+#   adding up steadily over t = 5..200. Tolerance proportional (11.6, 12.3, 12.5 at rtol 1e-3, 1e-4,
+#   1e-5): asking for rtol / 15 lands within rtol · R (test below).
+HORSE_BOUNDS = {"fully-implicit": 1.0, "higher-order": 2.0, "explicit": 5.0, "semi-implicit": 13.0}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scheme", cf.SCHEMES)
+def test_the_horse_runs_with_every_default(scheme: str) -> None:
+    # Issue 24 §3: `cf.evolve(curve, cf.CurvatureFlow(eps=1.0), t_end=200)` and no other argument but
+    # the scheme, against the fine fixed-step reference.
+    curve = horse()
+    sol = cf.evolve(curve, cf.CurvatureFlow(eps=1.0), t_end=200, scheme=scheme)
     assert sol.stop_reason == "t_end" and sol.spacing_ratio[-1] > 0.3
-    error = shape_distance(sol.curves[-1], reference(curve, flow, 200.0, 8000))
-    bound = (3.0 if scheme == "higher-order" else 50.0) * 1e-3 * size(curve)
-    assert error <= bound, (scheme, error, bound)
-    if scheme == "higher-order":
-        pushed = cf.CurvatureFlow(eps=1.0, force=-0.05)
-        forced = cf.evolve(curve, pushed, t_end=200)
-        error = shape_distance(forced.curves[-1], reference(curve, pushed, 200.0, 8000))
-        assert error <= 1.5e-3 * size(curve), error
-        round_ = cf.evolve(curve, cf.SurfaceDiffusion(), t_end=2e9)
-        assert round_.isoperimetric_ratio[-1] < 1.001
-        assert round_.polygon_area[-1] == pytest.approx(curve.polygon_area, rel=1e-12)
+    error = shape_distance(sol.curves[-1], horse_reference(0.0)) / (1e-3 * size(curve))
+    assert error <= HORSE_BOUNDS[scheme], (scheme, error)
+
+
+@pytest.mark.slow
+def test_the_first_order_schemes_reach_the_tolerance_on_the_horse_when_asked_for_it() -> None:
+    # Their final error is proportional to rtol (local extrapolation): the semi-implicit scheme at
+    # rtol = 1e-3/15 lands within 1e-3 · R (measured 0.82, 665 steps), the explicit at 5e-4 within
+    # 5e-4 · R (measured 0.39).
+    curve, flow = horse(), cf.CurvatureFlow(eps=1.0)
+    for scheme, rtol, target in (("semi-implicit", 1e-3 / 15, 1e-3), ("explicit", 5e-4, 5e-4)):
+        sol = cf.evolve(curve, flow, t_end=200, scheme=scheme, rtol=rtol)
+        error = shape_distance(sol.curves[-1], horse_reference(0.0))
+        assert error <= target * size(curve), (scheme, error / (target * size(curve)))
+    # Tolerance proportionality: the error over rtol changes by less than 10 % from 1e-3 to 1e-4.
+    errors = [
+        shape_distance(
+            cf.evolve(curve, flow, t_end=200, scheme="semi-implicit", rtol=r).curves[-1], horse_reference(0.0)
+        )
+        / r
+        for r in (1e-3, 1e-4)
+    ]
+    assert errors[1] == pytest.approx(errors[0], rel=0.1), errors
+
+
+@pytest.mark.slow
+def test_the_horse_with_a_force_and_surface_diffusion() -> None:
+    # As one curve, forces between -0.05 and 0.02 run to t = 200 (measured: f = -0.1 pinches a leg
+    # at t = 44, f = 0.03 makes two legs touch at t = 155; both NodesCrossedError). The default
+    # higher-order scheme: f = -0.05 0.79 rtol · R, f = 0.02 2.26 rtol · R from the reference
+    # (2026-12-22); held to 1 and 2.5 (the higher-order scheme's error per step adds up, above).
+    curve = horse()
+    for force, bound in ((-0.05, 1.0), (0.02, 2.5)):
+        forced = cf.evolve(curve, cf.CurvatureFlow(eps=1.0, force=force), t_end=200)
+        assert forced.stop_reason == "t_end"
+        error = shape_distance(forced.curves[-1], horse_reference(force)) / (1e-3 * size(curve))
+        assert error <= bound, (force, error)
+    round_ = cf.evolve(curve, cf.SurfaceDiffusion(), t_end=2e9)
+    assert round_.isoperimetric_ratio[-1] < 1.001
+    assert round_.polygon_area[-1] == pytest.approx(curve.polygon_area, rel=1e-12)
+
+
+@pytest.mark.slow
+def test_the_horse_under_an_expanding_force_changes_topology_and_agrees_with_a_fine_run() -> None:
+    # f = 0.1 makes the legs touch: as one curve a NodesCrossedError; with topology="on" the contacts
+    # reconnect (two holes made, both vanish) and the run reaches t = 200 (5093 steps, most of them
+    # held by the contact limit of regions). Against 16 000 fixed higher-order steps with the same
+    # topology: the same events, and the regions' boundaries 0.004 px apart (Hausdorff, 0.01 rtol · R),
+    # symmetric difference 0.8 px² (1.1e-5 of the area), measured 2026-12-22; held to rtol · R and
+    # 1e-4 of the area.
+    shapely = pytest.importorskip("shapely")
+    curve = horse()
+    flow = cf.CurvatureFlow(eps=1.0, force=0.1)
+    with pytest.raises(cf.NodesCrossedError):
+        cf.evolve(curve, flow, t_end=200)
+    sol = cf.evolve(curve, flow, t_end=200, topology="on", save_every=10**9)
+    fine = cf.evolve(
+        curve,
+        flow,
+        t_end=200,
+        topology="on",
+        dt=200 / 16000,
+        redistribution=default_redistribution(curve, flow),
+        save_every=10**9,
+    )
+    assert sol.stop_reason == fine.stop_reason == "t_end"
+    assert [e.kind for e in sol.events] == [e.kind for e in fine.events]
+    assert [e.kind for e in sol.events].count("hole created") == 2
+    a, b = sol.regions[-1].to_shapely(), fine.regions[-1].to_shapely()
+    assert isinstance(a, shapely.geometry.base.BaseGeometry)
+    assert a.boundary.hausdorff_distance(b.boundary) <= 1e-3 * size(curve)
+    assert a.symmetric_difference(b).area <= 1e-4 * a.area

@@ -186,8 +186,9 @@ def test_what_a_continuation_refuses(tmp_path: Path) -> None:
 
 
 def _noisy_circle() -> cf.Curve:
-    """A circle with 2 % radial noise: the explicit scheme's adaptive run to 0.2 rejects 7 steps
-    on their error estimate (measured), so the controller's state after a rejection is exercised."""
+    """A circle with 2 % radial noise: the explicit scheme's adaptive run to 0.2 rejects a step
+    on its error estimate (measured: 1 since it propagates its local extrapolation, 7 before), so
+    the controller's state after a rejection is exercised."""
     radius = 1.0 + 0.02 * np.random.default_rng(1).standard_normal((200, 1))
     return cf.Curve(cf.shapes.circle(200).xy * radius)
 
@@ -236,11 +237,51 @@ def test_an_adaptive_run_continues_bit_for_bit(case: str, stopped_at: int) -> No
         assert np.array_equal(rest.checkpoint["arrays"][name], values), name
 
 
+def test_an_adaptive_breakdown_and_collapse_continued_end_as_they_did() -> None:
+    """What a user gets who continues an adaptive run that ended early. A breakdown's partial
+    solution holds the controller's last proposal, below the run's floor (1e-12 t_end): the
+    continuation tries that step once (here it is accepted, 3.4e-14 long), and the next step breaks
+    down again with the same cause at the same time to 1e-12 t_end, with the partial solution's
+    states before it; a redistribution given to the continuation does not rescue a grid that has
+    already degenerated (the same BreakdownError at once). A collapsed run, continued, is collapsed:
+    the solution it continues, unchanged."""
+    curve, flow = cf.shapes.nonconvex(120), cf.CurvatureFlow(force=10.0)
+    run = {"scheme": "semi-implicit", "rtol": 0.3, "redistribution": None, "t_end": 0.05, "save_every": 50}
+    with pytest.raises(cf.BreakdownError, match="the grid degenerated") as whole:
+        cf.evolve(curve, flow, **run)
+    partial = whole.value.solution
+    assert partial is not None and partial.checkpoint is not None
+    assert (whole.value.step, partial.stats.steps) == (644, 643)  # measured
+    numbers = partial.checkpoint["numbers"]
+    assert (
+        0 < numbers["adaptive_proposed"] < 1e-12 * run["t_end"] and numbers["adaptive_after_rejection"] == 1
+    )
+    with pytest.raises(cf.BreakdownError, match="the grid degenerated") as again:
+        cf.evolve(curve, flow, resume=partial, **run)
+    assert again.value.step == whole.value.step + 1
+    assert again.value.time == pytest.approx(whole.value.time, abs=1e-12 * run["t_end"])
+    continued = again.value.solution
+    assert continued is not None and continued.stats.steps == partial.stats.steps + 1
+    # The breakdown's last state is off the save grid: the continuation's own last state takes its
+    # place, as one run would have saved it.
+    assert np.array_equal(continued.times[:-1], partial.times[:-1])
+    assert 0 < continued.times[-1] - partial.times[-1] < 1e-12 * run["t_end"]
+    assert continued.stats.rejected["degenerate"] == partial.stats.rejected["degenerate"] + 1
+    with pytest.raises(cf.BreakdownError, match="the grid degenerated") as rescued:
+        cf.evolve(curve, flow, resume=partial, **{**run, "redistribution": cf.Redistribution(omega=1.0)})
+    assert rescued.value.step == whole.value.step
+    circle = cf.shapes.circle(64)
+    collapse = {"scheme": "semi-implicit", "t_end": 1.0}
+    collapsed = cf.evolve(circle, cf.CurvatureFlow(eps=1.0), **collapse)
+    assert collapsed.stop_reason == "collapsed" and collapsed.checkpoint is not None
+    assert cf.evolve(circle, cf.CurvatureFlow(eps=1.0), resume=collapsed, **collapse) == collapsed
+
+
 def test_an_interrupted_adaptive_run_and_its_store_continue_bit_for_bit(tmp_path: Path) -> None:
     curve, flow, options, t_end = ADAPTIVE["explicit, rejections"]
     run = {**options, "t_end": t_end, "save_every": 4}
     whole = cf.evolve(curve, flow, **run)
-    assert whole.stats.rejected["error"] == 7
+    assert whole.stats.rejected["error"] == 1
 
     def interrupt(info: cf.StepInfo) -> None:
         if info.step == 30:

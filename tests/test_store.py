@@ -302,14 +302,38 @@ cf.evolve(cf.shapes.nonconvex(400), cf.CurvatureFlow(force=10.0), scheme="explic
 """
 
 
-def test_more_steps_between_saves_than_a_row_holds_leave_no_step_sizes(
+def test_more_steps_between_saves_than_a_row_holds_widen_the_rows_and_lose_none(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """A state keeps at most MAX_STEPS_BETWEEN step sizes (a record has a fixed width): a run
-    whose saves lie further apart reads none rather than some."""
-    monkeypatch.setattr(cf.store, "MAX_STEPS_BETWEEN", 4)
-    options = {"scheme": "explicit", "t_end": 0.2, "save_every": 50}
+    """A store's rows of step sizes start INITIAL_STEPS_BETWEEN wide (a record has a fixed width);
+    a state with more steps since the one before widens them, by rewriting the store into a wider
+    file renamed onto it: every step size reads back, equal to the run's kept in memory."""
+    monkeypatch.setattr(cf.store, "INITIAL_STEPS_BETWEEN", 4)
+    # Stretches of 1 to about 400 steps between the saves: the rows widen 4 -> 8 -> ... as needed.
+    options = {
+        "scheme": "explicit",
+        "t_end": 0.2,
+        "save_every": 10**6,
+        "save_at": [1e-4, 3e-4, 2e-3, 0.02, 0.1],
+    }
     flow = cf.CurvatureFlow(eps=1.0, force=0.5)
-    streamed = cf.evolve(_noisy_circle(), flow, store=tmp_path / "run.nc", **options)
-    assert streamed.stats.steps == 259 and len(streamed.stats.step_sizes) == 0
-    assert streamed.stats.rejected == {"error": 7}
+    kept = cf.evolve(_noisy_circle(), flow, **options)
+    path = tmp_path / "run.nc"
+    streamed = cf.evolve(_noisy_circle(), flow, store=path, **options)
+    assert streamed.stats.steps == kept.stats.steps == 523
+    assert np.array_equal(streamed.stats.step_sizes, kept.stats.step_sizes)
+    assert streamed.stats.rejected == kept.stats.rejected == {"error": 1}
+    assert np.array_equal(streamed.times, kept.times) and streamed.curves[-1] == kept.curves[-1]
+    stretches = np.diff(np.searchsorted(np.cumsum(kept.stats.step_sizes), kept.times, side="right"))
+    netcdf = pytest.importorskip("netCDF4")
+    with netcdf.Dataset(path) as file:
+        width = len(file.dimensions["steps_between"])
+    assert 4 < max(stretches) <= width < 2 * max(stretches), (stretches, width)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.nc"]  # no copy left beside it
+    # A continuation of the widened store goes on writing into it, bit for bit.
+    stopped = cf.evolve(
+        _noisy_circle(), flow, store=tmp_path / "cut.nc", callback=lambda i: i.step == 300, **options
+    )
+    assert stopped.stats.steps == 300
+    rest = cf.evolve(_noisy_circle(), flow, store=tmp_path / "cut.nc", resume=tmp_path / "cut.nc", **options)
+    assert np.array_equal(rest.stats.step_sizes, kept.stats.step_sizes)

@@ -24,6 +24,7 @@ from typing import Any, overload
 import numpy as np
 import numpy.typing as npt
 
+from curveflow._atomic import written
 from curveflow._optional import require
 from curveflow.curve import Curve
 from curveflow.errors import InvalidParameterError, OutputError
@@ -47,9 +48,10 @@ _COUNTERS = (
 )
 """The run's counters as the core passes them with each state; a store written before the
 rejections were counted has the first five (its rejections read as none)."""
-MAX_STEPS_BETWEEN = 1024
-"""Widest row of step sizes a state keeps: an adaptive run's steps since the previous saved
-state, at most ``save_every`` of them (a record holds a fixed number)."""
+INITIAL_STEPS_BETWEEN = 1024
+"""Width of the rows of step sizes a new store starts with (``save_every`` where that is
+less): an adaptive run's steps since the previous saved state, NaN after them. A record holds
+a fixed number, so a state that brings more widens the store (:meth:`StoreWriter._widen`)."""
 
 
 class StoreError(InvalidParameterError):
@@ -74,6 +76,7 @@ class StoreWriter:
         continues from are written again (a kill may have left one more than the checkpoint
         has), and its counters go on from the checkpoint's."""
         netcdf = require("netCDF4", extra="io", purpose="streaming a run to a store")
+        self.netcdf = netcdf
         self.path = Path(os.path.expanduser(os.fspath(path)))
         self.broken = False
         self.skip_first = continued is not None
@@ -114,9 +117,8 @@ class StoreWriter:
         if meta["dt"] is None:
             # An adaptive run's step sizes, each state's row those since the previous state
             # (NaN after them): netCDF classic has one unlimited dimension, the states'.
-            self.file.createDimension("steps_between", min(meta["save_every"], MAX_STEPS_BETWEEN))
+            self.file.createDimension("steps_between", min(meta["save_every"], INITIAL_STEPS_BETWEEN))
             self.file.createVariable("step_sizes", "f8", ("state", "steps_between"))
-            self.file.setncatts({"step_sizes_complete": 1})
         self.count = 0
         self.slots_made = False
         self.carried = np.empty(0)
@@ -131,8 +133,13 @@ class StoreWriter:
             return
         step, time, x, y, area, polygon_area, length, spacing_ratio, solves, step_sizes = state
         k = self.count
-        v = self.file.variables
         try:
+            sizes = np.concatenate([self.carried, step_sizes])
+            if "step_sizes" in self.file.variables and len(sizes) > len(
+                self.file.dimensions["steps_between"]
+            ):
+                self._widen(len(sizes))
+            v = self.file.variables
             if not self.slots_made:
                 self._make_slots(checkpoint)
             # The nodes first and the time last: a record cut off by a kill has no time.
@@ -144,7 +151,9 @@ class StoreWriter:
                 spacing_ratio,
             )
             if "step_sizes" in v:
-                self._write_step_sizes(k, np.concatenate([self.carried, step_sizes]))
+                row = np.full(len(self.file.dimensions["steps_between"]), np.nan)
+                row[: len(sizes)] = sizes
+                v["step_sizes"][k, :] = row
                 self.carried = np.empty(0)
             v["solves"][k], v["step"][k], v["time"][k] = solves, step, time
             # Two slots taken in turn: a kill while one is written leaves the other whole,
@@ -162,15 +171,41 @@ class StoreWriter:
             raise OSError(f"cannot write to the store {self.path}: {err}") from err
         self.count += 1
 
-    def _write_step_sizes(self, k: int, sizes: npt.NDArray[np.float64]) -> None:
-        """The step sizes of state ``k``'s row; more than a row holds (``save_every`` above
-        :data:`MAX_STEPS_BETWEEN`) mark the store's step sizes incomplete: it then reads none."""
-        row = np.full(len(self.file.dimensions["steps_between"]), np.nan)
-        if len(sizes) > len(row):
-            self.file.setncatts({"step_sizes_complete": 0})
-        else:
-            row[: len(sizes)] = sizes
-        self.file.variables["step_sizes"][k, :] = row
+    def _widen(self, needed: int) -> None:
+        """Rows of step sizes at least ``needed`` wide (and at least twice as wide as before, so
+        that a run rewrites its store only a logarithmic number of times): netCDF classic cannot
+        widen a dimension in place, so the store is copied into a new file with wider rows, NaN
+        padded, which replaces it by a rename only once it is whole (a kill meanwhile leaves the
+        store as it was, and the copy hidden beside it is removed)."""
+        width = max(needed, 2 * len(self.file.dimensions["steps_between"]))
+        old = self.file
+        with written(self.path) as part:
+            new = self.netcdf.Dataset(part, "w", format="NETCDF3_64BIT_OFFSET")
+            new.set_auto_mask(False)
+            try:
+                new.setncatts(old.__dict__)
+                for name, dimension in old.dimensions.items():
+                    size = None if dimension.isunlimited() else len(dimension)
+                    new.createDimension(name, width if name == "steps_between" else size)
+                for name, variable in old.variables.items():
+                    fill = variable.__dict__.get("_FillValue")
+                    made = new.createVariable(name, variable.dtype, variable.dimensions, fill_value=fill)
+                    made.setncatts({a: b for a, b in variable.__dict__.items() if a != "_FillValue"})
+                records = len(old.dimensions["state"])
+                for name, variable in old.variables.items():
+                    if name == "step_sizes":
+                        rows = np.full((records, width), np.nan)
+                        rows[:, : variable.shape[1]] = variable[:records, :]
+                        new.variables[name][:records, :] = rows
+                    elif variable.dimensions[:1] == ("state",):
+                        new.variables[name][:records] = variable[:records]
+                    else:
+                        new.variables[name][:] = variable[:]
+            finally:
+                new.close()
+            old.close()
+        self.file = self.netcdf.Dataset(self.path, "a")
+        self.file.set_auto_mask(False)
 
     def _make_slots(self, checkpoint: dict[str, Any]) -> None:
         """The checkpoint's variables, made before the first record (a classic netCDF file
@@ -325,7 +360,9 @@ def open_store(path: str | os.PathLike[str]) -> Solution:
             counters = {name: int(value) for name, value in zip(_COUNTERS, kept, strict=False)}
         raw["rejected"] = {reason: counters.pop(f"rejected_{reason}", 0) for reason in REJECTION_REASONS}
         raw |= counters
-        complete = "step_sizes" in file.variables and attrs.get("step_sizes_complete") == 1
+        # A store written before rows widened marked a state with more steps than its row held
+        # with step_sizes_complete = 0; it reads none of them.
+        complete = "step_sizes" in file.variables and attrs.get("step_sizes_complete", 1) == 1
         rows = [_row(file, k) for k in range(count)] if complete else []
         raw["step_sizes"] = np.concatenate(rows) if rows else np.empty(0)
     raw["settings"] = meta

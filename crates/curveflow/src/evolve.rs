@@ -62,7 +62,7 @@ impl ConditionPolicy {
 }
 
 /// Passed to every step so that a scheme can apply the condition policy at each solve,
-/// and, in an adaptive run, the iterations' tolerance and companion.
+/// and, in an adaptive run, the iterations' tolerance.
 #[derive(Debug, Clone, Copy)]
 pub struct StepControl {
     policy: ConditionPolicy,
@@ -90,9 +90,8 @@ impl StepControl {
         }
     }
 
-    /// Control of a step of an adaptive run: the iterated schemes keep their first iterate
-    /// from r^m as the embedded companion ([`Stepper::embedded_companion`]) and iterate to
-    /// `iteration` instead of their own [`crate::Iteration`] rule.
+    /// Control of a step of an adaptive run: the iterated schemes iterate to `iteration`
+    /// instead of their own [`crate::Iteration`] rule.
     pub fn adaptive(policy: ConditionPolicy, iteration: AdaptiveIteration) -> Self {
         Self {
             policy,
@@ -160,12 +159,15 @@ pub trait Stepper {
     fn order(&self) -> u32 {
         1
     }
-    /// The nodes of the lower-order companion of the step just made, when the step has one
-    /// (an adaptive run's [`StepControl::adaptive`] asks the iterated schemes to keep it):
-    /// the difference is the step's error estimate. Without one the run estimates by step
-    /// doubling: the step of `dt` is the companion of two steps of `dt/2`.
-    fn embedded_companion(&self) -> Option<(&[f64], &[f64])> {
-        None
+    /// Takes `(x, y)` as the nodes of the state the last steps made, where this stepper
+    /// propagates an adaptive run's local extrapolation; `Ok(false)`, the state left as it
+    /// is, where it does not (the default). Step doubling ends with two half steps and the
+    /// one full step they are compared with; `(x, y)` is their Richardson extrapolation
+    /// (see [`crate::step_size`]), one order higher than the scheme. A stepper accepts it
+    /// only where that is stable for its scheme and checks the nodes as it checks a step's
+    /// (an `Err` rejects the attempt).
+    fn accept_extrapolation(&mut self, _x: &[f64], _y: &[f64]) -> std::result::Result<bool, Cause> {
+        Ok(false)
     }
     /// About how long the flow takes to move the fastest node by `distance`, from the
     /// current state: the first step of an adaptive run. `None`: unknown (the run then

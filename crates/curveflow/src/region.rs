@@ -916,6 +916,15 @@ impl<S: Stepper + Send> Stepper for RegionStepper<S> {
         Ok(report)
     }
 
+    /// A region of one outer curve is that curve's stepper (its nodes are the stepper's);
+    /// a region of several curves keeps its half steps.
+    fn accept_extrapolation(&mut self, x: &[f64], y: &[f64]) -> std::result::Result<bool, Cause> {
+        match self.parts.as_mut_slice() {
+            [part] if !part.hole => part.stepper.accept_extrapolation(x, y),
+            _ => Ok(false),
+        }
+    }
+
     fn spacing_ratio(&self) -> f64 {
         self.parts
             .iter()
@@ -1042,10 +1051,6 @@ impl<S: Stepper + Send> Stepper for RegionStepper<S> {
             .map(|p| p.stepper.order())
             .min()
             .unwrap_or(1)
-    }
-
-    fn embedded_companion(&self) -> Option<(&[f64], &[f64])> {
-        self.single().and_then(Stepper::embedded_companion)
     }
 
     fn time_to_move(&self, distance: f64) -> Option<f64> {

@@ -2,10 +2,9 @@
 //! were rejected.
 //!
 //! The loop of [`crate::evolve()`] drives both kinds of run; this file only decides sizes.
-//! A step's error estimate is the distance between the step's nodes and those of a
-//! lower-order companion (the embedded first iterate of the iterated schemes, or one step
-//! of twice the size for the others, see [`crate::Stepper::embedded_companion`]), measured
-//! in the largest node displacement and divided by the tolerance
+//! A step's error estimate is step doubling's: the distance between two half steps and
+//! one full step (the shape distance, [`geometry::shape_distance`]) over `2^p − 1`,
+//! divided by the tolerance
 //! `atol · R⁰ + rtol · R`, with `R = L/(2π)` the radius of the circle as long as the
 //! current curve and `R⁰` that of the initial one: both tolerances are fractions of the
 //! curve's size, so a curve in pixels and the same curve in metres take the same steps.
@@ -464,12 +463,11 @@ impl AdaptiveRun {
         }
     }
 
-    /// One attempt of `dt`: the step, its companion's distance from it (the largest node
-    /// displacement between the two) and the `k` of the estimate's local error `O(Δt^k)`.
-    /// With an embedded companion that is the step itself (its companion is first order,
-    /// `k = 2`). Without, the step of `dt` is the companion of two steps of `dt/2`, which
-    /// are kept: Richardson's estimate of their error is the difference over `2^p − 1`
-    /// for a scheme of order `p`, and `k = p + 1`. The distance is `None` where the two
+    /// One attempt of `dt`: the step, its error estimate and the `k` of the estimate's
+    /// local error `O(Δt^k)`. The step of `dt` is the companion of two steps of `dt/2`:
+    /// Richardson's estimate of their error is their distance over `2^p − 1` for a scheme
+    /// of order `p`, and `k = p + 1`; what the attempt keeps is the two half steps, or
+    /// their local extrapolation ([`AdaptiveRun::extrapolate`]). The distance is `None` where the two
     /// end with different curves (a region's contact reconnected in one and not in the
     /// other): the change of topology is no error of the time discretisation, and the two
     /// half steps, the finer, are kept.
@@ -480,9 +478,6 @@ impl AdaptiveRun {
         control: &StepControl,
     ) -> std::result::Result<(StepReport, Option<f64>, f64), Cause> {
         let mut report = stepper.step(dt, control)?;
-        if let Some((cx, cy)) = stepper.embedded_companion() {
-            return Ok((report, Some(largest_distance(stepper, cx, cy, None)), 2.0));
-        }
         // A topological change alters the number of nodes; the buffers grow only then.
         self.cx.clear();
         self.cx.extend_from_slice(stepper.x());
@@ -501,7 +496,35 @@ impl AdaptiveRun {
         let richardson = f64::from((1u32 << p) - 1);
         let parts = (!self.layout.is_empty()).then_some(self.layout.as_slice());
         let distance = largest_distance(stepper, &self.cx, &self.cy, parts) / richardson;
+        // A region of several curves keeps its half steps (its nodes are in the region's
+        // orientation, not its curves').
+        if self.layout.len() <= 1 {
+            self.extrapolate(stepper, richardson)?;
+        }
         Ok((report, Some(distance), f64::from(p + 1)))
+    }
+
+    /// Local extrapolation: offers the stepper Richardson's extrapolation of the two half
+    /// steps `r_h` and the full step `r_f` (in `cx`, `cy`, overwritten),
+    /// `r_h + (r_h − r_f)/(2^p − 1)`, whose local error is one order higher than the
+    /// scheme's. A first-order scheme that propagates it ([`Stepper::accept_extrapolation`])
+    /// advances a second-order solution, so that the final error of a run whose steps meet
+    /// the tolerance stays near the tolerance instead of adding up over the steps. The
+    /// estimate is unchanged: the error of `r_h`, which bounds that of the extrapolation
+    /// as the step shrinks.
+    fn extrapolate(
+        &mut self,
+        stepper: &mut dyn Stepper,
+        richardson: f64,
+    ) -> std::result::Result<(), Cause> {
+        for (c, &h) in self.cx.iter_mut().zip(stepper.x()) {
+            *c = h + (h - *c) / richardson;
+        }
+        for (c, &h) in self.cy.iter_mut().zip(stepper.y()) {
+            *c = h + (h - *c) / richardson;
+        }
+        stepper.accept_extrapolation(&self.cx, &self.cy)?;
+        Ok(())
     }
 
     /// Returns the stepper to the state before the attempt.

@@ -56,9 +56,10 @@ fn largest_distance(a: &dyn Stepper, x: &[f64], y: &[f64]) -> f64 {
     geometry::shape_distance(a.x(), a.y(), x, y)
 }
 
-/// One step of `dt` from the stepper's state, as an adaptive run takes it: the estimate
-/// (the embedded companion's distance, or step doubling's over `2^p − 1`) and the kept
-/// nodes. The stepper is left at the kept state.
+/// One step of `dt` from the stepper's state, as an adaptive run estimates it: step
+/// doubling's distance over `2^p − 1`. The stepper is left at the two half steps (the
+/// estimate is their error; the run then propagates their local extrapolation where the
+/// scheme is first order, see `the_extrapolated_step_is_one_order_higher`).
 fn estimated_step(s: &mut dyn Stepper, dt: f64) -> f64 {
     let control = StepControl::adaptive(
         ConditionPolicy::Count,
@@ -69,10 +70,6 @@ fn estimated_step(s: &mut dyn Stepper, dt: f64) -> f64 {
     );
     let start = s.checkpoint();
     s.step(dt, &control).unwrap();
-    if let Some((cx, cy)) = s.embedded_companion() {
-        let (cx, cy) = (cx.to_vec(), cy.to_vec());
-        return largest_distance(s, &cx, &cy);
-    }
     let (fx, fy) = (s.x().to_vec(), s.y().to_vec());
     s.restore(&start).unwrap();
     s.step(0.5 * dt, &control).unwrap();
@@ -162,10 +159,10 @@ fn the_estimates_track_the_true_error_of_a_step_with_their_order() {
     // started from the ellipse a = 1.2, b = 1 so that the shape, not only the radius,
     // moves. The truth is the higher-order scheme with 2000 steps per step, whose own
     // error (O(Δt³/2000²)) is far below every error measured. Step doubling is
-    // asymptotically exact (its ratio tends to 1); the fully implicit scheme's embedded
-    // estimate, semi-implicit Euler against backward Euler, is the difference of two
-    // first-order errors and measured 5.3–5.5 times the truth (on a circle r = 1 the two
-    // local errors are +3/2 Δt² and −1/2 Δt², a difference 4 times the latter).
+    // asymptotically exact (its ratio tends to 1) for every scheme. (The fully implicit
+    // scheme's embedded pair, its first iterate against the converged step, measured 5.3–5.5
+    // times the truth: the difference of two first-order errors, +3/2 Δt² and −1/2 Δt² on a
+    // circle; it is no longer used, see docs/adaptive-steps.md.)
     let curve = shapes::ellipse(64, 1.2, 1.0);
     let dts = [4e-4, 8e-4, 1.6e-3, 3.2e-3];
     for scheme in Scheme::ALL {
@@ -177,7 +174,6 @@ fn the_estimates_track_the_true_error_of_a_step_with_their_order() {
         let ratios = ratios(&t);
         let (order, ratio_range) = match scheme {
             Scheme::HigherOrder => (3.0, 0.95..=1.05),
-            Scheme::FullyImplicit => (2.0, 4.0..=7.0),
             _ => (2.0, 0.95..=1.05),
         };
         assert!(
@@ -192,6 +188,103 @@ fn the_estimates_track_the_true_error_of_a_step_with_their_order() {
             ratios.iter().all(|r| ratio_range.contains(r)),
             "{scheme:?}: estimate / error {ratios:?}"
         );
+    }
+}
+
+#[test]
+fn the_extrapolated_step_is_one_order_higher_and_is_what_a_run_propagates() {
+    // Local extrapolation of a first-order scheme's step doubling, 2 r_{Δt/2,Δt/2} − r_Δt:
+    // its local error is O(Δt³) (fitted order 2.9–3.1 on the ellipse under the force law,
+    // against the same truth as the estimates' test) and far below the estimate the
+    // controller holds to the tolerance, which is the error of the half steps: measured
+    // 0.4–3.5 % of it, growing as Δt/τ with τ ≈ 0.09 the flow's own time scale here. An
+    // adaptive run's one step (rtol = 0.1) ends exactly there.
+    let curve = shapes::ellipse(64, 1.2, 1.0);
+    let dts = [4e-4, 8e-4, 1.6e-3, 3.2e-3];
+    for scheme in [
+        Scheme::Explicit,
+        Scheme::SemiImplicit,
+        Scheme::FullyImplicit,
+    ] {
+        let mut s = curvature(&curve, 0.5, scheme);
+        let mut reference = curvature(&curve, 0.5, Scheme::HigherOrder);
+        let (start, reference_start) = (s.checkpoint(), reference.checkpoint());
+        let (mut estimates, mut errors) = (vec![], vec![]);
+        for &dt in &dts {
+            let control = StepControl::adaptive(
+                ConditionPolicy::Count,
+                AdaptiveIteration {
+                    tol: 1e-14,
+                    max_solves: 100,
+                },
+            );
+            s.restore(&start).unwrap();
+            s.step(dt, &control).unwrap();
+            let (fx, fy) = (s.x().to_vec(), s.y().to_vec());
+            s.restore(&start).unwrap();
+            s.step(0.5 * dt, &control).unwrap();
+            s.step(0.5 * dt, &control).unwrap();
+            estimates.push(largest_distance(&s, &fx, &fy));
+            let extrapolate = |h: &[f64], f: &[f64]| -> Vec<f64> {
+                h.iter().zip(f).map(|(h, f)| h + (h - f)).collect()
+            };
+            let (ex, ey) = (extrapolate(s.x(), &fx), extrapolate(s.y(), &fy));
+            reference_step(&mut reference, &reference_start, dt, 2000);
+            errors.push(geometry::shape_distance(
+                &ex,
+                &ey,
+                reference.x(),
+                reference.y(),
+            ));
+        }
+        let order = slope(&dts, &errors);
+        assert!((2.8..=3.2).contains(&order), "{scheme:?}: order {order}");
+        let fractions: Vec<f64> = errors.iter().zip(&estimates).map(|(e, s)| e / s).collect();
+        assert!(
+            fractions.iter().all(|&f| f < 0.05),
+            "{scheme:?}: {fractions:?}"
+        );
+        // The run's one step of dt (the first proposal, accepted at rtol 0.1) is that
+        // extrapolation to round-off.
+        let dt = dts[1];
+        let mut run = curvature(&curve, 0.5, scheme);
+        let adaptive = Adaptive {
+            rtol: 0.1,
+            first_dt: Some(dt),
+            ..Adaptive::default()
+        };
+        let sol = run_adaptive(&mut run, adaptive, dt);
+        assert_eq!(sol.stats.steps, 1, "{scheme:?}");
+        let mut by_hand = curvature(&curve, 0.5, scheme);
+        let control = StepControl::adaptive(
+            ConditionPolicy::Count,
+            AdaptiveIteration {
+                tol: 1e-14,
+                max_solves: 100,
+            },
+        );
+        by_hand.step(dt, &control).unwrap();
+        let (fx, fy) = (by_hand.x().to_vec(), by_hand.y().to_vec());
+        let mut by_hand = curvature(&curve, 0.5, scheme);
+        by_hand.step(0.5 * dt, &control).unwrap();
+        by_hand.step(0.5 * dt, &control).unwrap();
+        let gap = run
+            .x()
+            .iter()
+            .zip(run.y())
+            .zip(by_hand.x().iter().zip(by_hand.y()).zip(fx.iter().zip(&fy)))
+            .map(|((x, y), ((hx, hy), (fx, fy)))| {
+                (x - (2.0 * hx - fx)).abs().max((y - (2.0 * hy - fy)).abs())
+            })
+            .fold(0.0_f64, f64::max);
+        // Bit for bit for the schemes without iterations; the fully implicit run iterates to
+        // its own tolerance, not to 1e-14 (measured 3.9e-9 apart).
+        let bound = if scheme == Scheme::FullyImplicit {
+            1e-6
+        } else {
+            0.0
+        };
+        assert!(gap <= bound, "{scheme:?}: {gap:e}");
     }
 }
 
@@ -235,10 +328,13 @@ fn the_structure_preserving_estimate_tracks_its_first_order_error() {
 #[test]
 fn adaptive_runs_meet_the_tolerance_at_t_end() {
     // The controller bounds the error of each step (error per step, as SUNDIALS and
-    // Hairer–Wanner's codes do). The higher-order scheme's final curve is within rtol · R
-    // of a fine fixed-step run (R ≈ 1 here; measured 0.01–0.11 rtol). A first-order
-    // scheme's global error is the sum of N ∝ rtol^(−1/2) local ones, so it falls as
-    // √rtol: measured 0.03–0.12 √rtol.
+    // Hairer–Wanner's codes do). Every scheme's final curve is within rtol · R of a fine
+    // fixed-step run (R ≈ 1 here), measured 2026-12-22: higher-order 0.007–0.24 rtol,
+    // explicit 0.20–0.36, semi-implicit 0.25–0.54, fully implicit 0.04–0.15 at rtol
+    // 1e-3…1e-5. The first-order schemes get there by local extrapolation: they propagate
+    // 2 r_{Δt/2,Δt/2} − r_Δt, second order, whose local errors are O(Δt³) below the
+    // estimate's O(Δt²), so that their sum over the N ∝ rtol^(−1/2) steps falls with rtol
+    // (without it they added up to 0.03–0.12 √rtol, 30–120 rtol at rtol = 1e-5).
     let curve = shapes::ellipse(64, 1.2, 1.0);
     let t_end = 0.2;
     let mut reference = curvature(&curve, 0.5, Scheme::HigherOrder);
@@ -263,12 +359,7 @@ fn adaptive_runs_meet_the_tolerance_at_t_end() {
             let covered: f64 = sol.stats.step_sizes.iter().sum();
             assert!((covered - t_end).abs() < 1e-12, "{covered}");
             let error = largest_distance(&s, reference.x(), reference.y());
-            let bound = if scheme == Scheme::HigherOrder {
-                rtol
-            } else {
-                0.2 * rtol.sqrt()
-            };
-            assert!(error <= bound, "{scheme:?} rtol {rtol:e}: error {error:e}");
+            assert!(error <= rtol, "{scheme:?} rtol {rtol:e}: error {error:e}");
             assert!(error < previous, "{scheme:?}: {error:e} after {previous:e}");
             previous = error;
         }
@@ -279,13 +370,10 @@ fn adaptive_runs_meet_the_tolerance_at_t_end() {
 fn a_shrinking_circle_collapses_at_its_extinction_time_to_the_tolerance() {
     // Grayson: the unit circle under ε = 1 vanishes at t = 1/2. The run ends once the curve
     // would vanish within rtol · t, so the higher-order scheme, exact on a circle, stops
-    // within rtol/2 of it. The first-order schemes add their global time error, which
-    // falls as √rtol (measured 0.13–0.33 √rtol at 1e-3 and 1e-5).
-    for scheme in [
-        Scheme::SemiImplicit,
-        Scheme::FullyImplicit,
-        Scheme::HigherOrder,
-    ] {
+    // within rtol/2 of it (measured 0.43 and 0.50 rtol at 1e-3 and 1e-5). The first-order
+    // schemes add their global time error, which with local extrapolation falls with rtol
+    // (measured 0.15–0.47 rtol; without it 0.13–0.33 √rtol).
+    for scheme in Scheme::ALL {
         for rtol in [1e-3, 1e-5] {
             let mut s = curvature(&shapes::circle(64, 1.0), 0.0, scheme);
             let adaptive = Adaptive {
@@ -295,12 +383,7 @@ fn a_shrinking_circle_collapses_at_its_extinction_time_to_the_tolerance() {
             let sol = run_adaptive(&mut s, adaptive, 1.0);
             assert_eq!(sol.stop, Some(StopReason::Collapsed), "{scheme:?}");
             let t = *sol.times.last().unwrap();
-            let bound = if scheme == Scheme::HigherOrder {
-                0.5 * rtol
-            } else {
-                0.5 * rtol.sqrt()
-            };
-            assert!((t - 0.5).abs() <= bound, "{scheme:?} {rtol:e}: {t}");
+            assert!((t - 0.5).abs() <= 0.5 * rtol, "{scheme:?} {rtol:e}: {t}");
         }
     }
 }

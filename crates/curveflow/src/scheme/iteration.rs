@@ -1,6 +1,6 @@
 //! The semi-implicit iterations shared by the fully implicit and the higher-order scheme.
 
-use super::{CurvatureStepper, InitialGuess, Scheme, Solved, System};
+use super::{CurvatureStepper, InitialGuess, Solved, System};
 use crate::error::Cause;
 use crate::evolve::{StepControl, StepReport};
 use crate::flow::curvature_force::Frame;
@@ -22,14 +22,8 @@ pub(super) fn iterate(
         (&mut [f64], &mut [f64]),
     ) -> Solved,
 ) -> Result<StepReport, Cause> {
-    // An adaptive run stops the iterations at its own scale-aware tolerance and, for the
-    // fully implicit scheme, keeps the first solve, made from r^m's frame, as the embedded
-    // companion of its error estimate: that first iterate is the semi-implicit step, a
-    // first-order method beside the converged backward Euler step. The higher-order
-    // scheme's first iterate (Crank–Nicolson with coefficients frozen at r^m) is first
-    // order too, so its difference estimates the companion's error, not the scheme's
-    // (370 to 2800 times the true error measured): that scheme is estimated by step
-    // doubling instead, see `crate::step_size`.
+    // An adaptive run stops the iterations at its own scale-aware tolerance (its error
+    // estimate is step doubling, see `crate::step_size`).
     let adaptive = control.adaptive_iteration();
     let (tol, max_iter) = match adaptive {
         Some(a) => (a.tol, a.max_solves.min(s.iteration.max_iter)),
@@ -75,11 +69,6 @@ pub(super) fn iterate(
         std::mem::swap(&mut s.ix, &mut s.jx);
         std::mem::swap(&mut s.iy, &mut s.jy);
         solved.check(control, dt, &mut report)?;
-        if adaptive.is_some() && s.scheme == Scheme::FullyImplicit && report.solves == 1 {
-            s.cx.copy_from_slice(&s.ix);
-            s.cy.copy_from_slice(&s.iy);
-            s.has_companion = true;
-        }
         if converged {
             let frame = if iterate_is_old { &s.old } else { &s.iterate };
             s.system_h.copy_from_slice(&frame.h);

@@ -741,11 +741,6 @@ pub struct CurvatureStepper {
     /// Explicit part of the right-hand side, fixed within a step.
     ex: Vec<f64>,
     ey: Vec<f64>,
-    /// The first iterate from r^m's frame, kept in an adaptive run as the embedded
-    /// companion of the converged step ([`Stepper::embedded_companion`]).
-    cx: Vec<f64>,
-    cy: Vec<f64>,
-    has_companion: bool,
     system: System,
     /// r^{m−1}, r^{m−2} and how many accepted steps in a row had the current Δt, for the
     /// extrapolated first iterate.
@@ -800,9 +795,6 @@ impl CurvatureStepper {
             jy: z()?,
             ex: z()?,
             ey: z()?,
-            cx: z()?,
-            cy: z()?,
-            has_companion: false,
             system: System::new(n)?,
             px: z()?,
             py: z()?,
@@ -856,6 +848,32 @@ impl CurvatureStepper {
     /// pointing (nearly) opposite ways, or a segment of zero length. The test is geometric,
     /// so a rigid rotation by any angle per step (Theorem 3.2) passes it.
     fn commit(&mut self, dt: f64) -> std::result::Result<(), Cause> {
+        self.check_iterate()?;
+        let area = geometry::polygon_area(&self.ix, &self.iy);
+        self.check_area_law(area, dt)?;
+        self.length = geometry::length(&self.ix, &self.iy);
+        self.area = area;
+        std::mem::swap(&mut self.ppx, &mut self.px);
+        std::mem::swap(&mut self.ppy, &mut self.py);
+        std::mem::swap(&mut self.px, &mut self.x);
+        std::mem::swap(&mut self.py, &mut self.y);
+        std::mem::swap(&mut self.x, &mut self.ix);
+        std::mem::swap(&mut self.y, &mut self.iy);
+        self.same_dt_steps = if self.continues_with(dt) {
+            self.same_dt_steps + 1
+        } else {
+            1
+        };
+        self.last_dt = Some(dt);
+        self.time += dt;
+        self.old_valid = false;
+        self.prepare_collapse_test();
+        Ok(())
+    }
+
+    /// Checks the iterate `(ix, iy)`: finite, within the coordinate bound, no fold and
+    /// no merged nodes (see [`Self::commit`]).
+    fn check_iterate(&self) -> std::result::Result<(), Cause> {
         let (nx, ny) = (&self.ix, &self.iy);
         let n = nx.len();
         // Under `Ignore` no turn is too sharp: only merged nodes and non-finite values stop.
@@ -886,25 +904,6 @@ impl CurvatureStepper {
             (ax, ay, a) = (bx, by, b);
             j = i;
         }
-        let area = geometry::polygon_area(&self.ix, &self.iy);
-        self.check_area_law(area, dt)?;
-        self.length = geometry::length(&self.ix, &self.iy);
-        self.area = area;
-        std::mem::swap(&mut self.ppx, &mut self.px);
-        std::mem::swap(&mut self.ppy, &mut self.py);
-        std::mem::swap(&mut self.px, &mut self.x);
-        std::mem::swap(&mut self.py, &mut self.y);
-        std::mem::swap(&mut self.x, &mut self.ix);
-        std::mem::swap(&mut self.y, &mut self.iy);
-        self.same_dt_steps = if self.continues_with(dt) {
-            self.same_dt_steps + 1
-        } else {
-            1
-        };
-        self.last_dt = Some(dt);
-        self.time += dt;
-        self.old_valid = false;
-        self.prepare_collapse_test();
         Ok(())
     }
 }
@@ -990,7 +989,6 @@ impl Stepper for CurvatureStepper {
     fn step(&mut self, dt: f64, control: &StepControl) -> std::result::Result<StepReport, Cause> {
         self.ensure_old_frame()?;
         self.iterate.time = self.time + dt;
-        self.has_companion = false;
         let report = match self.scheme {
             Scheme::Explicit => explicit::step(self, dt)?,
             Scheme::SemiImplicit => semi_implicit::step(self, dt, control)?,
@@ -1034,8 +1032,31 @@ impl Stepper for CurvatureStepper {
         self.scheme.order()
     }
 
-    fn embedded_companion(&self) -> Option<(&[f64], &[f64])> {
-        self.has_companion.then_some((&self.cx[..], &self.cy[..]))
+    /// The three first-order schemes take it. Their extrapolation
+    /// `2 r_{Δt/2,Δt/2} − r_Δt` is second order and, on the linear modes `r' = λr` (λ ≤ 0)
+    /// the flow damps, stable: forward Euler's becomes `1 + z + z²/2` (`z = λΔt`), bounded
+    /// by 1 on the same interval `−2 ≤ z ≤ 0` as forward Euler, and that of the
+    /// semi-implicit and the fully implicit step (backward Euler on such a mode),
+    /// `2/(1 − z/2)² − 1/(1 − z)`, lies between −0.037 and 1 for every `z ≤ 0` and tends
+    /// to 0 as `z → −∞`, so the stiff staircase modes of a traced contour stay damped.
+    /// The higher-order scheme does not: its amplification tends to −1 as `z → −∞`, and
+    /// its extrapolation `(4R(z/2)² − R(z))/3` to 5/3, which would amplify those modes.
+    /// The nodes are checked as a step's are (finite, no fold, no merged nodes); the time
+    /// and the history of accepted steps stay those of the second half step.
+    fn accept_extrapolation(&mut self, x: &[f64], y: &[f64]) -> std::result::Result<bool, Cause> {
+        if self.scheme.order() != 1 {
+            return Ok(false);
+        }
+        self.ix.copy_from_slice(x);
+        self.iy.copy_from_slice(y);
+        self.check_iterate()?;
+        self.length = geometry::length(&self.ix, &self.iy);
+        self.area = geometry::polygon_area(&self.ix, &self.iy);
+        std::mem::swap(&mut self.x, &mut self.ix);
+        std::mem::swap(&mut self.y, &mut self.iy);
+        self.old_valid = false;
+        self.prepare_collapse_test();
+        Ok(true)
     }
 
     /// The fastest normal velocity is about `ε max|k| + |f|` (a varying force counts as 0
