@@ -6,7 +6,9 @@
 - The Table 4.14 gold run (nonconvex curve, n = 3200, f = 10, ε = 1, ω = 1, higher-order scheme):
   1600 fixed steps of 1.25e-5 against adaptive runs, the area at T = 0.02 to the paper's 7 digits.
 - The horse of scikit-image traced raw (2644 nodes) under ``CurvatureFlow(eps=1)`` to t = 200
-  with every default, each scheme, against a fixed-step reference.
+  with every default, each scheme (and at rtol 1e-4), against a fixed-step reference; with the
+  forces that run as one curve, with expanding and shrinking ones under ``topology="on"``
+  (regions against 16 000 fixed steps with the same topology), and surface diffusion.
 
 Run with ``python benchmarks/adaptive.py``; the results go to BENCHMARKS.md by hand.
 """
@@ -100,34 +102,65 @@ def gold() -> None:
 
 
 def horse() -> None:
+    import shapely  # noqa: F401  (Region.to_shapely needs it)
     import skimage.data
 
     curve = cf.io.curve_from_image(~skimage.data.horse())
     flow = cf.CurvatureFlow(eps=1.0)
     size = curve.length / (2 * math.pi)
 
-    def reference(flow: cf.CurvatureFlow) -> cf.Solution:
-        """8000 fixed higher-order steps with the redistribution an adaptive run takes by default."""
+    def reference(flow: cf.CurvatureFlow, steps: int = 8000, **options: object) -> cf.Solution:
+        """Fixed higher-order steps with the redistribution an adaptive run takes by default."""
         red = default_redistribution(curve, flow)
-        return cf.evolve(curve, flow, redistribution=red, dt=200 / 8000, t_end=200, save_every=10**9)
+        return cf.evolve(
+            curve, flow, redistribution=red, dt=200 / steps, t_end=200, save_every=10**9, **options
+        )
 
     wall, ref = timed(lambda: reference(flow))
-    print(f"Horse, {curve.n} nodes, R = {size:.1f} px; reference 8000 fixed higher-order steps: {wall:.2f} s")
-    for scheme in cf.SCHEMES:
-        wall_a, sol = timed(lambda scheme=scheme: cf.evolve(curve, flow, t_end=200, scheme=scheme))
-        d = shape_distance(sol.curves[-1], ref.curves[-1])
-        print(
-            f"  {scheme}: {sol.stop_reason}, {sol.stats.steps} steps, {dict(sol.stats.rejected)} rejected, "
-            f"{wall_a:.2f} s, distance from the reference {d:.3f} px = {d / (1e-3 * size):.2f} rtol R, "
-            f"spacing {sol.spacing_ratio[-1]:.2f}"
-        )
-    pushed = cf.CurvatureFlow(eps=1.0, force=-0.05)
-    wall_f, forced = timed(lambda: cf.evolve(curve, pushed, t_end=200))
-    d = shape_distance(forced.curves[-1], reference(pushed).curves[-1])
+    finer = reference(flow, 16000)
+    d = shape_distance(ref.curves[-1], finer.curves[-1])
     print(
-        f"  with f = -0.05: {forced.stop_reason}, {forced.stats.steps} steps, {dict(forced.stats.rejected)} "
-        f"rejected, {wall_f:.2f} s, distance from the reference {d:.3f} px = {d / (1e-3 * size):.2f} rtol R"
+        f"Horse, {curve.n} nodes, R = {size:.1f} px; reference 8000 fixed higher-order steps: {wall:.2f} s, "
+        f"{d / (1e-3 * size):.3f} rtol R from 16000"
     )
+    for scheme in cf.SCHEMES:
+        for rtol in (1e-3, 1e-4):
+            wall_a, sol = timed(
+                lambda scheme=scheme, rtol=rtol: cf.evolve(curve, flow, t_end=200, scheme=scheme, rtol=rtol)
+            )
+            d = shape_distance(sol.curves[-1], finer.curves[-1])
+            print(
+                f"  {scheme}, rtol {rtol:g}: {sol.stop_reason}, {sol.stats.steps} steps, "
+                f"{dict(sol.stats.rejected)} rejected, {wall_a:.2f} s, distance from the reference "
+                f"{d:.3f} px = {d / (rtol * size):.2f} rtol R, spacing {sol.spacing_ratio[-1]:.2f}"
+            )
+    for force in (-0.05, 0.02):
+        pushed = cf.CurvatureFlow(eps=1.0, force=force)
+        wall_f, forced = timed(lambda pushed=pushed: cf.evolve(curve, pushed, t_end=200))
+        d = shape_distance(forced.curves[-1], reference(pushed).curves[-1])
+        print(
+            f"  with f = {force}: {forced.stop_reason}, {forced.stats.steps} steps, "
+            f"{dict(forced.stats.rejected)} rejected, {wall_f:.2f} s, distance from the reference "
+            f"{d:.3f} px = {d / (1e-3 * size):.2f} rtol R"
+        )
+    for force in (0.1, -0.1):
+        pushed = cf.CurvatureFlow(eps=1.0, force=force)
+        wall_t, run = timed(
+            lambda pushed=pushed: cf.evolve(curve, pushed, t_end=200, topology="on", save_every=10**9)
+        )
+        wall_r, fine = timed(lambda pushed=pushed: reference(pushed, 16000, topology="on"))
+        a, b = run.regions[-1].to_shapely(), fine.regions[-1].to_shapely()
+        hausdorff = a.boundary.hausdorff_distance(b.boundary)
+        difference = a.symmetric_difference(b).area
+        events = [e.kind for e in run.events]
+        same = events == [e.kind for e in fine.events]
+        print(
+            f"  with f = {force}, topology on: {run.stop_reason}, {run.stats.steps} steps, "
+            f"{dict(run.stats.rejected)} rejected, {wall_t:.1f} s (16000 fixed steps {wall_r:.1f} s), "
+            f"events {events} (the fixed run's the same: {same}), Hausdorff {hausdorff:.3f} px = "
+            f"{hausdorff / (1e-3 * size):.2f} rtol R, symmetric difference {difference:.2f} px2 = "
+            f"{difference / a.area:.1e} of the area"
+        )
     wall_s, sd = timed(lambda: cf.evolve(curve, cf.SurfaceDiffusion(), t_end=2e9))
     print(
         f"  SurfaceDiffusion to t = 2e9: {sd.stop_reason}, {sd.stats.steps} steps, {dict(sd.stats.rejected)} "
