@@ -69,6 +69,47 @@ def test_a_traced_contour_runs_with_every_default_and_agrees_with_a_fine_run(sch
     assert sol.polygon_area[-1] == pytest.approx(curve.polygon_area - 2 * math.pi * t_end, rel=2e-3)
 
 
+def circle_radius_under_the_force_law(force: float, t: float) -> float:
+    """The radius at ``t`` of the unit circle under dr/dt = -1/r + force (ε = 1, 0 < force < 1), from
+    the closed form t(r) = F(r) - F(1), F(r) = r/force + ln|force r - 1|/force², by bisection."""
+
+    def elapsed(r: float) -> float:
+        primitive = lambda q: q / force + math.log(abs(force * q - 1.0)) / force**2  # noqa: E731
+        return primitive(r) - primitive(1.0)
+
+    low, high = 0.0, 1.0  # the circle shrinks: the time elapsed grows as r falls
+    for _ in range(200):
+        mid = 0.5 * (low + high)
+        low, high = (low, mid) if elapsed(mid) < t else (mid, high)
+    return 0.5 * (low + high)
+
+
+def test_a_circle_under_the_force_law_lands_within_the_tolerance() -> None:
+    # dr/dt = -1/r + f on the unit circle, f = 0.5, to t = 0.5: r = 0.65043 (closed form). The 64-node
+    # polygon's own solution (4000 fixed higher-order steps, 5e-10 from 20 000) lies 4.66e-4 inside it,
+    # a spatial error of order 2 (1.17e-4 at 128 nodes: 4.0 times less), which no step size removes;
+    # the time error is measured against it. Measured 2026-12-22, max over the nodes / (rtol · R) at
+    # rtol 1e-3 and 1e-5: explicit 0.48, 0.72; semi-implicit 1.18, 1.53; fully implicit 0.46, 0.65;
+    # higher-order 0.14, 3.08 (its 20 steps' errors per step add up; not extrapolated). Held to 2 and,
+    # for the higher-order scheme at 1e-5, 3.5.
+    force, t_end = 0.5, 0.5
+    exact = circle_radius_under_the_force_law(force, t_end)
+    assert exact == pytest.approx(0.6504342460073396, rel=1e-12)
+    flow = cf.CurvatureFlow(eps=1.0, force=force)
+    polygon = {}
+    for n in (64, 128):
+        fixed = cf.evolve(cf.shapes.circle(n), flow, dt=t_end / 4000, t_end=t_end, save_every=10**9)
+        polygon[n] = float(np.hypot(*fixed.curves[-1].xy.T).mean())
+    assert (exact - polygon[64]) / (exact - polygon[128]) == pytest.approx(4.0, rel=0.01)
+    for scheme in cf.SCHEMES:
+        for rtol in (1e-3, 1e-5):
+            sol = cf.evolve(cf.shapes.circle(64), flow, t_end=t_end, scheme=scheme, rtol=rtol)
+            r = np.hypot(*sol.curves[-1].xy.T)
+            error = float(np.abs(r - polygon[64]).max()) / (rtol * exact)
+            bound = 3.5 if (scheme, rtol) == ("higher-order", 1e-5) else 2.0
+            assert error <= bound, (scheme, rtol, error)
+
+
 def test_a_driving_force_and_surface_diffusion_run_adaptively() -> None:
     curve = traced_blob()
     flow = cf.CurvatureFlow(eps=1.0, force=0.2)
