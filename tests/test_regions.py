@@ -4,6 +4,7 @@ scikit-fmm's travel times."""
 
 from __future__ import annotations
 
+import itertools
 import json
 import pickle
 from collections.abc import Callable
@@ -520,3 +521,74 @@ def test_adaptive_steps_find_the_time_an_annulus_vanishes():
     expected = (outer_r - inner_r) / (2 * abs(f))
     largest = float(sol.stats.step_sizes.max())
     assert expected - 0.5 * spacing / 2 - largest <= sol.times[-1] <= expected + largest
+
+
+class _SeesTheRegion:
+    """A force of the whole region: ``observe_region`` is shown every curve before each step."""
+
+    def __init__(self, fail: bool = False) -> None:
+        self.shown: list[tuple[float, tuple[int, ...], float]] = []
+        self.fail = fail
+
+    def observe_region(self, time: float, x: np.ndarray, y: np.ndarray, nodes: np.ndarray) -> None:
+        if self.fail:
+            raise KeyError("no such region")
+        cuts = np.cumsum([0, *nodes])
+        area = sum(
+            cf.Curve(np.column_stack([x[a:b], y[a:b]])).polygon_area for a, b in itertools.pairwise(cuts)
+        )
+        self.shown.append((time, tuple(int(n) for n in nodes), area))
+
+    def __call__(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return np.full_like(x, 0.5)
+
+
+def test_a_force_object_is_shown_the_whole_region_before_every_step():
+    # An annulus (R = 2, hole r = 1) under f = 0.5: before each of the 4 steps the force sees
+    # both curves, the hole clockwise (the area π(R² − r²) less the polygons' deficit), and
+    # the region's time; the per-step callback sees the same node counts after each step.
+    outer, hole = cf.shapes.circle(200, 2.0), cf.shapes.circle(100, 1.0)
+    force = _SeesTheRegion()
+    nodes = []
+    cf.evolve(
+        cf.Region(outer, holes=hole),
+        cf.CurvatureFlow(eps=0.0, force=force),
+        scheme="semi-implicit",
+        dt=0.01,
+        t_end=0.04,
+        callback=lambda info: nodes.append(info.curve_nodes),
+    )
+    assert [t for t, _, _ in force.shown] == pytest.approx([0.0, 0.01, 0.02, 0.03])
+    assert all(n == (200, 100) for _, n, _ in force.shown) and nodes == [(200, 100)] * 4
+    assert force.shown[0][2] == pytest.approx(outer.polygon_area - hole.polygon_area, rel=1e-14)
+    # The region grew (the outer curve out, the hole in, by f t each).
+    assert force.shown[-1][2] > force.shown[0][2]
+    with pytest.raises(
+        cf.ForceError, match="the force's observe_region raised KeyError: 'no such region'"
+    ) as info:
+        cf.evolve(
+            cf.Region(outer, holes=hole),
+            cf.CurvatureFlow(eps=0.0, force=_SeesTheRegion(fail=True)),
+            scheme="semi-implicit",
+            dt=0.01,
+            t_end=0.04,
+        )
+    assert isinstance(info.value.__cause__, KeyError)
+
+
+def test_a_region_run_that_breaks_down_keeps_a_last_state_of_whole_curves():
+    # A failed step whose contact search had dropped the vanishing curves from the region's view
+    # of its nodes recorded the last state from that view against the full layout (a panic,
+    # "range end index out of range", found by 36 grid circles kept apart on noisy blobs); the
+    # view is rebuilt when the step is put back.
+    pytest.importorskip("skimage")
+    from skimage import data
+
+    blobs = data.binary_blobs(length=256, blob_size_fraction=0.1, volume_fraction=0.25, rng=1)
+    image = blobs + 0.25 * np.random.default_rng(0).standard_normal(blobs.shape)
+    result = cf.segment(
+        image, cf.segmentation.Grid(20.0, 6.0), polarity="bright", objects="apart", refine=False
+    )
+    assert result.stop_reason is None  # the breakdown's last good state, kept
+    last = result.solution.regions[-1]
+    assert last.n_curves == len(result.solution.ids[-1]) and all(c.n >= 3 for c in last.curves)

@@ -139,10 +139,10 @@ def test_unknown_names_list_the_valid_ones() -> None:
             cf.segment(image, **kwargs)  # type: ignore[arg-type]
 
 
-def test_contours_that_would_merge_need_a_region_run() -> None:
-    image = disk((40, 60), (20, 15), 8).astype(float) + disk((40, 60), (20, 45), 8)
-    with pytest.raises(cf.InvalidParameterError, match="objects='apart'"):
-        cf.segment(image, Seeds([(20, 15), (20, 45)], radius=3.0))
+def test_initial_contours_that_overlap_are_refused() -> None:
+    image = disk((40, 60), (20, 30), 12).astype(float)
+    with pytest.raises(cf.InvalidRegionError, match="the initial contours must not overlap or touch"):
+        cf.segment(image, Seeds([(20, 26), (20, 34)], radius=5.0))
 
 
 # --- the pieces, against exact values -----------------------------------------------------
@@ -179,6 +179,51 @@ def test_region_statistics_agree_with_the_pixels_of_a_random_image() -> None:
     # The interpolant's mean against the pixel centres' (940 of them, values of spread 0.29):
     # sampling error of order 0.29/sqrt(940)/10 at most; measured 1.6e-3.
     assert inside == pytest.approx(float(image[pixels].mean()), abs=3e-3)
+
+
+def test_region_statistics_of_several_curves_subtract_the_holes() -> None:
+    # An annulus (outer radius 15, a clockwise hole of radius 6) and a second disk, their nodes
+    # one after another as a region run shows them: area and integral are the sums over the
+    # three polygons, the hole's negative; on the ramp I = x the inside mean is the
+    # area-weighted mean of the centres (each ring and disk is symmetric about its centre).
+    frame = PixelFrame(60, 80)
+    statistics = RegionStatistics(frame, frame.upright(np.tile(np.arange(80.0), (60, 1))))
+    angle = np.linspace(0.0, 2.0 * np.pi, 240, endpoint=False)
+
+    def ring(cx: float, cy: float, r: float, turn: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+        return cx + r * np.cos(turn * angle), cy + r * np.sin(turn * angle)
+
+    parts = [ring(25.0, 30.0, 15.0), ring(25.0, 30.0, 6.0, -1.0), ring(62.0, 30.0, 8.0)]
+    x, y = np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+    area, integral = statistics.inside(x, y, [240, 240, 240])
+    areas = [cf.Curve(np.column_stack(p)).polygon_area for p in parts]  # signed: the hole < 0
+    assert areas[1] < 0 and area == pytest.approx(sum(areas), rel=1e-13)
+    assert integral / area == pytest.approx((25.0 * (areas[0] + areas[1]) + 62.0 * areas[2]) / area, rel=1e-5)
+    # One polygon without the node counts is the same as one count.
+    assert statistics.inside(*parts[0]) == statistics.inside(*parts[0], [240])
+
+
+def test_a_chan_vese_force_takes_the_means_of_the_whole_region_it_is_shown() -> None:
+    # Two disks of an image, the force shown both: the means are those of both together, so a
+    # node of either disk sees the same force as one region (c_in = 1 with both inside, where
+    # either disk alone would leave the other's bright pixels in c_out).
+    image = disk((60, 80), (30, 20), 8) | disk((60, 80), (30, 60), 8)
+    frame = PixelFrame.of(image)
+    force = cf.segmentation.ChanVeseForce(frame, frame.upright(image.astype(float)), speed=2.0)
+    angle = np.linspace(0.0, 2.0 * np.pi, 100, endpoint=False)
+    x = np.concatenate([20.0 + 10.0 * np.cos(angle), 60.0 + 10.0 * np.cos(angle)])
+    y = np.concatenate([29.0 + 10.0 * np.sin(angle), 29.0 + 10.0 * np.sin(angle)])
+    force.observe_region(0.0, x, y, np.array([100, 100]))
+    assert force.means is not None
+    c_in, c_out = force.means
+    inside_pixels = 2 * np.pi * 10.0**2
+    # Outside both contours the image is 0: only the midpoint rule's error on the tabulated
+    # primitive (read linearly between rows of different chords) is left, measured 2.7e-6.
+    assert c_out == pytest.approx(0.0, abs=1e-4)
+    assert c_in == pytest.approx(image.sum() / inside_pixels, rel=0.02)
+    # Alone, the first disk's contour leaves the second's pixels outside.
+    force.observe_region(0.0, x[:100], y[:100], np.array([100]))
+    assert force.means[1] == pytest.approx(image[:, 40:].sum() / (frame.area - inside_pixels / 2), rel=0.02)
 
 
 def test_polygon_pixels_match_scikit_image() -> None:
@@ -271,15 +316,15 @@ def test_the_run_stops_once_the_region_stopped_moving_and_not_before() -> None:
     flow = cf.CurvatureFlow(
         eps=2.0, force=cf.segmentation.ChanVeseForce(frame, frame.upright(_smoothed(image)), speed=2.0)
     )
-    more = _going_on(solution, flow)
+    more = _going_on(solution.regions[-1].curves[0], flow)
     before, after = result.labels > 0, cf.segmentation.label_mask([more.curves[-1]], frame) > 0
     assert np.count_nonzero(before ^ after) < 1e-3 * before.sum()
 
 
-def _going_on(solution: cf.Solution, flow: cf.CurvatureFlow) -> cf.Solution:
+def _going_on(curve: cf.Curve, flow: cf.CurvatureFlow) -> cf.Solution:
     """200 time units more from where a segmentation run stopped, with the run's settings."""
     return cf.evolve(
-        solution.curves[-1],
+        curve,
         flow,
         scheme="semi-implicit",
         redistribution=cf.Redistribution(omega=1.0),
@@ -303,11 +348,12 @@ def test_chan_vese_segments_the_noisy_horse() -> None:
     image, truth = noisy_horse(0.25, seed=0, step=2)
     result = cf.segment(image, Seeds([(75, 100)], radius=5.0))
     assert intersection_over_union(result.mask, truth) >= 0.99
-    assert result.stop_reasons == [cf.StopReason.STATIONARY]
+    assert result.stop_reason == cf.StopReason.STATIONARY
     assert result.labels.shape == image.shape and result.labels.dtype == np.int32
     (contour,) = result.contours
     assert contour.shape[1] == 2 and np.all((contour >= 0) & (contour <= np.array(image.shape) - 1))
-    c_in, c_out = result.means[0]
+    assert result.means is not None
+    c_in, c_out = result.means
     assert c_in == pytest.approx(0.0, abs=0.05) and c_out == pytest.approx(1.0, abs=0.02)
 
 
@@ -322,8 +368,8 @@ def test_the_inside_is_the_object_whatever_the_start_encloses() -> None:
     grown = cf.segment(image, background_seed, polarity="auto", t_end=15.0, refine=False)
     assert grown.mask.sum() > 10 * np.pi * 4.0**2 and not (grown.mask & (image > 0)).any()
     vanished = cf.segment(image, background_seed, polarity="bright")
-    assert vanished.first_runs[0].stop_reason == cf.StopReason.COLLAPSED
-    assert not vanished.mask.any() and vanished.curves == []
+    assert vanished.first_run.stop_reason == cf.StopReason.COLLAPSED
+    assert not vanished.mask.any() and vanished.curves == ()
     # A box round everything shrinks onto the bright disk with either "bright" or "auto".
     for polarity in ("auto", "bright"):
         boxed = cf.segment(image, "box", polarity=polarity)
@@ -344,6 +390,49 @@ def test_objects_kept_apart_each_get_their_own_contour_and_label() -> None:
     assert len(result.curves) == 2 and set(np.unique(result.labels)) == {0, 1, 2}
     assert intersection_over_union(result.labels == 1, left) >= 0.98
     assert intersection_over_union(result.labels == 2, right) >= 0.98
+
+
+def test_a_grid_of_circles_finds_every_object() -> None:
+    # "Find every object": noisy blobs (128², 11 objects, noise σ = 0.25), small circles every
+    # 16 pixels, one region run in which the Chan–Vese means are those of all the circles
+    # together: circles on the background vanish, those on an object grow and merge into one
+    # contour per object. Every object gets exactly one label, and no label covers background
+    # alone. IoU bound: the contour sits where the smoothed step crosses the mean of the two
+    # means, displaced by the smoothed noise (σn / (2√π σ) = 0.0705 at σ = 1) over the edge's
+    # slope (1 / (√(2π) σ) = 0.399 per pixel), 0.177 pixel (one standard deviation), on average
+    # |·| = 0.8 × 0.177 = 0.141 pixel along the boundary of length L: IoU ≥ 1 − 0.141 L / A
+    # = 0.973 (measured 2026-12-22: 0.9883, 44 events).
+    measure = pytest.importorskip("skimage.measure")
+    blobs = skimage_data.binary_blobs(length=128, blob_size_fraction=0.2, volume_fraction=0.25, rng=1)
+    image = blobs + 0.25 * np.random.default_rng(0).standard_normal(blobs.shape)
+    result = cf.segment(image, Grid(spacing=16.0, radius=5.0), polarity="bright")
+    objects = measure.label(blobs)
+    assert objects.max() == 11 and len(result.region.outer) == 11 and not result.region.holes
+    for k in range(1, objects.max() + 1):
+        assert len(set(np.unique(result.labels[objects == k])) - {0}) == 1
+    for label in range(1, 12):
+        assert len(set(np.unique(objects[result.labels == label])) - {0}) == 1
+    kinds = {e.kind for e in result.first_run.events}
+    assert {"merge", "vanished"} <= kinds
+    bound = 1.0 - 0.8 * 0.25 / np.sqrt(2.0) * measure.perimeter(blobs) / blobs.sum()
+    assert intersection_over_union(result.mask, blobs) >= bound
+    assert result.stop_reason == cf.StopReason.STATIONARY
+    with pytest.raises(cf.InvalidParameterError, match="give polarity='bright' or 'dark'"):
+        cf.segment(image, "grid")
+
+
+def test_circles_on_one_object_merge_into_its_contour() -> None:
+    # The grid circles inside a disk of radius 30 (those on the background vanish) meet as they
+    # grow: with objects="merge" they become one contour, the gaps they
+    # enclose holes that close, and the disk is found exactly (the contour within half a pixel
+    # of a digital disk's edge takes every pixel centre inside it).
+    truth = disk((80, 80), (40, 40), 30)
+    result = cf.segment(truth.astype(float), Grid(spacing=16.0, radius=5.0), polarity="bright")
+    kinds = [e.kind for e in result.first_run.events]
+    assert kinds.count("merge") >= 1 and "hole created" in kinds
+    assert len(result.region.outer) == 1 and not result.region.holes
+    assert set(np.unique(result.labels)) == {0, 1}
+    assert intersection_over_union(result.mask, truth) == 1.0
 
 
 def test_the_geodesic_model_finds_a_disk() -> None:
@@ -370,7 +459,7 @@ def test_the_geodesic_balloon_of_either_sign_ends_on_the_edge_from_its_own_side(
     radii = {}
     for balloon, init in ((-1.0, "box"), (1.0, Seeds([(30, 30)], radius=5.0))):
         result = cf.segment(truth.astype(float), init, model="geodesic", balloon=balloon)
-        assert result.stop_reasons == [cf.StopReason.STATIONARY]
+        assert result.stop_reason == cf.StopReason.STATIONARY
         radii[balloon] = np.sqrt(result.curves[0].polygon_area / np.pi)
         assert abs(radii[balloon] - expected) <= 0.5
     assert radii[-1.0] < radii[1.0]
@@ -398,7 +487,7 @@ def test_the_image_border_is_an_edge_to_the_geodesic_model() -> None:
     # IoU ≥ 1 − 0.5 · 15π / (π 15² / 2) = 1 − 1/15 (measured 0.989).
     cut = disk((40, 60), (0, 30), 15)
     result = cf.segment(cut.astype(float), Seeds([(5, 30)], radius=3.0), model="geodesic", balloon=1.0)
-    assert result.stop_reasons == [cf.StopReason.STATIONARY]
+    assert result.stop_reason == cf.StopReason.STATIONARY
     assert result.curves[0].y.max() <= 39.0 + 2.0  # into the wall's first two pixels at most
     assert intersection_over_union(result.mask, cut) >= 1.0 - 1.0 / 15.0
 
@@ -419,8 +508,9 @@ def test_the_geodesic_run_stops_once_the_contour_stopped_moving_and_not_before()
     flow = geodesic_flow(
         edge_indicator(image, sigma=1.0, contrast=0.05), frame, eps=2.0, balloon=0.5, attraction=1.0
     )
-    more = _going_on(solution, flow)
-    stopped, later = solution.curves[-1].resample(spacing=0.05), more.curves[-1]
+    stopped = solution.regions[-1].curves[0]
+    later = _going_on(stopped, flow).curves[-1]
+    stopped = stopped.resample(spacing=0.05)
     gaps = np.hypot(later.x[:, None] - stopped.x[None, :], later.y[:, None] - stopped.y[None, :])
     assert gaps.min(axis=1).max() < 0.1
     assert abs(later.polygon_area - stopped.polygon_area) / stopped.length < 0.01
@@ -550,13 +640,13 @@ def test_a_run_file_with_a_segment_table(tmp_path: Path, capsys: pytest.CaptureF
     )
 
 
-def test_a_segmentation_run_is_written_and_read_back_with_its_stop_reason(tmp_path: Path) -> None:
+def test_a_segmentation_run_is_written_with_its_stop_reason(tmp_path: Path) -> None:
     result = cf.segment(disk((40, 50), (20, 25), 9).astype(float))
     solution = result.solution
     assert solution.stop_reason == cf.StopReason.STATIONARY
-    solution.write(tmp_path / "run.npz")
-    back = cf.io.read_solution(tmp_path / "run.npz")
-    assert back.stop_reason == cf.StopReason.STATIONARY and back == solution
+    with np.load(solution.write(tmp_path / "run.npz")) as arrays:
+        assert str(arrays["stop_reason"]) == "stationary"
+        assert np.array_equal(arrays["times"], solution.times)
 
 
 def test_an_init_mask_loses_its_one_pixel_spurs() -> None:
@@ -568,7 +658,7 @@ def test_an_init_mask_loses_its_one_pixel_spurs() -> None:
     spur = truth.copy()
     spur[30, 40:60] = True
     result = cf.segment(truth.astype(float), spur, polarity="bright")
-    assert result.stop_reasons == [cf.StopReason.STATIONARY]
+    assert result.stop_reason == cf.StopReason.STATIONARY
     assert intersection_over_union(result.mask, truth) == 1.0
     with pytest.raises(cf.ImageError, match="no region wider than two pixels"):
         cf.segment(truth.astype(float), np.eye(60, 80, dtype=bool))

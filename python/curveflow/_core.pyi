@@ -78,7 +78,7 @@ def evolve_curvature(
     initial_guess: str,
     condition: str,
     crossing: str,
-    callback: Callable[[int, float, _FloatArray, _FloatArray, _FloatArray, int], object] | None,
+    callback: Callable[[int, float, _FloatArray, _FloatArray, _FloatArray, int, list[int]], object] | None,
     saved: Callable[[tuple[Any, ...], tuple[int, ...], dict[str, Any]], object] | None,
     resume: tuple[int, dict[str, Any]] | None,
     weight: object = None,
@@ -101,7 +101,7 @@ def evolve_surface_diffusion(
     t_end: float,
     save_every: int,
     save_at: list[float],
-    callback: Callable[[int, float, _FloatArray, _FloatArray, _FloatArray, int], object] | None,
+    callback: Callable[[int, float, _FloatArray, _FloatArray, _FloatArray, int, list[int]], object] | None,
     saved: Callable[[tuple[Any, ...], tuple[int, ...], dict[str, Any]], object] | None,
     resume: tuple[int, dict[str, Any]] | None,
 ) -> dict[str, Any]: ...

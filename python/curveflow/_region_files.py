@@ -114,6 +114,7 @@ def _arrays(sol: RegionSolution) -> dict[str, Any]:
             [f"{' '.join(map(str, e.parents))}>{' '.join(map(str, e.children))}" for e in sol.events],
             dtype=str,
         ),
+        "stop_reason": np.array("" if sol.stop_reason is None else str(sol.stop_reason)),
     }
 
 

@@ -362,11 +362,13 @@ def _write_segmentation(
     result = segment(image, init, **options)
     seconds = time.perf_counter() - started
     paths = write_segmentation(result, image, out, name or image_path.stem)
-    reasons = ", ".join(str(r) for r in result.stop_reasons) or "every contour vanished"
+    region = result.region
+    runs = {id(r): r for r in (result.first_run, result.solution)}.values()
     print(
         f"{image_path.name}: {image.shape[0]} × {image.shape[1]} pixels"
-        f"{' (colour, converted by luminance)' if colour else ''}; {len(result.curves)} contour(s), "
-        f"{int(result.mask.sum())} pixels inside, in {seconds:.2f} s (stopped: {reasons})"
+        f"{' (colour, converted by luminance)' if colour else ''}; {len(region.outer)} object(s), "
+        f"{len(region.holes)} hole(s), {int(result.mask.sum())} pixels inside, in {seconds:.2f} s "
+        f"(stopped: {result.stop_reason}, {sum(len(r.events) for r in runs)} topological event(s))"
     )
     print("wrote:\n" + "\n".join(f"  {p.resolve()}" for p in paths))
     return 0

@@ -603,15 +603,15 @@ class _StepSize:
 
 def _step_callback(
     callback: Callable[[StepInfo], object] | None,
-) -> Callable[[int, float, np.ndarray, np.ndarray, np.ndarray, int], object] | None:
+) -> Callable[[int, float, np.ndarray, np.ndarray, np.ndarray, int, list[int]], object] | None:
     """The core's positional per-step call, turned into the user's ``callback(StepInfo)``."""
     if callback is None:
         return None
 
     def step_callback(
-        step: int, time: float, x: np.ndarray, y: np.ndarray, h: np.ndarray, solves: int
+        step: int, time: float, x: np.ndarray, y: np.ndarray, h: np.ndarray, solves: int, nodes: list[int]
     ) -> object:
-        return callback(StepInfo(step, time, x, y, h, solves))
+        return callback(StepInfo(step, time, x, y, h, solves, tuple(nodes)))
 
     return step_callback
 

@@ -131,6 +131,9 @@ class StepInfo:
     system_lengths: FloatArray
     """Segment lengths of the step's last linear system (the weights of the papers' norms)."""
     solves: int
+    curve_nodes: tuple[int, ...] | None = None
+    """The node count of each curve, in the order of ``x`` (a region's curves follow one
+    another there; one curve: ``(len(x),)``). ``None`` where it was not given."""
 
     @property
     def xy(self) -> FloatArray:

@@ -18,7 +18,9 @@ use std::time::{Duration, Instant};
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
-use curveflow::{Cause, Control, DrivingForce, Error, Observer, SavedState, Solution, StepView};
+use curveflow::{
+    BeforeStep, Cause, Control, DrivingForce, Error, Observer, SavedState, Solution, StepView,
+};
 use pyo3::exceptions::{PyException, PyKeyboardInterrupt};
 
 use crate::convert::{checkpoint_dict, solution_dict};
@@ -185,7 +187,39 @@ impl DrivingForce for PyForce {
     }
 }
 
-/// The per-step Python callback `callback(step, time, x, y, system_lengths, solves)`; a
+/// The name of the method by which a Python force object is shown the whole region before
+/// every step (see [`region_watcher`]).
+pub const OBSERVE_REGION: &str = "observe_region";
+
+/// The [`BeforeStep`] hook of a force object with an [`OBSERVE_REGION`] method:
+/// `force.observe_region(time, x, y, nodes)`, the region's nodes curve after curve (holes
+/// clockwise) and each curve's node count, so that a force of the whole region (the
+/// Chan–Vese means) is computed once a step from every curve, where each curve's call of
+/// the force sees only its own nodes. An exception it raises ends the run as the force's
+/// does (a `ForceError` with the exception as its cause).
+pub fn region_watcher(method: Py<PyAny>, slot: PyForceSlot) -> BeforeStep {
+    Box::new(move |time, x, y, parts| {
+        Python::attach(|py| {
+            // Signed, as NumPy's default integers: unsigned counts mixed with Python ints
+            // (np.cumsum([0, *nodes])) turn into floats.
+            let nodes: Vec<i64> = parts.iter().map(|p| p.nodes as i64).collect();
+            let args = (
+                time,
+                PyArray1::from_slice(py, x),
+                PyArray1::from_slice(py, y),
+                PyArray1::from_vec(py, nodes),
+            );
+            method.call1(py, args).map(drop).map_err(|err| {
+                let message = err.to_string();
+                *slot.0.lock().unwrap_or_else(PoisonError::into_inner) = Some(err);
+                Cause::Force(format!("the force's {OBSERVE_REGION} raised {message}"))
+            })
+        })
+    })
+}
+
+/// The per-step Python callback `callback(step, time, x, y, system_lengths, solves,
+/// curve_nodes)` (`curve_nodes` each curve's node count, in the order of `x`); a
 /// truthy return value stops the run. And the optional `saved((step, time, x, y, area,
 /// polygon_area, length, spacing_ratio, solves, step_sizes), (steps, solves,
 /// condition_violations, halvings, sweeps, and the rejections by reason: error,
@@ -241,6 +275,10 @@ impl PyObserver {
             PyArray1::from_slice(py, view.y),
             PyArray1::from_slice(py, view.system_lengths),
             view.solves,
+            view.curves.map_or_else(
+                || vec![view.x.len()],
+                |parts| parts.iter().map(|p| p.nodes).collect(),
+            ),
         );
         let returned = callback.call1(py, args)?;
         returned.is_truthy(py).map_err(|err| {

@@ -9,7 +9,7 @@ use curveflow::{
     Mobility, ScalarFieldForce, Solution, VectorFieldForce, WindSpread,
 };
 
-use crate::callbacks::{PyForce, PyForceSlot, Role};
+use crate::callbacks::{region_watcher, PyForce, PyForceSlot, Role, OBSERVE_REGION};
 use crate::errors::to_py;
 
 /// A validated core curve from two coordinate arrays.
@@ -155,6 +155,17 @@ impl NodeFunctionMaker {
             )));
         }
         node_function(py, self.spec.bind(py), &self.slot, self.role)
+    }
+
+    /// The hook that shows the whole region to a force object with an `observe_region`
+    /// method before every step ([`region_watcher`]); `None` for any other function.
+    pub fn region_watcher(&self, py: Python<'_>) -> PyResult<Option<curveflow::BeforeStep>> {
+        let spec = self.spec.bind(py);
+        if self.role != Role::Force || !spec.is_callable() || !spec.hasattr(OBSERVE_REGION)? {
+            return Ok(None);
+        }
+        let method = spec.getattr(OBSERVE_REGION)?.unbind();
+        Ok(Some(region_watcher(method, self.slot.clone())))
     }
 
     /// Whether it calls Python, whose lock serialises the curves of a region.

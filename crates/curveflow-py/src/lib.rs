@@ -288,6 +288,7 @@ fn evolve_curvature<'py>(
             ))
         })
         .transpose()?;
+    let watcher = forces.region_watcher(py)?;
     let calls_python = forces.calls_python()
         || weight.as_ref().is_some_and(NodeFunctionMaker::calls_python)
         || anisotropy_function.is_some();
@@ -315,6 +316,9 @@ fn evolve_curvature<'py>(
     });
     let mut stepper =
         RegionStepper::new(&curves, make, topology, threads).map_err(|e| slot.take_or(py, e))?;
+    if let Some(watcher) = watcher {
+        stepper = stepper.with_before_step(watcher);
+    }
     let (first_step, resume_adaptive) = restore(py, &mut stepper, resume)?;
     // Events are dated from the region's own clock: a fixed run's grid time, or the time an
     // adaptive run's checkpoint carries.

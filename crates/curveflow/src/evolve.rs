@@ -181,6 +181,13 @@ pub trait Stepper {
     fn curves(&self) -> Option<&[CurvePart]> {
         None
     }
+    /// Evaluates the flow at the current state again, for the next step: something the
+    /// flow reads besides the curve (the region seen by a [`crate::region::BeforeStep`])
+    /// has changed since the stepper evaluated it. A stepper whose flow reads only its
+    /// curve needs nothing.
+    fn renew_frame(&mut self) -> std::result::Result<(), Cause> {
+        Ok(())
+    }
 }
 
 /// What an observer sees after each step.
@@ -198,6 +205,9 @@ pub struct StepView<'a> {
     pub system_lengths: &'a [f64],
     /// Linear solves of the step.
     pub solves: u32,
+    /// The curves of a region's state, in the order of `x` (`None` for a stepper of one
+    /// curve): which nodes belong together.
+    pub curves: Option<&'a [CurvePart]>,
 }
 
 /// Whether to go on after an observation.
@@ -683,6 +693,7 @@ pub fn evolve(
             y: stepper.y(),
             system_lengths: stepper.system_lengths(),
             solves: report.solves,
+            curves: stepper.curves(),
         };
         if saver.observer.observe(&view) == Control::Stop || stop_run {
             let reason = Some(StopReason::Callback);

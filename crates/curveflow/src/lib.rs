@@ -69,7 +69,7 @@ pub use force::{
 pub use redistribution::{
     tangential_velocity, Averages, Redistribution, SegmentData, TangentialVelocity,
 };
-pub use region::{CurvePart, Lineage, MakeStepper, RegionStepper};
+pub use region::{BeforeStep, CurvePart, Lineage, MakeStepper, RegionStepper};
 pub use scheme::{CrossingPolicy, CurvatureStepper, InitialGuess, Iteration, Scheme};
 pub use solution::{Solution, Stats, StopReason};
 pub use step_size::{Adaptive, AdaptiveState, Rejections};

@@ -55,6 +55,16 @@ pub struct Lineage {
 /// Makes the stepper of one curve, given counter-clockwise, and whether it bounds a hole.
 pub type MakeStepper<S> = Box<dyn FnMut(&Curve, bool) -> Result<S> + Send>;
 
+/// Is shown the whole region before every step: `(time, x, y, curves)`, the nodes curve
+/// after curve in the region's orientation (outer curves counter-clockwise, holes
+/// clockwise, so signed areas and Green's-theorem integrals over all of them subtract the
+/// holes). A force that depends on the region as a whole, not on the curve it is evaluated
+/// on (the Chan–Vese means of an image inside and outside every curve), reads it here once
+/// a step, and every curve's force then uses it: each curve's stepper sees only its own
+/// nodes. An error stops the step, as a force's does.
+pub type BeforeStep =
+    Box<dyn FnMut(f64, &[f64], &[f64], &[CurvePart]) -> std::result::Result<(), Cause> + Send>;
+
 type Outcome = std::result::Result<StepReport, Cause>;
 
 /// The parts one thread steps, with where their outcomes and checkpoints go.
@@ -70,6 +80,9 @@ struct Part<S> {
     id: u64,
     hole: bool,
     stepper: S,
+    /// Made since the [`BeforeStep`] hook last saw the region: its stepper evaluated the
+    /// flow when it was built, before the hook saw the curve, and evaluates it again.
+    fresh: bool,
 }
 
 /// Fewest nodes of a region for which stepping its curves on several threads pays: a
@@ -135,6 +148,8 @@ pub struct RegionStepper<S> {
     before_x: Vec<f64>,
     before_y: Vec<f64>,
     before_lengths: Vec<f64>,
+    /// What is shown the region before each step.
+    before_step: Option<BeforeStep>,
 }
 
 /// Node `i` of a curve of `n` nodes, read in the other direction (node 0 kept).
@@ -179,6 +194,7 @@ impl<S: Stepper + Send> RegionStepper<S> {
                 id: id as u64,
                 hole,
                 stepper,
+                fresh: true,
             });
         }
         let lineage = (0..curves.len() as u64)
@@ -209,9 +225,38 @@ impl<S: Stepper + Send> RegionStepper<S> {
             before_x: Vec::new(),
             before_y: Vec::new(),
             before_lengths: Vec::new(),
+            before_step: None,
         };
         region.refresh();
         Ok(region)
+    }
+
+    /// The region with `hook` shown the region before every step ([`BeforeStep`]).
+    pub fn with_before_step(self, hook: BeforeStep) -> Self {
+        Self {
+            before_step: Some(hook),
+            ..self
+        }
+    }
+
+    /// Shows the region to the [`BeforeStep`] hook, then has every curve made since it last
+    /// saw the region evaluate its flow again. Without a hook nothing happens, so a run
+    /// without one is what it always was. The region's nodes and layout are those of the
+    /// last [`Self::refresh`], which every change of the curves ends with.
+    fn show_region(&mut self) -> std::result::Result<(), Cause> {
+        let Some(hook) = self.before_step.as_mut() else {
+            return Ok(());
+        };
+        let (x, y) = match self.parts.as_slice() {
+            [part] if !part.hole => (part.stepper.x(), part.stepper.y()),
+            _ => (&self.x[..], &self.y[..]),
+        };
+        hook(self.time, x, y, &self.layout)?;
+        for p in self.parts.iter_mut().filter(|p| p.fresh) {
+            p.stepper.renew_frame()?;
+            p.fresh = false;
+        }
+        Ok(())
     }
 
     /// Sets the time of the current state (a continued run's), which events are dated from.
@@ -477,9 +522,9 @@ impl<S: Stepper + Send> RegionStepper<S> {
         moved >= self.watch.slack
     }
 
-    /// Starts watching from the view just searched: `near` whether a pair came within the
-    /// widened distance (then every step searches until none does).
-    fn rewatch(&mut self, skip: &[bool], near: bool) {
+    /// Starts watching from the view just searched: `gap` is how far the closest pair the
+    /// search found within the widened distance is from touching (infinite for none).
+    fn rewatch(&mut self, skip: &[bool], gap: f64) {
         self.watch.parts.clear();
         let watched = self.parts.iter().zip(skip).filter(|(_, &s)| !s);
         self.watch
@@ -490,13 +535,13 @@ impl<S: Stepper + Send> RegionStepper<S> {
         self.watch.x.extend_from_slice(&self.x);
         self.watch.y.extend_from_slice(&self.y);
         let theta = self.topology.contact;
-        self.watch.slack = if near {
-            0.0
-        } else {
-            // Two nodes each moving m close a pair by 2m and lengthen its segments, and so
-            // its contact distance, by up to 2·theta·m.
-            WATCH_MARGIN * self.finder.shortest() / (2.0 * (1.0 + theta))
-        };
+        // Two nodes each moving m close a pair by 2m and lengthen its segments, and so its
+        // contact distance, by up to 2·theta·m: a pair `gap` short of touching cannot touch
+        // before some node moved gap / (2 (1 + theta)), and a pair beyond the widened
+        // distance is at least WATCH_MARGIN shortest segments short of it. (A pair found
+        // near once made every step search while it stayed near: a contour held beside a
+        // narrow gap of an image, the horse's legs, searched every step.)
+        self.watch.slack = (WATCH_MARGIN * self.finder.shortest()).min(gap) / (2.0 * (1.0 + theta));
         self.watch.moved = 0.0;
         self.watch.increment = 0.0;
     }
@@ -511,6 +556,10 @@ impl<S: Stepper + Send> RegionStepper<S> {
                 let _ = p.stepper.restore(c);
             }
         }
+        // The contact search may have left its view of the nodes (without the vanishing
+        // curves) where the region's nodes are kept; the failed step's solution is recorded
+        // from them, against the layout.
+        self.refresh();
         true
     }
 
@@ -578,11 +627,16 @@ impl<S: Stepper + Send> RegionStepper<S> {
             len: &self.len,
         };
         let found = self.finder.find(&layout, theta + WATCH_MARGIN, NEIGHBOURS);
-        let near = !found.is_empty();
         if !found.iter().any(|c| c.within(theta)) {
+            // How much nearer than the contact distance the closest pair within the widened
+            // distance is (none: the widened distance bounds every pair).
+            let gap = found
+                .iter()
+                .map(|c| c.distance - theta * c.spacing)
+                .fold(f64::INFINITY, f64::min);
             self.x = x;
             self.y = y;
-            self.rewatch(skip, near);
+            self.rewatch(skip, gap);
             return Ok(None);
         }
         // The working boundary: each curve's nodes and the parts it came from (one, itself,
@@ -774,7 +828,12 @@ impl<S: Stepper + Send> RegionStepper<S> {
                 self.next_id += 1;
                 id
             });
-            self.parts.push(Part { id, hole, stepper });
+            self.parts.push(Part {
+                id,
+                hole,
+                stepper,
+                fresh: true,
+            });
         }
         Ok(())
     }
@@ -823,6 +882,7 @@ impl<S: Stepper + Send> Stepper for RegionStepper<S> {
     /// Every curve's step, the curves that vanish within `dt` dropped (an event each),
     /// then the contacts reconnected. Any failure puts every curve back as it was.
     fn step(&mut self, dt: f64, control: &StepControl) -> std::result::Result<StepReport, Cause> {
+        self.show_region()?;
         let watching = self.topology.mode != TopologyMode::Off;
         // An adaptive run's steps grow where the error allows, which a front moving at a
         // constant speed always does: the contact search must still see the fronts before
@@ -1017,6 +1077,7 @@ impl<S: Stepper + Send> Stepper for RegionStepper<S> {
                     id: *id,
                     hole: *hole,
                     stepper,
+                    fresh: true,
                 });
             }
             self.parts = parts;

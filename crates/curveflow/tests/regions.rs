@@ -86,3 +86,109 @@ fn a_region_of_one_curve_is_its_stepper_bit_for_bit() {
         assert_eq!(region.x(), alone.x());
     }
 }
+
+/// A force of the whole region: `f = A / A0`, `A` the region's area when the step began, which
+/// no curve's stepper sees (each sees its own nodes) and the [`curveflow::BeforeStep`] hook
+/// is shown.
+struct RegionArea {
+    seen: std::sync::Arc<std::sync::Mutex<f64>>,
+    initial: f64,
+}
+
+impl curveflow::DrivingForce for RegionArea {
+    fn evaluate(
+        &mut self,
+        _t: f64,
+        _x: &[f64],
+        _y: &[f64],
+        _nx: &[f64],
+        _ny: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), curveflow::Cause> {
+        out.fill(*self.seen.lock().unwrap() / self.initial);
+        Ok(())
+    }
+}
+
+#[test]
+fn a_force_of_the_whole_region_reads_what_the_before_step_hook_is_shown() {
+    // Two unit circles far apart, eps = 0, f = A/A0 with A the area of both together: each
+    // radius grows as r' = r², r(t) = 1/(1 − t). The force reads 0 until the hook has run, so
+    // a stepper that kept the evaluation it made when it was built would not move in its
+    // first step; renewed after the hook, it moves by f·dt = dt.
+    use std::sync::{Arc, Mutex};
+    let n = 400;
+    let circles = [
+        shifted(&shapes::circle(n, 1.0), -3.0, 0.0),
+        shifted(&shapes::circle(n, 1.0), 3.0, 0.0),
+    ];
+    let initial: f64 = circles
+        .iter()
+        .map(|c| curveflow::geometry::polygon_area(c.x(), c.y()))
+        .sum();
+    let seen = Arc::new(Mutex::new(0.0));
+    let for_force = seen.clone();
+    let make: curveflow::MakeStepper<CurvatureStepper> = Box::new(move |curve: &Curve, _hole| {
+        let force = RegionArea {
+            seen: for_force.clone(),
+            initial,
+        };
+        let flow = CurvatureFlow {
+            eps: 0.0,
+            force: Box::new(force),
+            term: Default::default(),
+        };
+        let alpha = TangentialVelocity::Redistribution(Redistribution::with_relaxation(10.0));
+        CurvatureStepper::new(
+            curve,
+            flow,
+            alpha,
+            Scheme::SemiImplicit,
+            Iteration::default(),
+        )
+    });
+    let shown = Arc::new(Mutex::new(Vec::new()));
+    let log = shown.clone();
+    let hook: curveflow::BeforeStep = Box::new(move |time, x, y, parts| {
+        let mut area = 0.0;
+        let mut start = 0;
+        for part in parts {
+            let r = start..start + part.nodes;
+            area += curveflow::geometry::polygon_area(&x[r.clone()], &y[r]);
+            start += part.nodes;
+        }
+        *seen.lock().unwrap() = area;
+        log.lock().unwrap().push((time, parts.len(), x.len()));
+        Ok(())
+    });
+    let mut region = RegionStepper::new(&circles, make, TopologyOptions::new(TopologyMode::On), 1)
+        .unwrap()
+        .with_before_step(hook);
+    let dt = 1e-4;
+    region
+        .step(dt, &curveflow::StepControl::counting())
+        .unwrap();
+    let first = region.x()[..n].iter().zip(&region.y()[..n]);
+    let r1: f64 = first.map(|(x, y)| (x + 3.0).hypot(*y)).sum::<f64>() / n as f64;
+    // Moved by dt to the share of the polygon's node normal (3e-5 of dt at n = 400); 0 if the
+    // force had not been evaluated again after the hook.
+    assert!(
+        (r1 - (1.0 + dt)).abs() < 1e-3 * dt,
+        "first step moved to r = {r1}"
+    );
+    let options = RunOptions::new(dt, 0.3);
+    let sol = evolve(&mut region, &options, &mut NoObserver).unwrap();
+    let last = sol.curves.last().unwrap();
+    assert_eq!(last.len(), 2);
+    // One circle's area is half the region's: r = sqrt(A / 2π) against 1/(1 − t) (t = 0.3 plus
+    // the first step), to the first order of the force's lag of a step and the polygon's area.
+    let t = 0.3 + dt;
+    let r = (sol.polygon_area.last().unwrap() / (2.0 * std::f64::consts::PI)).sqrt();
+    assert!((r - 1.0 / (1.0 - t)).abs() < 1e-3 * r, "r = {r}");
+    let log = shown.lock().unwrap();
+    assert_eq!(log.len(), 1 + 3000);
+    assert!(log
+        .iter()
+        .all(|&(_, curves, nodes)| curves == 2 && nodes == 2 * n));
+    assert_eq!(log[0].0, 0.0);
+}

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 
 from curveflow.segmentation.frame import Bilinear, FloatArray, PixelFrame
-from curveflow.segmentation.region_statistics import RegionStatistics, RegionTally
+from curveflow.segmentation.region_statistics import RegionStatistics
 
 POLARITIES = ("auto", "bright", "dark")
 """What the inside of a contour is: ``"auto"`` whatever the initial contour encloses,
@@ -23,14 +24,16 @@ class ChanVeseForce:
     beyond the two means (noise, and the first steps, when the means are close). The division
     by a positive number leaves the sign, and so the steady state of the region term, as it is.
 
-    ``I`` is the image read at the nodes by bilinear interpolation; the means are computed from
-    the nodes every evaluation (:class:`RegionStatistics`, linear in the nodes), so they follow
-    the curve as it moves; with a ``tally`` they are those of the whole region, this contour
-    (number ``index``) and the tally's others together. With ``polarity="bright"``
-    (``"dark"``) ``c_in`` is the larger (smaller) of the two means whichever side it was
-    measured on: the inside is the bright (dark) region by construction, and cannot turn into
-    the background whatever the initial contour enclosed. ``statistics`` (those of
-    ``upright``) may be shared by the forces of one image.
+    ``I`` is the image read at the nodes by bilinear interpolation. The means are those of
+    the whole region, every curve of it: a curve's call sees only its own nodes, so the run
+    shows the force the region before every step (:meth:`observe_region`, which
+    :func:`curveflow.evolve` calls for a force that has it; Green's theorem over all the
+    curves, linear in the nodes, :class:`RegionStatistics`), and every curve's call then uses
+    the means of that state. One curve is the region of one curve, by the same path. With
+    ``polarity="bright"`` (``"dark"``) ``c_in`` is the larger (smaller) of the two means
+    whichever side it was measured on: the inside is the bright (dark) region by
+    construction, and cannot turn into the background whatever the initial contour
+    enclosed. ``statistics`` (those of ``upright``) may be shared by the forces of one image.
 
     Outside the image the force falls linearly from its value on the border to ``−speed`` at
     ``border`` pixels out, so a contour pressed against the border by an object that touches
@@ -49,8 +52,6 @@ class ChanVeseForce:
         lambda2: float = 1.0,
         polarity: str = "auto",
         border: float = 4.0,
-        tally: RegionTally | None = None,
-        index: int = 0,
         statistics: RegionStatistics | None = None,
     ) -> None:
         self._frame = frame
@@ -58,26 +59,27 @@ class ChanVeseForce:
         self._statistics = RegionStatistics(frame, upright) if statistics is None else statistics
         self.speed, self.lambda1, self.lambda2, self.polarity = speed, lambda1, lambda2, polarity
         self.border = border
-        self._tally, self._index = tally, index
         self._min_contrast = 1e-6 * float(upright.max() - upright.min())
-        self.means: tuple[float, float] = (float("nan"), float("nan"))
-        """``(c_in, c_out)`` of the last evaluation, as the force used them."""
+        self.means: tuple[float, float] | None = None
+        """``(c_in, c_out)`` of the region last observed, ordered by the polarity (``None``
+        before the first observation)."""
 
-    def ordered_means(self, x: FloatArray, y: FloatArray) -> tuple[float, float]:
-        """``(c_in, c_out)`` of the polygon, ordered by the polarity."""
-        part = self._statistics.inside(x, y)
-        others = (0.0, 0.0)
-        if self._tally is not None:
-            self._tally.record(self._index, part)
-            others = self._tally.others(self._index)
-        inside, outside = self._statistics.means_of(part, others)
+    def observe_region(self, time: float, x: FloatArray, y: FloatArray, nodes: npt.ArrayLike) -> None:
+        """Takes the means of the region whose curves' nodes follow one another in ``(x, y)``,
+        ``nodes[k]`` of curve ``k`` (outer curves counter-clockwise, holes clockwise), for
+        the evaluations until the next observation."""
+        inside, outside = self._statistics.means(x, y, nodes)
         if (self.polarity == "bright" and inside < outside) or (self.polarity == "dark" and inside > outside):
             inside, outside = outside, inside
-        return inside, outside
+        self.means = (inside, outside)
 
     def __call__(self, x: FloatArray, y: FloatArray) -> FloatArray:
-        c_in, c_out = self.ordered_means(x, y)
-        self.means = (c_in, c_out)
+        if self.means is None:
+            # A curve's stepper evaluates its flow once when it is made, before the run has
+            # shown the region; the run evaluates it again after (the core's renew_frame).
+            self.observe_region(0.0, x, y, (len(x),))
+        assert self.means is not None
+        c_in, c_out = self.means
         xc, yc = self._frame.clamp(x, y)
         values = self._image(xc, yc)
         contrast = max(abs(c_in - c_out), self._min_contrast)

@@ -59,10 +59,24 @@ class PixelFrame:
         return np.clip(x, 0.0, self.cols - 1.0), np.clip(y, 0.0, self.rows - 1.0)
 
 
+IndexArray = npt.NDArray[np.intp]
+
+
 def following(a: FloatArray) -> FloatArray:
     """Each node's successor round a closed polygon (``np.roll(a, -1)``, without its
     general-axis overhead, a third of a step's cost at a few hundred nodes)."""
     return np.concatenate((a[1:], a[:1]))
+
+
+def successors(nodes: npt.ArrayLike) -> IndexArray:
+    """For polygons whose nodes follow one another in one array (``nodes[k]`` of polygon
+    ``k``, as a region's curves do; none empty, at least one), the index of each node's
+    successor round its own polygon."""
+    counts = np.asarray(nodes, dtype=np.intp)
+    ends = np.cumsum(counts)
+    index = np.arange(1, int(ends[-1]) + 1, dtype=np.intp)
+    index[ends - 1] = ends - counts
+    return index
 
 
 class Bilinear:

@@ -46,11 +46,15 @@ class Seeds:
 @dataclass(frozen=True)
 class Grid:
     """Circles of ``radius`` pixels every ``spacing`` pixels over the whole image: "find every
-    object" (needs a region run, which removes the circles that vanish and merges the ones
-    that meet)."""
+    object". One region run evolves them all: the circles on the background vanish, those on
+    an object grow, and those that meet merge (with ``objects="merge"``). An object that no
+    circle overlaps enough to grow is missed, so the spacing should be below the smallest
+    object's size (the default found all 37 blobs of ``binary_blobs(256, 0.1)`` with noise
+    0.25, where circles of 8 pixels every 40 ended with 18 contours). The Chan–Vese model needs
+    ``polarity`` with a grid: what the circles enclose does not say which side is the inside."""
 
-    spacing: float = 40.0
-    radius: float = 8.0
+    spacing: float = 16.0
+    radius: float = 5.0
 
 
 Init = Curve | Box | Seeds | Grid | str | npt.ArrayLike

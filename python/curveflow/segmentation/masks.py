@@ -9,6 +9,7 @@ import numpy.typing as npt
 
 from curveflow._optional import require
 from curveflow.curve import Curve
+from curveflow.region import Region
 from curveflow.segmentation.frame import PixelFrame
 
 Labels = npt.NDArray[np.int32]
@@ -19,8 +20,24 @@ def label_mask(curves: Sequence[Curve], frame: PixelFrame) -> Labels:
     centre lies inside contour ``k`` (a later contour wins where two overlap)."""
     labels = np.zeros(frame.shape, dtype=np.int32)
     for k, curve in enumerate(curves):
-        labels[polygon_pixels(frame.row_col(curve.x, curve.y), frame.shape)] = k + 1
+        labels[_pixels(curve, frame)] = k + 1
     return labels
+
+
+def region_labels(region: Region, frame: PixelFrame) -> Labels:
+    """An image of ``frame``'s shape: ``k + 1`` at the pixels whose centre lies inside outer
+    curve ``k`` of ``region`` and in none of the holes it encloses, 0 elsewhere."""
+    labels = np.zeros(frame.shape, dtype=np.int32)
+    for k, (outer, holes) in enumerate(region._polygons()):
+        inside = _pixels(outer, frame)
+        for hole in holes:
+            inside &= ~_pixels(hole, frame)
+        labels[inside] = k + 1
+    return labels
+
+
+def _pixels(curve: Curve, frame: PixelFrame) -> npt.NDArray[np.bool_]:
+    return polygon_pixels(frame.row_col(curve.x, curve.y), frame.shape)
 
 
 def polygon_pixels(points: npt.NDArray[np.float64], shape: tuple[int, int]) -> npt.NDArray[np.bool_]:

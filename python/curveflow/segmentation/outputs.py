@@ -12,6 +12,7 @@ import numpy as np
 
 from curveflow._atomic import written
 from curveflow._optional import require
+from curveflow.curve import Curve
 from curveflow.errors import InvalidParameterError
 from curveflow.segmentation.frame import FloatArray, PixelFrame
 from curveflow.segmentation.segmenter import Segmentation
@@ -20,24 +21,26 @@ OUTPUTS = ("geojson", "svg", "labels", "overlay", "animation")
 """What :func:`write_segmentation` writes, each named ``NAME-<kind>.<ext>``."""
 
 
-def _rings(result: Segmentation) -> list[list[list[float]]]:
-    """Each contour as a closed ring of ``[col, row]`` pairs."""
-    rings = []
-    for contour in result.contours:
-        ring = np.vstack([contour, contour[:1]])[:, ::-1]
-        rings.append(ring.tolist())
-    return rings
+def _ring(result: Segmentation, curve: Curve) -> list[list[float]]:
+    """A contour as a closed ring of ``[col, row]`` pairs."""
+    contour = PixelFrame(*result.shape).row_col(curve.x, curve.y)
+    ring: list[list[float]] = np.vstack([contour, contour[:1]])[:, ::-1].tolist()
+    return ring
 
 
 def write_geojson(result: Segmentation, path: Path) -> Path:
-    """A FeatureCollection of one Polygon per contour (label ``k + 1`` in its properties)."""
+    """A FeatureCollection of one Polygon per object (outer contour ``k``, label ``k + 1`` in
+    its properties), its holes as the polygon's inner rings."""
     features = [
         {
             "type": "Feature",
-            "properties": {"label": k + 1, "nodes": len(ring) - 1},
-            "geometry": {"type": "Polygon", "coordinates": [ring]},
+            "properties": {"label": k + 1, "nodes": outer.n, "holes": len(holes)},
+            "geometry": {
+                "type": "Polygon",
+                "coordinates": [_ring(result, outer), *(_ring(result, h) for h in holes)],
+            },
         }
-        for k, ring in enumerate(_rings(result))
+        for k, (outer, holes) in enumerate(result.region._polygons())
     ]
     document = {"type": "FeatureCollection", "features": features}
     with written(path) as part:
@@ -46,13 +49,17 @@ def write_geojson(result: Segmentation, path: Path) -> Path:
 
 
 def write_svg(result: Segmentation, path: Path) -> Path:
-    """The contours as closed paths on a canvas of the image's size."""
+    """The contours as closed paths on a canvas of the image's size (one path per object, its
+    holes as subpaths, filled by the even–odd rule where drawn filled)."""
     rows, cols = result.shape
+
+    def subpath(curve: Curve) -> str:
+        return "M " + " L ".join(f"{c!r},{r!r}" for c, r in _ring(result, curve)[:-1]) + " Z"
+
     paths = "".join(
-        f'  <path id="label-{k + 1}" d="M '
-        + " L ".join(f"{c!r},{r!r}" for c, r in ring[:-1])
-        + ' Z" fill="none" stroke="red" stroke-width="1"/>\n'
-        for k, ring in enumerate(_rings(result))
+        f'  <path id="label-{k + 1}" d="{" ".join(subpath(c) for c in (outer, *holes))}" '
+        'fill="none" fill-rule="evenodd" stroke="red" stroke-width="1"/>\n'
+        for k, (outer, holes) in enumerate(result.region._polygons())
     )
     text = (
         f'<svg xmlns="http://www.w3.org/2000/svg" width="{cols}" height="{rows}" '
@@ -101,41 +108,30 @@ def write_overlay(result: Segmentation, image: FloatArray, path: Path, *, dpi: f
 def write_animation(
     result: Segmentation, image: FloatArray, path: Path, *, frames: int = 60, fps: int = 12, dpi: float = 80
 ) -> Path:
-    """A GIF of every contour's first run and then its refining run, over the image."""
+    """A GIF of the first run and then the refining run, every contour of each state over the image."""
     require("matplotlib", extra="plot", purpose="animating a segmentation")
     from matplotlib import animation
 
     from curveflow.plot import snapshot_indices
 
     frame = PixelFrame(*result.shape)
-    runs = [(first, last) for first, last in zip(result.first_runs, _padded(result), strict=True)]
-    states: list[list[FloatArray]] = []
-    for first, last in runs:
-        curves = list(first.curves) + ([] if last is None else list(last.curves))
-        states.append([frame.row_col(c.x, c.y) for c in curves])
-    longest = max(len(s) for s in states)
-    picked = snapshot_indices(np.arange(longest, dtype=np.float64), frames, name="frames")
+    runs = [result.first_run] if result.solution is result.first_run else [result.first_run, result.solution]
+    states = [region for run in runs for region in run.regions]
+    picked = snapshot_indices(np.arange(len(states), dtype=np.float64), frames, name="frames")
     fig, ax = _image_axes(image, width=5.0)
-    lines = [ax.plot([], [], color="red", linewidth=1.0)[0] for _ in states]
     writer = animation.PillowWriter(fps=fps)
+    lines: list[Any] = []
     with written(path) as part, writer.saving(fig, str(part), dpi):
         for k in picked:
-            for line, contours in zip(lines, states, strict=True):
-                contour = contours[min(k, len(contours) - 1)]
+            for line in lines:
+                line.remove()
+            lines = []
+            for curve in states[k].curves:
+                contour = frame.row_col(curve.x, curve.y)
                 closed = np.vstack([contour, contour[:1]])
-                line.set_data(closed[:, 1], closed[:, 0])
+                lines.extend(ax.plot(closed[:, 1], closed[:, 0], color="red", linewidth=1.0))
             writer.grab_frame()
     return path
-
-
-def _padded(result: Segmentation) -> list[Any]:
-    """The refining run of each first run (``None`` for a contour that vanished)."""
-    if len(result.solutions) == len(result.first_runs) and all(
-        a is b for a, b in zip(result.solutions, result.first_runs, strict=True)
-    ):
-        return [None] * len(result.first_runs)
-    refined = iter(result.solutions)
-    return [None if first.stop_reason == "collapsed" else next(refined, None) for first in result.first_runs]
 
 
 def write_segmentation(

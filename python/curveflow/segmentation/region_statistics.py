@@ -13,12 +13,13 @@ value per edge, far below what moves the means of a region of many pixels.
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 
-from curveflow.segmentation.frame import Bilinear, FloatArray, PixelFrame, following
+from curveflow.segmentation.frame import Bilinear, FloatArray, PixelFrame, following, successors
 
 
 class RegionStatistics:
-    """Inside and outside means of an image for polygons in its frame."""
+    """Inside and outside means of an image for regions in its frame."""
 
     def __init__(self, frame: PixelFrame, upright: FloatArray) -> None:
         self._frame = frame
@@ -27,28 +28,32 @@ class RegionStatistics:
         self._primitive = Bilinear(row_integrals)
         # ∮ P dy around the domain: P(cols − 1, y) integrated over y, linear between rows.
         self._total = float(np.trapezoid(row_integrals[:, -1]))
+        self._layout = b""
+        self._after = np.zeros(0, dtype=np.intp)
 
-    def inside(self, x: FloatArray, y: FloatArray) -> tuple[float, float]:
-        """The area and the image's integral inside the polygon ``(x, y)`` (counter-clockwise),
-        clipped to the image's domain node by node."""
+    def inside(self, x: FloatArray, y: FloatArray, nodes: npt.ArrayLike | None = None) -> tuple[float, float]:
+        """The area and the image's integral inside the region bounded by the polygons
+        ``(x, y)``, clipped to the image's domain node by node. ``nodes`` gives each polygon's
+        node count where several follow one another (a region's curves; one polygon without
+        it). Outer polygons run counter-clockwise and holes clockwise, so the signed sums
+        subtract the holes."""
         x, y = self._frame.clamp(x, y)
-        x_next, y_next = following(x), following(y)
+        if nodes is None:
+            x_next, y_next = following(x), following(y)
+        else:
+            counts = np.asarray(nodes, dtype=np.intp)
+            layout = counts.tobytes()
+            if layout != self._layout:
+                # The curves change only at a topological change: most steps reuse it.
+                self._layout, self._after = layout, successors(counts)
+            x_next, y_next = x[self._after], y[self._after]
         mx, my, dy = 0.5 * (x + x_next), 0.5 * (y + y_next), y_next - y
         return float(mx @ dy), float(self._primitive(mx, my) @ dy)
 
-    def means(
-        self, x: FloatArray, y: FloatArray, others: tuple[float, float] = (0.0, 0.0)
-    ) -> tuple[float, float]:
-        """The mean of the image inside and outside the polygon, together with ``others``, the
-        area and integral of other contours of the same region (disjoint from this one); an
-        empty side takes the other's mean (no contrast, so no region force)."""
-        return self.means_of(self.inside(x, y), others)
-
-    def means_of(
-        self, part: tuple[float, float], others: tuple[float, float] = (0.0, 0.0)
-    ) -> tuple[float, float]:
-        """:meth:`means` of a polygon whose area and integral (:meth:`inside`) are ``part``."""
-        area, integral = part[0] + others[0], part[1] + others[1]
+    def means(self, x: FloatArray, y: FloatArray, nodes: npt.ArrayLike | None = None) -> tuple[float, float]:
+        """The mean of the image inside and outside the region (:meth:`inside`); an empty side
+        takes the other's mean (no contrast, so no region force)."""
+        area, integral = self.inside(x, y, nodes)
         outside_area = self._frame.area - area
         inside_mean = integral / area if area > 0.0 else None
         outside_mean = (self._total - integral) / outside_area if outside_area > 0.0 else None
@@ -57,26 +62,3 @@ class RegionStatistics:
         if outside_mean is None:
             outside_mean = inside_mean
         return inside_mean, outside_mean
-
-
-class RegionTally:
-    """The area and integral of each contour of a region whose contours run one after another:
-    a contour's force reads the others at their latest state (the start of those still to run,
-    the end of those that have), so that the means are those of the whole region. The totals
-    are kept as the parts change, so reading the others costs the same for any number of
-    contours."""
-
-    def __init__(self, statistics: RegionStatistics, contours: list[tuple[FloatArray, FloatArray]]) -> None:
-        self._parts = [statistics.inside(x, y) for x, y in contours]
-        self._area = sum(a for a, _ in self._parts)
-        self._integral = sum(i for _, i in self._parts)
-
-    def others(self, index: int) -> tuple[float, float]:
-        area, integral = self._parts[index]
-        return self._area - area, self._integral - integral
-
-    def record(self, index: int, part: tuple[float, float]) -> None:
-        old_area, old_integral = self._parts[index]
-        self._area += part[0] - old_area
-        self._integral += part[1] - old_integral
-        self._parts[index] = part

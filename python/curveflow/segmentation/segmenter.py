@@ -12,24 +12,29 @@ import numpy.typing as npt
 from curveflow._checks import count, positive
 from curveflow._optional import require
 from curveflow.curve import Curve
-from curveflow.errors import InvalidParameterError, NodesCrossedError
+from curveflow.errors import BreakdownError, InvalidParameterError, InvalidRegionError
 from curveflow.evolve import evolve
 from curveflow.flows import CurvatureFlow
 from curveflow.redistribution import Redistribution
+from curveflow.region import Region
+from curveflow.region_solution import RegionSolution
 from curveflow.segmentation.chan_vese import POLARITIES, ChanVeseForce
 from curveflow.segmentation.edges import edge_indicator, inverse_gaussian_gradient, smoothing_sigma
 from curveflow.segmentation.frame import FloatArray, PixelFrame
 from curveflow.segmentation.geodesic import geodesic_flow
 from curveflow.segmentation.images import contrast_range, grey_image
-from curveflow.segmentation.initial import Init, initial_contours
-from curveflow.segmentation.masks import Labels, label_mask
-from curveflow.segmentation.region_statistics import RegionStatistics, RegionTally
+from curveflow.segmentation.initial import Grid, Init, initial_contours
+from curveflow.segmentation.masks import Labels, region_labels
+from curveflow.segmentation.region_statistics import RegionStatistics
 from curveflow.segmentation.stopping import StationaryStop
-from curveflow.solution import Solution, StepInfo, StopReason
+from curveflow.solution import StepInfo, StopReason
 
 MODELS = ("chan-vese", "geodesic")
 EDGES = ("inverse-gaussian", "rational")
 OBJECTS = ("merge", "apart")
+TOPOLOGY = {"merge": "on", "apart": "keep apart"}
+"""The region run's topology for each choice of ``objects``: contours that meet merge, or
+stop where they meet (both split where a contour pinches off)."""
 
 SCHEME = "semi-implicit"
 """One linear solve a step, stable in the curvature term at any step: what large steps need."""
@@ -42,29 +47,31 @@ REDISTRIBUTION = Redistribution(omega=1.0)
 into a leg or shrinking round it keeps its nodes evenly spread."""
 
 
-FlowFor = Callable[[int], tuple[CurvatureFlow, ChanVeseForce | None]]
-"""The flow of the ``k``-th contour of a stage (and its Chan–Vese force, whose means it reports)."""
-
-
 @dataclass(frozen=True)
 class Segmentation:
     """What :func:`segment` returns."""
 
-    curves: list[Curve]
-    """The final contours in the image's plane (``x = col, y = rows − 1 − row``),
-    counter-clockwise; contours that vanished (``"collapsed"``) are left out."""
+    region: Region
+    """The final region in the image's plane (``x = col, y = rows − 1 − row``): its outer
+    contours counter-clockwise and its holes clockwise (empty when every contour vanished)."""
     labels: Labels = field(repr=False)
-    """An ``int32`` image of the input's shape: 0 outside, ``k + 1`` inside contour ``k``."""
-    solutions: list[Solution] = field(repr=False)
-    """The last run of every contour (its states, diagnostics and stop reason; with ``refine``
-    the refining run of each contour that did not vanish), in the order of the initial
-    contours: plots, animations and writers work on each."""
-    first_runs: list[Solution] = field(repr=False)
-    """The first run of every initial contour: where the contours travelled from their start
-    (the same as ``solutions`` without ``refine``)."""
-    means: list[tuple[float, float]]
-    """``(c_in, c_out)`` each Chan–Vese run ended with (empty for the geodesic model)."""
+    """An ``int32`` image of the input's shape: 0 outside, ``k + 1`` inside outer contour
+    ``k`` (``region.outer[k]``) and not in one of its holes."""
+    solution: RegionSolution = field(repr=False)
+    """The last run (with ``refine`` the refining run): its states, events (merges, splits,
+    vanished contours), diagnostics and stop reason; plots, animations and writers work on it."""
+    first_run: RegionSolution = field(repr=False)
+    """The first run: where the contours travelled from their start (the same as
+    ``solution`` without ``refine``)."""
+    means: tuple[float, float] | None
+    """``(c_in, c_out)`` the Chan–Vese run ended with, over the whole region (``None`` for
+    the geodesic model)."""
     shape: tuple[int, int]
+
+    @property
+    def curves(self) -> tuple[Curve, ...]:
+        """The final contours, outer ones first, then the holes."""
+        return self.region.curves
 
     @property
     def contours(self) -> list[FloatArray]:
@@ -75,21 +82,15 @@ class Segmentation:
 
     @property
     def mask(self) -> npt.NDArray[np.bool_]:
-        """``labels > 0``: the pixels inside any contour."""
+        """``labels > 0``: the pixels inside the region."""
         return self.labels > 0
 
     @property
-    def solution(self) -> Solution:
-        """The run of a segmentation of one contour."""
-        if len(self.solutions) != 1:
-            raise InvalidParameterError(
-                f"this segmentation has {len(self.solutions)} runs, one per initial contour: use solutions[k]"
-            )
-        return self.solutions[0]
-
-    @property
-    def stop_reasons(self) -> list[StopReason | None]:
-        return [s.stop_reason for s in self.solutions]
+    def stop_reason(self) -> StopReason | None:
+        """Why the last run ended: ``"stationary"`` (the stopping rule), ``"t_end"``,
+        ``"collapsed"`` (every contour vanished), ``"callback"``, or ``None`` when a contour
+        folded (the last good state is kept)."""
+        return self.solution.stop_reason
 
 
 def segment(
@@ -134,7 +135,8 @@ def segment(
         luminance, as ``skimage.color.rgb2gray``). No NaN; not constant.
     init
         The initial contour(s): ``"box"`` (the image less 5 pixels, shrinking onto the
-        objects; the default), ``"grid"`` (small circles everywhere), a
+        objects; the default), ``"grid"`` (circles of 5 pixels every 16 everywhere, "find
+        every object"; needs ``polarity``), a
         :class:`~curveflow.segmentation.Box`, :class:`~curveflow.segmentation.Seeds` (circles
         around ``(row, col)`` points, growing inside the objects), an ``(n, 2)`` array of
         ``(row, col)`` points, a :class:`~curveflow.Curve` in the image's plane, or a boolean
@@ -172,9 +174,11 @@ def segment(
         (docs/segmentation.md). The image's border is an edge to this model: a contour stops
         there.
     objects
-        ``"merge"`` (contours that meet become one; the default) or ``"apart"`` (every initial
-        contour evolves on its own and objects never merge). With today's single-curve engine
-        several contours need ``"apart"``.
+        ``"merge"`` (contours that meet become one; the default) or ``"apart"`` (contours stop
+        where they meet, so objects never merge). Either way every contour evolves in one
+        region run (:func:`curveflow.evolve` with ``topology="on"`` or ``"keep apart"``): a
+        contour that pinches off splits, one that shrinks away vanishes, and the Chan–Vese
+        means are those inside and outside all of them together.
     spacing
         The node spacing in pixels (a contour starts with enough nodes for a length of the
         image's border at this spacing).
@@ -188,14 +192,15 @@ def segment(
     save_every
         Keep every k-th state in the solutions (the first and the last always).
     refine
-        After the run stops, run again from its contours with ε × 1/4 and the node spacing
-        halved (until they stop again): the first run needs ``eps / speed`` of about the node
-        spacing, so that fronts meeting where a contour shrinks round a corner stay resolved
+        After the run stops, run again from its contours with ε × 1/8, the node spacing and
+        the step halved and ``sigma`` × 0.75 (until they stop again): the first run needs
+        ``eps / speed`` of about the node spacing, so that fronts meeting where a contour
+        shrinks round a corner stay resolved
         (smaller, they fold into swallowtails); once the contour sits on the boundary nothing
         travels far, and the finer run sharpens corners and narrow parts (on the noisy horse
-        at σ = 0.25: IoU 0.990 → 0.993, for 0.04 s more).
+        at σ = 0.25: IoU 0.9901 → 0.9971).
     callback
-        Called after every step of every run with its :class:`~curveflow.StepInfo`; a truthy
+        Called after every step of both runs with its :class:`~curveflow.StepInfo`; a truthy
         return value stops that run (``"callback"``).
 
     >>> import curveflow as cf
@@ -226,32 +231,33 @@ def segment(
     )
     t_end = positive("t_end", t_end)
     save_every = count("save_every", save_every)
+    if (
+        model == "chan-vese"
+        and polarity == "auto"
+        and (isinstance(init, Grid) or (isinstance(init, str) and init == "grid"))
+    ):
+        raise InvalidParameterError(
+            "a grid of circles encloses objects and background alike, so what it encloses does not "
+            "say which is the inside: give polarity='bright' or 'dark'"
+        )
     curves = initial_contours(init, frame, spacing=spacing)
     if model == "chan-vese":
         speed = positive("speed", speed)
         lambda1, lambda2 = positive("lambda1", lambda1), positive("lambda2", lambda2)
 
-        def flows(eps: float, sigma: float, dt: float, contours: Sequence[Curve]) -> FlowFor:
+        def flows(eps: float, sigma: float, dt: float) -> tuple[CurvatureFlow, ChanVeseForce | None]:
             upright = frame.upright(_smoothed(values, sigma))
-            statistics = RegionStatistics(frame, upright)
-            tally = RegionTally(statistics, [(c.x, c.y) for c in contours]) if len(contours) > 1 else None
-
-            def flow(index: int) -> tuple[CurvatureFlow, ChanVeseForce | None]:
-                force = ChanVeseForce(
-                    frame,
-                    upright,
-                    speed=speed,
-                    lambda1=lambda1,
-                    lambda2=lambda2,
-                    polarity=polarity,
-                    border=4.0 * speed * dt,
-                    tally=tally,
-                    index=index,
-                    statistics=statistics,
-                )
-                return CurvatureFlow(eps=eps, force=force), force
-
-            return flow
+            force = ChanVeseForce(
+                frame,
+                upright,
+                speed=speed,
+                lambda1=lambda1,
+                lambda2=lambda2,
+                polarity=polarity,
+                border=4.0 * speed * dt,
+                statistics=RegionStatistics(frame, upright),
+            )
+            return CurvatureFlow(eps=eps, force=force), force
     else:
         g = (
             edge_indicator(values, sigma=sigma, contrast=contrast)
@@ -260,28 +266,49 @@ def segment(
         )
         attraction = positive("attraction", attraction, allow_zero=True)
 
-        def flows(eps: float, sigma: float, dt: float, contours: Sequence[Curve]) -> FlowFor:
-            flow = geodesic_flow(g, frame, eps=eps, balloon=balloon, attraction=attraction)
-            return lambda index: (flow, None)
+        def flows(eps: float, sigma: float, dt: float) -> tuple[CurvatureFlow, ChanVeseForce | None]:
+            return geodesic_flow(g, frame, eps=eps, balloon=balloon, attraction=attraction), None
 
-    run = _RunSettings(objects, dt, t_end, window, tol, save_every, callback)
-    coarse = _evolve_contours(curves, flows(eps, sigma, dt, curves), run)
-    runs = coarse
-    if refine:
-        kept = [
-            s.curves[-1].resample(spacing=spacing * REFINE_SPACING)
-            for s, _ in coarse
-            if s.stop_reason != StopReason.COLLAPSED
-        ]
+    run = _RunSettings(TOPOLOGY[objects], dt, t_end, window, tol, save_every, callback)
+    first, force = _evolve_region(_initial_region(curves), flows(eps, sigma, dt), run)
+    last = first
+    if refine and _final(first).n_curves:
         fine = dataclasses.replace(run, dt=dt * REFINE_DT)
-        fine_flows = flows(eps * REFINE_EPS, sigma * REFINE_SIGMA, fine.dt, kept)
-        runs = _evolve_contours(kept, fine_flows, fine) if kept else []
-    solutions = [solution for solution, _ in runs]
-    final = [s.curves[-1] for s in solutions if s.stop_reason != StopReason.COLLAPSED]
-    means = [force.means for _, force in runs if force is not None]
-    return Segmentation(
-        final, label_mask(final, frame), solutions, [s for s, _ in coarse], means, frame.shape
-    )
+        start = _resampled(_final(first), spacing * REFINE_SPACING)
+        last, force = _evolve_region(start, flows(eps * REFINE_EPS, sigma * REFINE_SIGMA, fine.dt), fine)
+    region = _final(last)
+    means = None if force is None else force.means
+    return Segmentation(region, region_labels(region, frame), last, first, means, frame.shape)
+
+
+def _final(solution: RegionSolution) -> Region:
+    """The region a run ended with: none where it vanished (a lone curve's run keeps the last
+    state before its collapse, a speck of the size of a step)."""
+    return Region._empty() if solution.stop_reason == StopReason.COLLAPSED else solution.regions[-1]
+
+
+def _resampled(region: Region, spacing: float) -> Region:
+    """``region`` with its nodes ``spacing`` apart; as it is where the resampled contours
+    would touch (contours kept apart end within a contact distance of each other, and the
+    chords of a resampled concave corner move it out by a fraction of a pixel)."""
+    try:
+        return Region(
+            [c.resample(spacing=spacing) for c in region.outer],
+            [c.resample(spacing=spacing) for c in region.holes],
+        )
+    except InvalidRegionError:
+        return region
+
+
+def _initial_region(curves: Sequence[Curve]) -> Region:
+    """The initial contours as one region (each counter-clockwise: an object to grow or shrink)."""
+    try:
+        return Region(list(curves))
+    except InvalidRegionError as err:
+        raise InvalidRegionError(
+            f"the initial contours must not overlap or touch: {err}; give seeds farther apart, or "
+            "one contour round the objects they share"
+        ) from err
 
 
 def _smoothed(values: FloatArray, sigma: float) -> FloatArray:
@@ -294,9 +321,9 @@ def _smoothed(values: FloatArray, sigma: float) -> FloatArray:
 
 @dataclass(frozen=True)
 class _RunSettings:
-    """What every run of a segmentation is given besides its contour and flow."""
+    """What every run of a segmentation is given besides its contours and flow."""
 
-    objects: str
+    topology: str
     dt: float
     t_end: float
     window: float
@@ -305,52 +332,44 @@ class _RunSettings:
     callback: Callable[[StepInfo], object] | None
 
 
-def _evolve_contours(
-    curves: Sequence[Curve],
-    flow_for: FlowFor,
+def _evolve_region(
+    region: Region,
+    flow_and_force: tuple[CurvatureFlow, ChanVeseForce | None],
     run: _RunSettings,
-) -> list[tuple[Solution, ChanVeseForce | None]]:
-    """Every initial contour evolved on its own, each until its region stops moving.
+) -> tuple[RegionSolution, ChanVeseForce | None]:
+    """One region run of every contour together, until the region stops moving.
 
-    Each contour is its own run ("apart" by construction, its outside being everything else),
-    and several contours that should merge are refused. A region run (``evolve(Region(curves),
-    ..., topology=...)``, docs/regions.md) is what would merge them; it needs one Chan–Vese
-    force whose means are those of the whole region, which the force of one curve's nodes
-    (Green's theorem over that curve) does not give yet.
+    A Chan–Vese force is shown the whole region before every step (its ``observe_region``),
+    so that its means are those inside and outside every contour at once, holes subtracted;
+    the topology merges contours that meet (``"on"``) or stops them there (``"keep apart"``),
+    and drops those that vanish. One contour is the region of one contour, by the same path.
     """
-    if run.objects == "merge" and len(curves) > 1:
-        raise InvalidParameterError(
-            f"the init has {len(curves)} contours, which would merge where they meet: that needs a "
-            "region run of cf.segment, which is not built yet; pass objects='apart' to "
-            "evolve each contour on its own"
+    flow, force = flow_and_force
+    stop = StationaryStop(window=run.window, tol=run.tol)
+
+    def observe(info: StepInfo) -> bool:
+        stopped = stop(info)
+        return bool(run.callback(info)) if run.callback is not None and not stopped else stopped
+
+    try:
+        solution = evolve(
+            region,
+            flow,
+            scheme=SCHEME,
+            redistribution=REDISTRIBUTION,
+            dt=run.dt,
+            t_end=run.t_end,
+            save_every=run.save_every,
+            callback=observe,
+            topology=run.topology,
+            crossing="ignore",
         )
-    runs = []
-    for index, curve in enumerate(curves):
-        flow, force = flow_for(index)
-        stop = StationaryStop(window=run.window, tol=run.tol)
-
-        def observe(info: StepInfo, stop: StationaryStop = stop) -> bool:
-            stopped = stop(info)
-            return bool(run.callback(info)) if run.callback is not None and not stopped else stopped
-
-        try:
-            solution = evolve(
-                curve,
-                flow,
-                scheme=SCHEME,
-                redistribution=REDISTRIBUTION,
-                dt=run.dt,
-                t_end=run.t_end,
-                save_every=run.save_every,
-                callback=observe,
-            )
-        except NodesCrossedError as err:
-            # A contour that folds (fronts meeting in a narrow gap) ends at its last good state,
-            # with no stop reason, and the others go on.
-            if not isinstance(err.solution, Solution):
-                raise
-            solution = err.solution
-        if stop.stopped:
-            solution.stop_reason = StopReason.STATIONARY
-        runs.append((solution, force))
-    return runs
+    except BreakdownError as err:
+        # A contour that folds or crosses another (fronts meeting in a narrow gap within one
+        # step) ends the run at its last good state, with no stop reason.
+        if not isinstance(err.solution, RegionSolution):
+            raise
+        solution = err.solution
+    if stop.stopped:
+        solution.stop_reason = StopReason.STATIONARY
+    return solution, force

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from curveflow.segmentation.frame import FloatArray, following
+from curveflow.segmentation.frame import FloatArray, successors
 from curveflow.solution import StepInfo
 
 
@@ -26,7 +26,9 @@ class StationaryStop:
     while the rest is still moves the region, where the area or the centroid would hardly
     change (a 126-pixel sliver of the horse is 0.06 pixels of area per unit length). The run
     stops once the measure is below ``tol``, which takes at least ``window`` time units. The
-    cost is one pass over the nodes a step.
+    cost is one pass over the nodes a step. A region's curves are told apart by
+    ``StepInfo.curve_nodes`` (each node's neighbours are those of its own curve); when the
+    curves change (a merge, a split, a curve vanishing) the blocks start afresh.
 
     ``stopped`` says whether it stopped the run; ``rate`` is the last measure (``inf`` before
     two blocks are complete).
@@ -40,12 +42,20 @@ class StationaryStop:
         self._block_start: float | None = None
         self._sums: tuple[float, FloatArray, FloatArray] | None = None
         self._steps = 0
+        self._nodes: tuple[int, ...] = ()
+        self._after = self._before = np.zeros(0, dtype=np.intp)
 
     def __call__(self, info: StepInfo) -> bool:
         x, y, time = info.x, info.y, info.time
-        if self._sums is None or len(self._sums[1]) != len(x):
-            self._previous, self._block_start = None, time
+        nodes = info.curve_nodes if info.curve_nodes is not None else (len(x),)
+        if not len(x):
+            return False
+        if self._sums is None or nodes != self._nodes:
+            self._previous, self._block_start, self._nodes = None, time, nodes
             self._sums, self._steps = (0.0, np.zeros_like(x), np.zeros_like(y)), 0
+            self._after = successors(nodes)
+            self._before = np.empty_like(self._after)
+            self._before[self._after] = np.arange(len(x))
         t_sum, x_sum, y_sum = self._sums
         x_sum += x
         y_sum += y
@@ -60,8 +70,8 @@ class StationaryStop:
         self._block_start, self._sums, self._steps = time, (0.0, np.zeros_like(x), np.zeros_like(y)), 0
         if previous is None:
             return False
-        tx = following(x) - np.concatenate((x[-1:], x[:-1]))
-        ty = following(y) - np.concatenate((y[-1:], y[:-1]))
+        tx = x[self._after] - x[self._before]
+        ty = y[self._after] - y[self._before]
         chord = np.hypot(tx, ty)
         move = np.abs((block[1] - previous[1]) * ty - (block[2] - previous[2]) * tx) / np.where(
             chord > 0.0, chord, 1.0

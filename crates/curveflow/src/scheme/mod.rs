@@ -1097,4 +1097,9 @@ impl Stepper for CurvatureStepper {
         self.prepare_collapse_test();
         Ok(())
     }
+
+    fn renew_frame(&mut self) -> std::result::Result<(), Cause> {
+        self.old_valid = false;
+        self.ensure_old_frame()
+    }
 }

@@ -103,7 +103,7 @@ impl ContactFinder {
         for c in 0..layout.start.len() {
             for a in layout.start[c]..layout.start[c] + layout.len[c] {
                 let b = layout.next(c, a);
-                let h = (layout.x[b] - layout.x[a]).hypot(layout.y[b] - layout.y[a]);
+                let h = distance(layout.x[b] - layout.x[a], layout.y[b] - layout.y[a]);
                 total += h;
                 self.shortest = self.shortest.min(h);
             }
@@ -114,7 +114,7 @@ impl ContactFinder {
         for c in 0..layout.start.len() {
             for a in layout.start[c]..layout.start[c] + layout.len[c] {
                 let b = layout.next(c, a);
-                let h = (layout.x[b] - layout.x[a]).hypot(layout.y[b] - layout.y[a]);
+                let h = distance(layout.x[b] - layout.x[a], layout.y[b] - layout.y[a]);
                 let [x0, y0, x1, y1] = widened(layout, a, b, 0.5 * theta * h);
                 let (i0, i1) = ((x0 * inv).floor() as i64, (x1 * inv).floor() as i64);
                 let (j0, j1) = ((y0 * inv).floor() as i64, (y1 * inv).floor() as i64);
@@ -197,8 +197,8 @@ fn test_pair(
     }
     let (a1, b1) = (layout.next(ca, a), layout.next(cb, b));
     let (x, y) = (layout.x, layout.y);
-    let ha = (x[a1] - x[a]).hypot(y[a1] - y[a]);
-    let hb = (x[b1] - x[b]).hypot(y[b1] - y[b]);
+    let ha = distance(x[a1] - x[a], y[a1] - y[a]);
+    let hb = distance(x[b1] - x[b], y[b1] - y[b]);
     let ra = widened(layout, a, a1, 0.5 * theta * ha);
     let rb = widened(layout, b, b1, 0.5 * theta * hb);
     if ra[0] > rb[2] || rb[0] > ra[2] || ra[1] > rb[3] || rb[1] > ra[3] {
@@ -233,6 +233,13 @@ fn test_pair(
     })
 }
 
+/// `|(dx, dy)|`. Not `hypot`, which guards against overflow at a cost (a search spent a
+/// third of its time in it): a curve's coordinates are within ±[`crate::Curve::MAX_COORDINATE`]
+/// = ±1e150, so the squares of their differences stay far below `f64::MAX`.
+fn distance(dx: f64, dy: f64) -> f64 {
+    (dx * dx + dy * dy).sqrt()
+}
+
 fn orient(a: (f64, f64), b: (f64, f64), c: (f64, f64)) -> f64 {
     (b.0 - a.0) * (c.1 - a.1) - (b.1 - a.1) * (c.0 - a.0)
 }
@@ -252,7 +259,7 @@ fn point_segment_distance(p: (f64, f64), s: [(f64, f64); 2]) -> f64 {
     } else {
         0.0
     };
-    (p.0 - s[0].0 - t * dx).hypot(p.1 - s[0].1 - t * dy)
+    distance(p.0 - s[0].0 - t * dx, p.1 - s[0].1 - t * dy)
 }
 
 /// Distance of two segments that do not cross: the least of the four end-to-segment ones.
