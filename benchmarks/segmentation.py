@@ -26,7 +26,7 @@ from skimage import data, filters, morphology
 from skimage import segmentation as skseg
 
 import curveflow as cf
-from curveflow.segmentation import Seeds, hausdorff_distance, intersection_over_union
+from curveflow.segmentation import Grid, Seeds, hausdorff_distance, intersection_over_union
 from curveflow.segmentation.masks import polygon_pixels
 
 Mask = np.ndarray
@@ -115,6 +115,10 @@ def cases(quick: bool) -> list[Case]:
             "init: mask of Otsu's threshold after σ = 2 smoothing (in the time); objects='apart', "
             "polarity='bright'",
             [
+                (
+                    "init: Grid() (circles of 5 px every 16), polarity='bright', objects='merge'",
+                    lambda image: cf.segment(image, Grid(), polarity="bright").mask,
+                ),
                 (
                     "geodesic, the same init, objects='apart', defaults",
                     lambda image: (

@@ -14,11 +14,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
-from scipy import ndimage
-from skimage import data, filters, morphology
+from skimage import data
 
 import curveflow as cf
-from curveflow.segmentation import Seeds, intersection_over_union
+from curveflow.segmentation import Grid, Seeds, intersection_over_union
 
 
 def _show(ax: plt.Axes, image: np.ndarray, title: str) -> None:
@@ -42,13 +41,13 @@ def horse(out: Path) -> Path:
     iou = intersection_over_union(result.mask, ~mask)
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4.2))
     _show(left, image, "the first run, every 20 time units")
-    first = result.first_runs[0]
+    first = result.first_run
     frame = cf.segmentation.PixelFrame(*image.shape)
-    for k, (t, curve) in enumerate(zip(first.times, first.curves, strict=True)):
+    for k, (t, region) in enumerate(zip(first.times, first.regions, strict=True)):
         if k % 2 == 0 or k == len(first.times) - 1:
             _draw(
                 left,
-                [frame.row_col(curve.x, curve.y)],
+                [frame.row_col(c.x, c.y) for c in region.curves],
                 color=plt.cm.autumn(t / first.times[-1]),
                 linewidth=0.8,
             )
@@ -78,7 +77,7 @@ def polarity(out: Path) -> Path:
     )
     _show(axes[1], image, 'polarity="auto": the inside is\nwhat it encloses (background), t = 25')
     _draw(axes[1], auto.contours, color="red")
-    stop = bright.first_runs[0].stop_reason
+    stop = bright.first_run.stop_reason
     _show(axes[2], image, f'polarity="bright": the seed\nfinds no bright object ({stop})')
     path = out / "segmentation-polarity.png"
     fig.tight_layout()
@@ -89,19 +88,20 @@ def polarity(out: Path) -> Path:
 
 
 def blobs(out: Path) -> Path:
-    """binary_blobs with noise, from a rough threshold mask, every object its own contour."""
+    """binary_blobs with noise, from a grid of small circles: "find every object" in one region
+    run (circles on the background vanish, those on a blob grow and merge)."""
     truth = data.binary_blobs(length=256, blob_size_fraction=0.1, volume_fraction=0.25, rng=1)
     image = truth + 0.25 * np.random.default_rng(0).standard_normal(truth.shape)
-    smooth = ndimage.gaussian_filter(image, 2.0)
-    init = morphology.remove_small_objects(smooth > filters.threshold_otsu(smooth), max_size=20)
-    result = cf.segment(image, init, objects="apart", polarity="bright")
+    init = Grid()
+    result = cf.segment(image, init, polarity="bright")
     iou = intersection_over_union(result.mask, truth)
     fig, (left, right) = plt.subplots(1, 2, figsize=(9, 4.6))
-    _show(left, image, "binary_blobs + noise 0.25, and the init mask's outlines")
+    _show(left, image, "binary_blobs + noise 0.25, and the grid of circles")
     frame = cf.segmentation.PixelFrame(*image.shape)
-    outlines = cf.segmentation.initial_contours(init, frame, spacing=2.0)
-    _draw(left, [frame.row_col(c.x, c.y) for c in outlines], color="yellow", linewidth=0.6)
-    _show(right, image, f"{len(result.curves)} contours, kept apart: IoU {iou:.4f}")
+    circles = cf.segmentation.initial_contours(init, frame, spacing=2.0)
+    _draw(left, [frame.row_col(c.x, c.y) for c in circles], color="yellow", linewidth=0.6)
+    merges = sum(e.kind == "merge" for e in result.first_run.events)
+    _show(right, image, f"{len(result.region.outer)} objects ({merges} merges): IoU {iou:.4f}")
     _draw(right, result.contours, color="red", linewidth=0.8)
     path = out / "segmentation-blobs.png"
     fig.tight_layout()
