@@ -124,7 +124,7 @@ def cases(quick: bool) -> list[Case]:
                     lambda image: (
                         cf.segment(image, _smoothed_threshold(image), objects="apart", model="geodesic").mask
                     ),
-                )
+                ),
             ],
         )
     )

@@ -435,6 +435,27 @@ def test_circles_on_one_object_merge_into_its_contour() -> None:
     assert intersection_over_union(result.mask, truth) == 1.0
 
 
+def test_a_ring_with_an_island_is_found_with_its_hole() -> None:
+    # A ring (radii 18 to 30) round an island (radius 8), noise 0.1: from its own mask (whose
+    # hole's outline is now a hole of the region, where it was skipped) and from the grid
+    # (circles on the ring merge round the hole), two objects and one hole. IoU bound as in the
+    # grid test with σn = 0.1: mean displacement 0.8 × 0.1/√2 = 0.057 pixel over the length
+    # 2π(30 + 18 + 8) against the area π(30² − 18² + 8²): 0.990 (measured 0.9980 both ways).
+    # A box cannot find the hole: a contour shrinking onto the ring never meets itself round
+    # the hole, so no topological change makes one (measured 0.70, no event).
+    rows, cols = np.mgrid[:80, :80]
+    radius = np.hypot(rows - 40.0, cols - 40.0)
+    truth = ((radius < 30) & (radius > 18)) | (radius < 8)
+    image = truth + 0.1 * np.random.default_rng(0).standard_normal(truth.shape)
+    bound = 1.0 - 0.8 * 0.1 / np.sqrt(2.0) * 2 * np.pi * (30 + 18 + 8) / (np.pi * (30**2 - 18**2 + 8**2))
+    for init in (truth, Grid()):
+        result = cf.segment(image, init, polarity="bright")
+        assert (len(result.region.outer), len(result.region.holes)) == (2, 1)
+        assert set(np.unique(result.labels)) == {0, 1, 2}
+        assert intersection_over_union(result.mask, truth) >= bound
+        assert not result.mask[40, 40 + 12] and result.mask[40, 40]  # the hole, the island
+
+
 def test_the_geodesic_model_finds_a_disk() -> None:
     # The digital disk's edge is where the smoothed step is steepest, between the last pixel
     # centre inside and the first outside: the edge indicator locates it to half a pixel, and

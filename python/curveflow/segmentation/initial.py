@@ -68,7 +68,8 @@ INIT_NAMES = ("box", "grid")
 
 def initial_contours(init: Any, frame: PixelFrame, *, spacing: float) -> list[Curve]:
     """The contours ``init`` describes, counter-clockwise in the image's plane
-    (:class:`~curveflow.segmentation.frame.PixelFrame`), each checked to lie in the image
+    (:class:`~curveflow.segmentation.frame.PixelFrame`; the outlines of a mask's holes
+    clockwise), each checked to lie in the image
     and resampled to nodes ``spacing`` pixels apart (at least enough for a contour as long as
     the image's border, as a contour grows into its object with the nodes it starts with; the
     outlines of a mask and the circles of a grid keep their own length's worth)."""
@@ -91,7 +92,7 @@ def initial_contours(init: Any, frame: PixelFrame, *, spacing: float) -> list[Cu
         if array.dtype.kind == "b":
             # Outlines start on their boundaries: they need no more nodes than they have length.
             outlines = _mask_outlines(pixel_mask("the init mask", array, frame.shape), frame)
-            return [_resampled(c, spacing, None) for c in outlines]
+            return [_resampled(c, spacing, None, keep_orientation=True) for c in outlines]
         else:
             points = real_array("init", array, InvalidCurveError)
             if points.ndim != 2 or points.shape[1] != 2:
@@ -105,8 +106,9 @@ def initial_contours(init: Any, frame: PixelFrame, *, spacing: float) -> list[Cu
     return [_resampled(_inside_image(c, frame), spacing, reach) for c in curves]
 
 
-def _resampled(curve: Curve, spacing: float, reach: float | None) -> Curve:
-    curve = curve if curve.is_counter_clockwise else curve.reversed()
+def _resampled(curve: Curve, spacing: float, reach: float | None, keep_orientation: bool = False) -> Curve:
+    if not keep_orientation:
+        curve = curve if curve.is_counter_clockwise else curve.reversed()
     length = curve.length if reach is None else max(curve.length, reach)
     return curve.resample(max(8, round(length / spacing)))
 
@@ -187,8 +189,9 @@ def _grid(grid: Grid, frame: PixelFrame) -> list[Curve]:
 
 
 def _mask_outlines(mask: npt.NDArray[np.bool_], frame: PixelFrame) -> list[Curve]:
-    """The outer outline of each region of ``mask``, through the pixel edges' midpoints (the
-    0.5 level of the mask; pixels on the border are outlined on the border line).
+    """The outlines of ``mask``'s regions and of their holes (clockwise), through the pixel
+    edges' midpoints (the 0.5 level of the mask; pixels on the border are outlined on the
+    border line).
 
     The mask is first opened by a 3 × 3 square: a line or spur one pixel wide is outlined by two
     sides a pixel apart, which cross each other (not as neighbours: no fold is seen) as soon as
@@ -212,11 +215,10 @@ def _mask_outlines(mask: npt.NDArray[np.bool_], frame: PixelFrame) -> list[Curve
         keep = (np.diff(rows, append=rows[0]) != 0) | (np.diff(cols, append=cols[0]) != 0)
         if keep.sum() < 4:
             continue
-        curve = Curve(np.column_stack(frame.xy(rows[keep], cols[keep])))
         # In this frame find_contours runs round an outer outline clockwise and round a hole
-        # counter-clockwise; a hole needs a region of several curves (not yet: skipped).
-        if not curve.is_counter_clockwise:
-            curves.append(curve.reversed())
-    if not curves:
+        # counter-clockwise: reversed, each is as a region has it (outer counter-clockwise,
+        # holes clockwise).
+        curves.append(Curve(np.column_stack(frame.xy(rows[keep], cols[keep]))).reversed())
+    if not any(c.is_counter_clockwise for c in curves):
         raise ImageError("the init mask has no region of at least a few pixels to outline")
     return curves

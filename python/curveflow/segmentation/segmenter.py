@@ -301,9 +301,12 @@ def _resampled(region: Region, spacing: float) -> Region:
 
 
 def _initial_region(curves: Sequence[Curve]) -> Region:
-    """The initial contours as one region (each counter-clockwise: an object to grow or shrink)."""
+    """The initial contours as one region: the counter-clockwise ones its outer curves, the
+    clockwise ones (a mask's holes) its holes."""
     try:
-        return Region(list(curves))
+        return Region(
+            [c for c in curves if c.is_counter_clockwise], [c for c in curves if not c.is_counter_clockwise]
+        )
     except InvalidRegionError as err:
         raise InvalidRegionError(
             f"the initial contours must not overlap or touch: {err}; give seeds farther apart, or "
