@@ -1,9 +1,10 @@
 """Image segmentation by Lagrangian active contours.
 
 An image becomes the pieces of a curve's normal velocity: the Chan–Vese region force (the
-inside and outside means, followed as the curve moves) or the geodesic active contour's edge
-indicator; :func:`segment` evolves an initial contour with it until the region stops moving
-and returns sub-pixel contours, a label mask and the runs. docs/segmentation.md has the
+inside and outside means of the whole region, followed as its contours move) or the geodesic
+active contour's edge indicator; :func:`segment` evolves the initial contours with it in one
+region run (merging or kept apart) until the region stops moving and returns sub-pixel
+contours, a label mask and the runs. docs/segmentation.md has the
 gallery, the conventions and the measurements against scikit-image.
 """
 

@@ -190,7 +190,7 @@ def segment(
         ``stop_reason`` ``"stationary"`` once the area change per unit length and the centroid
         have moved less than ``tol`` pixels per unit time over ``window`` time units.
     save_every
-        Keep every k-th state in the solutions (the first and the last always).
+        Keep every k-th state in the runs' solutions (the first and the last always).
     refine
         After the run stops, run again from its contours with ε × 1/8, the node spacing and
         the step halved and ``sigma`` × 0.75 (until they stop again): the first run needs
