@@ -10,12 +10,14 @@ bucket grid). The cost per node of the check must stay flat for a cost linear in
 far the nodes moved since the last one (and for folds), in O(n) and in order.
 
 Each figure is the best of several interleaved repetitions. Run with
-``python benchmarks/regions.py``; results go to BENCHMARKS.md by hand.
+``python benchmarks/regions.py`` (all three) or ``python benchmarks/regions.py b`` (the threads
+alone); results go to BENCHMARKS.md by hand.
 """
 
 from __future__ import annotations
 
 import os
+import sys
 import time
 
 import numpy as np
@@ -74,19 +76,47 @@ def full_search() -> None:
         print(f"{n:>9} {1e3 * (on - off):>12.3f} {(on - off) / off:>12.2f} {1e9 * (on - off) / n:>15.1f}")
 
 
+def quiet_step(region: cf.Region, steps: int, **options: object) -> float:
+    """The 10th percentile of the wall times between consecutive steps of one run (each seen
+    by a callback): on a shared machine most steps are slowed by other processes now and
+    then, a step of the percentile's was not, so it shows what the split gives where the
+    cores are free."""
+    stamps: list[float] = []
+    run_time(region, steps, callback=lambda _: stamps.append(time.perf_counter()), **options)
+    return float(np.percentile(np.diff(stamps), 10))
+
+
 def threads() -> None:
+    """The step of a region of 64 circles of 1000 nodes on 2 threads against 1: the difference
+    of a run of 220 steps and one of 20 over 200, which leaves out what a run does once (the
+    steppers' set-up, the first step's contact search, the solution's arrays), and the 10th
+    percentile of single steps."""
     circle = cf.shapes.circle(1000, 1.0).xy
     region = cf.Region([cf.Curve(circle + np.array([3.0 * (k % 8), 3.0 * (k // 8)])) for k in range(64)])
-    one, two = best(5, (region, 20, {"threads": 1}), (region, 20, {"threads": 2}))
-    print(
-        f"(b) 64 circles x 1000 nodes, 20 higher-order steps: 1 thread {one:.3f} s, 2 threads {two:.3f} s, "
-        f"speed-up {one / two:.2f}"
-    )
+    for topology in ("off", "on"):
+        runs: list[tuple[cf.Curve | cf.Region, int, dict[str, object]]] = [
+            (region, steps, {"threads": t, "topology": topology}) for t in (1, 2) for steps in (20, 220)
+        ]
+        short1, long1, short2, long2 = best(5, *runs)
+        one, two = (long1 - short1) / 200, (long2 - short2) / 200
+        quiet = [[quiet_step(region, 200, threads=t, topology=topology) for t in (1, 2)] for _ in range(3)]
+        quiet1, quiet2 = (min(column) for column in zip(*quiet, strict=True))
+        print(
+            f"(b) 64 circles x 1000 nodes, topology {topology!r}, higher-order step: "
+            f"1 thread {1e3 * one:.2f} ms, 2 threads {1e3 * two:.2f} ms, speed-up {one / two:.2f} "
+            f"(whole 20-step runs {short1 / short2:.2f}); 10th percentile of single steps "
+            f"{1e3 * quiet1:.2f} and {1e3 * quiet2:.2f} ms, {quiet1 / quiet2:.2f}"
+        )
+
+
+def main() -> None:
+    print(f"cores: {os.cpu_count()}, load average: {', '.join(f'{v:.2f}' for v in os.getloadavg())}")
+    parts = sys.argv[1:] or ["a", "b", "c"]
+    for part, bench in (("a", topology_check), ("c", full_search), ("b", threads)):
+        if part in parts:
+            bench()
+    print(f"load average after: {', '.join(f'{v:.2f}' for v in os.getloadavg())}")
 
 
 if __name__ == "__main__":
-    print(f"cores: {os.cpu_count()}, load average: {', '.join(f'{v:.2f}' for v in os.getloadavg())}")
-    topology_check()
-    full_search()
-    threads()
-    print(f"load average after: {', '.join(f'{v:.2f}' for v in os.getloadavg())}")
+    main()

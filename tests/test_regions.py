@@ -126,6 +126,29 @@ def test_curves_stepped_on_threads_give_the_numbers_of_one_thread():
     assert np.ptp(radii) < 1e-12
 
 
+def test_threads_split_unequal_curves_and_their_changes_as_one_thread_does():
+    """Curves of 380 to 2360 nodes and a hole, split among the threads by their nodes, with a
+    merge and the hole's vanishing on the way (and threaded steps after both): every state,
+    event and counter is that of one thread."""
+    region = cf.Region(
+        [disk(1.0, (0.0, 0.0), 0.003), disk(0.5, (1.6, 0.0), 0.005), disk(1.5, (6.0, 0.0), 0.004)],
+        holes=[disk(0.3, (6.0, 0.0), 0.005)],
+    )
+    flow = cf.CurvatureFlow(eps=0.1, force=1.0)
+    options = {
+        "dt": 1e-3,
+        "t_end": 0.25,
+        "scheme": "semi-implicit",
+        "redistribution": cf.Redistribution(omega=10.0),
+    }
+    one, two, three = (cf.evolve(region, flow, threads=t, **options) for t in (1, 2, 3))
+    assert one == two == three
+    assert [e.kind for e in one.events] == ["merge", "vanished"]
+    # The hole closes as a circle shrinking at f + ε/r: r' = −(1 + 0.1/r) from 0.3, gone at
+    # 0.3 − 0.1 ln 4 = 0.161 (the collapse test drops it within a few steps of that).
+    assert one.events[1].time == pytest.approx(0.3 - 0.1 * np.log(4.0), abs=0.005)
+
+
 @pytest.mark.parametrize("scheme", cf.SURFACE_DIFFUSION_SCHEMES)
 def test_surface_diffusion_moves_each_curve_as_alone_keeping_its_area(scheme):
     curves = [

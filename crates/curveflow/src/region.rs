@@ -55,21 +55,88 @@ pub struct Lineage {
 /// Makes the stepper of one curve, given counter-clockwise, and whether it bounds a hole.
 pub type MakeStepper<S> = Box<dyn FnMut(&Curve, bool) -> Result<S> + Send>;
 
-type Outcome = std::result::Result<StepReport, Cause>;
-
-/// The parts one thread steps, with where their outcomes and checkpoints go.
-type Chunk<'a, S> = (
-    (
-        (&'a mut [Part<S>], &'a mut [Outcome]),
-        &'a mut [Option<Checkpoint>],
-    ),
-    &'a [bool],
-);
-
 struct Part<S> {
     id: u64,
     hole: bool,
     stepper: S,
+    /// The state before the region's step, taken when a failure elsewhere may have to put it
+    /// back; its buffers are reused from step to step, so taking it allocates nothing.
+    before: Checkpoint,
+    /// What its step of the region's step gave (a vanishing curve takes none).
+    outcome: std::result::Result<StepReport, Cause>,
+    /// Its nodes when the last full contact search saw them, and after its step how far
+    /// (squared) its farthest node has moved from there and whether it has a fold: its
+    /// share of the watch, measured on its own thread.
+    seen_x: Vec<f64>,
+    seen_y: Vec<f64>,
+    moved2: f64,
+    folded: bool,
+}
+
+impl<S: Stepper> Part<S> {
+    fn new(id: u64, hole: bool, stepper: S) -> Self {
+        Self {
+            id,
+            hole,
+            stepper,
+            before: Checkpoint::default(),
+            outcome: Ok(StepReport::default()),
+            seen_x: Vec::new(),
+            seen_y: Vec::new(),
+            moved2: 0.0,
+            folded: false,
+        }
+    }
+
+    /// Its share of the watch after a step: how far its nodes have moved since the last
+    /// search saw them (infinitely far if it did not see this curve), and whether it folds.
+    fn watch(&mut self) {
+        let (x, y) = (self.stepper.x(), self.stepper.y());
+        self.folded = contacts::has_fold(x, y);
+        self.moved2 = if self.seen_x.len() == x.len() {
+            let (sx, sy) = (&self.seen_x, &self.seen_y);
+            (0..x.len()).fold(0.0, |m: f64, i| {
+                m.max((x[i] - sx[i]).powi(2) + (y[i] - sy[i]).powi(2))
+            })
+        } else {
+            f64::INFINITY
+        };
+    }
+
+    /// Writes its nodes and system lengths, in the region's orientation, into its place in
+    /// the region's arrays.
+    fn show(&self, x: &mut [f64], y: &mut [f64], h: &mut [f64]) {
+        let (sx, sy, sh) = (
+            self.stepper.x(),
+            self.stepper.y(),
+            self.stepper.system_lengths(),
+        );
+        if self.hole {
+            let n = sx.len();
+            for i in 0..n {
+                x[i] = sx[flipped(i, n)];
+                y[i] = sy[flipped(i, n)];
+                // Segment i of the hole joins its nodes i-1 and i: the stepper's segment
+                // i+1 read backwards.
+                h[i] = sh[flipped(i + n - 1, n)];
+            }
+        } else {
+            x.copy_from_slice(sx);
+            y.copy_from_slice(sy);
+            h.copy_from_slice(sh);
+        }
+    }
+}
+
+/// The region's arrays of nodes and system lengths, or a part of them.
+type Views<'a> = (&'a mut [f64], &'a mut [f64], &'a mut [f64]);
+
+/// Splits off the first `n` values of each array.
+fn split_views(views: Views<'_>, n: usize) -> (Views<'_>, Views<'_>) {
+    let (x, rest_x) = views.0.split_at_mut(n);
+    let (y, rest_y) = views.1.split_at_mut(n);
+    let (h, rest_h) = views.2.split_at_mut(n);
+    ((x, y, h), (rest_x, rest_y, rest_h))
 }
 
 /// Fewest nodes of a region for which stepping its curves on several threads pays: a
@@ -92,14 +159,12 @@ const SMALL_CURVE_SPACINGS: f64 = 4.0;
 /// the steps after it may skip it while no node has moved far enough to close that margin.
 const WATCH_MARGIN: f64 = 1.0;
 
-/// What the last full contact search established: the nodes then (curve after curve, in the
-/// region's orientation) and how far any node may move from them before two parts could
-/// come within the contact distance. A search costs a few times a step; nodes move a small
-/// fraction of a segment per step, so most steps skip it.
+/// What the last full contact search established: how far any node may move from where it
+/// saw them (each part keeps its nodes then) before two parts could come within the contact
+/// distance. A search costs a few times a step; nodes move a small fraction of a segment per
+/// step, so most steps skip it.
 #[derive(Default)]
 struct Watch {
-    x: Vec<f64>,
-    y: Vec<f64>,
     /// Ids and node counts of the curves it saw; any change asks for a search.
     parts: Vec<(u64, usize)>,
     slack: f64,
@@ -130,6 +195,8 @@ pub struct RegionStepper<S> {
     owner: Vec<usize>,
     finder: ContactFinder,
     watch: Watch,
+    /// Which curves vanish within the step being taken.
+    vanishing: Vec<bool>,
     /// Every curve's nodes before an adaptive run's step, in the steppers' orientation, and
     /// each curve's length.
     before_x: Vec<f64>,
@@ -175,11 +242,7 @@ impl<S: Stepper + Send> RegionStepper<S> {
             } else {
                 make(curve, false)?
             };
-            parts.push(Part {
-                id: id as u64,
-                hole,
-                stepper,
-            });
+            parts.push(Part::new(id as u64, hole, stepper));
         }
         let lineage = (0..curves.len() as u64)
             .map(|id| Lineage {
@@ -206,6 +269,7 @@ impl<S: Stepper + Send> RegionStepper<S> {
             owner: Vec::new(),
             finder: ContactFinder::default(),
             watch: Watch::default(),
+            vanishing: Vec::new(),
             before_x: Vec::new(),
             before_y: Vec::new(),
             before_lengths: Vec::new(),
@@ -321,6 +385,7 @@ impl<S: Stepper + Send> RegionStepper<S> {
         (moved > limit).then_some(Cause::ContactStepTooLong { moved, limit })
     }
 
+    /// The layout of the curves, and for a region of several the arrays it shows.
     fn refresh(&mut self) {
         self.layout.clear();
         self.layout.extend(self.parts.iter().map(|p| CurvePart {
@@ -331,21 +396,15 @@ impl<S: Stepper + Send> RegionStepper<S> {
         if self.single().is_some() {
             return;
         }
-        self.x.clear();
-        self.y.clear();
-        self.h.clear();
+        let total = self.layout.iter().map(|p| p.nodes).sum();
+        for values in [&mut self.x, &mut self.y, &mut self.h] {
+            values.resize(total, 0.0);
+        }
+        let mut views: Views<'_> = (&mut self.x, &mut self.y, &mut self.h);
         for p in &self.parts {
-            push_oriented(&mut self.x, p.stepper.x(), p.hole);
-            push_oriented(&mut self.y, p.stepper.y(), p.hole);
-            let h = p.stepper.system_lengths();
-            let n = h.len();
-            if p.hole {
-                // Segment i of the hole joins its nodes i-1 and i: the stepper's segment i+1
-                // read backwards.
-                self.h.extend((0..n).map(|i| h[flipped(i + n - 1, n)]));
-            } else {
-                self.h.extend_from_slice(h);
-            }
+            let (mine, rest) = split_views(views, p.stepper.x().len());
+            p.show(mine.0, mine.1, mine.2);
+            views = rest;
         }
     }
 
@@ -372,66 +431,66 @@ impl<S: Stepper + Send> RegionStepper<S> {
 
     /// Steps every part not in `skip`, each after taking its checkpoint if `guarded` (on its
     /// own thread, as the step is): the state to put back if another part's step fails.
-    fn step_parts(
-        &mut self,
-        dt: f64,
-        control: &StepControl,
-        skip: &[bool],
-        guarded: bool,
-    ) -> (Vec<Outcome>, Vec<Option<Checkpoint>>) {
-        let mut results = vec![Ok(StepReport::default()); self.parts.len()];
-        let mut saved = vec![None; self.parts.len()];
+    /// Each part then measures its share of the watch and writes its nodes into the region's
+    /// arrays (a region of several), on its thread too. Each thread takes a run of consecutive parts of about equal nodes,
+    /// the measure of a curve's work, so that none waits long for the others.
+    fn step_parts(&mut self, dt: f64, control: &StepControl, skip: &[bool], guarded: bool) {
+        let control = *control;
+        let shown = self.single().is_none();
+        let watching = self.topology.mode != TopologyMode::Off;
+        let one = move |p: &mut Part<S>, skip: bool, views: Views<'_>| {
+            if skip {
+                p.outcome = Ok(StepReport::default());
+                return;
+            }
+            if guarded {
+                p.stepper.save_into(&mut p.before);
+            }
+            p.outcome = p.stepper.step(dt, &control);
+            if watching && p.outcome.is_ok() {
+                p.watch();
+            }
+            if shown {
+                p.show(views.0, views.1, views.2);
+            }
+        };
+        let run = move |parts: &mut [Part<S>], skip: &[bool], mut views: Views<'_>| {
+            for (p, &s) in parts.iter_mut().zip(skip) {
+                let n = if shown { p.stepper.x().len() } else { 0 };
+                let (mine, rest) = split_views(views, n);
+                one(p, s, mine);
+                views = rest;
+            }
+        };
         let nodes: usize = self.layout.iter().map(|p| p.nodes).sum();
         let threads = self.threads.min(self.parts.len());
-        let one = |p: &mut Part<S>,
-                   r: &mut Outcome,
-                   c: &mut Option<Checkpoint>,
-                   control: &StepControl| {
-            if guarded {
-                *c = Some(p.stepper.checkpoint());
-            }
-            *r = p.stepper.step(dt, control);
-        };
+        let views: Views<'_> = (&mut self.x, &mut self.y, &mut self.h);
         if threads < 2 || nodes < PARALLEL_MIN_NODES {
-            for (((p, r), c), &s) in self
-                .parts
-                .iter_mut()
-                .zip(&mut results)
-                .zip(&mut saved)
-                .zip(skip)
-            {
-                if !s {
-                    one(p, r, c, control);
-                }
-            }
-            return (results, saved);
+            run(&mut self.parts, skip, views);
+            return;
         }
-        let chunk = self.parts.len().div_ceil(threads);
-        let control = *control;
         std::thread::scope(|scope| {
-            let mut chunks = self
-                .parts
-                .chunks_mut(chunk)
-                .zip(results.chunks_mut(chunk))
-                .zip(saved.chunks_mut(chunk))
-                .zip(skip.chunks(chunk));
-            let run = move |(((parts, results), saved), skip): Chunk<'_, S>| {
-                for (((p, r), c), &s) in parts.iter_mut().zip(results).zip(saved).zip(skip) {
-                    if !s {
-                        one(p, r, c, &control);
-                    }
+            let (mut parts, mut skip, mut views) = (self.parts.as_mut_slice(), skip, views);
+            let mut left = nodes;
+            for others in (1..threads).rev() {
+                // This share's parts: until their nodes reach what is left over the threads
+                // left, this one included.
+                let share = left / (others + 1);
+                let (mut count, mut taken) = (0, 0);
+                while count < parts.len() && taken < share {
+                    taken += parts[count].stepper.x().len();
+                    count += 1;
                 }
-            };
-            // This thread takes the first chunk itself instead of waiting for the others.
-            let first = chunks.next();
-            for rest in chunks {
-                scope.spawn(move || run(rest));
+                left -= taken;
+                let (mine, rest) = std::mem::take(&mut parts).split_at_mut(count);
+                let (my_skip, rest_skip) = skip.split_at(count);
+                let (my_views, rest_views) = split_views(views, if shown { taken } else { 0 });
+                (parts, skip, views) = (rest, rest_skip, rest_views);
+                scope.spawn(move || run(mine, my_skip, my_views));
             }
-            if let Some(first) = first {
-                run(first);
-            }
+            // This thread takes the last share itself instead of waiting for the others.
+            run(parts, skip, views);
         });
-        (results, saved)
     }
 
     /// Whether the nodes may have come within the contact distance since the last full
@@ -451,25 +510,11 @@ impl<S: Stepper + Send> RegionStepper<S> {
             return self.watch.moved + 2.0 * self.watch.increment >= self.watch.slack;
         }
         let mut moved2: f64 = 0.0;
-        let mut start = 0;
         for (p, _) in self.parts.iter().zip(skip).filter(|(_, &s)| !s) {
-            let (x, y) = (p.stepper.x(), p.stepper.y());
-            if contacts::has_fold(x, y) {
+            if p.folded {
                 return true;
             }
-            let n = x.len();
-            let (wx, wy) = (
-                &self.watch.x[start..start + n],
-                &self.watch.y[start..start + n],
-            );
-            let squared = |i: usize, j: usize| (x[i] - wx[j]).powi(2) + (y[i] - wy[j]).powi(2);
-            if p.hole {
-                moved2 = moved2.max(squared(0, 0));
-                moved2 = (1..n).fold(moved2, |m, i| m.max(squared(i, n - i)));
-            } else {
-                moved2 = (0..n).fold(moved2, |m, i| m.max(squared(i, i)));
-            }
-            start += n;
+            moved2 = moved2.max(p.moved2);
         }
         let moved = moved2.sqrt();
         self.watch.increment = moved - self.watch.moved;
@@ -485,10 +530,12 @@ impl<S: Stepper + Send> RegionStepper<S> {
         self.watch
             .parts
             .extend(watched.map(|(p, _)| (p.id, p.stepper.x().len())));
-        self.watch.x.clear();
-        self.watch.y.clear();
-        self.watch.x.extend_from_slice(&self.x);
-        self.watch.y.extend_from_slice(&self.y);
+        for (p, _) in self.parts.iter_mut().zip(skip).filter(|(_, &s)| !s) {
+            p.seen_x.clear();
+            p.seen_y.clear();
+            p.seen_x.extend_from_slice(p.stepper.x());
+            p.seen_y.extend_from_slice(p.stepper.y());
+        }
         let theta = self.topology.contact;
         self.watch.slack = if near {
             0.0
@@ -501,22 +548,22 @@ impl<S: Stepper + Send> RegionStepper<S> {
         self.watch.increment = 0.0;
     }
 
-    fn roll_back(&mut self, saved: &[Option<Checkpoint>]) -> bool {
-        if saved.iter().all(Option::is_none) {
-            return false;
-        }
-        for (p, c) in self.parts.iter_mut().zip(saved) {
-            if let Some(c) = c {
+    /// Puts every part the step took (not in `skip`) back to the state it saved, if it
+    /// saved one (`guarded`).
+    fn roll_back(&mut self, guarded: bool, skip: &[bool]) {
+        if guarded {
+            for (p, _) in self.parts.iter_mut().zip(skip).filter(|(_, &s)| !s) {
                 // A checkpoint the same stepper just took always restores.
-                let _ = p.stepper.restore(c);
+                let _ = p.stepper.restore(&p.before);
             }
         }
-        true
+        // The step wrote the parts' new nodes into the region's arrays.
+        self.refresh();
     }
 
     /// Keep-apart: nodes of segments that meet another curve go back to where the step
     /// found them, so the two fronts stop where they meet.
-    fn hold_apart(&mut self, saved: &[Option<Checkpoint>], skip: &[bool]) {
+    fn hold_apart(&mut self, guarded: bool, skip: &[bool]) {
         let (x, y) = self.fill_view(skip);
         let layout = Layout {
             x: &x,
@@ -544,7 +591,9 @@ impl<S: Stepper + Send> RegionStepper<S> {
         held.sort_unstable();
         held.dedup();
         for k in 0..self.parts.len() {
-            let Some(before) = &saved[k] else { continue };
+            if !guarded || skip[k] {
+                continue;
+            }
             let mine: Vec<usize> = held.iter().filter(|h| h.0 == k).map(|h| h.1).collect();
             if mine.is_empty() {
                 continue;
@@ -553,7 +602,7 @@ impl<S: Stepper + Send> RegionStepper<S> {
             let n = part.stepper.x().len();
             let mut now = part.stepper.checkpoint();
             for name in ["x", "y"] {
-                let old = before.arrays.iter().find(|(key, _)| key == name);
+                let old = part.before.arrays.iter().find(|(key, _)| key == name);
                 let new = now.arrays.iter_mut().find(|(key, _)| key == name);
                 if let (Some((_, old)), Some((_, new))) = (old, new) {
                     for &i in &mine {
@@ -677,6 +726,108 @@ impl<S: Stepper + Send> RegionStepper<S> {
         Ok(Some(Changes { removed, added }))
     }
 
+    /// [`Stepper::step`], with `vanishing` a buffer for the curves that vanish within `dt`.
+    fn step_region(
+        &mut self,
+        dt: f64,
+        control: &StepControl,
+        vanishing: &mut Vec<bool>,
+    ) -> std::result::Result<StepReport, Cause> {
+        let watching = self.topology.mode != TopologyMode::Off;
+        // An adaptive run's steps grow where the error allows, which a front moving at a
+        // constant speed always does: the contact search must still see the fronts before
+        // they pass through each other, so such a step moves no node further than a quarter
+        // of the contact distance (two fronts then close at most half of it in a step). And
+        // a curve shorter than one node spacing of the longest curve is below the region's
+        // resolution and vanishes: its steps, ever shorter as it shrinks, would otherwise set
+        // the region's (a fixed run's step leaves it to the collapse test).
+        let limited = watching && control.adaptive_iteration().is_some();
+        let resolution = if limited { self.record_before() } else { 0.0 };
+        vanishing.clear();
+        vanishing.extend(self.parts.iter().enumerate().map(|(k, p)| {
+            p.stepper.is_collapsing(dt) || (limited && self.before_lengths[k] < resolution)
+        }));
+        let vanishing: &[bool] = vanishing;
+        // What a failure puts back: every part's state where there are several; for one
+        // curve, only on a step whose contact search may change it (a search skipped by the
+        // prediction but due after the step runs all the same, without that guard).
+        let guarded =
+            self.parts.len() > 1 || limited || (watching && self.search_due(vanishing, true));
+        self.step_parts(dt, control, vanishing, guarded);
+        let mut report = StepReport::default();
+        let mut failure = None;
+        for p in &mut self.parts {
+            match std::mem::replace(&mut p.outcome, Ok(StepReport::default())) {
+                Ok(r) => {
+                    report.solves += r.solves;
+                    report.condition_violations += r.condition_violations;
+                    report.sweeps += r.sweeps;
+                }
+                Err(cause) => {
+                    failure.get_or_insert(cause);
+                }
+            }
+        }
+        if let Some(cause) = failure.or_else(|| {
+            limited
+                .then(|| self.too_far(vanishing, resolution))
+                .flatten()
+        }) {
+            self.roll_back(guarded, vanishing);
+            return Err(cause);
+        }
+        self.time += dt;
+        let due = watching && self.search_due(vanishing, false);
+        let changes = match self.topology.mode {
+            _ if !due => None,
+            TopologyMode::Off => None,
+            TopologyMode::On | TopologyMode::KeepApart => {
+                if self.topology.mode == TopologyMode::KeepApart {
+                    self.hold_apart(guarded, vanishing);
+                }
+                match self.reconnect(vanishing) {
+                    Ok(changes) => changes,
+                    Err(cause) => {
+                        self.time -= dt;
+                        self.roll_back(guarded, vanishing);
+                        return Err(cause);
+                    }
+                }
+            }
+        };
+        let (logged, born) = (self.events.len(), self.lineage.len());
+        for (p, _) in self.parts.iter().zip(vanishing).filter(|(_, &v)| v) {
+            self.events.push(TopologyEvent {
+                time: self.time,
+                kind: EventKind::Vanished,
+                parents: vec![p.id],
+                children: Vec::new(),
+            });
+        }
+        // The parts' steps wrote their nodes into the region's arrays: only a change of the
+        // curves, or nodes held back (keep-apart), asks for them to be written anew.
+        let changed = changes.is_some() || vanishing.contains(&true);
+        if changed {
+            let changes = changes.unwrap_or_else(|| Changes {
+                removed: vec![false; self.parts.len()],
+                added: Vec::new(),
+            });
+            if let Err(e) = self.apply(changes, vanishing) {
+                self.events.truncate(logged);
+                self.lineage.truncate(born);
+                self.time -= dt;
+                self.roll_back(guarded, vanishing);
+                return Err(Cause::Degenerate(format!(
+                    "a curve left by a topological change cannot be stepped: {e}"
+                )));
+            }
+        }
+        if changed || self.topology.mode == TopologyMode::KeepApart {
+            self.refresh();
+        }
+        Ok(report)
+    }
+
     /// Puts the changes in place: new steppers (made before anything is removed, so that a
     /// maker's failure leaves the region as it was), events and lineage.
     fn apply(&mut self, changes: Changes, vanishing: &[bool]) -> Result<()> {
@@ -774,7 +925,7 @@ impl<S: Stepper + Send> RegionStepper<S> {
                 self.next_id += 1;
                 id
             });
-            self.parts.push(Part { id, hole, stepper });
+            self.parts.push(Part::new(id, hole, stepper));
         }
         Ok(())
     }
@@ -823,97 +974,11 @@ impl<S: Stepper + Send> Stepper for RegionStepper<S> {
     /// Every curve's step, the curves that vanish within `dt` dropped (an event each),
     /// then the contacts reconnected. Any failure puts every curve back as it was.
     fn step(&mut self, dt: f64, control: &StepControl) -> std::result::Result<StepReport, Cause> {
-        let watching = self.topology.mode != TopologyMode::Off;
-        // An adaptive run's steps grow where the error allows, which a front moving at a
-        // constant speed always does: the contact search must still see the fronts before
-        // they pass through each other, so such a step moves no node further than a quarter
-        // of the contact distance (two fronts then close at most half of it in a step). And
-        // a curve shorter than one node spacing of the longest curve is below the region's
-        // resolution and vanishes: its steps, ever shorter as it shrinks, would otherwise set
-        // the region's (a fixed run's step leaves it to the collapse test).
-        let limited = watching && control.adaptive_iteration().is_some();
-        let resolution = if limited { self.record_before() } else { 0.0 };
-        let vanishing: Vec<bool> = self
-            .parts
-            .iter()
-            .enumerate()
-            .map(|(k, p)| {
-                p.stepper.is_collapsing(dt) || (limited && self.before_lengths[k] < resolution)
-            })
-            .collect();
-        // What a failure puts back: every part's state where there are several; for one
-        // curve, only on a step whose contact search may change it (a search skipped by the
-        // prediction but due after the step runs all the same, without that guard).
-        let guarded =
-            self.parts.len() > 1 || limited || (watching && self.search_due(&vanishing, true));
-        let (results, saved) = self.step_parts(dt, control, &vanishing, guarded);
-        let mut report = StepReport::default();
-        let mut failure = None;
-        for r in results {
-            match r {
-                Ok(r) => {
-                    report.solves += r.solves;
-                    report.condition_violations += r.condition_violations;
-                    report.sweeps += r.sweeps;
-                }
-                Err(cause) => {
-                    failure.get_or_insert(cause);
-                }
-            }
-        }
-        if let Some(cause) = failure.or_else(|| {
-            limited
-                .then(|| self.too_far(&vanishing, resolution))
-                .flatten()
-        }) {
-            self.roll_back(&saved);
-            return Err(cause);
-        }
-        self.time += dt;
-        let due = watching && self.search_due(&vanishing, false);
-        let changes = match self.topology.mode {
-            _ if !due => None,
-            TopologyMode::Off => None,
-            TopologyMode::On | TopologyMode::KeepApart => {
-                if self.topology.mode == TopologyMode::KeepApart {
-                    self.hold_apart(&saved, &vanishing);
-                }
-                match self.reconnect(&vanishing) {
-                    Ok(changes) => changes,
-                    Err(cause) => {
-                        self.time -= dt;
-                        self.roll_back(&saved);
-                        return Err(cause);
-                    }
-                }
-            }
-        };
-        let changes = changes.unwrap_or_else(|| Changes {
-            removed: vec![false; self.parts.len()],
-            added: Vec::new(),
-        });
-        let (logged, born) = (self.events.len(), self.lineage.len());
-        for (p, _) in self.parts.iter().zip(&vanishing).filter(|(_, &v)| v) {
-            self.events.push(TopologyEvent {
-                time: self.time,
-                kind: EventKind::Vanished,
-                parents: vec![p.id],
-                children: Vec::new(),
-            });
-        }
-        if changes.removed.contains(&true) || vanishing.contains(&true) {
-            if let Err(e) = self.apply(changes, &vanishing) {
-                self.events.truncate(logged);
-                self.lineage.truncate(born);
-                self.time -= dt;
-                self.roll_back(&saved);
-                return Err(Cause::Degenerate(format!(
-                    "a curve left by a topological change cannot be stepped: {e}"
-                )));
-            }
-        }
-        self.refresh();
-        Ok(report)
+        // The flags live in the region between steps, so that a step allocates nothing.
+        let mut vanishing = std::mem::take(&mut self.vanishing);
+        let result = self.step_region(dt, control, &mut vanishing);
+        self.vanishing = vanishing;
+        result
     }
 
     fn spacing_ratio(&self) -> f64 {
@@ -1013,11 +1078,7 @@ impl<S: Stepper + Send> Stepper for RegionStepper<S> {
                 let curve = Curve::from_slices(nodes("x")?, nodes("y")?)?;
                 let mut stepper = (self.make)(&curve, *hole)?;
                 stepper.restore(own)?;
-                parts.push(Part {
-                    id: *id,
-                    hole: *hole,
-                    stepper,
-                });
+                parts.push(Part::new(*id, *hole, stepper));
             }
             self.parts = parts;
         }

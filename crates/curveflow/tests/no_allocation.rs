@@ -12,9 +12,10 @@ use curveflow::flow::surface_diffusion::{
 };
 use curveflow::{
     evolve, shapes, Adaptive, Anisotropy, ConstantForce, CurvatureFlow, CurvatureStepper,
-    CurvatureTerm, DrivingForce, GridField, InitialGuess, Iteration, LinearForce, Mobility,
-    NoObserver, Redistribution, RunOptions, ScalarFieldForce, Scheme, StepControl, Stepper,
-    StructurePreservingStepper, TangentialVelocity, WindSpread,
+    CurvatureTerm, Curve, DrivingForce, GridField, InitialGuess, Iteration, LinearForce,
+    MakeStepper, Mobility, NoObserver, Redistribution, RegionStepper, RunOptions, ScalarFieldForce,
+    Scheme, StepControl, Stepper, StructurePreservingStepper, TangentialVelocity, TopologyMode,
+    TopologyOptions, WindSpread,
 };
 
 struct Counting;
@@ -241,5 +242,54 @@ fn an_adaptive_step_allocates_nothing() {
             a, b,
             "stepper {i}: {a} allocations in {steps_a} steps, {b} in {steps_b}"
         );
+    }
+}
+
+/// A region of several curves (two outer ones and an annulus, whose hole its stepper sees
+/// reversed), on one thread: with topology off, and on while no curves come near (the
+/// contact search runs every few steps here, its buffers sized by the first). More threads
+/// allocate to start them, a few times a step whatever the number of curves.
+#[test]
+fn no_step_of_a_region_allocates() {
+    let control = StepControl::counting();
+    let at = |curve: Curve, dx: f64| {
+        let x = curve.x().iter().map(|v| v + dx).collect();
+        Curve::new(x, curve.y().to_vec()).unwrap()
+    };
+    let curves = [
+        shapes::circle(100, 1.0),
+        at(shapes::circle(120, 1.0), 4.0),
+        at(shapes::circle(150, 1.5), 10.0),
+        at(shapes::circle(80, 0.5).reversed(), 10.0),
+    ];
+    for mode in [TopologyMode::Off, TopologyMode::On] {
+        let make: MakeStepper<CurvatureStepper> = Box::new(|curve, hole| {
+            let flow = CurvatureFlow {
+                eps: 1.0,
+                force: Box::new(ConstantForce(if hole { -2.0 } else { 2.0 })),
+                term: Default::default(),
+            };
+            let alpha = TangentialVelocity::Redistribution(Redistribution::with_relaxation(10.0));
+            CurvatureStepper::new(
+                curve,
+                flow,
+                alpha,
+                Scheme::HigherOrder,
+                Iteration::default(),
+            )
+        });
+        let mut region = RegionStepper::new(&curves, make, TopologyOptions::new(mode), 1).unwrap();
+        // The first steps size the checkpoints and the contact search's buffers.
+        for _ in 0..5 {
+            region.step(1e-3, &control).unwrap();
+        }
+        let before = allocations();
+        for _ in 0..50 {
+            region.step(1e-3, &control).unwrap();
+        }
+        let during = allocations() - before;
+        assert_eq!(during, 0, "{mode:?}: allocated {during} times in 50 steps");
+        assert_eq!(region.curves().unwrap().len(), 4);
+        assert!(region.events().is_empty());
     }
 }
