@@ -365,6 +365,54 @@ def test_fronts_from_several_ignitions_follow_the_fast_marching_travel_time():
         assert ours.hausdorff_distance(theirs) < (dx if t < changes[0] else 2.5 * dx), t
 
 
+# ---- continuing a run -------------------------------------------------------------------------
+
+
+def test_a_region_run_continued_from_its_solution_is_the_uninterrupted_run():
+    """An annulus's hole vanishes at t = 0.128 and two circles merge at 0.268: a run to 0.4
+    stopped before both, between them, after both, and off the save grid (step 301 of
+    save_every 7), and continued: the same states, ids, events, lineage and counters, bit for
+    bit (the continuation puts back each curve's scheme state, ids and history from the
+    checkpoint, and its first step searches for contacts afresh, which finds none that the
+    watch of the uninterrupted run had not)."""
+    region = cf.Region(
+        [disk(1.0, (-1.25, 0.0), 0.02), disk(1.0, (1.25, 0.0), 0.02), disk(1.0, (0.0, 4.0), 0.02)],
+        holes=[disk(0.25, (0.0, 4.0), 0.02)],
+    )
+    flow = cf.CurvatureFlow(eps=0.1, force=1.0)
+    options = {"dt": 1e-3, "scheme": "semi-implicit", "redistribution": cf.Redistribution(omega=10.0)}
+    whole = cf.evolve(region, flow, t_end=0.4, save_every=7, **options)
+    assert [(e.time, e.kind) for e in whole.events] == [(0.128, "vanished"), (0.268, "merge")]
+    for t in (0.1, 0.2, 0.3, 0.301):
+        first = cf.evolve(region, flow, t_end=t, save_every=7, **options)
+        assert first.checkpoint is not None and first.checkpoint["kind"].startswith("region:")
+        rest = cf.evolve(region, flow, t_end=0.4, save_every=7, resume=first, **options)
+        assert rest == whole, t
+    # A single curve with topology on is a region run: its solution continues as one.
+    c = cf.shapes.circle(100, 1.0)
+    one = cf.evolve(c, flow, dt=1e-3, t_end=0.05, topology="on")
+    assert cf.evolve(c, flow, dt=1e-3, t_end=0.1, topology="on", resume=one) == cf.evolve(
+        c, flow, dt=1e-3, t_end=0.1, topology="on"
+    )
+
+
+def test_a_region_run_refuses_what_it_cannot_continue():
+    region = cf.Region([disk(1.0), disk(1.0, (3.0, 0.0))])
+    flow = cf.CurvatureFlow(eps=1.0)
+    regions = cf.evolve(region, flow, dt=1e-3, t_end=0.01)
+    curve = cf.evolve(disk(1.0), flow, dt=1e-3, t_end=0.01)
+    with pytest.raises(cf.InvalidParameterError, match="a RegionSolution is continued by a region run"):
+        cf.evolve(disk(1.0), flow, dt=1e-3, t_end=0.02, resume=regions)
+    with pytest.raises(cf.InvalidParameterError, match="a RegionSolution is continued by a region run"):
+        cf.evolve(region, flow, dt=1e-3, t_end=0.02, resume=curve)
+    with pytest.raises(cf.InvalidParameterError, match=r"region solution is not of this run.*dt 0.001 there"):
+        cf.evolve(region, flow, dt=2e-3, t_end=0.02, resume=regions)
+    with pytest.raises(cf.InvalidParameterError, match="a region run continues from the RegionSolution"):
+        cf.evolve(region, flow, dt=1e-3, t_end=0.02, resume="run.nc")
+    with pytest.raises(cf.InvalidParameterError, match="resume= takes a region run of CurvatureFlow"):
+        cf.evolve(region, cf.SurfaceDiffusion(), dt=1e-3, t_end=0.02, resume=regions)
+
+
 # ---- bad input -------------------------------------------------------------------------------
 
 
@@ -376,7 +424,7 @@ def test_bad_topology_options_are_refused():
     for contact in (0.0, 1.5, float("nan")):
         with pytest.raises(cf.InvalidParameterError, match=r"contact = .* is out of range"):
             cf.evolve(region, flow, dt=1e-3, t_end=0.01, contact=contact)
-    with pytest.raises(cf.InvalidParameterError, match="store= and resume= take runs of one curve"):
+    with pytest.raises(cf.InvalidParameterError, match="store= takes runs of one curve"):
         cf.evolve(region, flow, dt=1e-3, t_end=0.01, store="x.nc")
     with pytest.raises(cf.InvalidParameterError, match="prescribed TangentialVelocity"):
         cf.evolve(region, flow, dt=1e-3, t_end=0.01, redistribution=cf.TangentialVelocity(0.1))

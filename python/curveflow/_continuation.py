@@ -21,7 +21,8 @@ from typing import Any
 import numpy as np
 
 from curveflow.errors import InvalidParameterError
-from curveflow.solution import Solution
+from curveflow.region_solution import RegionSolution
+from curveflow.solution import Solution, Stats
 
 _MUST_AGREE = ("flow", "scheme", "dt", "rtol", "atol", "save_every")
 
@@ -99,6 +100,19 @@ def joined(previous: Solution, raw: dict[str, Any], save_every: int) -> dict[str
     on_grid = previous.stats.steps % save_every == 0
     keep = len(previous) if on_grid else len(previous) - 1
     out = dict(raw)
+    _join_series(previous, raw, keep, out)
+    for axis in ("x", "y"):
+        out[axis] = [getattr(c, axis) for c in previous.curves[:keep]] + list(raw[axis])[1:]
+    _join_stats(previous.stats, raw, out)
+    out["reoriented"] = previous.reoriented
+    return out
+
+
+def _join_series(
+    previous: Solution | RegionSolution, raw: dict[str, Any], keep: int, out: dict[str, Any]
+) -> None:
+    """The first ``keep`` values of each saved series of a run, then its continuation's after
+    the state continued from, written into ``out``."""
     for name, series in (
         ("times", "times"),
         ("area", "area"),
@@ -108,9 +122,10 @@ def joined(previous: Solution, raw: dict[str, Any], save_every: int) -> dict[str
         ("solves", "iterations"),
     ):
         out[name] = np.concatenate([getattr(previous, series)[:keep], np.asarray(raw[name])[1:]])
-    for axis in ("x", "y"):
-        out[axis] = [getattr(c, axis) for c in previous.curves[:keep]] + list(raw[axis])[1:]
-    stats = previous.stats
+
+
+def _join_stats(stats: Stats, raw: dict[str, Any], out: dict[str, Any]) -> None:
+    """The counters of a run followed by its continuation ``raw``, written into ``out``."""
     out["step_solves"] = np.concatenate([stats.step_solves, np.asarray(raw["step_solves"])])
     out["step_sizes"] = np.concatenate([stats.step_sizes, np.asarray(raw["step_sizes"])])
     out["rejected"] = {
@@ -124,5 +139,61 @@ def joined(previous: Solution, raw: dict[str, Any], save_every: int) -> dict[str
         ("sweeps", stats.sweeps),
     ):
         out[name] = raw[name] + value
+
+
+@dataclass(frozen=True)
+class RegionContinuation:
+    """Where a continued region run starts: the solution so far, the steps taken and the
+    region's checkpoint after them (its curves, their identities and the history)."""
+
+    previous: RegionSolution
+    first_step: int
+    checkpoint: dict[str, Any]
+
+    @property
+    def core_argument(self) -> tuple[int, dict[str, Any]]:
+        return self.first_step, self.checkpoint
+
+
+def region_continuation(resume: object, settings: dict[str, Any]) -> RegionContinuation | None:
+    """What ``resume=`` asks a region run to continue, checked against this call's ``settings``."""
+    if resume is None:
+        return None
+    if not isinstance(resume, RegionSolution):
+        raise InvalidParameterError(
+            "a region run continues from the RegionSolution it returned (a region run keeps no "
+            f"store): got {type(resume).__name__}"
+        )
+    if resume.checkpoint is None:
+        raise InvalidParameterError(
+            "this region solution has no checkpoint to continue from (one read from a file keeps "
+            "none): continue a solution that evolve returned"
+        )
+    _check(resume.settings, settings, "the region solution")
+    return RegionContinuation(resume, resume.stats.steps, resume.checkpoint)
+
+
+def joined_regions(previous: RegionSolution, raw: dict[str, Any], save_every: int) -> dict[str, Any]:
+    """The states of ``previous`` followed by those of its continuation ``raw``, as one run to
+    the continuation's end saves them (see :func:`joined`); the event log and lineage are the
+    continuation's, which its checkpoint carried on from ``previous``."""
+    on_grid = previous.stats.steps % save_every == 0
+    keep = len(previous) if on_grid else len(previous) - 1
+    out = dict(raw)
+    _join_series(previous, raw, keep, out)
+    states = [(r.curves, ids, len(r.outer)) for r, ids in zip(previous.regions, previous.ids, strict=True)]
+    out["x"] = [
+        np.concatenate([c.x for c in curves]) if curves else np.empty(0) for curves, _, _ in states[:keep]
+    ]
+    out["y"] = [
+        np.concatenate([c.y for c in curves]) if curves else np.empty(0) for curves, _, _ in states[:keep]
+    ]
+    out["curves"] = [
+        (list(ids), [c.n for c in curves], [k >= n_outer for k in range(len(curves))])
+        for curves, ids, n_outer in states[:keep]
+    ]
+    for axis in ("x", "y", "curves"):
+        out[axis] = out[axis] + list(raw[axis])[1:]
+    _join_stats(previous.stats, raw, out)
     out["reoriented"] = previous.reoriented
     return out

@@ -13,7 +13,7 @@ import numpy.typing as npt
 
 from curveflow import _core
 from curveflow._checks import count, finite, positive
-from curveflow._continuation import Continuation, continuation, joined
+from curveflow._continuation import Continuation, continuation, joined, joined_regions, region_continuation
 from curveflow.curve import Curve
 from curveflow.errors import CurveflowError, DegenerateGridWarning, InvalidParameterError, RunInterrupted
 from curveflow.flows import CurvatureFlow, Flow, SurfaceDiffusion
@@ -109,7 +109,7 @@ def evolve(
     callback: Callable[[StepInfo], object] | None = None,
     store: str | os.PathLike[str] | None = None,
     overwrite: bool = False,
-    resume: Solution | str | os.PathLike[str] | None = None,
+    resume: Solution | RegionSolution | str | os.PathLike[str] | None = None,
     topology: str | None = None,
     contact: float | None = None,
     threads: int | None = None,
@@ -137,7 +137,7 @@ def evolve(
     callback: Callable[[StepInfo], object] | None = None,
     store: str | os.PathLike[str] | None = None,
     overwrite: bool = False,
-    resume: Solution | str | os.PathLike[str] | None = None,
+    resume: Solution | RegionSolution | str | os.PathLike[str] | None = None,
     topology: None = None,
     contact: None = None,
     threads: int | None = None,
@@ -165,7 +165,7 @@ def evolve(
     callback: Callable[[StepInfo], object] | None = None,
     store: str | os.PathLike[str] | None = None,
     overwrite: bool = False,
-    resume: Solution | str | os.PathLike[str] | None = None,
+    resume: Solution | RegionSolution | str | os.PathLike[str] | None = None,
     topology: str | None = None,
     contact: float | None = None,
     threads: int | None = None,
@@ -192,7 +192,7 @@ def evolve(
     callback: Callable[[StepInfo], object] | None = None,
     store: str | os.PathLike[str] | None = None,
     overwrite: bool = False,
-    resume: Solution | str | os.PathLike[str] | None = None,
+    resume: Solution | RegionSolution | str | os.PathLike[str] | None = None,
     topology: str | None = None,
     contact: float | None = None,
     threads: int | None = None,
@@ -284,7 +284,10 @@ def evolve(
         scheme, ``dt`` (or ``rtol`` and ``atol``) and ``save_every`` must be those of the run
         continued. An adaptive run continues bit for bit with its own ``t_end`` (stopped by a
         callback, Ctrl-C, a kill), and within its tolerance with a later one (its last step
-        landed on the earlier ``t_end``): see docs/adaptive-steps.md.
+        landed on the earlier ``t_end``): see docs/adaptive-steps.md. A region run of
+        :class:`CurvatureFlow` continues from its :class:`RegionSolution` (its curves, ids,
+        events and lineage come back from the checkpoint), bit for bit, splits and merges
+        before the checkpoint included; it keeps no store.
 
     topology
         What a contact of the boundary does (see :data:`TOPOLOGIES` and docs/regions.md):
@@ -335,10 +338,24 @@ def evolve(
         curve = Curve(curve)
     curves = curve.curves if isinstance(curve, Region) else (curve,)
     n_threads = count("threads", threads) if threads is not None else (os.cpu_count() or 1)
-    if region and (store is not None or resume is not None):
+    if region and store is not None:
         raise InvalidParameterError(
-            "store= and resume= take runs of one curve; a region run is kept in memory and run in one call"
+            "store= takes runs of one curve; a region run is kept in memory (continue it with "
+            "resume=<its RegionSolution>)"
         )
+    if region and isinstance(flow, SurfaceDiffusion) and resume is not None:
+        raise InvalidParameterError(
+            "resume= takes a region run of CurvatureFlow; a region of SurfaceDiffusion runs in one call"
+        )
+    if (resume is not None and not isinstance(resume, (str, os.PathLike))) and (
+        isinstance(resume, RegionSolution) != region
+    ):
+        raise InvalidParameterError(
+            "a RegionSolution is continued by a region run (a Region, or topology='on'), a Solution "
+            "by a run of one curve: resume the run with what it was made from"
+        )
+    # What a run of one curve continues (a RegionSolution was refused above for it).
+    curve_resume = None if isinstance(resume, RegionSolution) else resume
     if not isinstance(flow, (CurvatureFlow, SurfaceDiffusion)):
         raise InvalidParameterError(
             f"flow must be a curveflow flow (CurvatureFlow or SurfaceDiffusion), got {type(flow).__name__}"
@@ -385,7 +402,7 @@ def evolve(
                 redistribution,
                 _StepSize.checked(dt, rtol, atol, t_end, save_every, save_at),
                 callback,
-                _Store(store, overwrite, resume),
+                _Store(store, overwrite, curve_resume),
             )
         )
     scheme = DEFAULT_SCHEME if scheme is None else scheme
@@ -453,8 +470,8 @@ def evolve(
     meta = {"flow": str(flow), "scheme": scheme, **steps.settings()}
     if region:
         meta["topology"] = "on" if topology is None else topology
-        return _checked(_solve_region(run, flow, scheme, meta))
-    return _checked(_solve(run, flow, scheme, _Store(store, overwrite, resume), curves[0].n, meta))
+        return _checked(_solve_region(run, flow, scheme, meta, resume))
+    return _checked(_solve(run, flow, scheme, _Store(store, overwrite, curve_resume), curves[0].n, meta))
 
 
 def default_redistribution(curve: Curve, flow: Flow) -> Redistribution | None:
@@ -682,15 +699,25 @@ def _solve_keeping(
     return solution(raw)
 
 
-def _solve_region(run: Run, flow: Flow, scheme: str, meta: dict[str, Any]) -> RegionSolution:
+def _solve_region(
+    run: Run,
+    flow: Flow,
+    scheme: str,
+    meta: dict[str, Any],
+    resume: Solution | RegionSolution | str | os.PathLike[str] | None = None,
+) -> RegionSolution:
     """Runs the core on a region and wraps its result; a breakdown or an interrupt gets its
-    partial :class:`RegionSolution` as ``solution``."""
+    partial :class:`RegionSolution` as ``solution``; with ``resume`` (a RegionSolution), the
+    run continues that one."""
+    go_on = region_continuation(resume, meta)
 
     def solution(raw: dict[str, Any]) -> RegionSolution:
+        if go_on is not None:
+            raw = joined_regions(go_on.previous, raw, meta["save_every"])
         return RegionSolution(raw | {"settings": meta}, flow=flow, scheme=scheme)
 
     try:
-        raw = run(None, None)
+        raw = run(None, None if go_on is None else go_on.core_argument)
     except CurveflowError as err:
         if err.raw_solution is not None:
             err.solution = solution(err.raw_solution)

@@ -91,6 +91,10 @@ class RegionSolution:
         """Why the run ended; ``None`` for the partial solution of a breakdown."""
         self.flow = flow
         self.scheme = scheme
+        self.checkpoint: dict[str, Any] | None = raw.get("checkpoint")
+        """The region's state after the last step (the last good one of a breakdown): its
+        curves' schemes' states, their ids and the history, which ``evolve(..., resume=this)``
+        continues from; ``None`` for a solution read from a file."""
         self.settings: dict[str, Any] = dict(raw.get("settings", {}))
         """What the run was asked for."""
 

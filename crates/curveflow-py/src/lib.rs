@@ -315,13 +315,17 @@ fn evolve_curvature<'py>(
     });
     let mut stepper =
         RegionStepper::new(&curves, make, topology, threads).map_err(|e| slot.take_or(py, e))?;
-    let (first_step, resume_adaptive) = restore(py, &mut stepper, resume)?;
+    if region {
+        stepper = stepper.with_region_checkpoints();
+    }
     // Events are dated from the region's own clock: a fixed run's grid time, or the time an
-    // adaptive run's checkpoint carries.
-    match (dt, &resume_adaptive) {
-        (_, Some(state)) => stepper.set_time(state.time),
-        (Some(dt), None) => stepper.set_time(first_step as f64 * dt),
-        (None, None) => {}
+    // adaptive run's checkpoint carries; a region's checkpoint puts back its own clock.
+    if let (Some(dt), Some((first_step, _))) = (dt, &resume) {
+        stepper.set_time(*first_step as f64 * dt);
+    }
+    let (first_step, resume_adaptive) = restore(py, &mut stepper, resume)?;
+    if let Some(state) = &resume_adaptive {
+        stepper.set_time(state.time);
     }
     let options = RunOptions {
         step_size: step_size(dt, rtol, atol),

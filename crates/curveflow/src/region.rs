@@ -197,6 +197,8 @@ pub struct RegionStepper<S> {
     watch: Watch,
     /// Which curves vanish within the step being taken.
     vanishing: Vec<bool>,
+    /// Whether a region of one outer curve checkpoints in the region's form too.
+    region_checkpoints: bool,
     /// Every curve's nodes before an adaptive run's step, in the steppers' orientation, and
     /// each curve's length.
     before_x: Vec<f64>,
@@ -270,12 +272,21 @@ impl<S: Stepper + Send> RegionStepper<S> {
             finder: ContactFinder::default(),
             watch: Watch::default(),
             vanishing: Vec::new(),
+            region_checkpoints: false,
             before_x: Vec::new(),
             before_y: Vec::new(),
             before_lengths: Vec::new(),
         };
         region.refresh();
         Ok(region)
+    }
+
+    /// Makes [`Stepper::checkpoint`] the region's form even while the region is one outer
+    /// curve: a region run's checkpoint then keeps the curves' identities and the history,
+    /// for a region run to continue (a run of one curve keeps its stepper's own).
+    pub fn with_region_checkpoints(mut self) -> Self {
+        self.region_checkpoints = true;
+        self
     }
 
     /// Sets the time of the current state (a continued run's), which events are dated from.
@@ -308,7 +319,8 @@ impl<S: Stepper + Send> RegionStepper<S> {
     }
 
     /// Every curve's checkpoint under `<k>:` with its id and side, and the region's time,
-    /// next id and the lengths of its event log and lineage.
+    /// next id, event log and lineage: a run continued from it goes on with the same
+    /// identities and history.
     fn region_checkpoint(&self) -> Checkpoint {
         let inner = self
             .parts
@@ -317,9 +329,8 @@ impl<S: Stepper + Send> RegionStepper<S> {
         let mut checkpoint = Checkpoint::new(&format!("region:{inner}"))
             .number("curves", self.parts.len() as f64)
             .number("time", self.time)
-            .number("next_id", self.next_id as f64)
-            .number("events", self.events.len() as f64)
-            .number("lineage", self.lineage.len() as f64);
+            .number("next_id", self.next_id as f64);
+        checkpoint = write_history(checkpoint, &self.events, &self.lineage);
         for (k, p) in self.parts.iter().enumerate() {
             let own = p.stepper.checkpoint();
             checkpoint = checkpoint
@@ -931,6 +942,98 @@ impl<S: Stepper + Send> RegionStepper<S> {
     }
 }
 
+/// Lists of lists as two arrays: the values one after another, and each list's length.
+fn flattened<'a>(lists: impl Iterator<Item = &'a [u64]>) -> (Vec<f64>, Vec<f64>) {
+    let (mut values, mut counts) = (Vec::new(), Vec::new());
+    for list in lists {
+        values.extend(list.iter().map(|&v| v as f64));
+        counts.push(list.len() as f64);
+    }
+    (values, counts)
+}
+
+/// The lists [`flattened`] wrote.
+fn unflattened(values: &[f64], counts: &[f64]) -> Result<Vec<Vec<u64>>> {
+    let mut start = 0;
+    let mut lists = Vec::with_capacity(counts.len());
+    for &count in counts {
+        let end = start + count as usize;
+        let list = values.get(start..end).ok_or_else(|| {
+            Error::Unsupported("the region's checkpoint has a damaged event log".to_owned())
+        })?;
+        lists.push(list.iter().map(|&v| v as u64).collect());
+        start = end;
+    }
+    Ok(lists)
+}
+
+/// Adds the event log and lineage to a region's checkpoint, as arrays (ids are below 2⁵³,
+/// exact as doubles).
+fn write_history(
+    checkpoint: Checkpoint,
+    events: &[TopologyEvent],
+    lineage: &[Lineage],
+) -> Checkpoint {
+    let times: Vec<f64> = events.iter().map(|e| e.time).collect();
+    let kinds: Vec<f64> = events.iter().map(|e| e.kind.code()).collect();
+    let (parents, parent_counts) = flattened(events.iter().map(|e| e.parents.as_slice()));
+    let (children, child_counts) = flattened(events.iter().map(|e| e.children.as_slice()));
+    let ids: Vec<f64> = lineage.iter().map(|l| l.id as f64).collect();
+    let born: Vec<f64> = lineage.iter().map(|l| l.born).collect();
+    let (origins, origin_counts) = flattened(lineage.iter().map(|l| l.parents.as_slice()));
+    checkpoint
+        .array("event_times", &times)
+        .array("event_kinds", &kinds)
+        .array("event_parents", &parents)
+        .array("event_parent_counts", &parent_counts)
+        .array("event_children", &children)
+        .array("event_child_counts", &child_counts)
+        .array("lineage_ids", &ids)
+        .array("lineage_born", &born)
+        .array("lineage_parents", &origins)
+        .array("lineage_parent_counts", &origin_counts)
+}
+
+/// The event log and lineage [`write_history`] added.
+fn read_history(checkpoint: &Checkpoint) -> Result<(Vec<TopologyEvent>, Vec<Lineage>)> {
+    let array = |name: &str| {
+        checkpoint
+            .arrays
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_slice())
+            .ok_or_else(|| Error::Unsupported(format!("the region's checkpoint has no {name}")))
+    };
+    let parents = unflattened(array("event_parents")?, array("event_parent_counts")?)?;
+    let children = unflattened(array("event_children")?, array("event_child_counts")?)?;
+    let (times, kinds) = (array("event_times")?, array("event_kinds")?);
+    let events = times
+        .iter()
+        .zip(kinds)
+        .zip(parents.into_iter().zip(children))
+        .map(|((&time, &kind), (parents, children))| {
+            Ok(TopologyEvent {
+                time,
+                kind: EventKind::from_code(kind)?,
+                parents,
+                children,
+            })
+        })
+        .collect::<Result<_>>()?;
+    let origins = unflattened(array("lineage_parents")?, array("lineage_parent_counts")?)?;
+    let lineage = array("lineage_ids")?
+        .iter()
+        .zip(array("lineage_born")?)
+        .zip(origins)
+        .map(|((&id, &born), parents)| Lineage {
+            id: id as u64,
+            parents,
+            born,
+        })
+        .collect();
+    Ok((events, lineage))
+}
+
 /// A curve of the working boundary while contacts are reconnected.
 #[derive(Debug, Clone, Default)]
 struct Work {
@@ -999,11 +1102,13 @@ impl<S: Stepper + Send> Stepper for RegionStepper<S> {
     }
 
     /// The stepper's own for a region of one outer curve (a run of one curve continues as
-    /// it always did); for several, every curve's under `<k>:` with its id and side.
+    /// it always did) unless asked for the region's form
+    /// ([`RegionStepper::with_region_checkpoints`]); for several, every curve's under `<k>:`
+    /// with its id and side, and the history.
     fn checkpoint(&self) -> Checkpoint {
         match self.single() {
-            Some(single) => single.checkpoint(),
-            None => self.region_checkpoint(),
+            Some(single) if !self.region_checkpoints => single.checkpoint(),
+            _ => self.region_checkpoint(),
         }
     }
 
@@ -1084,14 +1189,9 @@ impl<S: Stepper + Send> Stepper for RegionStepper<S> {
         }
         self.time = checkpoint.read_number("time")?;
         self.next_id = checkpoint.read_number("next_id")? as u64;
-        // Events and lineage of an attempt that is taken back go with it.
-        if let (Ok(events), Ok(lineage)) = (
-            checkpoint.read_number("events"),
-            checkpoint.read_number("lineage"),
-        ) {
-            self.events.truncate(events as usize);
-            self.lineage.truncate(lineage as usize);
-        }
+        // Events and lineage of an attempt that is taken back go with it; a continued run
+        // takes those of the run it continues.
+        (self.events, self.lineage) = read_history(checkpoint)?;
         self.watch = Watch::default();
         self.refresh();
         Ok(())

@@ -96,6 +96,26 @@ pub enum EventKind {
 }
 
 impl EventKind {
+    const ALL: [Self; 4] = [Self::Split, Self::Merge, Self::Vanished, Self::HoleCreated];
+
+    /// Its number in a checkpoint.
+    pub(crate) fn code(self) -> f64 {
+        Self::ALL.iter().position(|&k| k == self).unwrap_or(0) as f64
+    }
+
+    /// The kind of a checkpoint's number.
+    pub(crate) fn from_code(code: f64) -> Result<Self> {
+        Self::ALL
+            .get(code as usize)
+            .copied()
+            .filter(|_| code.fract() == 0.0 && code >= 0.0)
+            .ok_or_else(|| {
+                Error::Unsupported(format!(
+                    "the region's checkpoint has an event of kind {code}"
+                ))
+            })
+    }
+
     /// The name used in the Python API.
     pub fn name(self) -> &'static str {
         match self {
