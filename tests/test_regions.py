@@ -365,6 +365,35 @@ def test_fronts_from_several_ignitions_follow_the_fast_marching_travel_time():
         assert ours.hausdorff_distance(theirs) < (dx if t < changes[0] else 2.5 * dx), t
 
 
+def test_fronts_kept_apart_that_pass_through_each_other_in_a_step_are_a_breakdown():
+    """Two discs 0.1 apart under a pure force f = 1, kept apart, with dt = 0.03 (1.5 node
+    spacings a step): the first step leaves them 0.04 apart, the second would overlap them by
+    0.02, deeper than holding back their contact segments undoes, and keep-apart may not merge
+    them. The run stops with the time and step of the failed step and the solution up to it,
+    whose last state is the one before that step: apart, not overlapping."""
+    region = cf.Region([disk(1.0, (-1.05, 0.0), 0.02), disk(1.0, (1.05, 0.0), 0.02)])
+    with pytest.raises(cf.BreakdownError, match=r"crosses itself at \(.*keep apart.*reduce dt") as info:
+        cf.evolve(
+            region, cf.CurvatureFlow(eps=0.0, force=1.0), dt=0.03, t_end=0.5, topology="keep apart", **PURE
+        )
+    err = info.value
+    assert type(err) is cf.BreakdownError
+    assert (err.time, err.step) == (pytest.approx(0.03), 2)
+    sol = err.solution
+    assert isinstance(sol, cf.RegionSolution) and sol.stop_reason is None
+    assert list(sol.times) == [0.0, pytest.approx(0.03)] and set(sol.n_curves) == {2}
+    a, b = (c.to_shapely() for c in sol.regions[-1].curves)
+    assert a.intersection(b).area == 0.0
+    # Each disc grew by f·dt = 0.03 (the polygon's radius, to its spacing's error).
+    assert a.distance(b) == pytest.approx(0.1 - 2 * 0.03, abs=1e-3)
+    # At dt = 0.01 (half a spacing a step) they are held apart, as keep-apart promises.
+    kept = cf.evolve(
+        region, cf.CurvatureFlow(eps=0.0, force=1.0), dt=0.01, t_end=0.2, topology="keep apart", **PURE
+    )
+    a, b = (c.to_shapely() for c in kept.regions[-1].curves)
+    assert a.intersection(b).area == 0.0
+
+
 # ---- continuing a run -------------------------------------------------------------------------
 
 

@@ -404,10 +404,12 @@ pub enum Cause {
         /// A quarter of the contact distance of the shortest segment.
         limit: f64,
     },
-    /// Two parts of a region's boundary still cross after every reconnection was tried.
+    /// Two parts of a region's boundary still cross after every reconnection allowed was
+    /// tried.
     #[error(
         "the boundary crosses itself at ({}, {}) after the topological change that should \
-         have resolved it: reduce dt (the fronts moved through each other within one step)",
+         have resolved it (or, with topology \"keep apart\", two curves went through each \
+         other): reduce dt (the fronts moved through each other within one step)",
         Shown(*.x),
         Shown(*.y)
     )]

@@ -717,9 +717,9 @@ impl<S: Stepper + Send> RegionStepper<S> {
             }
             curves = next;
         }
-        if !removed.contains(&true) {
-            return Ok(None);
-        }
+        // A crossing left is an overlap no change resolved, whether reconnections were made
+        // (and left it) or none was allowed (keep-apart's distinct curves, which went through
+        // each other within the step further than holding their contacts back can undo).
         let (wx, wy, start, len) = joined(&curves);
         let layout = Layout {
             x: &wx,
@@ -732,6 +732,9 @@ impl<S: Stepper + Send> RegionStepper<S> {
                 x: wx[c.a],
                 y: wy[c.a],
             });
+        }
+        if !removed.contains(&true) {
+            return Ok(None);
         }
         let added = curves.into_iter().filter(|c| !c.original).collect();
         Ok(Some(Changes { removed, added }))
