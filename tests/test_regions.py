@@ -321,26 +321,58 @@ def test_keep_apart_stops_two_fronts_where_they_meet():
     assert max(c.xy[:, 0].max() for c in sol.regions[-1].curves) == pytest.approx(1.2 + 1.5, abs=0.01)
 
 
-def test_fronts_from_several_ignitions_follow_the_fast_marching_travel_time():
+IGNITIONS, IGNITION_RADIUS = [(-1.0, -0.9), (1.0, -0.9), (0.0, 1.1)], 0.2
+
+
+def slow_disk_speed(gx: np.ndarray, gy: np.ndarray) -> np.ndarray:
+    """Speed 1 with a slow disk (speed 0.25) of radius 0.5 at the origin, its edge smoothed
+    over 0.05 (2.5 cells of the test's grid)."""
+    return 0.25 + 0.375 * (1 + np.tanh((np.hypot(gx, gy) - 0.5) / 0.05))
+
+
+def travel_time_fronts(points: int) -> Callable[[float], shapely.MultiLineString]:
+    """The level sets T = t of scikit-fmm's second-order travel time from the three ignition
+    circles through the slow disk, on a grid of ``points`` squared over [-3, 3]²."""
     skfmm = pytest.importorskip("skfmm")
     measure = pytest.importorskip("skimage.measure")
-    xs = np.linspace(-3.0, 3.0, 301)
+    xs = np.linspace(-3.0, 3.0, points)
     dx = float(xs[1] - xs[0])
     gx, gy = np.meshgrid(xs, xs)
-    ignitions, r0 = [(-1.0, -0.9), (1.0, -0.9), (0.0, 1.1)], 0.2
-    phi = np.min([np.hypot(gx - a, gy - b) - r0 for a, b in ignitions], axis=0)
-    # A slow disk (speed 0.25) of radius 0.5 at the origin, its edge smoothed over 2.5 cells.
-    speed = 0.25 + 0.375 * (1 + np.tanh((np.hypot(gx, gy) - 0.5) / 0.05))
-    travel = skfmm.travel_time(phi, speed, dx=dx, order=2)
-    region = cf.Region([disk(r0, p, 0.01) for p in ignitions])
-    sol = cf.evolve(
-        region,
-        cf.CurvatureFlow(eps=0.0, force=cf.ScalarField(speed, x=xs, y=xs)),
-        dt=2e-3,
-        t_end=1.1,
-        save_every=50,
-        **PURE,
-    )
+    phi = np.min([np.hypot(gx - a, gy - b) - IGNITION_RADIUS for a, b in IGNITIONS], axis=0)
+    travel = skfmm.travel_time(phi, slow_disk_speed(gx, gy), dx=dx, order=2)
+
+    def front(t: float) -> shapely.MultiLineString:
+        rings = []
+        for c in measure.find_contours(travel, t):
+            xy = np.column_stack(
+                [np.interp(c[:, 1], np.arange(points), xs), np.interp(c[:, 0], np.arange(points), xs)]
+            )
+            # Thin closed contours along the ridges of T (where fronts met) are the grid's.
+            if len(xy) > 3 and shapely.Polygon(xy).area > (2 * dx) ** 2:
+                rings.append(shapely.LineString(xy))
+        return shapely.MultiLineString(rings)
+
+    return front
+
+
+def ignition_fronts(spacing: float, dt: float, **options: object) -> cf.RegionSolution:
+    """Our fronts from the ignition circles at node spacing ``spacing``, the speed read from the
+    test's 301-point grid."""
+    xs = np.linspace(-3.0, 3.0, 301)
+    speed = slow_disk_speed(*np.meshgrid(xs, xs))
+    region = cf.Region([disk(IGNITION_RADIUS, p, spacing) for p in IGNITIONS])
+    flow = cf.CurvatureFlow(eps=0.0, force=cf.ScalarField(speed, x=xs, y=xs))
+    return cf.evolve(region, flow, dt=dt, **options, **PURE)
+
+
+def fronts_of(sol: cf.RegionSolution, k: int) -> shapely.MultiLineString:
+    return shapely.MultiLineString([shapely.LinearRing(c.xy) for c in sol.regions[k].curves])
+
+
+def test_fronts_from_several_ignitions_follow_the_fast_marching_travel_time():
+    dx = 0.02
+    theirs = travel_time_fronts(301)
+    sol = ignition_fronts(0.01, 2e-3, t_end=1.1, save_every=50)
     kinds = [e.kind for e in sol.events]
     assert kinds == ["merge", "merge", "hole created"]  # the fronts close around the obstacle
     changes = np.array([e.time for e in sol.events])
@@ -349,20 +381,34 @@ def test_fronts_from_several_ignitions_follow_the_fast_marching_travel_time():
         # change it is ill-conditioned (a neck widens as the root of the time since the merge).
         if t < 0.15 or np.any((t >= changes) & (t < changes + 0.05)):
             continue
-        rings = []
-        for c in measure.find_contours(travel, t):
-            xy = np.column_stack(
-                [np.interp(c[:, 1], np.arange(301), xs), np.interp(c[:, 0], np.arange(301), xs)]
-            )
-            # Thin closed contours along the ridges of T (where fronts met) are the grid's.
-            if len(xy) > 3 and shapely.Polygon(xy).area > (2 * dx) ** 2:
-                rings.append(shapely.LineString(xy))
-        theirs = shapely.MultiLineString(rings)
-        ours = shapely.MultiLineString([shapely.LinearRing(c.xy) for c in sol.regions[k].curves])
         # Within a grid spacing while the fronts pass the obstacle apart; after they met, within
-        # 2.5 (1.5-2.1 measured): T has ridges there, where fronts met, which the grid's
-        # second-order marching resolves only to a cell or two (not separated from ours yet).
-        assert ours.hausdorff_distance(theirs) < (dx if t < changes[0] else 2.5 * dx), t
+        # 2.5 (1.5-2.4 measured, 3.3 at t = 1.2): that is our node spacing's error at the
+        # corners where fronts met, not the grid's (see the next test).
+        assert fronts_of(sol, k).hausdorff_distance(theirs(t)) < (dx if t < changes[0] else 2.5 * dx), t
+
+
+@pytest.mark.slow
+def test_after_the_fronts_meet_the_distance_to_fast_marching_is_our_node_spacing_s():
+    """From t = 1.0 to 1.3 the front lies up to 3.5 grid cells (0.069) from scikit-fmm's at
+    node spacing 0.01. The reference is converged: on grids of 301, 601 and 1201 points it
+    moves by 0.003 (0.0692, 0.0665, 0.0662 at t = 1.2). Ours falls at first order with the
+    spacing (2026-12-22: largest distance over t = 1.0...1.3 0.0686, 0.0365, 0.0186 at spacing
+    0.01, 0.005, 0.0025): the corners where fronts met (at (±1.2, 0.45)) and the hole's
+    boundary at the slow disk's edge ((±0.46, 0.11)), which a pure-force front of straight
+    segments resolves to its spacing."""
+    theirs = travel_time_fronts(1201)
+    times = [1.0, 1.1, 1.2, 1.3]
+    spacings = [0.01, 0.005, 0.0025]
+    largest = []
+    for spacing in spacings:
+        sol = ignition_fronts(spacing, spacing / 5, t_end=1.3, save_at=times, save_every=10**6)
+        assert [e.kind for e in sol.events] == ["merge", "merge", "hole created"]
+        kept = [k for k, t in enumerate(sol.times) if t in times]
+        assert len(kept) == len(times)
+        largest.append(max(fronts_of(sol, k).hausdorff_distance(theirs(sol.times[k])) for k in kept))
+    order = np.polyfit(np.log(spacings), np.log(largest), 1)[0]
+    assert order > 0.8, (largest, order)  # 0.95 measured
+    assert largest[-1] < 0.025, largest  # 0.0186 measured: within the test grid's spacing
 
 
 def test_fronts_kept_apart_that_pass_through_each_other_in_a_step_are_a_breakdown():
