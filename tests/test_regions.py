@@ -463,6 +463,18 @@ def test_a_region_run_continued_from_its_solution_is_the_uninterrupted_run():
         assert first.checkpoint is not None and first.checkpoint["kind"].startswith("region:")
         rest = cf.evolve(region, flow, t_end=0.4, save_every=7, resume=first, **options)
         assert rest == whole, t
+    # An adaptive run stopped by a callback continues with its t_end bit for bit, the event
+    # times included (the region's clock, the sum of its steps, comes back from the checkpoint).
+    adaptive = {**options, "rtol": 1e-3, "atol": 1e-4}
+    del adaptive["dt"]
+    whole = cf.evolve(region, flow, t_end=0.4, **adaptive)
+    assert [e.kind for e in whole.events] == ["vanished", "merge"]
+    for stop in (20, whole.stats.steps - 5):
+        first = cf.evolve(
+            region, flow, t_end=0.4, callback=lambda info, stop=stop: info.step >= stop, **adaptive
+        )
+        assert first.stop_reason == "callback"
+        assert cf.evolve(region, flow, t_end=0.4, resume=first, **adaptive) == whole, stop
     # A single curve with topology on is a region run: its solution continues as one.
     c = cf.shapes.circle(100, 1.0)
     one = cf.evolve(c, flow, dt=1e-3, t_end=0.05, topology="on")

@@ -319,12 +319,13 @@ fn evolve_curvature<'py>(
         stepper = stepper.with_region_checkpoints();
     }
     // Events are dated from the region's own clock: a fixed run's grid time, or the time an
-    // adaptive run's checkpoint carries; a region's checkpoint puts back its own clock.
+    // adaptive run's checkpoint carries; a region's checkpoint puts back its own clock (the sum
+    // of its steps, which for step doubling's half steps differs from the loop's in round-off).
     if let (Some(dt), Some((first_step, _))) = (dt, &resume) {
         stepper.set_time(*first_step as f64 * dt);
     }
     let (first_step, resume_adaptive) = restore(py, &mut stepper, resume)?;
-    if let Some(state) = &resume_adaptive {
+    if let (Some(state), false) = (&resume_adaptive, region) {
         stepper.set_time(state.time);
     }
     let options = RunOptions {
