@@ -443,8 +443,9 @@ impl<S: Stepper + Send> RegionStepper<S> {
     /// Steps every part not in `skip`, each after taking its checkpoint if `guarded` (on its
     /// own thread, as the step is): the state to put back if another part's step fails.
     /// Each part then measures its share of the watch and writes its nodes into the region's
-    /// arrays (a region of several), on its thread too. Each thread takes a run of consecutive parts of about equal nodes,
-    /// the measure of a curve's work, so that none waits long for the others.
+    /// arrays (a region of several), on its thread too. Each thread takes a run of consecutive
+    /// parts of about equal nodes, the measure of a curve's work, so that none waits long for
+    /// the others.
     fn step_parts(&mut self, dt: f64, control: &StepControl, skip: &[bool], guarded: bool) {
         let control = *control;
         let shown = self.single().is_none();
