@@ -127,6 +127,29 @@ def test_curves_stepped_on_threads_give_the_numbers_of_one_thread():
     assert np.ptp(radii) < 1e-12
 
 
+def test_threads_split_unequal_curves_and_their_changes_as_one_thread_does():
+    """Curves of 380 to 2360 nodes and a hole, split among the threads by their nodes, with a
+    merge and the hole's vanishing on the way (and threaded steps after both): every state,
+    event and counter is that of one thread."""
+    region = cf.Region(
+        [disk(1.0, (0.0, 0.0), 0.003), disk(0.5, (1.6, 0.0), 0.005), disk(1.5, (6.0, 0.0), 0.004)],
+        holes=[disk(0.3, (6.0, 0.0), 0.005)],
+    )
+    flow = cf.CurvatureFlow(eps=0.1, force=1.0)
+    options = {
+        "dt": 1e-3,
+        "t_end": 0.25,
+        "scheme": "semi-implicit",
+        "redistribution": cf.Redistribution(omega=10.0),
+    }
+    one, two, three = (cf.evolve(region, flow, threads=t, **options) for t in (1, 2, 3))
+    assert one == two == three
+    assert [e.kind for e in one.events] == ["merge", "vanished"]
+    # The hole closes as a circle shrinking at f + ε/r: r' = −(1 + 0.1/r) from 0.3, gone at
+    # 0.3 − 0.1 ln 4 = 0.161 (the collapse test drops it within a few steps of that).
+    assert one.events[1].time == pytest.approx(0.3 - 0.1 * np.log(4.0), abs=0.005)
+
+
 @pytest.mark.parametrize("scheme", cf.SURFACE_DIFFUSION_SCHEMES)
 def test_surface_diffusion_moves_each_curve_as_alone_keeping_its_area(scheme):
     curves = [
@@ -299,26 +322,58 @@ def test_keep_apart_stops_two_fronts_where_they_meet():
     assert max(c.xy[:, 0].max() for c in sol.regions[-1].curves) == pytest.approx(1.2 + 1.5, abs=0.01)
 
 
-def test_fronts_from_several_ignitions_follow_the_fast_marching_travel_time():
+IGNITIONS, IGNITION_RADIUS = [(-1.0, -0.9), (1.0, -0.9), (0.0, 1.1)], 0.2
+
+
+def slow_disk_speed(gx: np.ndarray, gy: np.ndarray) -> np.ndarray:
+    """Speed 1 with a slow disk (speed 0.25) of radius 0.5 at the origin, its edge smoothed
+    over 0.05 (2.5 cells of the test's grid)."""
+    return 0.25 + 0.375 * (1 + np.tanh((np.hypot(gx, gy) - 0.5) / 0.05))
+
+
+def travel_time_fronts(points: int) -> Callable[[float], shapely.MultiLineString]:
+    """The level sets T = t of scikit-fmm's second-order travel time from the three ignition
+    circles through the slow disk, on a grid of ``points`` squared over [-3, 3]²."""
     skfmm = pytest.importorskip("skfmm")
     measure = pytest.importorskip("skimage.measure")
-    xs = np.linspace(-3.0, 3.0, 301)
+    xs = np.linspace(-3.0, 3.0, points)
     dx = float(xs[1] - xs[0])
     gx, gy = np.meshgrid(xs, xs)
-    ignitions, r0 = [(-1.0, -0.9), (1.0, -0.9), (0.0, 1.1)], 0.2
-    phi = np.min([np.hypot(gx - a, gy - b) - r0 for a, b in ignitions], axis=0)
-    # A slow disk (speed 0.25) of radius 0.5 at the origin, its edge smoothed over 2.5 cells.
-    speed = 0.25 + 0.375 * (1 + np.tanh((np.hypot(gx, gy) - 0.5) / 0.05))
-    travel = skfmm.travel_time(phi, speed, dx=dx, order=2)
-    region = cf.Region([disk(r0, p, 0.01) for p in ignitions])
-    sol = cf.evolve(
-        region,
-        cf.CurvatureFlow(eps=0.0, force=cf.ScalarField(speed, x=xs, y=xs)),
-        dt=2e-3,
-        t_end=1.1,
-        save_every=50,
-        **PURE,
-    )
+    phi = np.min([np.hypot(gx - a, gy - b) - IGNITION_RADIUS for a, b in IGNITIONS], axis=0)
+    travel = skfmm.travel_time(phi, slow_disk_speed(gx, gy), dx=dx, order=2)
+
+    def front(t: float) -> shapely.MultiLineString:
+        rings = []
+        for c in measure.find_contours(travel, t):
+            xy = np.column_stack(
+                [np.interp(c[:, 1], np.arange(points), xs), np.interp(c[:, 0], np.arange(points), xs)]
+            )
+            # Thin closed contours along the ridges of T (where fronts met) are the grid's.
+            if len(xy) > 3 and shapely.Polygon(xy).area > (2 * dx) ** 2:
+                rings.append(shapely.LineString(xy))
+        return shapely.MultiLineString(rings)
+
+    return front
+
+
+def ignition_fronts(spacing: float, dt: float, **options: object) -> cf.RegionSolution:
+    """Our fronts from the ignition circles at node spacing ``spacing``, the speed read from the
+    test's 301-point grid."""
+    xs = np.linspace(-3.0, 3.0, 301)
+    speed = slow_disk_speed(*np.meshgrid(xs, xs))
+    region = cf.Region([disk(IGNITION_RADIUS, p, spacing) for p in IGNITIONS])
+    flow = cf.CurvatureFlow(eps=0.0, force=cf.ScalarField(speed, x=xs, y=xs))
+    return cf.evolve(region, flow, dt=dt, **options, **PURE)
+
+
+def fronts_of(sol: cf.RegionSolution, k: int) -> shapely.MultiLineString:
+    return shapely.MultiLineString([shapely.LinearRing(c.xy) for c in sol.regions[k].curves])
+
+
+def test_fronts_from_several_ignitions_follow_the_fast_marching_travel_time():
+    dx = 0.02
+    theirs = travel_time_fronts(301)
+    sol = ignition_fronts(0.01, 2e-3, t_end=1.1, save_every=50)
     kinds = [e.kind for e in sol.events]
     assert kinds == ["merge", "merge", "hole created"]  # the fronts close around the obstacle
     changes = np.array([e.time for e in sol.events])
@@ -327,20 +382,123 @@ def test_fronts_from_several_ignitions_follow_the_fast_marching_travel_time():
         # change it is ill-conditioned (a neck widens as the root of the time since the merge).
         if t < 0.15 or np.any((t >= changes) & (t < changes + 0.05)):
             continue
-        rings = []
-        for c in measure.find_contours(travel, t):
-            xy = np.column_stack(
-                [np.interp(c[:, 1], np.arange(301), xs), np.interp(c[:, 0], np.arange(301), xs)]
-            )
-            # Thin closed contours along the ridges of T (where fronts met) are the grid's.
-            if len(xy) > 3 and shapely.Polygon(xy).area > (2 * dx) ** 2:
-                rings.append(shapely.LineString(xy))
-        theirs = shapely.MultiLineString(rings)
-        ours = shapely.MultiLineString([shapely.LinearRing(c.xy) for c in sol.regions[k].curves])
         # Within a grid spacing while the fronts pass the obstacle apart; after they met, within
-        # 2.5 (1.5-2.1 measured): T has ridges there, where fronts met, which the grid's
-        # second-order marching resolves only to a cell or two (not separated from ours yet).
-        assert ours.hausdorff_distance(theirs) < (dx if t < changes[0] else 2.5 * dx), t
+        # 2.5 (1.5-2.4 measured, 3.3 at t = 1.2): that is our node spacing's error at the
+        # corners where fronts met, not the grid's (see the next test).
+        assert fronts_of(sol, k).hausdorff_distance(theirs(t)) < (dx if t < changes[0] else 2.5 * dx), t
+
+
+@pytest.mark.slow
+def test_after_the_fronts_meet_the_distance_to_fast_marching_is_our_node_spacing_s():
+    """From t = 1.0 to 1.3 the front lies up to 3.5 grid cells (0.069) from scikit-fmm's at
+    node spacing 0.01. The reference is converged: on grids of 301, 601 and 1201 points it
+    moves by 0.003 (0.0692, 0.0665, 0.0662 at t = 1.2). Ours falls at first order with the
+    spacing (2026-12-22: largest distance over t = 1.0...1.3 0.0686, 0.0365, 0.0186 at spacing
+    0.01, 0.005, 0.0025): the corners where fronts met (at (±1.2, 0.45)) and the hole's
+    boundary at the slow disk's edge ((±0.46, 0.11)), which a pure-force front of straight
+    segments resolves to its spacing."""
+    theirs = travel_time_fronts(1201)
+    times = [1.0, 1.1, 1.2, 1.3]
+    spacings = [0.01, 0.005, 0.0025]
+    largest = []
+    for spacing in spacings:
+        sol = ignition_fronts(spacing, spacing / 5, t_end=1.3, save_at=times, save_every=10**6)
+        assert [e.kind for e in sol.events] == ["merge", "merge", "hole created"]
+        kept = [k for k, t in enumerate(sol.times) if t in times]
+        assert len(kept) == len(times)
+        largest.append(max(fronts_of(sol, k).hausdorff_distance(theirs(sol.times[k])) for k in kept))
+    order = np.polyfit(np.log(spacings), np.log(largest), 1)[0]
+    assert order > 0.8, (largest, order)  # 0.95 measured
+    assert largest[-1] < 0.025, largest  # 0.0186 measured: within the test grid's spacing
+
+
+def test_fronts_kept_apart_that_pass_through_each_other_in_a_step_are_a_breakdown():
+    """Two discs 0.1 apart under a pure force f = 1, kept apart, with dt = 0.03 (1.5 node
+    spacings a step): the first step leaves them 0.04 apart, the second would overlap them by
+    0.02, deeper than holding back their contact segments undoes, and keep-apart may not merge
+    them. The run stops with the time and step of the failed step and the solution up to it,
+    whose last state is the one before that step: apart, not overlapping."""
+    region = cf.Region([disk(1.0, (-1.05, 0.0), 0.02), disk(1.0, (1.05, 0.0), 0.02)])
+    with pytest.raises(cf.BreakdownError, match=r"crosses itself at \(.*keep apart.*reduce dt") as info:
+        cf.evolve(
+            region, cf.CurvatureFlow(eps=0.0, force=1.0), dt=0.03, t_end=0.5, topology="keep apart", **PURE
+        )
+    err = info.value
+    assert type(err) is cf.BreakdownError
+    assert (err.time, err.step) == (pytest.approx(0.03), 2)
+    sol = err.solution
+    assert isinstance(sol, cf.RegionSolution) and sol.stop_reason is None
+    assert list(sol.times) == [0.0, pytest.approx(0.03)] and set(sol.n_curves) == {2}
+    a, b = (c.to_shapely() for c in sol.regions[-1].curves)
+    assert a.intersection(b).area == 0.0
+    # Each disc grew by f·dt = 0.03 (the polygon's radius, to its spacing's error).
+    assert a.distance(b) == pytest.approx(0.1 - 2 * 0.03, abs=1e-3)
+    # At dt = 0.01 (half a spacing a step) they are held apart, as keep-apart promises.
+    kept = cf.evolve(
+        region, cf.CurvatureFlow(eps=0.0, force=1.0), dt=0.01, t_end=0.2, topology="keep apart", **PURE
+    )
+    a, b = (c.to_shapely() for c in kept.regions[-1].curves)
+    assert a.intersection(b).area == 0.0
+
+
+# ---- continuing a run -------------------------------------------------------------------------
+
+
+def test_a_region_run_continued_from_its_solution_is_the_uninterrupted_run():
+    """An annulus's hole vanishes at t = 0.128 and two circles merge at 0.268: a run to 0.4
+    stopped before both, between them, after both, and off the save grid (step 301 of
+    save_every 7), and continued: the same states, ids, events, lineage and counters, bit for
+    bit (the continuation puts back each curve's scheme state, ids and history from the
+    checkpoint, and its first step searches for contacts afresh, which finds none that the
+    watch of the uninterrupted run had not)."""
+    region = cf.Region(
+        [disk(1.0, (-1.25, 0.0), 0.02), disk(1.0, (1.25, 0.0), 0.02), disk(1.0, (0.0, 4.0), 0.02)],
+        holes=[disk(0.25, (0.0, 4.0), 0.02)],
+    )
+    flow = cf.CurvatureFlow(eps=0.1, force=1.0)
+    options = {"dt": 1e-3, "scheme": "semi-implicit", "redistribution": cf.Redistribution(omega=10.0)}
+    whole = cf.evolve(region, flow, t_end=0.4, save_every=7, **options)
+    assert [(e.time, e.kind) for e in whole.events] == [(0.128, "vanished"), (0.268, "merge")]
+    for t in (0.1, 0.2, 0.3, 0.301):
+        first = cf.evolve(region, flow, t_end=t, save_every=7, **options)
+        assert first.checkpoint is not None and first.checkpoint["kind"].startswith("region:")
+        rest = cf.evolve(region, flow, t_end=0.4, save_every=7, resume=first, **options)
+        assert rest == whole, t
+    # An adaptive run stopped by a callback continues with its t_end bit for bit, the event
+    # times included (the region's clock, the sum of its steps, comes back from the checkpoint).
+    adaptive = {**options, "rtol": 1e-3, "atol": 1e-4}
+    del adaptive["dt"]
+    whole = cf.evolve(region, flow, t_end=0.4, **adaptive)
+    assert [e.kind for e in whole.events] == ["vanished", "merge"]
+    for stop in (20, whole.stats.steps - 5):
+        first = cf.evolve(
+            region, flow, t_end=0.4, callback=lambda info, stop=stop: info.step >= stop, **adaptive
+        )
+        assert first.stop_reason == "callback"
+        assert cf.evolve(region, flow, t_end=0.4, resume=first, **adaptive) == whole, stop
+    # A single curve with topology on is a region run: its solution continues as one.
+    c = cf.shapes.circle(100, 1.0)
+    one = cf.evolve(c, flow, dt=1e-3, t_end=0.05, topology="on")
+    assert cf.evolve(c, flow, dt=1e-3, t_end=0.1, topology="on", resume=one) == cf.evolve(
+        c, flow, dt=1e-3, t_end=0.1, topology="on"
+    )
+
+
+def test_a_region_run_refuses_what_it_cannot_continue():
+    region = cf.Region([disk(1.0), disk(1.0, (3.0, 0.0))])
+    flow = cf.CurvatureFlow(eps=1.0)
+    regions = cf.evolve(region, flow, dt=1e-3, t_end=0.01)
+    curve = cf.evolve(disk(1.0), flow, dt=1e-3, t_end=0.01)
+    with pytest.raises(cf.InvalidParameterError, match="a RegionSolution is continued by a region run"):
+        cf.evolve(disk(1.0), flow, dt=1e-3, t_end=0.02, resume=regions)
+    with pytest.raises(cf.InvalidParameterError, match="a RegionSolution is continued by a region run"):
+        cf.evolve(region, flow, dt=1e-3, t_end=0.02, resume=curve)
+    with pytest.raises(cf.InvalidParameterError, match=r"region solution is not of this run.*dt 0.001 there"):
+        cf.evolve(region, flow, dt=2e-3, t_end=0.02, resume=regions)
+    with pytest.raises(cf.InvalidParameterError, match="a region run continues from the RegionSolution"):
+        cf.evolve(region, flow, dt=1e-3, t_end=0.02, resume="run.nc")
+    with pytest.raises(cf.InvalidParameterError, match="resume= takes a region run of CurvatureFlow"):
+        cf.evolve(region, cf.SurfaceDiffusion(), dt=1e-3, t_end=0.02, resume=regions)
 
 
 # ---- bad input -------------------------------------------------------------------------------
@@ -354,7 +512,7 @@ def test_bad_topology_options_are_refused():
     for contact in (0.0, 1.5, float("nan")):
         with pytest.raises(cf.InvalidParameterError, match=r"contact = .* is out of range"):
             cf.evolve(region, flow, dt=1e-3, t_end=0.01, contact=contact)
-    with pytest.raises(cf.InvalidParameterError, match="store= and resume= take runs of one curve"):
+    with pytest.raises(cf.InvalidParameterError, match="store= takes runs of one curve"):
         cf.evolve(region, flow, dt=1e-3, t_end=0.01, store="x.nc")
     with pytest.raises(cf.InvalidParameterError, match="prescribed TangentialVelocity"):
         cf.evolve(region, flow, dt=1e-3, t_end=0.01, redistribution=cf.TangentialVelocity(0.1))

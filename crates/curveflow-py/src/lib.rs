@@ -316,16 +316,21 @@ fn evolve_curvature<'py>(
     });
     let mut stepper =
         RegionStepper::new(&curves, make, topology, threads).map_err(|e| slot.take_or(py, e))?;
+    if region {
+        stepper = stepper.with_region_checkpoints();
+    }
     if let Some(watcher) = watcher {
         stepper = stepper.with_before_step(watcher);
     }
-    let (first_step, resume_adaptive) = restore(py, &mut stepper, resume)?;
     // Events are dated from the region's own clock: a fixed run's grid time, or the time an
-    // adaptive run's checkpoint carries.
-    match (dt, &resume_adaptive) {
-        (_, Some(state)) => stepper.set_time(state.time),
-        (Some(dt), None) => stepper.set_time(first_step as f64 * dt),
-        (None, None) => {}
+    // adaptive run's checkpoint carries; a region's checkpoint puts back its own clock (the sum
+    // of its steps, which for step doubling's half steps differs from the loop's in round-off).
+    if let (Some(dt), Some((first_step, _))) = (dt, &resume) {
+        stepper.set_time(*first_step as f64 * dt);
+    }
+    let (first_step, resume_adaptive) = restore(py, &mut stepper, resume)?;
+    if let (Some(state), false) = (&resume_adaptive, region) {
+        stepper.set_time(state.time);
     }
     let options = RunOptions {
         step_size: step_size(dt, rtol, atol),
