@@ -441,6 +441,60 @@ def test_fronts_kept_apart_that_pass_through_each_other_in_a_step_are_a_breakdow
     assert a.intersection(b).area == 0.0
 
 
+def test_a_disc_kept_apart_that_jumps_into_another_in_a_step_is_a_breakdown_not_a_vanishing():
+    """The discs above with dt = 0.1 (five node spacings a step): each grows by 0.1 and the
+    first step takes each 0.05 into the other. Holding back their contact segments folds
+    them; the reconnection of a disc's own folds leaves its main loop starting at its node
+    (0.05, 0), inside the other disc, which the geometry alone would judge overlap and drop
+    (before 2026-12-22 the left disc "vanished" and the run went on with one). A distinct
+    curve never vanishes by entering another: the run stops at the first step with the
+    initial state, both discs."""
+    region = cf.Region([disk(1.0, (-1.05, 0.0), 0.02), disk(1.0, (1.05, 0.0), 0.02)])
+    flow = cf.CurvatureFlow(eps=0.0, force=1.0)
+    message = r"crosses itself at \(0\.0499.*keep apart.*reduce dt"
+    with pytest.raises(cf.BreakdownError, match=message) as info:
+        cf.evolve(region, flow, dt=0.1, t_end=0.5, topology="keep apart", **PURE)
+    err = info.value
+    assert type(err) is cf.BreakdownError
+    assert (err.time, err.step) == (0.0, 1)
+    sol = err.solution
+    assert isinstance(sol, cf.RegionSolution) and sol.stop_reason is None and sol.events == ()
+    assert list(sol.times) == [0.0] and sol.regions[-1] == region
+    # With topology on, what the step took into the other disc is the merge's swallowed
+    # overlap: one curve of the two, 0.1 after the start.
+    merged = cf.evolve(region, flow, dt=0.1, t_end=0.1, **PURE)
+    ((time, kind, parents),) = ((e.time, e.kind, e.parents) for e in merged.events)
+    assert (time, kind, parents) == (pytest.approx(0.1), "merge", (0, 1))
+    assert list(merged.n_curves) == [2, 1]
+
+
+def test_keep_apart_still_drops_what_is_not_a_distinct_curve():
+    """Genuine vanishings under keep apart, unchanged by the rule above: a small disc shrinks
+    away beside a big one (its collapse, at r/|f| = 0.1), the C-shape closes its mouth into a
+    hole and drops the pieces of its own overlap there, and an expanding star drops the
+    overtaken tails at its concave corners; both within 3.5 spacings of the exact offset, as
+    with topology on (measured 2.91 and 2.86 spacings)."""
+    pure = cf.CurvatureFlow(eps=0.0, force=-1.0)
+    region = cf.Region([disk(1.0, (-1.2, 0.0), 0.02), disk(0.1, (0.5, 0.0), 0.02)])
+    sol = cf.evolve(region, pure, dt=0.01, t_end=0.3, topology="keep apart", **PURE)
+    ((time, kind, parents),) = ((e.time, e.kind, e.parents) for e in sol.events)
+    assert (kind, parents) == ("vanished", (1,)) and 0.1 - 0.01 <= time <= 0.1 + 0.01
+    assert sol.regions[-1].n_curves == 1 and sol.stop_reason == "t_end"
+    h = 0.01
+    for shape, kinds in ((c_shape, ["hole created"]), (star, [])):
+        sol = cf.evolve(
+            outline(shape(), h),
+            cf.CurvatureFlow(eps=0.0, force=1.0),
+            dt=h / 5,
+            t_end=0.2,
+            topology="keep apart",
+            **PURE,
+        )
+        assert [e.kind for e in sol.events] == kinds
+        exact = shape().buffer(0.2, quad_segs=256)
+        assert sol.regions[-1].to_shapely().hausdorff_distance(exact) < 3.5 * h
+
+
 # ---- continuing a run -------------------------------------------------------------------------
 
 

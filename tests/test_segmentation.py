@@ -392,6 +392,29 @@ def test_objects_kept_apart_each_get_their_own_contour_and_label() -> None:
     assert intersection_over_union(result.labels == 2, right) >= 0.98
 
 
+def test_seeds_kept_apart_in_one_object_are_never_lost() -> None:
+    # Two seeds 16 pixels apart in a disk of radius 20: at dt = 1 each front moves 2 pixels a
+    # step against a contact distance of 1 pixel, and in the first run's fourth step the
+    # fronts went into each other. Before 2026-12-22 the left contour was then dropped as
+    # overlap ("vanished" at t = 4) and one contour took the whole disk; now the first run
+    # breaks down with its last good state, both contours (152 pixels each, apart), and the
+    # refining run (a quarter of the step) grows them on, held apart, to IoU 0.903 of the
+    # disk. With dt = 0.25 (a pixel of closing a step) they are held apart throughout: 0.964.
+    truth = disk((60, 60), (30, 30), 20)
+    seeds = Seeds([(30, 20), (30, 36)], radius=3.0)
+    for dt, iou in ((1.0, 0.90), (0.25, 0.96)):
+        result = cf.segment(truth.astype(float), seeds, objects="apart", polarity="bright", dt=dt)
+        first = result.first_run
+        assert first.events == () and set(first.n_curves) == {2}
+        if dt == 1.0:
+            assert first.stop_reason is None and first.times[-1] == 3.0
+        a, b = (c.to_shapely() for c in result.region.curves)
+        assert a.intersection(b).area == 0.0 and a.distance(b) > 0.0
+        assert set(np.unique(result.labels)) == {0, 1, 2}
+        assert result.stop_reason == cf.StopReason.STATIONARY
+        assert intersection_over_union(result.mask, truth) >= iou
+
+
 def test_a_grid_of_circles_finds_every_object() -> None:
     # "Find every object": noisy blobs (128², 11 objects, noise σ = 0.25), small circles every
     # 16 pixels, one region run in which the Chan–Vese means are those of all the circles

@@ -713,7 +713,7 @@ impl<S: Stepper + Send> RegionStepper<S> {
             .collect();
         self.x = x;
         self.y = y;
-        let keep_apart = self.topology.mode == TopologyMode::KeepApart;
+        let mode = self.topology.mode;
         let mut removed = vec![false; self.parts.len()];
         for round in 0..MAX_ROUNDS {
             let (wx, wy, start, len) = joined(&curves);
@@ -736,9 +736,10 @@ impl<S: Stepper + Send> RegionStepper<S> {
                 .filter(|c| c.within(theta))
                 .copied()
                 .collect();
-            let accept =
-                |c: &crate::topology::contacts::Contact| !keep_apart || c.curves.0 == c.curves.1;
-            let Some(result) = reconnect::reconnect(&layout, &contacts, &spacing, accept) else {
+            let reconnected = reconnect::reconnect(&layout, &contacts, &spacing, mode);
+            let Some(result) =
+                reconnected.map_err(|e| Cause::UnresolvedContact { x: e.x, y: e.y })?
+            else {
                 break;
             };
             let mut next = Vec::with_capacity(curves.len());

@@ -14,9 +14,17 @@
 //! winding number 1 (a hole; else it is the inverted tail of a front that overtook
 //! itself); loops of fewer than [`MIN_LOOP_NODES`] nodes at the spacing of the curves they
 //! came from, or of area below the square of that spacing, are slivers.
+//!
+//! Under [`TopologyMode::KeepApart`] only a curve's contacts with itself reconnect, and the
+//! other curves are distinct objects: a loop that is not a sliver must sit where the other
+//! curves have the winding number its parent had beside them (0 for an outer curve, 1 for
+//! a hole). Elsewhere it went into another curve within the step, and judging it by the
+//! geometry would drop a distinct curve as overlap: that is [`Entered`], for the caller to
+//! stop the run with.
 
 use super::contacts::{Contact, Layout};
 use super::resample::resample;
+use super::TopologyMode;
 use crate::geometry;
 
 /// Fewest nodes a loop left by a reconnection keeps, resampled at its parents' spacing.
@@ -49,6 +57,15 @@ pub struct Reconnection {
     pub loops: Vec<Loop>,
 }
 
+/// Where a loop of a curve kept apart lies inside (or, a hole's, outside) another curve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Entered {
+    /// The loop's first node.
+    pub x: f64,
+    /// Its y.
+    pub y: f64,
+}
+
 /// Winding number of the closed polygon `(x, y)` around `p` (Sunday's crossing rule).
 pub fn winding_number(x: &[f64], y: &[f64], p: (f64, f64)) -> i64 {
     let n = x.len();
@@ -69,14 +86,18 @@ pub fn winding_number(x: &[f64], y: &[f64], p: (f64, f64)) -> i64 {
     w
 }
 
-/// Swaps successors at the contacts `accept` takes (crossings first, then the closest);
-/// `None` where none is taken. `spacing[c]` is the mean segment length of curve `c`.
+/// Swaps successors at the contacts `mode` takes (every one under [`TopologyMode::On`], a
+/// curve's with itself under [`TopologyMode::KeepApart`]; crossings first, then the
+/// closest); `Ok(None)` where none is taken. `spacing[c]` is the mean segment length of
+/// curve `c`.
 pub fn reconnect(
     layout: &Layout<'_>,
     contacts: &[Contact],
     spacing: &[f64],
-    accept: impl Fn(&Contact) -> bool,
-) -> Option<Reconnection> {
+    mode: TopologyMode,
+) -> Result<Option<Reconnection>, Entered> {
+    let keep_apart = mode == TopologyMode::KeepApart;
+    let accept = |k: &Contact| !keep_apart || k.curves.0 == k.curves.1;
     let (x, y) = (layout.x, layout.y);
     let curves = layout.start.len();
     let mut curve_of = vec![0; x.len()];
@@ -111,7 +132,7 @@ pub fn reconnect(
         replaced[k.curves.1] = true;
     }
     if !replaced.contains(&true) {
-        return None;
+        return Ok(None);
     }
     let mut visited = vec![false; x.len()];
     let mut raw: Vec<(Vec<usize>, f64)> = Vec::new();
@@ -155,6 +176,21 @@ pub fn reconnect(
             continue;
         }
         let p = (cx[0], cy[0]);
+        if let (true, &[parent]) = (keep_apart, &parents[..]) {
+            // Its one parent (a curve reconnected only with itself) against every other
+            // curve as the step left it: the loops the others' own reconnections make of
+            // them wind round p as they did, but in the thin quadrilaterals of their swaps.
+            let winding_of = |c: usize| {
+                let r = layout.start[c]..layout.start[c] + layout.len[c];
+                winding_number(&x[r.clone()], &y[r], p)
+            };
+            let beside: i64 = (0..curves).filter(|&c| c != parent).map(winding_of).sum();
+            let r = layout.start[parent]..layout.start[parent] + layout.len[parent];
+            let was_hole = geometry::polygon_area(&x[r.clone()], &y[r]) < 0.0;
+            if beside != i64::from(was_hole) {
+                return Err(Entered { x: p.0, y: p.1 });
+            }
+        }
         let mut others: i64 = (0..curves)
             .filter(|&c| !replaced[c])
             .map(|c| {
@@ -177,7 +213,7 @@ pub fn reconnect(
             parents,
         });
     }
-    Some(Reconnection { replaced, loops })
+    Ok(Some(Reconnection { replaced, loops }))
 }
 
 #[cfg(test)]
@@ -208,7 +244,9 @@ mod tests {
         };
         let contacts = ContactFinder::default().find(&layout, 0.0, 2).to_vec();
         let h = 2.0 * std::f64::consts::PI / n as f64;
-        let result = reconnect(&layout, &contacts, &[h, h], |_| true).unwrap();
+        let result = reconnect(&layout, &contacts, &[h, h], TopologyMode::On)
+            .unwrap()
+            .unwrap();
         assert_eq!(result.replaced, [true, true]);
         let [union] = result.loops.as_slice() else {
             panic!("{} loops", result.loops.len());
@@ -227,6 +265,89 @@ mod tests {
         assert!((length / union.x.len() as f64 - h).abs() < 0.01 * h);
     }
 
+    /// Two squares of side 0.6 joined by a neck whose sides cross twice (at x = ±0.1), both
+    /// squares counter-clockwise, the diamond between the crossings clockwise; `h` apart
+    /// nodes, followed by a disc of radius `radius` round `(centre, 0)`.
+    fn hourglass_and_disc(h: f64, centre: f64, radius: f64) -> (Vec<f64>, Vec<f64>, usize) {
+        let corners = [
+            (-0.2, -0.05),
+            (0.0, 0.05),
+            (0.2, -0.05),
+            (0.2, -0.3),
+            (0.8, -0.3),
+            (0.8, 0.3),
+            (0.2, 0.3),
+            (0.2, 0.05),
+            (0.0, -0.05),
+            (-0.2, 0.05),
+            (-0.2, 0.3),
+            (-0.8, 0.3),
+            (-0.8, -0.3),
+            (-0.2, -0.3),
+        ];
+        let (cx, cy): (Vec<f64>, Vec<f64>) = corners.iter().copied().unzip();
+        let n = (geometry::length(&cx, &cy) / h).round() as usize;
+        let (mut x, mut y) = resample(&cx, &cy, n);
+        let disc = shapes::circle(
+            (std::f64::consts::TAU * radius / h).round() as usize,
+            radius,
+        );
+        x.extend(disc.x().iter().map(|v| v + centre));
+        y.extend_from_slice(disc.y());
+        (x, y, n)
+    }
+
+    #[test]
+    fn under_keep_apart_a_curve_splits_but_a_loop_inside_another_curve_is_refused() {
+        let h = 0.01;
+        let spacing = [h, h];
+        // The disc far off: the hourglass splits at its crossings into its two squares and
+        // drops the inverted diamond between them.
+        let (x, y, n) = hourglass_and_disc(h, 3.0, 0.45);
+        let len = [n, x.len() - n];
+        let layout = Layout {
+            x: &x,
+            y: &y,
+            start: &[0, n],
+            len: &len,
+        };
+        let contacts = ContactFinder::default().find(&layout, 0.0, 2).to_vec();
+        let split = reconnect(&layout, &contacts, &spacing, TopologyMode::KeepApart);
+        let split = split.unwrap().unwrap();
+        assert_eq!(split.replaced, [true, false]);
+        let mut areas: Vec<f64> = split
+            .loops
+            .iter()
+            .map(|l| geometry::polygon_area(&l.x, &l.y))
+            .collect();
+        areas.sort_by(f64::total_cmp);
+        // Each square with its half of the neck outside the diamond: 0.36 + 0.1·0.1/2.
+        assert_eq!(areas.len(), 2);
+        for area in areas {
+            assert!((area - 0.365).abs() < 2.0 * h, "{area}");
+        }
+        // The disc round the right square (radius 0.45 round (0.5, 0)): that square went into
+        // another curve, which keep apart may neither join nor drop it for.
+        let (x, y, n) = hourglass_and_disc(h, 0.5, 0.45);
+        let layout = Layout {
+            x: &x,
+            y: &y,
+            start: &[0, n],
+            len: &[n, x.len() - n],
+        };
+        let contacts = ContactFinder::default().find(&layout, 0.0, 2).to_vec();
+        let entered = reconnect(&layout, &contacts, &spacing, TopologyMode::KeepApart);
+        let Err(Entered { x: px, y: py }) = entered else {
+            panic!("{entered:?}");
+        };
+        assert_eq!(winding_number(&x[n..], &y[n..], (px, py)), 1);
+        // With topology on, the same crossings merge the two curves.
+        let merged = reconnect(&layout, &contacts, &spacing, TopologyMode::On);
+        let merged = merged.unwrap().unwrap();
+        assert_eq!(merged.replaced, [true, true]);
+        assert!(merged.loops.iter().any(|l| l.parents == [0, 1]));
+    }
+
     #[test]
     fn a_contact_refused_leaves_the_curves_as_they_are() {
         let n = 200;
@@ -238,7 +359,8 @@ mod tests {
             len: &[n, n],
         };
         let contacts = ContactFinder::default().find(&layout, 0.0, 2).to_vec();
-        assert!(reconnect(&layout, &contacts, &[0.03, 0.03], |_| false).is_none());
+        let kept = reconnect(&layout, &contacts, &[0.03, 0.03], TopologyMode::KeepApart);
+        assert_eq!(kept, Ok(None));
     }
 
     #[test]
