@@ -575,7 +575,7 @@ impl<S: Stepper + Send> RegionStepper<S> {
         };
         let theta = self.topology.contact;
         let mut held: Vec<(usize, usize)> = Vec::new();
-        for c in self.finder.find(&layout, theta, NEIGHBOURS) {
+        for c in self.finder.find_any_order(&layout, theta, NEIGHBOURS) {
             if c.curves.0 == c.curves.1 || !c.within(theta) {
                 continue;
             }
@@ -626,7 +626,9 @@ impl<S: Stepper + Send> RegionStepper<S> {
             start: &self.start,
             len: &self.len,
         };
-        let found = self.finder.find(&layout, theta + WATCH_MARGIN, NEIGHBOURS);
+        let found = self
+            .finder
+            .find_any_order(&layout, theta + WATCH_MARGIN, NEIGHBOURS);
         if !found.iter().any(|c| c.within(theta)) {
             // How much nearer than the contact distance the closest pair within the widened
             // distance is (none: the widened distance bounds every pair).

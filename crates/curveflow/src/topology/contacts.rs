@@ -57,7 +57,7 @@ impl Contact {
     }
 }
 
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 struct Entry {
     segment: u32,
     curve: u32,
@@ -65,10 +65,23 @@ struct Entry {
     cy: i64,
 }
 
+/// What the search reads of a segment more than once: its length, its widened bounding box
+/// and the range of cells that box covers (`[i0, j0, i1, j1]`).
+#[derive(Debug, Clone, Copy, Default)]
+struct Segment {
+    length: f64,
+    bounds: [f64; 4],
+    cells: [i64; 4],
+}
+
 /// The search's buffers and its last result.
 #[derive(Debug, Default)]
 pub struct ContactFinder {
+    segments: Vec<Segment>,
     entries: Vec<Entry>,
+    /// The radix sort's second buffer and its counts of each digit.
+    scratch: Vec<Entry>,
+    counts: Vec<usize>,
     contacts: Vec<Contact>,
     shortest: f64,
 }
@@ -91,33 +104,72 @@ impl ContactFinder {
     /// shock) and only if they are not consecutive. Two segments of lengths `h1`, `h2` are
     /// in contact when they cross or touch, or when their distance is below
     /// `theta · (h1 + h2) / 2`; `theta = 0` finds crossings and touches only.
+    ///
+    /// The contacts come cell after cell, and within a cell in the order the standard
+    /// library's unstable sort leaves its segments: the reconnection's choice among equally
+    /// near pairs (two segments that meet a third at their common node) follows this order,
+    /// so the regions' runs depend on it.
     pub fn find(&mut self, layout: &Layout<'_>, theta: f64, exclude: usize) -> &[Contact] {
+        self.search(layout, theta, exclude, Order::Reconnection)
+    }
+
+    /// The contacts [`ContactFinder::find`] finds, in an order of its own, for a caller that
+    /// looks at them as a set (the nearest, whether one is within a distance): a radix sort
+    /// of the cells, which makes the search about twice as fast as the comparison sort that
+    /// gives `find`'s order (BENCHMARKS.md). Within a cell the segments come in their order
+    /// along the layout.
+    pub fn find_any_order(
+        &mut self,
+        layout: &Layout<'_>,
+        theta: f64,
+        exclude: usize,
+    ) -> &[Contact] {
+        self.search(layout, theta, exclude, Order::Any)
+    }
+
+    fn search(
+        &mut self,
+        layout: &Layout<'_>,
+        theta: f64,
+        exclude: usize,
+        order: Order,
+    ) -> &[Contact] {
         self.contacts.clear();
-        self.entries.clear();
         let n = layout.x.len();
         if n == 0 {
             return &self.contacts;
         }
+        self.segments.resize(n, Segment::default());
         let mut total = 0.0;
         self.shortest = f64::INFINITY;
         for c in 0..layout.start.len() {
             for a in layout.start[c]..layout.start[c] + layout.len[c] {
                 let b = layout.next(c, a);
                 let h = distance(layout.x[b] - layout.x[a], layout.y[b] - layout.y[a]);
+                self.segments[a].length = h;
                 total += h;
                 self.shortest = self.shortest.min(h);
             }
         }
         // Cells of a widened segment's size, so that most segments fall in one to four.
-        let cell = (1.0 + theta) * total / n as f64;
-        let inv = 1.0 / cell;
+        let inv = 1.0 / ((1.0 + theta) * total / n as f64);
+        let mut range = [i64::MAX, i64::MAX, i64::MIN, i64::MIN];
         for c in 0..layout.start.len() {
             for a in layout.start[c]..layout.start[c] + layout.len[c] {
-                let b = layout.next(c, a);
-                let h = distance(layout.x[b] - layout.x[a], layout.y[b] - layout.y[a]);
-                let [x0, y0, x1, y1] = widened(layout, a, b, 0.5 * theta * h);
-                let (i0, i1) = ((x0 * inv).floor() as i64, (x1 * inv).floor() as i64);
-                let (j0, j1) = ((y0 * inv).floor() as i64, (y1 * inv).floor() as i64);
+                let segment = &mut self.segments[a];
+                let bounds = widened(layout, a, layout.next(c, a), 0.5 * theta * segment.length);
+                segment.bounds = bounds;
+                segment.cells = bounds.map(|v| floor_to_i64(v * inv));
+                range[0] = range[0].min(segment.cells[0]);
+                range[1] = range[1].min(segment.cells[1]);
+                range[2] = range[2].max(segment.cells[2]);
+                range[3] = range[3].max(segment.cells[3]);
+            }
+        }
+        self.entries.clear();
+        for c in 0..layout.start.len() {
+            for a in layout.start[c]..layout.start[c] + layout.len[c] {
+                let [i0, j0, i1, j1] = self.segments[a].cells;
                 for cx in i0..=i1 {
                     for cy in j0..=j1 {
                         self.entries.push(Entry {
@@ -130,10 +182,34 @@ impl ContactFinder {
                 }
             }
         }
-        // Entries of one cell next to each other: a sort of nearly ordered runs (a curve
-        // passes from cell to neighbouring cell), which reads and writes memory in order, where
-        // a hashed table was read at random (five times slower at 10^6 nodes).
-        self.entries.sort_unstable_by_key(|e| (e.cx, e.cy));
+        // Entries of one cell next to each other, sorted by their offset from the lowest cell
+        // column after column where the range of cells allows (anything short of some 10^9
+        // segment lengths of extent in both directions at once): one number, compared without
+        // branches, where comparing the pair `(cx, cy)` took a fifth of a segmentation's time.
+        // The two compare alike, so the comparison sort leaves the cells' segments in the
+        // same order either way. Sorting reads and writes memory in order, where a hashed
+        // table was read at random (five times slower at 10^6 nodes).
+        let [x0, y0, x1, y1] = range;
+        let (width, height) = (
+            x1.abs_diff(x0).checked_add(1),
+            y1.abs_diff(y0).checked_add(1),
+        );
+        match (width, height) {
+            (Some(w), Some(h)) if w.checked_mul(h).is_some() => {
+                let offset = |e: &Entry| e.cx.abs_diff(x0) * h + e.cy.abs_diff(y0);
+                match order {
+                    Order::Reconnection => self.entries.sort_unstable_by_key(offset),
+                    Order::Any => {
+                        let sort = RadixSort {
+                            scratch: &mut self.scratch,
+                            counts: &mut self.counts,
+                        };
+                        sort.run(&mut self.entries, offset, w * h - 1);
+                    }
+                }
+            }
+            _ => self.entries.sort_unstable_by_key(|e| (e.cx, e.cy)),
+        }
         let mut first = 0;
         while first < self.entries.len() {
             let cell = (self.entries[first].cx, self.entries[first].cy);
@@ -144,7 +220,7 @@ impl ContactFinder {
             for i in first..end {
                 for j in i + 1..end {
                     let (e, f) = (self.entries[i], self.entries[j]);
-                    if let Some(contact) = test_pair(layout, e, f, theta, exclude, inv) {
+                    if let Some(contact) = test_pair(layout, &self.segments, e, f, theta, exclude) {
                         self.contacts.push(contact);
                     }
                 }
@@ -157,6 +233,77 @@ impl ContactFinder {
     /// The shortest segment of the last search's layout.
     pub fn shortest(&self) -> f64 {
         self.shortest
+    }
+}
+
+/// Which order of the contacts a search gives.
+#[derive(Debug, Clone, Copy)]
+enum Order {
+    /// [`ContactFinder::find`]'s.
+    Reconnection,
+    /// Any, as the fastest sort leaves them.
+    Any,
+}
+
+/// A least-significant-digit radix sort, which keeps equal keys in the order they come, in
+/// digits of about log2(entries) bits (8 to 16): a pass's counts cost no more than its
+/// entries, and the few hundred cells of a small region take one pass.
+struct RadixSort<'a> {
+    scratch: &'a mut Vec<Entry>,
+    counts: &'a mut Vec<usize>,
+}
+
+impl RadixSort<'_> {
+    /// Sorts `entries` by `key`, whose values are at most `largest`.
+    fn run(self, entries: &mut Vec<Entry>, key: impl Fn(&Entry) -> u64, largest: u64) {
+        let bits = u64::BITS - largest.leading_zeros();
+        let widest = (usize::BITS - entries.len().leading_zeros()).clamp(8, 16);
+        let passes = bits.div_ceil(widest) as usize;
+        if passes == 0 {
+            return;
+        }
+        let digit_bits = bits.div_ceil(passes as u32);
+        let (buckets, mask) = (1 << digit_bits, (1u64 << digit_bits) - 1);
+        let digit =
+            |e: &Entry, pass: usize| ((key(e) >> (pass as u32 * digit_bits)) & mask) as usize;
+        // Every pass's counts in one reading of the entries.
+        let counts = self.counts;
+        counts.clear();
+        counts.resize(passes * buckets, 0);
+        for e in entries.iter() {
+            let k = key(e);
+            for pass in 0..passes {
+                counts[pass * buckets + ((k >> (pass as u32 * digit_bits)) & mask) as usize] += 1;
+            }
+        }
+        let scratch = self.scratch;
+        scratch.resize(entries.len(), Entry::default());
+        for (pass, counts) in counts.chunks_exact_mut(buckets).enumerate() {
+            if counts.contains(&entries.len()) {
+                continue;
+            }
+            let mut sum = 0;
+            for c in counts.iter_mut() {
+                (*c, sum) = (sum, sum + *c);
+            }
+            for e in entries.iter() {
+                let d = digit(e, pass);
+                scratch[counts[d]] = *e;
+                counts[d] += 1;
+            }
+            std::mem::swap(entries, scratch);
+        }
+    }
+}
+
+/// `v.floor() as i64` (saturating, 0 for NaN) without the library call that `floor` is on
+/// x86-64's baseline (5 % of a search): the truncation, one less below a negative non-integer.
+fn floor_to_i64(v: f64) -> i64 {
+    let t = v as i64;
+    if (t as f64) > v {
+        t.saturating_sub(1)
+    } else {
+        t
     }
 }
 
@@ -175,15 +322,29 @@ pub fn has_fold(x: &[f64], y: &[f64]) -> bool {
         || crosses(n - 1, 0, 1, 2)
 }
 
+/// The contact of the segments of entries `e` and `f` of one cell, if they are in contact and
+/// their cell is where the pair is tested.
 fn test_pair(
     layout: &Layout<'_>,
+    segments: &[Segment],
     e: Entry,
     f: Entry,
     theta: f64,
     exclude: usize,
-    inv: f64,
 ) -> Option<Contact> {
     let (a, b) = (e.segment as usize, f.segment as usize);
+    let (sa, sb) = (&segments[a], &segments[b]);
+    let (ra, rb) = (sa.bounds, sb.bounds);
+    if ra[0] > rb[2] || rb[0] > ra[2] || ra[1] > rb[3] || rb[1] > ra[3] {
+        return None;
+    }
+    // Compared only in the cell of the overlap's lower-left corner: the cell of the
+    // larger of two coordinates is the larger of their cells (rounding and floor are
+    // monotone).
+    let corner = (sa.cells[0].max(sb.cells[0]), sa.cells[1].max(sb.cells[1]));
+    if corner != (e.cx, e.cy) {
+        return None;
+    }
     let (ca, cb) = (e.curve as usize, f.curve as usize);
     let mut neighbours = false;
     if ca == cb {
@@ -197,21 +358,7 @@ fn test_pair(
     }
     let (a1, b1) = (layout.next(ca, a), layout.next(cb, b));
     let (x, y) = (layout.x, layout.y);
-    let ha = distance(x[a1] - x[a], y[a1] - y[a]);
-    let hb = distance(x[b1] - x[b], y[b1] - y[b]);
-    let ra = widened(layout, a, a1, 0.5 * theta * ha);
-    let rb = widened(layout, b, b1, 0.5 * theta * hb);
-    if ra[0] > rb[2] || rb[0] > ra[2] || ra[1] > rb[3] || rb[1] > ra[3] {
-        return None;
-    }
-    // Compared only in the cell of the overlap's lower-left corner.
-    let corner = (
-        (ra[0].max(rb[0]) * inv).floor() as i64,
-        (ra[1].max(rb[1]) * inv).floor() as i64,
-    );
-    if corner != (e.cx, e.cy) {
-        return None;
-    }
+    let (ha, hb) = (sa.length, sb.length);
     let p = [(x[a], y[a]), (x[a1], y[a1])];
     let q = [(x[b], y[b]), (x[b1], y[b1])];
     let crossing = segments_cross(p, q);
@@ -347,5 +494,141 @@ mod tests {
             len: &[101],
         };
         assert_eq!(finder.find(&layout, 0.0, 1).len(), 1);
+    }
+
+    /// Every pair of segments tested against the definition, without the grid.
+    fn all_pairs(layout: &Layout<'_>, theta: f64, exclude: usize) -> Vec<(usize, usize, bool)> {
+        let curve_of = |a: usize| {
+            (0..layout.start.len())
+                .rfind(|&c| layout.start[c] <= a)
+                .unwrap()
+        };
+        let (x, y) = (layout.x, layout.y);
+        let mut found = Vec::new();
+        for a in 0..x.len() {
+            for b in a + 1..x.len() {
+                let (ca, cb) = (curve_of(a), curve_of(b));
+                let d = (b - a).min(layout.len[ca] - (b - a));
+                if ca == cb && d <= 1 {
+                    continue;
+                }
+                let (a1, b1) = (layout.next(ca, a), layout.next(cb, b));
+                let p = [(x[a], y[a]), (x[a1], y[a1])];
+                let q = [(x[b], y[b]), (x[b1], y[b1])];
+                let crossing = segments_cross(p, q);
+                let gap = segment_distance(p, q);
+                let h = 0.5
+                    * (distance(x[a1] - x[a], y[a1] - y[a]) + distance(x[b1] - x[b], y[b1] - y[b]));
+                let near = crossing || gap == 0.0 || gap < theta * h;
+                if near && (ca != cb || d > exclude || crossing) {
+                    found.push((a, b, crossing || gap == 0.0));
+                }
+            }
+        }
+        found
+    }
+
+    fn pairs(contacts: &[Contact]) -> Vec<(usize, usize, bool)> {
+        let mut p: Vec<_> = contacts
+            .iter()
+            .map(|c| (c.a.min(c.b), c.a.max(c.b), c.crossing))
+            .collect();
+        p.sort_unstable();
+        p
+    }
+
+    /// Three rough circles of radius about `scale`: two that overlap, a third `far` out in
+    /// both directions (a small generator of its own).
+    fn rough_circles(scale: f64, far: f64) -> Vec<(Vec<f64>, Vec<f64>)> {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut uniform = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..3)
+            .map(|k| {
+                let n = 150 + 40 * k;
+                (0..n)
+                    .map(|i| {
+                        let t = std::f64::consts::TAU * i as f64 / n as f64;
+                        let r = scale * (1.0 + 0.2 * (uniform() - 0.5));
+                        let centre = if k == 2 { far } else { 1.9 * scale * k as f64 };
+                        (
+                            centre + r * t.cos(),
+                            if k == 2 { far } else { 0.0 } + r * t.sin(),
+                        )
+                    })
+                    .unzip()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn both_orders_find_every_pair_the_definition_gives_and_only_those() {
+        let mut finder = ContactFinder::default();
+        // The third curve near, and 10^10 radii out: the cells' range then exceeds one u64
+        // and the cells compare as pairs.
+        for (scale, far) in [(1.0, 5.0), (0.01, -0.03), (1e-6, 1e4)] {
+            let curves = rough_circles(scale, far);
+            let mut start = vec![0];
+            let (mut x, mut y) = (Vec::new(), Vec::new());
+            for (cx, cy) in &curves {
+                x.extend_from_slice(cx);
+                y.extend_from_slice(cy);
+                start.push(x.len());
+            }
+            let len: Vec<usize> = curves.iter().map(|c| c.0.len()).collect();
+            start.pop();
+            let layout = Layout {
+                x: &x,
+                y: &y,
+                start: &start,
+                len: &len,
+            };
+            for (theta, exclude) in [(0.0, 1), (0.5, 2), (1.5, 2), (1.5, 5)] {
+                let expected = all_pairs(&layout, theta, exclude);
+                assert!(expected.iter().any(|p| p.2));
+                assert_eq!(expected.iter().any(|p| !p.2), theta > 0.0);
+                let ordered = finder.find(&layout, theta, exclude).to_vec();
+                assert_eq!(
+                    pairs(&ordered),
+                    expected,
+                    "find, {scale} {far}, theta {theta}"
+                );
+                let any = finder.find_any_order(&layout, theta, exclude).to_vec();
+                assert_eq!(
+                    pairs(&any),
+                    expected,
+                    "find_any_order, {scale} {far}, theta {theta}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_cell_of_a_coordinate_is_its_floor_saturated() {
+        for v in [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            -1.0,
+            1.0,
+            -2.5,
+            1e15 + 0.5,
+            -1e15 - 0.5,
+            9.3e18,
+            -9.3e18,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -9_223_372_036_854_775_808.0,
+        ] {
+            assert_eq!(floor_to_i64(v), v.floor() as i64, "{v}");
+        }
     }
 }
