@@ -15,7 +15,7 @@
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
-use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 use curveflow::{
@@ -104,6 +104,14 @@ impl PyForce {
     }
 }
 
+/// A force's values into the step's buffer of as many.
+fn copy_values(array: &Bound<'_, PyArray1<f64>>, out: &mut [f64]) {
+    let readonly = array.readonly();
+    for (o, v) in out.iter_mut().zip(readonly.as_array().iter()) {
+        *o = *v;
+    }
+}
+
 impl DrivingForce for PyForce {
     fn evaluate(
         &mut self,
@@ -124,6 +132,18 @@ impl DrivingForce for PyForce {
                 } else {
                     self.callable.call1(py, (x, y))?
                 };
+                let result = result.into_bound(py);
+                // A plain 1-D float64 array, what a NumPy force returns, needs none of the
+                // checks below (it has no mask and is of the dtype they convert to): they cost
+                // more than the copy at a thousand nodes.
+                if result.is_exact_instance_of::<PyUntypedArray>() {
+                    if let Ok(array) = result.cast::<PyArray1<f64>>() {
+                        if array.len() == out.len() {
+                            copy_values(array, out);
+                            return Ok(Ok(()));
+                        }
+                    }
+                }
                 let numpy = py.import("numpy")?;
                 // Checked before the conversion to float64, which would take text, drop an
                 // imaginary part with only a warning, and read through a mask.
@@ -167,10 +187,7 @@ impl DrivingForce for PyForce {
                         out.len()
                     ))));
                 }
-                let readonly = array.readonly();
-                for (o, v) in out.iter_mut().zip(readonly.as_array().iter()) {
-                    *o = *v;
-                }
+                copy_values(&array, out);
                 Ok(Ok(()))
             };
             match call() {
