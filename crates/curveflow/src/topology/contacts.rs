@@ -57,6 +57,8 @@ impl Contact {
     }
 }
 
+/// One segment in one cell. Its size (24 bytes) is part of `find`'s order: the standard
+/// library's unstable sort takes another small sort for elements of 16 bytes or less.
 #[derive(Debug, Clone, Copy, Default)]
 struct Entry {
     segment: u32,
@@ -64,6 +66,8 @@ struct Entry {
     cx: i64,
     cy: i64,
 }
+
+const _: () = assert!(std::mem::size_of::<Entry>() == 24);
 
 /// What the search reads of a segment more than once: its length, its widened bounding box
 /// and the range of cells that box covers (`[i0, j0, i1, j1]`).
@@ -184,11 +188,11 @@ impl ContactFinder {
         }
         // Entries of one cell next to each other, sorted by their offset from the lowest cell
         // column after column where the range of cells allows (anything short of some 10^9
-        // segment lengths of extent in both directions at once): one number, compared without
-        // branches, where comparing the pair `(cx, cy)` took a fifth of a segmentation's time.
+        // segment lengths of extent in both directions at once), else by the pair `(cx, cy)`.
         // The two compare alike, so the comparison sort leaves the cells' segments in the
-        // same order either way. Sorting reads and writes memory in order, where a hashed
-        // table was read at random (five times slower at 10^6 nodes).
+        // same order either way; the one number is what the radix sort needs. Sorting reads
+        // and writes memory in order, where a hashed table was read at random (five times
+        // slower at 10^6 nodes).
         let [x0, y0, x1, y1] = range;
         let (width, height) = (
             x1.abs_diff(x0).checked_add(1),
