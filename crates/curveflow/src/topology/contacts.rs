@@ -270,9 +270,12 @@ impl RadixSort<'_> {
         let (buckets, mask) = (1 << digit_bits, (1u64 << digit_bits) - 1);
         let digit =
             |e: &Entry, pass: usize| ((key(e) >> (pass as u32 * digit_bits)) & mask) as usize;
-        // Every pass's counts in one reading of the entries.
+        // Every pass's counts in one reading of the entries. The buffers are sized for any
+        // key of as many entries (the cells' range changes from step to step), and the two
+        // entry buffers alike, as they trade places: a step allocates nothing.
         let counts = self.counts;
         counts.clear();
+        counts.reserve((u64::BITS.div_ceil(widest) as usize) << widest);
         counts.resize(passes * buckets, 0);
         for e in entries.iter() {
             let k = key(e);
@@ -281,6 +284,7 @@ impl RadixSort<'_> {
             }
         }
         let scratch = self.scratch;
+        scratch.reserve(entries.capacity().saturating_sub(scratch.len()));
         scratch.resize(entries.len(), Entry::default());
         for (pass, counts) in counts.chunks_exact_mut(buckets).enumerate() {
             if counts.contains(&entries.len()) {
