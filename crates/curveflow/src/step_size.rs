@@ -496,11 +496,9 @@ impl AdaptiveRun {
         let richardson = f64::from((1u32 << p) - 1);
         let parts = (!self.layout.is_empty()).then_some(self.layout.as_slice());
         let distance = largest_distance(stepper, &self.cx, &self.cy, parts) / richardson;
-        // A region of several curves keeps its half steps (its nodes are in the region's
-        // orientation, not its curves').
-        if self.layout.len() <= 1 {
-            self.extrapolate(stepper, richardson)?;
-        }
+        // Whether the extrapolation is taken is the stepper's to say (a region of several
+        // curves keeps its half steps: [`Stepper::accept_extrapolation`]).
+        self.extrapolate(stepper, richardson)?;
         Ok((report, Some(distance), f64::from(p + 1)))
     }
 
