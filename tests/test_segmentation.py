@@ -18,7 +18,6 @@ from curveflow.segmentation import (
     PixelFrame,
     RegionStatistics,
     Seeds,
-    StationaryStop,
     edge_indicator,
     initial_contours,
     intersection_over_union,
@@ -273,33 +272,6 @@ def test_initial_contours() -> None:
 
 
 # --- the stopping rule -----------------------------------------------------------------------
-
-
-def _info(step: int, time: float, xy: np.ndarray) -> cf.StepInfo:
-    return cf.StepInfo(step, time, xy[:, 0].copy(), xy[:, 1].copy(), np.ones(len(xy)), 1)
-
-
-def test_the_stopping_rule_measures_the_normal_speed() -> None:
-    # A circle growing at v = 0.3 pixels per unit time: the measure is v exactly (block means
-    # of a linear motion differ by v times the difference of their mean times).
-    angle = np.linspace(0.0, 2.0 * np.pi, 64, endpoint=False)
-    unit = np.column_stack([np.cos(angle), np.sin(angle)])
-    stop = StationaryStop(window=4.0, tol=0.1)
-    for step in range(1, 20):
-        assert not stop(_info(step, 0.5 * step, (10.0 + 0.3 * 0.5 * step) * unit))
-    assert stop.rate == pytest.approx(0.3, rel=1e-12)
-    # Flickering by ±0.4 pixels every other step, about a still circle: still.
-    still = StationaryStop(window=4.0, tol=0.1)
-    stopped_at = next(
-        step for step in range(1, 40) if still(_info(step, 0.5 * step, (10.0 + 0.4 * (-1) ** step) * unit))
-    )
-    assert still.rate == pytest.approx(0.0, abs=1e-12) and stopped_at * 0.5 >= 4.0
-    # Nodes sliding along a still circle (the redistribution) do not count.
-    sliding = StationaryStop(window=4.0, tol=1e-3)
-    for step in range(1, 20):
-        turned = angle + 1e-4 * step
-        sliding(_info(step, 0.5 * step, 10.0 * np.column_stack([np.cos(turned), np.sin(turned)])))
-    assert sliding.stopped and sliding.rate < 1e-6
 
 
 def test_the_run_stops_once_the_region_stopped_moving_and_not_before() -> None:

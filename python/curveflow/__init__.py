@@ -44,6 +44,7 @@ from curveflow.region import Region
 from curveflow.region_solution import RegionEvent, RegionSolution
 from curveflow.segmentation import Segmentation, segment
 from curveflow.solution import Solution, Stats, StepInfo, StopReason
+from curveflow.stopping import StationaryStop
 from curveflow.store import StoreError
 from curveflow.sweeps import sweep
 
@@ -86,6 +87,7 @@ __all__ = [
     "Segmentation",
     "Solution",
     "StabilityConditionError",
+    "StationaryStop",
     "Stats",
     "StepInfo",
     "StopReason",

@@ -86,6 +86,7 @@ def evolve_curvature(
     anisotropy_function: Callable[[_FloatArray, _FloatArray, _FloatArray, _FloatArray, float], object]
     | None = None,
     power: float = 1.0,
+    stationary: tuple[float, float] | None = None,
 ) -> dict[str, Any]: ...
 def evolve_surface_diffusion(
     curves: list[tuple[_FloatArray, _FloatArray]],
@@ -104,4 +105,5 @@ def evolve_surface_diffusion(
     callback: Callable[[int, float, _FloatArray, _FloatArray, _FloatArray, int, list[int]], object] | None,
     saved: Callable[[tuple[Any, ...], tuple[int, ...], dict[str, Any]], object] | None,
     resume: tuple[int, dict[str, Any]] | None,
+    stationary: tuple[float, float] | None = None,
 ) -> dict[str, Any]: ...

@@ -21,6 +21,7 @@ from curveflow.redistribution import Redistribution, TangentialVelocity
 from curveflow.region import Region
 from curveflow.region_solution import RegionSolution
 from curveflow.solution import Solution, StepInfo
+from curveflow.stopping import StationaryStop
 
 __all__ = [
     "DEFAULT_ATOL",
@@ -86,6 +87,7 @@ class EvolveOptions(TypedDict, total=False):
     topology: str | None
     contact: float | None
     threads: int | None
+    stationary: tuple[float, float] | None
 
 
 @overload
@@ -113,6 +115,7 @@ def evolve(
     topology: str | None = None,
     contact: float | None = None,
     threads: int | None = None,
+    stationary: StationaryStop | tuple[float, float] | None = None,
 ) -> RegionSolution: ...
 
 
@@ -141,6 +144,7 @@ def evolve(
     topology: None = None,
     contact: None = None,
     threads: int | None = None,
+    stationary: StationaryStop | tuple[float, float] | None = None,
 ) -> Solution: ...
 
 
@@ -169,6 +173,7 @@ def evolve(
     topology: str | None = None,
     contact: float | None = None,
     threads: int | None = None,
+    stationary: StationaryStop | tuple[float, float] | None = None,
 ) -> Solution | RegionSolution: ...
 
 
@@ -196,6 +201,7 @@ def evolve(
     topology: str | None = None,
     contact: float | None = None,
     threads: int | None = None,
+    stationary: StationaryStop | tuple[float, float] | None = None,
 ) -> Solution | RegionSolution:
     """Evolves ``curve`` by ``flow`` from t = 0 to ``t_end``: with fixed steps ``dt``, or, without
     ``dt``, with steps sized to the error tolerances ``rtol`` and ``atol``.
@@ -268,6 +274,12 @@ def evolve(
     callback
         Called after every step with a :class:`StepInfo`; a truthy return value stops the
         run (``stop_reason`` ``"callback"``).
+    stationary
+        Stop once the curves have stopped moving (``stop_reason`` ``"stationary"``): a
+        :class:`~curveflow.StationaryStop` or its ``(window, tol)``, evaluated by the core after
+        every accepted step (before ``callback``, which still sees that step), in fixed and
+        adaptive runs, for a curve or a region. A run continued with ``resume=`` starts the
+        rule's blocks afresh, so it stops at the earliest ``window`` after where it resumed.
     store, overwrite
         A netCDF file (``"run.nc"``) that every saved state is written to as it is saved,
         instead of being kept in memory: memory stays flat however long the run, a killed
@@ -311,7 +323,8 @@ def evolve(
     Returns
     -------
     Solution or RegionSolution
-        Always, for the expected endings ``"t_end"``, ``"collapsed"`` and ``"callback"``.
+        Always, for the expected endings ``"t_end"``, ``"collapsed"``, ``"callback"`` and
+        ``"stationary"``.
 
     Raises
     ------
@@ -400,7 +413,7 @@ def evolve(
                 flow,
                 scheme,
                 redistribution,
-                _StepSize.checked(dt, rtol, atol, t_end, save_every, save_at),
+                _StepSize.checked(dt, rtol, atol, t_end, save_every, save_at, stationary),
                 callback,
                 _Store(store, overwrite, curve_resume),
             )
@@ -410,7 +423,7 @@ def evolve(
         raise InvalidParameterError(
             f"unknown scheme {scheme!r}: choose one of {', '.join(repr(s) for s in SCHEMES)}"
         )
-    steps = _StepSize.checked(dt, rtol, atol, t_end, save_every, save_at)
+    steps = _StepSize.checked(dt, rtol, atol, t_end, save_every, save_at, stationary)
     redistribution = _resolved(redistribution, steps.dt is None, _shortest(curves), flow)
     if steps.dt is None and tol is not None:
         raise InvalidParameterError(
@@ -545,8 +558,8 @@ def _checked(solution: _S) -> _S:
 
 @dataclass(frozen=True)
 class _StepSize:
-    """When a run steps and saves, checked: fixed steps ``dt``, or adaptive ones (``dt`` None)
-    to ``rtol`` and ``atol``."""
+    """When a run steps, saves and stops, checked: fixed steps ``dt``, or adaptive ones (``dt``
+    None) to ``rtol`` and ``atol``; the stopping rule, if any."""
 
     dt: float | None
     rtol: float
@@ -554,6 +567,7 @@ class _StepSize:
     t_end: float
     save_every: int
     save_at: tuple[float, ...]
+    stationary: StationaryStop | None
 
     RTOL: ClassVar[float] = DEFAULT_RTOL
     ATOL: ClassVar[float] = DEFAULT_ATOL
@@ -567,6 +581,7 @@ class _StepSize:
         t_end: float,
         save_every: int,
         save_at: Sequence[float] | None,
+        stationary: StationaryStop | tuple[float, float] | None,
     ) -> _StepSize:
         t_end = positive("t_end", t_end, allow_zero=True)
         if dt is not None:
@@ -592,7 +607,8 @@ class _StepSize:
                     f"save_at times must increase: {t!r} follows {times[-1]!r}; sort them and drop repeats"
                 )
             times.append(t)
-        return cls(dt, rtol, atol, t_end, count("save_every", save_every), tuple(times))
+        rule = None if stationary is None else StationaryStop.of(stationary)
+        return cls(dt, rtol, atol, t_end, count("save_every", save_every), tuple(times), rule)
 
     def core_arguments(self) -> dict[str, Any]:
         """The arguments of the core's run functions (the initial state is always saved, so a
@@ -604,17 +620,22 @@ class _StepSize:
             "t_end": self.t_end,
             "save_every": self.save_every,
             "save_at": [t for t in self.save_at if t > 0.0],
+            "stationary": None if self.stationary is None else (self.stationary.window, self.stationary.tol),
         }
 
     def settings(self) -> dict[str, Any]:
-        """What a continuation must ask for too (a Solution's ``settings``)."""
+        """What a continuation must ask for too (a Solution's ``settings``), and the stopping rule."""
         adaptive = {} if self.dt is not None else {"rtol": self.rtol, "atol": self.atol}
+        # Kept to say how the run stopped; a continuation may change it (its blocks start afresh).
+        rule = self.stationary
+        stationary = {} if rule is None else {"stationary": [rule.window, rule.tol]}
         return {
             "dt": self.dt,
             **adaptive,
             "t_end": self.t_end,
             "save_every": self.save_every,
             "save_at": list(self.save_at),
+            **stationary,
         }
 
 

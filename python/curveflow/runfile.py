@@ -1345,6 +1345,10 @@ def _resolve_solver(table: _Table, flow_kind: str, region: bool = False) -> dict
             "t_end",
         )
     out |= _resolve_region_solver(table, flow_kind, region)
+    # The stopping rule, of any flow; only where given (a run without it resolves as it always did).
+    if "stationary" in table.data:
+        out["stationary"] = table.get("stationary", _STATIONARY)
+    table.asked.append("stationary")
     if flow_kind != "curvature":
         # The iterations below belong to the curvature schemes; another flow has its own options in [flow].
         table.finish(f" with [flow] kind = {_toml_value(flow_kind)}, whose own options are in [flow]")
@@ -1396,6 +1400,25 @@ def _resolve_region_solver(table: _Table, flow_kind: str, region: bool) -> dict[
     return out
 
 
+def _stationary() -> _Check:
+    """``[solver] stationary = { window = ..., tol = ... }``: :func:`evolve`'s ``stationary``, both
+    numbers > 0, no other keys."""
+    positive = _number(0.0, strict=True)
+
+    def parse(value: Any) -> dict[str, float]:
+        if not isinstance(value, dict) or set(value) != {"window", "tol"}:
+            raise _BadValueError("expected a table { window = ..., tol = ... } (time, length per unit time)")
+        try:
+            return {key: positive.parse(value[key]) for key in ("window", "tol")}
+        except _BadValueError as bad:
+            raise _BadValueError(f"window and tol: {bad}") from None
+
+    return _Check("{ window = ..., tol = ... }", parse)
+
+
+_STATIONARY = _stationary()
+
+
 def _evolve_options(solver: Mapping[str, Any]) -> EvolveOptions:
     """The ``[solver]`` table as :func:`evolve`'s keywords (``None`` is "not given" there too; a flow
     without iterations has no such keys)."""
@@ -1421,6 +1444,8 @@ def _evolve_options(solver: Mapping[str, Any]) -> EvolveOptions:
         options["contact"] = solver["contact"]
     if "threads" in solver:
         options["threads"] = solver["threads"]
+    if "stationary" in solver:
+        options["stationary"] = (solver["stationary"]["window"], solver["stationary"]["tol"])
     return options
 
 

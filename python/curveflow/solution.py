@@ -32,9 +32,8 @@ class StopReason(enum.StrEnum):
     CALLBACK = "callback"
     """The callback asked to stop."""
     STATIONARY = "stationary"
-    """The region stopped moving (the stopping rule of :func:`curveflow.segment`,
-    :class:`curveflow.segmentation.StationaryStop`: set on the solution by the segmentation,
-    whose observer stops the core's run as a callback does)."""
+    """The curves stopped moving: the run's stopping rule (``evolve(stationary=...)``,
+    :class:`curveflow.StationaryStop`, as :func:`curveflow.segment` stops its runs)."""
 
 
 REJECTION_REASONS = ("error", "convergence", "condition", "crossing", "degenerate", "collapse", "other")

@@ -14,9 +14,9 @@ use curveflow::{
     evolve, geometry, shapes, topology, Adaptive, AdaptiveState, Anisotropy, ConditionPolicy,
     ConstantForce, CrossingPolicy, CurvatureFlow, CurvatureStepper, CurvatureTerm, Error,
     InitialGuess, Iteration, MakeStepper, PentadiagonalSolver, Redistribution, RegionStepper,
-    RunOptions, Scheme, StepSize, Stepper, StructurePreservingStepper, SurfaceDiffusionOptions,
-    SurfaceDiffusionScheme, SurfaceDiffusionStepper, TangentialVelocity, TopologyMode,
-    TopologyOptions, WindSpread,
+    RunOptions, Scheme, Stationary, StepSize, Stepper, StructurePreservingStepper,
+    SurfaceDiffusionOptions, SurfaceDiffusionScheme, SurfaceDiffusionStepper, TangentialVelocity,
+    TopologyMode, TopologyOptions, WindSpread,
 };
 
 use callbacks::{PyForceSlot, PyObserver, Role};
@@ -213,7 +213,7 @@ fn topology_from(py: Python<'_>, topology: (&str, f64)) -> PyResult<TopologyOpti
 #[pyo3(signature = (curves, *, region, topology, threads, eps, force, alpha, weights, scheme,
                     dt, rtol, atol, t_end, save_every, save_at, tol, max_iter, initial_guess,
                     condition, crossing, callback, saved, resume, weight=None, anisotropy=None,
-                    anisotropy_function=None, power=1.0))]
+                    anisotropy_function=None, power=1.0, stationary=None))]
 #[allow(clippy::too_many_arguments)]
 fn evolve_curvature<'py>(
     py: Python<'py>,
@@ -244,6 +244,7 @@ fn evolve_curvature<'py>(
     anisotropy: Option<(u32, f64, f64, Option<f64>)>,
     anisotropy_function: Option<Bound<'py, PyAny>>,
     power: f64,
+    stationary: Option<(f64, f64)>,
 ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
     let scheme = Scheme::from_name(scheme).map_err(|e| to_py(py, e))?;
     let crossing = CrossingPolicy::from_name(crossing).map_err(|e| to_py(py, e))?;
@@ -340,6 +341,7 @@ fn evolve_curvature<'py>(
         first_step,
         resume_adaptive,
         keep_states: saved.is_none(),
+        stationary: stationary.map(stationary_rule),
         ..RunOptions::new(0.0, t_end)
     };
     let mut observer = PyObserver::new(callback, saved);
@@ -354,7 +356,7 @@ fn evolve_curvature<'py>(
 /// direct one.
 #[pyfunction]
 #[pyo3(signature = (curves, *, region, threads, scheme, weights, gauss_seidel, dt, rtol, atol,
-                    t_end, save_every, save_at, callback, saved, resume))]
+                    t_end, save_every, save_at, callback, saved, resume, stationary=None))]
 #[allow(clippy::too_many_arguments)]
 fn evolve_surface_diffusion<'py>(
     py: Python<'py>,
@@ -373,6 +375,7 @@ fn evolve_surface_diffusion<'py>(
     callback: Option<Bound<'py, PyAny>>,
     saved: Option<Bound<'py, PyAny>>,
     resume: Option<(usize, Bound<'py, PyDict>)>,
+    stationary: Option<(f64, f64)>,
 ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
     let scheme = SurfaceDiffusionScheme::from_name(scheme).map_err(|e| to_py(py, e))?;
     let (curves, reoriented) = run_curves(py, &curves, region)?;
@@ -394,6 +397,7 @@ fn evolve_surface_diffusion<'py>(
         first_step,
         resume_adaptive,
         keep_states,
+        stationary: stationary.map(stationary_rule),
         ..RunOptions::new(0.0, t_end)
     };
     let mut observer = PyObserver::new(callback, saved);
@@ -443,6 +447,11 @@ fn step_size(dt: Option<f64>, rtol: f64, atol: f64) -> StepSize {
             first_dt: None,
         }),
     }
+}
+
+/// The stopping rule of `(window, tol)`, which the core validates with the run's options.
+fn stationary_rule((window, tol): (f64, f64)) -> Stationary {
+    Stationary { window, tol }
 }
 
 /// Puts a continued run's state back (`resume = (steps taken, checkpoint dict)`); returns

@@ -5,6 +5,7 @@ use crate::error::{Breakdown, Cause, Error, Result};
 use crate::geometry;
 use crate::region::{node_ranges, CurvePart};
 use crate::solution::{Solution, StopReason};
+use crate::stationary::{Stationary, StationaryMeasure};
 use crate::step_size::{Adaptive, AdaptiveRun, AdaptiveState};
 
 /// Counters of one step.
@@ -334,6 +335,10 @@ pub struct RunOptions {
     /// every step. Off, it keeps only the counters, and the states reach the observer's
     /// [`Observer::saved`] alone: a run of any length then holds one state in memory.
     pub keep_states: bool,
+    /// Stop with [`StopReason::Stationary`] once the curves have stopped moving
+    /// ([`crate::stationary`]); evaluated after every accepted step, before the observer,
+    /// which still sees that step.
+    pub stationary: Option<Stationary>,
 }
 
 impl RunOptions {
@@ -359,6 +364,7 @@ impl RunOptions {
             first_step: 0,
             resume_adaptive: None,
             keep_states: true,
+            stationary: None,
         }
     }
 
@@ -387,6 +393,9 @@ impl RunOptions {
             });
         }
         self.validate_save_at()?;
+        if let Some(rule) = &self.stationary {
+            rule.validate()?;
+        }
         let dt = match self.step_size {
             StepSize::Fixed(dt) => dt,
             StepSize::Adaptive(adaptive) => {
@@ -639,6 +648,7 @@ pub fn evolve(
         sol.checkpoint = with_adaptive(stepper.checkpoint(), saver.adaptive);
         return Ok(sol);
     }
+    let mut stationary = options.stationary.map(StationaryMeasure::new);
     let mut step = options.first_step;
     while let Some(stop) = schedule.next(time) {
         step += 1;
@@ -697,8 +707,16 @@ pub fn evolve(
             solves: report.solves,
             curves: stepper.curves(),
         };
-        if saver.observer.observe(&view) == Control::Stop || stop_run {
-            let reason = Some(StopReason::Callback);
+        let still = stationary
+            .as_mut()
+            .is_some_and(|rule| rule.observe(time, view.x, view.y, view.curves));
+        let observed = saver.observer.observe(&view) == Control::Stop;
+        if still || observed || stop_run {
+            let reason = Some(if still {
+                StopReason::Stationary
+            } else {
+                StopReason::Callback
+            });
             return Ok(saver.finish(sol, stepper, time, step, reason));
         }
     }

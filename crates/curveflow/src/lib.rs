@@ -44,6 +44,7 @@ mod region;
 mod scheme;
 pub mod shapes;
 mod solution;
+mod stationary;
 pub mod step_size;
 pub mod topology;
 mod wind;
@@ -72,6 +73,7 @@ pub use redistribution::{
 pub use region::{BeforeStep, CurvePart, Lineage, MakeStepper, RegionStepper};
 pub use scheme::{CrossingPolicy, CurvatureStepper, InitialGuess, Iteration, Scheme};
 pub use solution::{Solution, Stats, StopReason};
+pub use stationary::{Stationary, StationaryMeasure};
 pub use step_size::{Adaptive, AdaptiveState, Rejections};
 pub use topology::{EventKind, TopologyEvent, TopologyMode, TopologyOptions};
 pub use wind::WindSpread;

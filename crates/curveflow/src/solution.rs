@@ -9,6 +9,8 @@ pub enum StopReason {
     Collapsed,
     /// The observer asked to stop.
     Callback,
+    /// The region stopped moving ([`crate::RunOptions::stationary`]).
+    Stationary,
 }
 
 impl StopReason {
@@ -18,6 +20,7 @@ impl StopReason {
             Self::TEnd => "t_end",
             Self::Collapsed => "collapsed",
             Self::Callback => "callback",
+            Self::Stationary => "stationary",
         }
     }
 }

@@ -17,8 +17,9 @@ use curveflow::{
     evolve, geometry, shapes, Adaptive, AdaptiveState, ConditionPolicy, ConstantForce, Control,
     CurvatureFlow, CurvatureStepper, Curve, DrivingForce, Error, GridField, InitialGuess,
     Iteration, NoObserver, Observer, PentadiagonalSolver, Redistribution, RunOptions,
-    ScalarFieldForce, Scheme, Solution, StepSize, StepView, Stepper, StructurePreservingStepper,
-    SurfaceDiffusionOptions, SurfaceDiffusionStepper, TangentialVelocity, VectorFieldForce,
+    ScalarFieldForce, Scheme, Solution, Stationary, StepSize, StepView, Stepper,
+    StructurePreservingStepper, SurfaceDiffusionOptions, SurfaceDiffusionStepper,
+    TangentialVelocity, VectorFieldForce,
 };
 
 /// SplitMix64: tiny, fast, and every seed gives a full-period stream, so one `u64` per
@@ -265,6 +266,11 @@ fn run_options(rng: &mut Rng) -> RunOptions {
         first_step: if rng.chance(0.05) { rng.below(6) } else { 0 },
         resume_adaptive: None,
         keep_states: !rng.chance(0.1),
+        // The stationary rule, with a window and tolerance of any kind (refused where not > 0).
+        stationary: rng.chance(0.1).then(|| Stationary {
+            window: rng.awkward(t_end),
+            tol: rng.awkward(1.0),
+        }),
     }
 }
 

@@ -14,8 +14,8 @@ use curveflow::{
     evolve, shapes, Adaptive, Anisotropy, ConstantForce, CurvatureFlow, CurvatureStepper,
     CurvatureTerm, Curve, DrivingForce, GridField, InitialGuess, Iteration, LinearForce,
     MakeStepper, Mobility, NoObserver, Redistribution, RegionStepper, RunOptions, ScalarFieldForce,
-    Scheme, StepControl, Stepper, StructurePreservingStepper, TangentialVelocity, TopologyMode,
-    TopologyOptions, WindSpread,
+    Scheme, Stationary, StepControl, Stepper, StructurePreservingStepper, TangentialVelocity,
+    TopologyMode, TopologyOptions, WindSpread,
 };
 
 struct Counting;
@@ -185,10 +185,16 @@ fn no_structure_preserving_step_allocates() {
     assert!(iterations > 20);
 }
 
-/// Allocations of an adaptive run to `t_end` that keeps no states, and its steps.
+/// Allocations of an adaptive run to `t_end` that keeps no states, and its steps. The
+/// stationary rule looks at blocks of a sixteenth of the run, so that several complete,
+/// and never stops it.
 fn adaptive_run(stepper: &mut dyn Stepper, t_end: f64) -> (usize, usize) {
     let options = RunOptions {
         keep_states: false,
+        stationary: Some(Stationary {
+            window: t_end / 8.0,
+            tol: f64::MIN_POSITIVE,
+        }),
         ..RunOptions::adaptive(Adaptive::default(), t_end)
     };
     let before = allocations();
@@ -199,8 +205,9 @@ fn adaptive_run(stepper: &mut dyn Stepper, t_end: f64) -> (usize, usize) {
 #[test]
 fn an_adaptive_step_allocates_nothing() {
     // A run allocates when it starts (the kept state, step doubling's companion, the
-    // solution) and ends (the checkpoint); every step and every rejected attempt in between
-    // reuses them, so a run sixteen times as long allocates as often.
+    // solution), at its first step (the stationary rule's block buffers) and when it ends
+    // (the checkpoint); every step and every rejected attempt in between reuses them, so a
+    // run sixteen times as long allocates as often.
     let new_steppers = || -> Vec<Box<dyn Stepper>> {
         let curve = shapes::nonconvex(200);
         let mut steppers: Vec<Box<dyn Stepper>> = Scheme::ALL

@@ -19,7 +19,7 @@ from curveflow.segmentation.initial import Box, Grid, Init, Seeds, initial_conto
 from curveflow.segmentation.masks import hausdorff_distance, intersection_over_union, label_mask
 from curveflow.segmentation.region_statistics import RegionStatistics
 from curveflow.segmentation.segmenter import MODELS, Segmentation, segment
-from curveflow.segmentation.stopping import StationaryStop
+from curveflow.stopping import StationaryStop
 
 __all__ = [
     "MODELS",

@@ -26,8 +26,8 @@ from curveflow.segmentation.images import contrast_range, grey_image
 from curveflow.segmentation.initial import Grid, Init, initial_contours
 from curveflow.segmentation.masks import Labels, region_labels
 from curveflow.segmentation.region_statistics import RegionStatistics
-from curveflow.segmentation.stopping import StationaryStop
 from curveflow.solution import StepInfo, StopReason
+from curveflow.stopping import StationaryStop
 
 MODELS = ("chan-vese", "geodesic")
 EDGES = ("inverse-gaussian", "rational")
@@ -186,9 +186,9 @@ def segment(
         The time step (a step moves a contour at most ``speed · dt`` pixels) and the longest
         run.
     window, tol
-        The stopping rule (:class:`~curveflow.segmentation.StationaryStop`): stop with
-        ``stop_reason`` ``"stationary"`` once the area change per unit length and the centroid
-        have moved less than ``tol`` pixels per unit time over ``window`` time units.
+        The stopping rule (:class:`~curveflow.StationaryStop`, evaluated by the core): stop
+        with ``stop_reason`` ``"stationary"`` once no part of the boundary has moved more than
+        ``tol`` pixels per unit time, in the normal direction, over ``window`` time units.
     save_every
         Keep every k-th state in the runs' solutions (the first and the last always).
     refine
@@ -200,8 +200,9 @@ def segment(
         travels far, and the finer run sharpens corners and narrow parts (on the noisy horse
         at σ = 0.25: IoU 0.9901 → 0.9971).
     callback
-        Called after every step of both runs with its :class:`~curveflow.StepInfo`; a truthy
-        return value stops that run (``"callback"``).
+        Called after every step of both runs with its :class:`~curveflow.StepInfo` (the step
+        the stopping rule stops at included); a truthy return value stops that run
+        (``"callback"``).
 
     >>> import curveflow as cf
     >>> yy, xx = np.mgrid[:64, :64]
@@ -348,12 +349,6 @@ def _evolve_region(
     and drops those that vanish. One contour is the region of one contour, by the same path.
     """
     flow, force = flow_and_force
-    stop = StationaryStop(window=run.window, tol=run.tol)
-
-    def observe(info: StepInfo) -> bool:
-        stopped = stop(info)
-        return bool(run.callback(info)) if run.callback is not None and not stopped else stopped
-
     try:
         solution = evolve(
             region,
@@ -363,9 +358,10 @@ def _evolve_region(
             dt=run.dt,
             t_end=run.t_end,
             save_every=run.save_every,
-            callback=observe,
+            callback=run.callback,
             topology=run.topology,
             crossing="ignore",
+            stationary=StationaryStop(window=run.window, tol=run.tol),
         )
     except BreakdownError as err:
         # A contour that folds or crosses another (fronts meeting in a narrow gap within one
@@ -373,6 +369,4 @@ def _evolve_region(
         if not isinstance(err.solution, RegionSolution):
             raise
         solution = err.solution
-    if stop.stopped:
-        solution.stop_reason = StopReason.STATIONARY
     return solution, force
