@@ -133,7 +133,8 @@ def sweep(
     -------
     pandas.DataFrame
         ``run`` (the run's number), one column per varied key, then ``stop_reason``
-        (``"t_end"``, ``"collapsed"``, ``"callback"``, or empty for a run that failed),
+        (``"t_end"``, ``"collapsed"``, ``"callback"``, ``"stationary"``, or empty for a run that
+        failed),
         ``error`` and ``message`` (the exception's class and text of a failed run, else
         empty), the last good state's ``time``, ``area``, ``polygon_area``, ``length``,
         ``spacing_ratio`` and ``isoperimetric_ratio`` (of a failed run too, where it got
