@@ -158,3 +158,15 @@ def test_a_run_file_gives_the_rule_in_solver(tmp_path: Path) -> None:
 def test_a_run_file_rule_is_checked(line: str, message: str) -> None:
     with pytest.raises(RunFileError, match=message):
         resolve(tomllib.loads(RUN + line + "\n"))
+
+
+def test_segment_calls_its_callback_every_step_beside_the_rule() -> None:
+    yy, xx = np.mgrid[:64, :64]
+    disk = ((yy - 30) ** 2 + (xx - 34) ** 2 < 15**2).astype(float)
+    steps: list[int] = []
+    result = cf.segment(disk, callback=lambda info: steps.append(info.step))
+    assert result.first_run.stop_reason == result.solution.stop_reason == "stationary"
+    # Every step of both runs, the ones the rule stopped at included.
+    assert len(steps) == result.first_run.stats.steps + result.solution.stats.steps
+    stopped = cf.segment(disk, callback=lambda info: info.step >= 3)
+    assert stopped.first_run.stop_reason == "callback" and stopped.first_run.stats.steps == 3
