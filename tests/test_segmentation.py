@@ -4,6 +4,7 @@ the stopping rule and the one call, against ground truths and analytic values.""
 from __future__ import annotations
 
 import json
+import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -342,12 +343,24 @@ def _smoothed(image: np.ndarray) -> np.ndarray:
 # --- end to end -------------------------------------------------------------------------------
 
 
+def per_pixel_bound(truth: np.ndarray, noise: float) -> float:
+    """The IoU of deciding each pixel along the boundary by its own value, as the final pass on
+    the unsmoothed image does where the contour is straight: a pixel on either side of the
+    boundary (length L) is wrong where its noise crosses the midpoint between the means, with
+    probability Φ(−0.5 / σn); about 2 Φ L of the area A."""
+    measure = pytest.importorskip("skimage.measure")
+    wrong = 0.5 * math.erfc(0.5 / noise / math.sqrt(2.0))
+    return 1.0 - 2.0 * wrong * float(measure.perimeter(truth)) / float(truth.sum())
+
+
 def test_chan_vese_segments_the_noisy_horse() -> None:
     # The benchmark's case at half size (164 × 200, noise σ = 0.25, seed 0), grown from one
-    # seed: IoU 0.9921 against the horse on 2026-12-22 (0.9908–0.9923 over noise seeds 0–3).
+    # seed: IoU 0.9975 against the horse on 2026-12-22 (0.9975–0.9984 over noise seeds 0–3;
+    # 0.9908–0.9923 before the final pass on the unsmoothed image), above the per-pixel
+    # bound 0.9953.
     image, truth = noisy_horse(0.25, seed=0, step=2)
     result = cf.segment(image, Seeds([(75, 100)], radius=5.0))
-    assert intersection_over_union(result.mask, truth) >= 0.99
+    assert intersection_over_union(result.mask, truth) >= per_pixel_bound(truth, 0.25)
     assert result.stop_reason == cf.StopReason.STATIONARY
     assert result.labels.shape == image.shape and result.labels.dtype == np.int32
     (contour,) = result.contours
@@ -376,6 +389,91 @@ def test_the_inside_is_the_object_whatever_the_start_encloses() -> None:
         assert intersection_over_union(boxed.mask, disk((60, 60), (30, 30), 10)) == 1.0
     darker = cf.segment(1.0 - image, "box", polarity="dark")
     assert intersection_over_union(darker.mask, disk((60, 60), (30, 30), 10)) == 1.0
+
+
+def test_the_final_pass_keeps_a_one_pixel_strand() -> None:
+    # A disk with a strand one pixel wide and 14 long. Smoothed by σ = 0.75 (the refining run)
+    # the strand peaks at erf(0.5 / (√2 · 0.75)) = 0.495, below the midpoint of the means, and
+    # only its 2 pixels next to the disk stay; the final pass reads the unsmoothed image, whose
+    # bilinear interpolant crosses the midpoint half a pixel either side of the strand, and
+    # takes all 14, exactly, with noise 0.1 too.
+    truth = disk((60, 80), (30, 30), 12)
+    truth[30, 41:55] = True
+    frame = PixelFrame.of(truth)
+    for noise in (0.0, 0.1):
+        image = truth + noise * np.random.default_rng(0).standard_normal(truth.shape)
+        result = cf.segment(image, Seeds([(30, 30)], radius=4.0))
+        _, refined, final = result.runs
+        assert final is result.solution and final.times[-1] == 5.0  # 40 steps of dt / 8
+        refined_mask = cf.segmentation.masks.region_labels(refined.regions[-1], frame) > 0
+        assert refined_mask[30, 41:55].sum() == 2
+        assert result.mask[30, 41:55].all() and intersection_over_union(result.mask, truth) == 1.0
+
+
+def test_a_hole_that_no_contour_passes_is_seeded() -> None:
+    # A line of background one pixel wide and 6 long inside a disk, as in the horse's tail: the
+    # contour grown from a seed sweeps past it, and no topological change can open a hole where
+    # no contour goes. The final pass seeds one round it (flipping the line lowers the energy:
+    # speed · |r̄| · A = 2 · 1 · 5.5 against ε L ≈ 0.06 · 12.8 at noise 0.1) and the mask is
+    # exact. A box shrinking onto a ring round an island has the same gap: the seeded hole
+    # round the annulus brings the island with it (0.70, no hole, before).
+    truth = disk((60, 60), (30, 30), 20)
+    truth[27:33, 30] = False
+    for noise in (0.0, 0.1):
+        image = truth + noise * np.random.default_rng(0).standard_normal(truth.shape)
+        result = cf.segment(image, Seeds([(30, 20)], radius=4.0))
+        assert (len(result.region.outer), len(result.region.holes)) == (1, 1)
+        assert intersection_over_union(result.mask, truth) == 1.0
+    rows, cols = np.mgrid[:80, :80]
+    radius = np.hypot(rows - 40.0, cols - 40.0)
+    ring = ((radius < 30) & (radius > 18)) | (radius < 8)
+    image = ring + 0.1 * np.random.default_rng(0).standard_normal(ring.shape)
+    boxed = cf.segment(image, "box", polarity="bright")
+    assert (len(boxed.region.outer), len(boxed.region.holes)) == (2, 1)
+    # The ring test's bound (measured 0.9990).
+    bound = 1.0 - 0.8 * 0.1 / np.sqrt(2.0) * 2 * np.pi * (30 + 18 + 8) / (np.pi * (30**2 - 18**2 + 8**2))
+    assert intersection_over_union(boxed.mask, ring) >= bound
+
+
+def test_a_patch_is_seeded_where_flipping_it_lowers_the_energy() -> None:
+    # One pixel of region term −r inside a square region: its outline is the diamond through
+    # its edges' midpoints (A = 1/2, L = 2√2), seeded as a hole where speed · r · A > ε L, that
+    # is r > 4√2 ε / speed = 0.283 with ε = 0.1, speed 2; and the same for a pixel outside the
+    # region preferring the inside, seeded as an island (counter-clockwise).
+    from curveflow.segmentation.holes import seeded_region
+
+    frame = PixelFrame(40, 40)
+    rows, cols = np.array([25.0, 25.0, 5.0, 5.0]), np.array([5.0, 25.0, 25.0, 5.0])
+    square = cf.Curve(np.column_stack(frame.xy(rows, cols)))
+    assert square.is_counter_clockwise
+    region = cf.Region([square], [])
+    inside = cf.segmentation.masks.region_labels(region, frame) > 0
+    for r, seeded in ((0.27, False), (0.30, True)):
+        term = np.where(inside, 0.5, -0.5)
+        term[15, 15] = -r
+        term[33, 33] = r
+        result = seeded_region(region, inside, frame, region_term=term, eps=0.1, speed=2.0, spacing=0.5)
+        assert (len(result.outer), len(result.holes)) == ((2, 1) if seeded else (1, 0))
+        if seeded:
+            (hole,) = result.holes
+            assert not hole.is_counter_clockwise and abs(hole.polygon_area) == pytest.approx(0.5, rel=0.05)
+            assert result.outer[1].is_counter_clockwise
+
+
+def test_the_final_pass_weighs_the_length_by_the_noise() -> None:
+    # ε = 3 · speed · σn² / (c_in − c_out)², σn² the variance about the two means: on two halves
+    # of levels 0 and 1 with noise 0.2 (10⁴ pixels, the variance estimated to √(2/10⁴) = 1.4 %)
+    # ε = 3 · 2 · 0.04 = 0.24 within 5 %; the region term is clipped to ±1 and zero at the
+    # midpoint.
+    from curveflow.segmentation.segmenter import _pixel_terms
+
+    truth = np.zeros((100, 100), dtype=bool)
+    truth[:, :50] = True
+    image = truth + 0.2 * np.random.default_rng(0).standard_normal(truth.shape)
+    term, eps = _pixel_terms(image, truth, speed=2.0, lambda1=1.0, lambda2=1.0, polarity="auto")
+    assert eps == pytest.approx(0.24, rel=0.05)
+    assert term.max() == 1.0 and term.min() == -1.0
+    assert np.all((term > 0) == (image > 0.5 * (image[truth].mean() + image[~truth].mean())))
 
 
 def test_objects_kept_apart_each_get_their_own_contour_and_label() -> None:
@@ -420,11 +518,9 @@ def test_a_grid_of_circles_finds_every_object() -> None:
     # 16 pixels, one region run in which the Chan–Vese means are those of all the circles
     # together: circles on the background vanish, those on an object grow and merge into one
     # contour per object. Every object gets exactly one label, and no label covers background
-    # alone. IoU bound: the contour sits where the smoothed step crosses the mean of the two
-    # means, displaced by the smoothed noise (σn / (2√π σ) = 0.0705 at σ = 1) over the edge's
-    # slope (1 / (√(2π) σ) = 0.399 per pixel), 0.177 pixel (one standard deviation), on average
-    # |·| = 0.8 × 0.177 = 0.141 pixel along the boundary of length L: IoU ≥ 1 − 0.141 L / A
-    # = 0.973 (measured 2026-12-22: 0.9883, 44 events).
+    # alone. IoU bound: the per-pixel bound of the final pass on the unsmoothed image, 0.9914
+    # (measured 2026-12-22: 0.9976; 0.9883 before that pass, whose bound was then that of the
+    # smoothed image's noise displacing the contour, 0.973).
     measure = pytest.importorskip("skimage.measure")
     blobs = skimage_data.binary_blobs(length=128, blob_size_fraction=0.2, volume_fraction=0.25, rng=1)
     image = blobs + 0.25 * np.random.default_rng(0).standard_normal(blobs.shape)
@@ -437,8 +533,7 @@ def test_a_grid_of_circles_finds_every_object() -> None:
         assert len(set(np.unique(objects[result.labels == label])) - {0}) == 1
     kinds = {e.kind for e in result.first_run.events}
     assert {"merge", "vanished"} <= kinds
-    bound = 1.0 - 0.8 * 0.25 / np.sqrt(2.0) * measure.perimeter(blobs) / blobs.sum()
-    assert intersection_over_union(result.mask, blobs) >= bound
+    assert intersection_over_union(result.mask, blobs) >= per_pixel_bound(blobs, 0.25)
     assert result.stop_reason == cf.StopReason.STATIONARY
     with pytest.raises(cf.InvalidParameterError, match="give polarity='bright' or 'dark'"):
         cf.segment(image, "grid")
@@ -463,7 +558,8 @@ def test_a_ring_with_an_island_is_found_with_its_hole() -> None:
     # hole's outline is now a hole of the region, where it was skipped) and from the grid
     # (circles on the ring merge round the hole), two objects and one hole. IoU bound as in the
     # grid test with σn = 0.1: mean displacement 0.8 × 0.1/√2 = 0.057 pixel over the length
-    # 2π(30 + 18 + 8) against the area π(30² − 18² + 8²): 0.990 (measured 0.9980 both ways).
+    # 2π(30 + 18 + 8) against the area π(30² − 18² + 8²): 0.990 (measured 0.9980 both ways;
+    # 1.0 since the final pass on the unsmoothed image).
     # A box cannot find the hole: a contour shrinking onto the ring never meets itself round
     # the hole, so no topological change makes one (measured 0.70, no event).
     rows, cols = np.mgrid[:80, :80]
@@ -685,9 +781,12 @@ def test_a_run_file_with_a_segment_table(tmp_path: Path, capsys: pytest.CaptureF
 
 
 def test_a_segmentation_run_is_written_with_its_stop_reason(tmp_path: Path) -> None:
+    # The refining run, which the stopping rule ended (the final pass after it is a fixed
+    # number of steps, so it ends at its t_end).
     result = cf.segment(disk((40, 50), (20, 25), 9).astype(float))
-    solution = result.solution
-    assert solution.stop_reason == cf.StopReason.STATIONARY
+    _, solution, final = result.runs
+    assert result.stop_reason == solution.stop_reason == cf.StopReason.STATIONARY
+    assert final is result.solution and final.stop_reason == cf.StopReason.T_END
     with np.load(solution.write(tmp_path / "run.npz")) as arrays:
         assert str(arrays["stop_reason"]) == "stationary"
         assert np.array_equal(arrays["times"], solution.times)

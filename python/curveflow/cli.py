@@ -363,7 +363,7 @@ def _write_segmentation(
     seconds = time.perf_counter() - started
     paths = write_segmentation(result, image, out, name or image_path.stem)
     region = result.region
-    runs = {id(r): r for r in (result.first_run, result.solution)}.values()
+    runs = result.runs
     print(
         f"{image_path.name}: {image.shape[0]} × {image.shape[1]} pixels"
         f"{' (colour, converted by luminance)' if colour else ''}; {len(region.outer)} object(s), "

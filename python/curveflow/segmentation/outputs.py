@@ -108,14 +108,15 @@ def write_overlay(result: Segmentation, image: FloatArray, path: Path, *, dpi: f
 def write_animation(
     result: Segmentation, image: FloatArray, path: Path, *, frames: int = 60, fps: int = 12, dpi: float = 80
 ) -> Path:
-    """A GIF of the first run and then the refining run, every contour of each state over the image."""
+    """A GIF of the runs one after another (the first, the refining run, the final pass), every
+    contour of each state over the image."""
     require("matplotlib", extra="plot", purpose="animating a segmentation")
     from matplotlib import animation
 
     from curveflow.plot import snapshot_indices
 
     frame = PixelFrame(*result.shape)
-    runs = [result.first_run] if result.solution is result.first_run else [result.first_run, result.solution]
+    runs = result.runs
     states = [region for run in runs for region in run.regions]
     picked = snapshot_indices(np.arange(len(states), dtype=np.float64), frames, name="frames")
     fig, ax = _image_axes(image, width=5.0)

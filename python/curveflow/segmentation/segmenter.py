@@ -22,6 +22,7 @@ from curveflow.segmentation.chan_vese import POLARITIES, ChanVeseForce
 from curveflow.segmentation.edges import edge_indicator, inverse_gaussian_gradient, smoothing_sigma
 from curveflow.segmentation.frame import FloatArray, PixelFrame
 from curveflow.segmentation.geodesic import geodesic_flow
+from curveflow.segmentation.holes import seeded_region
 from curveflow.segmentation.images import contrast_range, grey_image
 from curveflow.segmentation.initial import Grid, Init, initial_contours
 from curveflow.segmentation.masks import Labels, region_labels
@@ -45,6 +46,20 @@ best that stops at every noise level, docs/segmentation.md)."""
 REDISTRIBUTION = Redistribution(omega=1.0)
 """Asymptotically uniform spacing, relaxed within about one unit of time: a contour growing
 into a leg or shrinking round it keeps its nodes evenly spread."""
+FINAL_SPACING, FINAL_DT, FINAL_STEPS = 0.25, 0.125, 40
+"""The Chan–Vese model's final pass, on the unsmoothed image: its node spacing and time step
+as shares of the first run's (a step moves a node at most ``speed · dt`` = 0.25 pixel with the
+defaults, half the node spacing, so that neighbours pushed apart by pixels of either sign do
+not cross), and its length in steps, which at most ``5 · speed · dt`` = 10 pixels of travel
+(docs/segmentation.md, "The final pass")."""
+FINAL_NOISE = 3.0
+"""The final pass's ε is ``FINAL_NOISE · speed · σn² / (c_in − c_out)²``, ``σn²`` the noise
+variance left about the two means: the region term's weight against the length's falls as
+the noise rises (scanned on the noisy horse and blobs: 1.5, 2, 3, 4.5, 6, 9)."""
+FINAL_REDISTRIBUTION = Redistribution(eps1=0.0, kappa1=1.0)
+"""Relaxation to uniform spacing without the ``kβ`` term: on the unsmoothed image β changes
+sign between neighbouring nodes, ``kβ`` is large where they zigzag, and the tangential
+velocity it integrates slid nodes round the tips of one-pixel fingers, cutting them off."""
 
 
 @dataclass(frozen=True)
@@ -58,8 +73,9 @@ class Segmentation:
     """An ``int32`` image of the input's shape: 0 outside, ``k + 1`` inside outer contour
     ``k`` (``region.outer[k]``) and not in one of its holes."""
     solution: RegionSolution = field(repr=False)
-    """The last run (with ``refine`` the refining run): its states, events (merges, splits,
-    vanished contours), diagnostics and stop reason; plots, animations and writers work on it."""
+    """The last run (with ``refine`` the Chan–Vese model's final pass, the geodesic model's
+    refining run): its states, events (merges, splits, vanished contours) and diagnostics;
+    plots, animations and writers work on it."""
     first_run: RegionSolution = field(repr=False)
     """The first run: where the contours travelled from their start (the same as
     ``solution`` without ``refine``)."""
@@ -67,6 +83,14 @@ class Segmentation:
     """``(c_in, c_out)`` the Chan–Vese run ended with, over the whole region (``None`` for
     the geodesic model)."""
     shape: tuple[int, int]
+    runs: tuple[RegionSolution, ...] = field(repr=False)
+    """Every run in order: the first, then with ``refine`` the refining run and (Chan–Vese)
+    the final pass."""
+    stop_reason: StopReason | None
+    """Why the runs ended: that of the last run with a stopping rule (the final pass is a fixed
+    number of steps, so with ``refine`` the refining run's): ``"stationary"`` (the stopping
+    rule), ``"t_end"``, ``"collapsed"`` (every contour vanished), ``"callback"``, or ``None``
+    when a contour folded (the last good state is kept)."""
 
     @property
     def curves(self) -> tuple[Curve, ...]:
@@ -84,13 +108,6 @@ class Segmentation:
     def mask(self) -> npt.NDArray[np.bool_]:
         """``labels > 0``: the pixels inside the region."""
         return self.labels > 0
-
-    @property
-    def stop_reason(self) -> StopReason | None:
-        """Why the last run ended: ``"stationary"`` (the stopping rule), ``"t_end"``,
-        ``"collapsed"`` (every contour vanished), ``"callback"``, or ``None`` when a contour
-        folded (the last good state is kept)."""
-        return self.solution.stop_reason
 
 
 def segment(
@@ -145,7 +162,8 @@ def segment(
         ``"chan-vese"`` (region means; the default) or ``"geodesic"`` (edges).
     sigma
         The Gaussian smoothing of the image in pixels: of the values the Chan–Vese force reads
-        (0 for none), and of the gradient of the edge indicator (> 0).
+        (0 for none; its final pass reads the image as it is), and of the gradient of the edge
+        indicator (> 0).
     eps
         ε, the weight of the curvature term (pixels² per unit time): with ``speed`` it sets the
         sharpest corner kept, of radius about ``eps / speed`` pixels.
@@ -197,17 +215,22 @@ def segment(
         ``eps / speed`` of about the node spacing, so that fronts meeting where a contour
         shrinks round a corner stay resolved
         (smaller, they fold into swallowtails); once the contour sits on the boundary nothing
-        travels far, and the finer run sharpens corners and narrow parts (on the noisy horse
-        at σ = 0.25: IoU 0.9901 → 0.9971).
+        travels far, and the finer run sharpens corners and narrow parts. The Chan–Vese model
+        then makes a final pass of 40 steps on the unsmoothed image (node spacing / 4, step
+        / 8, ε from the noise left about the means, holes and islands seeded where flipping a
+        patch of pixels lowers the energy), which keeps one-pixel strands and gaps and decides
+        each boundary pixel by its own value (on the noisy horse at σ = 0.25: IoU 0.9901 after
+        the first run, 0.9971 after the refining run, 0.9988 after the final pass;
+        docs/segmentation.md).
     callback
-        Called after every step of both runs with its :class:`~curveflow.StepInfo`; a truthy
+        Called after every step of every run with its :class:`~curveflow.StepInfo`; a truthy
         return value stops that run (``"callback"``).
 
     >>> import curveflow as cf
     >>> yy, xx = np.mgrid[:64, :64]
     >>> disk = (yy - 30) ** 2 + (xx - 34) ** 2 < 15**2
     >>> result = cf.segment(disk.astype(float))
-    >>> str(result.solution.stop_reason), cf.segmentation.intersection_over_union(result.mask, disk)
+    >>> str(result.stop_reason), cf.segmentation.intersection_over_union(result.mask, disk)
     ('stationary', 1.0)
     """
     if model not in MODELS:
@@ -269,16 +292,48 @@ def segment(
         def flows(eps: float, sigma: float, dt: float) -> tuple[CurvatureFlow, ChanVeseForce | None]:
             return geodesic_flow(g, frame, eps=eps, balloon=balloon, attraction=attraction), None
 
-    run = _RunSettings(TOPOLOGY[objects], dt, t_end, window, tol, save_every, callback)
+    run = _RunSettings(TOPOLOGY[objects], dt, t_end, window, tol, save_every, callback, REDISTRIBUTION)
     first, force = _evolve_region(_initial_region(curves), flows(eps, sigma, dt), run)
-    last = first
+    runs = [first]
     if refine and _final(first).n_curves:
         fine = dataclasses.replace(run, dt=dt * REFINE_DT)
         start = _resampled(_final(first), spacing * REFINE_SPACING)
-        last, force = _evolve_region(start, flows(eps * REFINE_EPS, sigma * REFINE_SIGMA, fine.dt), fine)
-    region = _final(last)
+        refined, force = _evolve_region(start, flows(eps * REFINE_EPS, sigma * REFINE_SIGMA, fine.dt), fine)
+        runs.append(refined)
+        start = _resampled(_final(refined), spacing * FINAL_SPACING)
+        inside = region_labels(start, frame) > 0
+        if model == "chan-vese" and inside.any() and not inside.all():
+            # The final pass: a fixed number of steps, on the unsmoothed image.
+            final = dataclasses.replace(
+                run, dt=dt * FINAL_DT, t_end=FINAL_STEPS * dt * FINAL_DT, redistribution=FINAL_REDISTRIBUTION
+            )
+            region_term, final_eps = _pixel_terms(
+                values, inside, speed=speed, lambda1=lambda1, lambda2=lambda2, polarity=polarity
+            )
+            start = seeded_region(
+                start,
+                inside,
+                frame,
+                region_term=region_term,
+                eps=final_eps,
+                speed=speed,
+                spacing=spacing * FINAL_SPACING,
+            )
+            passed, force = _evolve_region(start, flows(final_eps, 0.0, final.dt), final)
+            runs.append(passed)
+    stopped = runs[-2] if len(runs) == 3 else runs[-1]
+    region = _final(runs[-1])
     means = None if force is None else force.means
-    return Segmentation(region, region_labels(region, frame), last, first, means, frame.shape)
+    return Segmentation(
+        region,
+        region_labels(region, frame),
+        runs[-1],
+        first,
+        means,
+        frame.shape,
+        tuple(runs),
+        stopped.stop_reason,
+    )
 
 
 def _final(solution: RegionSolution) -> Region:
@@ -314,6 +369,39 @@ def _initial_region(curves: Sequence[Curve]) -> Region:
         ) from err
 
 
+def _pixel_terms(
+    values: FloatArray,
+    inside: npt.NDArray[np.bool_],
+    *,
+    speed: float,
+    lambda1: float,
+    lambda2: float,
+    polarity: str,
+) -> tuple[FloatArray, float]:
+    """The normalised region term of every pixel of the unsmoothed image, and the final pass's
+    ε, from the means and the noise variance about them of the region whose pixels are
+    ``inside`` (neither empty nor the whole image; the means ordered by ``polarity`` as the
+    force orders them).
+
+    Chan–Vese's energy is the negative log-likelihood of an image of two means under Gaussian
+    noise of variance ``σn²`` when its region terms are weighted by ``1 / (2 σn²)``: against
+    the length term the region term should weigh less the noisier the image. Normalised by
+    ``(c_in − c_out)²``, as the force is, that makes ``ε ∝ speed · σn² / (c_in − c_out)²``
+    (``FINAL_NOISE``): 0.06 at noise 0.1 on the horse, keeping its one-pixel strands, and 0.97
+    at 0.4, where a smaller one lets the contour chase the noise.
+    """
+    c_in, c_out = float(values[inside].mean()), float(values[~inside].mean())
+    if (polarity == "bright" and c_in < c_out) or (polarity == "dark" and c_in > c_out):
+        c_in, c_out = c_out, c_in
+    contrast = max(abs(c_in - c_out), 1e-6 * float(values.max() - values.min()))
+    variance = (
+        float(np.square(values[inside] - c_in).sum()) + float(np.square(values[~inside] - c_out).sum())
+    ) / values.size
+    region_term = lambda2 * (values - c_out) ** 2 - lambda1 * (values - c_in) ** 2
+    region_term = np.clip(region_term / contrast**2, -1.0, 1.0)
+    return region_term, FINAL_NOISE * speed * variance / contrast**2
+
+
 def _smoothed(values: FloatArray, sigma: float) -> FloatArray:
     if sigma == 0.0:
         return values
@@ -333,6 +421,7 @@ class _RunSettings:
     tol: float
     save_every: int
     callback: Callable[[StepInfo], object] | None
+    redistribution: Redistribution
 
 
 def _evolve_region(
@@ -359,7 +448,7 @@ def _evolve_region(
             region,
             flow,
             scheme=SCHEME,
-            redistribution=REDISTRIBUTION,
+            redistribution=run.redistribution,
             dt=run.dt,
             t_end=run.t_end,
             save_every=run.save_every,
