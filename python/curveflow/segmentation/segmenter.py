@@ -301,24 +301,27 @@ def segment(
         refined, force = _evolve_region(start, flows(eps * REFINE_EPS, sigma * REFINE_SIGMA, fine.dt), fine)
         runs.append(refined)
         start = _resampled(_final(refined), spacing * FINAL_SPACING)
-        inside = region_labels(start, frame) > 0
-        if model == "chan-vese" and inside.any() and not inside.all():
-            # The final pass: a fixed number of steps, on the unsmoothed image.
+        inside = region_labels(start, frame) > 0 if model == "chan-vese" else np.zeros(0, dtype=bool)
+        if inside.any() and not inside.all():
+            # The Chan–Vese model's final pass: a fixed number of steps, on the unsmoothed image.
             final = dataclasses.replace(
                 run, dt=dt * FINAL_DT, t_end=FINAL_STEPS * dt * FINAL_DT, redistribution=FINAL_REDISTRIBUTION
             )
             region_term, final_eps = _pixel_terms(
                 values, inside, speed=speed, lambda1=lambda1, lambda2=lambda2, polarity=polarity
             )
-            start = seeded_region(
-                start,
-                inside,
-                frame,
-                region_term=region_term,
-                eps=final_eps,
-                speed=speed,
-                spacing=spacing * FINAL_SPACING,
-            )
+            if objects == "merge":
+                # Contours that merge change the region's topology freely: holes and islands
+                # that no contour passes are seeded too. Kept apart, each object keeps its own.
+                start = seeded_region(
+                    start,
+                    inside,
+                    frame,
+                    region_term=region_term,
+                    eps=final_eps,
+                    speed=speed,
+                    spacing=spacing * FINAL_SPACING,
+                )
             passed, force = _evolve_region(start, flows(final_eps, 0.0, final.dt), final)
             runs.append(passed)
     stopped = runs[-2] if len(runs) == 3 else runs[-1]
