@@ -43,24 +43,28 @@ def seeded_region(
     """
     ndimage = require("scipy.ndimage", extra="segmentation", purpose="finding the patches")
     measure = require("skimage.measure", extra="segmentation", purpose="outlining the patches")
-    square = np.ones((3, 3), dtype=bool)
     holes, islands = list(region.holes), list(region.outer)
     for side, sign in ((inside, -1.0), (~inside, 1.0)):
-        far = ndimage.binary_erosion(side, square, iterations=2)
+        # Two pixels from the other side and from the border: a 5 × 5 erosion (separable, as a
+        # minimum filter, a third of the time of binary_erosion's).
+        far = ndimage.minimum_filter(side, size=5, mode="constant", cval=False)
         labels, count = ndimage.label(far & (sign * region_term > 0.0))
         if not count:
             continue
-        index = np.arange(1, count + 1)
-        mean = sign * np.asarray(ndimage.mean(region_term, labels, index))
-        sizes = np.asarray(ndimage.sum(far, labels, index))
+        flat = labels.ravel()
+        sizes = np.bincount(flat, minlength=count + 1)[1:]
+        mean = sign * np.bincount(flat, weights=region_term.ravel(), minlength=count + 1)[1:] / sizes
         # The outlines' area A is n − 1/2 for a patch of n pixels, plus 1/2 for each hole of its
         # own (each convex corner cuts an eighth of a pixel, each concave one adds one), and
         # their length at least 2√(πA), the circle's: a patch that fails with A = n (at most
         # one hole) fails with its outlines (|r̄| A / L grows with A), and is not traced.
         hopeful = np.flatnonzero(speed * mean * sizes > eps * 2.0 * np.sqrt(np.pi * sizes))
-        boxes = ndimage.find_objects(labels)
-        for k in hopeful:
-            box = boxes[k]
+        if not hopeful.size:
+            continue
+        # The boxes of the hopeful patches only (finding every patch's box costs 10 ms at noise 0.4).
+        kept = np.zeros(count + 1, dtype=np.intp)
+        kept[hopeful + 1] = np.arange(1, hopeful.size + 1)
+        for k, box in zip(hopeful, ndimage.find_objects(kept[labels]), strict=True):
             patch = np.pad(labels[box] == k + 1, 1).astype(np.float64)
             outlines = []
             for contour in measure.find_contours(patch, 0.5):
