@@ -165,8 +165,10 @@ def test_segment_calls_its_callback_every_step_beside_the_rule() -> None:
     disk = ((yy - 30) ** 2 + (xx - 34) ** 2 < 15**2).astype(float)
     steps: list[int] = []
     result = cf.segment(disk, callback=lambda info: steps.append(info.step))
-    assert result.first_run.stop_reason == result.solution.stop_reason == "stationary"
-    # Every step of both runs, the ones the rule stopped at included.
-    assert len(steps) == result.first_run.stats.steps + result.solution.stats.steps
+    # The first and the refining run stop by the rule; the final pass takes its fixed steps.
+    assert result.first_run.stop_reason == result.stop_reason == "stationary"
+    assert len(result.runs) == 3 and result.solution.stop_reason == "t_end"
+    # Every step of every run, the ones the rule stopped at included.
+    assert len(steps) == sum(run.stats.steps for run in result.runs)
     stopped = cf.segment(disk, callback=lambda info: info.step >= 3)
     assert stopped.first_run.stop_reason == "callback" and stopped.first_run.stats.steps == 3
