@@ -226,6 +226,118 @@ def test_a_chan_vese_force_takes_the_means_of_the_whole_region_it_is_shown() -> 
     assert force.means[1] == pytest.approx(image[:, 40:].sum() / (frame.area - inside_pixels / 2), rel=0.02)
 
 
+def _bilinear(upright: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """The NumPy reading of an upright image at points of its domain (what the force read
+    before it moved into the core)."""
+    rows, cols = upright.shape
+    i = np.minimum(x.astype(np.intp), cols - 2)
+    j = np.minimum(y.astype(np.intp), rows - 2)
+    tx, ty = x - i, y - j
+    bottom = upright[j, i] + tx * (upright[j, i + 1] - upright[j, i])
+    top = upright[j + 1, i] + tx * (upright[j + 1, i + 1] - upright[j + 1, i])
+    result: np.ndarray = bottom + ty * (top - bottom)
+    return result
+
+
+def _numpy_means(upright: np.ndarray, x: np.ndarray, y: np.ndarray, nodes: list[int]) -> tuple[float, float]:
+    """The region's inside and outside means by the NumPy formulas of the Python force that
+    preceded the core's: Green's theorem over the cumulative trapezoid of each row."""
+    rows, cols = upright.shape
+    primitive = np.zeros_like(upright)
+    primitive[:, 1:] = np.cumsum(0.5 * (upright[:, 1:] + upright[:, :-1]), axis=1)
+    total = float(np.trapezoid(primitive[:, -1]))
+    x, y = np.clip(x, 0.0, cols - 1.0), np.clip(y, 0.0, rows - 1.0)
+    ends = np.cumsum(nodes)
+    after = np.arange(1, int(ends[-1]) + 1)
+    after[ends - 1] = ends - np.asarray(nodes)
+    mx, my, dy = 0.5 * (x + x[after]), 0.5 * (y + y[after]), y[after] - y
+    area, integral = float(mx @ dy), float(_bilinear(primitive, mx, my) @ dy)
+    domain = (rows - 1.0) * (cols - 1.0)
+    return integral / area, (total - integral) / (domain - area)
+
+
+def _numpy_force(
+    upright: np.ndarray, means: tuple[float, float], x: np.ndarray, y: np.ndarray, **p: float
+) -> np.ndarray:
+    """The Chan–Vese force by the NumPy formula of the Python force that preceded the core's."""
+    rows, cols = upright.shape
+    c_in, c_out = means
+    xc, yc = np.clip(x, 0.0, cols - 1.0), np.clip(y, 0.0, rows - 1.0)
+    values = _bilinear(upright, xc, yc)
+    contrast = max(abs(c_in - c_out), 1e-6 * float(upright.max() - upright.min()))
+    region = p["lambda2"] * (values - c_out) ** 2 - p["lambda1"] * (values - c_in) ** 2
+    f = p["speed"] * np.clip(region / contrast**2, -1.0, 1.0)
+    share = np.minimum(np.hypot(x - xc, y - yc) / p["border"], 1.0)
+    result: np.ndarray = f + share * (-p["speed"] - f)
+    return result
+
+
+def _star(rng: np.random.Generator, centre: tuple[float, float], size: float, n: int, turn: float = 1.0):
+    """A star-shaped polygon of random radii round ``centre`` (``turn`` −1: clockwise)."""
+    angle = turn * np.sort(rng.random(n)) * 2.0 * np.pi
+    radius = size * (0.5 + 0.5 * rng.random(n))
+    return centre[0] + radius * np.cos(angle), centre[1] + radius * np.sin(angle)
+
+
+def test_the_core_means_and_force_match_the_numpy_formulas_on_random_images() -> None:
+    # Random images and random regions (an outer star reaching out of the image, a star with
+    # a star-shaped hole, nodes ordered as a region run shows them): the core's means and
+    # force against the NumPy formulas they replaced, to round-off (sums in another order).
+    rng = np.random.default_rng(21)
+    for trial in range(12):
+        rows, cols = int(rng.integers(20, 90)), int(rng.integers(20, 90))
+        upright = rng.random((rows, cols)) * (1.0 + 10.0 * trial)
+        frame = PixelFrame(rows, cols)
+        parts = [
+            _star(rng, (0.3 * cols, 0.5 * rows), 0.45 * min(rows, cols), 61),
+            _star(rng, (0.7 * cols, 0.5 * rows), 0.25 * min(rows, cols), 40),
+            _star(rng, (0.7 * cols, 0.5 * rows), 0.08 * min(rows, cols), 23, turn=-1.0),
+        ]
+        nodes = [len(p[0]) for p in parts]
+        x, y = np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+        expected = _numpy_means(upright, x, y, nodes)
+        got = RegionStatistics(frame, upright).means(x, y, nodes)
+        np.testing.assert_allclose(got, expected, rtol=1e-12)
+        polarity = POLARITY_CYCLE[trial % 3]
+        p = {"speed": 0.5 + rng.random(), "lambda1": rng.random(), "lambda2": rng.random(), "border": 3.0}
+        force = cf.segmentation.ChanVeseForce(frame, upright, polarity=polarity, **p)
+        force.observe_region(0.0, x, y, nodes)
+        ordered = sorted(expected, reverse=polarity == "bright") if polarity != "auto" else list(expected)
+        assert force.means is not None
+        np.testing.assert_allclose(force.means, ordered, rtol=1e-12)
+        # The nodes, and points anywhere round the image (out by up to 6 pixels: the ramp).
+        px = np.concatenate([x, rng.uniform(-6.0, cols + 5.0, 200)])
+        py = np.concatenate([y, rng.uniform(-6.0, rows + 5.0, 200)])
+        values = force(px, py)
+        reference = _numpy_force(upright, force.means, px, py, **p)
+        np.testing.assert_allclose(values, reference, rtol=1e-12, atol=1e-13 * p["speed"])
+        assert (values < -0.999 * p["speed"]).any()
+
+
+POLARITY_CYCLE = ("auto", "bright", "dark")
+
+
+def test_a_chan_vese_force_in_a_sum_is_shown_the_region_too() -> None:
+    # 1·f + 0 is f: the run shows the Chan–Vese term of the sum the region before every step,
+    # as it shows the force alone, so the two runs agree to the last bit.
+    image = disk((40, 50), (20, 22), 9).astype(float)
+    frame = PixelFrame.of(image)
+    unit = cf.shapes.circle(60, 4.0)
+    curve = cf.Curve(np.column_stack([unit.x + 22.0, unit.y + 19.0]))
+    start = RegionStatistics(frame, frame.upright(image)).means(curve.x, curve.y)
+    runs, means = [], []
+    for wrap in (lambda f: f, lambda f: 1.0 * f + 0.0):
+        force = cf.segmentation.ChanVeseForce(frame, frame.upright(image), speed=1.0)
+        runs.append(cf.evolve(curve, cf.CurvatureFlow(eps=1.0, force=wrap(force)), dt=0.5, t_end=5.0))
+        means.append(force.means)
+    # Shown the grown curve before its last step: c_in is 1 (inside the disk) and c_out has
+    # lost two thirds of the disk's pixels it had at the start (measured 0.037 against 0.107).
+    assert means[0] == means[1] and means[0] is not None
+    assert means[0][0] == pytest.approx(1.0, abs=1e-3) and means[0][1] < 0.5 * start[1]
+    np.testing.assert_array_equal(runs[0].curves[-1].x, runs[1].curves[-1].x)
+    assert runs[0].curves[-1].polygon_area > 2.0 * runs[0].curves[0].polygon_area
+
+
 def test_polygon_pixels_match_scikit_image() -> None:
     draw = pytest.importorskip("skimage.draw")
     rng = np.random.default_rng(3)

@@ -1,7 +1,7 @@
 """Type stubs of the compiled extension: NumPy conversion and error mapping around the Rust core."""
 
 from collections.abc import Callable
-from typing import Any
+from typing import Any, final
 
 import numpy as np
 import numpy.typing as npt
@@ -12,6 +12,8 @@ __all__ = [
     "DEFAULT_CONTACT",
     "MAX_NODES",
     "MAX_STEPS",
+    "ChanVeseForce",
+    "RegionStatistics",
     "check_anisotropy",
     "check_wind",
     "eoc",
@@ -36,6 +38,33 @@ __all__ = [
 MAX_NODES: int
 MAX_STEPS: int
 DEFAULT_CONTACT: float
+
+@final
+class RegionStatistics:
+    def __new__(cls, upright: npt.NDArray[np.float64]) -> RegionStatistics: ...
+    def inside(
+        self, x: _FloatArray, y: _FloatArray, nodes: list[int] | None = None
+    ) -> tuple[float, float]: ...
+    def means(
+        self, x: _FloatArray, y: _FloatArray, nodes: list[int] | None = None
+    ) -> tuple[float, float]: ...
+
+@final
+class ChanVeseForce:
+    def __new__(
+        cls,
+        upright: npt.NDArray[np.float64],
+        *,
+        speed: float,
+        lambda1: float,
+        lambda2: float,
+        polarity: str,
+        border: float,
+    ) -> ChanVeseForce: ...
+    def observe_region(self, x: _FloatArray, y: _FloatArray, nodes: list[int]) -> tuple[float, float]: ...
+    @property
+    def means(self) -> tuple[float, float] | None: ...
+    def __call__(self, x: _FloatArray, y: _FloatArray) -> _FloatArray: ...
 
 def validate_curve(x: _FloatArray, y: _FloatArray) -> None: ...
 def check_anisotropy(m: int, strength: float, angle: float, mobility: float | None) -> None: ...

@@ -10,6 +10,7 @@ use curveflow::{
 };
 
 use crate::callbacks::{region_watcher, PyForce, PyForceSlot, Role, OBSERVE_REGION};
+use crate::chan_vese::PyChanVeseForce;
 use crate::errors::to_py;
 
 /// A validated core curve from two coordinate arrays.
@@ -50,8 +51,9 @@ pub fn anisotropy_from(
 
 /// A function of the nodes (a force, a weight): a number, a callable `f(x, y)`, or a tuple built by the Python
 /// layer — `("scalar", xs, ys, values)`, `("vector", xs, ys, u, v)`, `("law", f)` for
-/// `f(x, y, nx, ny, t)`, `("sum", [(c, force), …])`, `("wind", rate, ux, uy, lb)` or
-/// `("anisotropy", m, strength, angle, mobility)` (F = γ(ν)). `role` is what a plain
+/// `f(x, y, nx, ny, t)`, `("sum", [(c, force), …])`, `("wind", rate, ux, uy, lb)`,
+/// `("anisotropy", m, strength, angle, mobility)` (F = γ(ν)) or `("chan-vese", force)` (a
+/// `_core.ChanVeseForce`, whose clones share its means). `role` is what a plain
 /// callable is, and names it in its messages.
 pub fn node_function(
     py: Python<'_>,
@@ -89,6 +91,7 @@ pub fn node_function(
                     item(4)?.extract()?,
                 ),
             )?),
+            "chan-vese" => Box::new(item(1)?.cast::<PyChanVeseForce>()?.get().force()),
             "scalar" => Box::new(ScalarFieldForce(grid(py, &item(1)?, &item(2)?, &item(3)?)?)),
             "vector" => Box::new(
                 VectorFieldForce::new(
@@ -157,15 +160,25 @@ impl NodeFunctionMaker {
         node_function(py, self.spec.bind(py), &self.slot, self.role)
     }
 
-    /// The hook that shows the whole region to a force object with an `observe_region`
-    /// method before every step ([`region_watcher`]); `None` for any other function.
+    /// The hook that shows the whole region before every step to each force of the whole
+    /// region in the force, a term of a sum included: a Chan–Vese force
+    /// ([`curveflow::ChanVeseForce::before_step`]) or a Python force object with an
+    /// `observe_region` method ([`region_watcher`]); `None` where it has none.
     pub fn region_watcher(&self, py: Python<'_>) -> PyResult<Option<curveflow::BeforeStep>> {
-        let spec = self.spec.bind(py);
-        if self.role != Role::Force || !spec.is_callable() || !spec.hasattr(OBSERVE_REGION)? {
+        if self.role != Role::Force {
             return Ok(None);
         }
-        let method = spec.getattr(OBSERVE_REGION)?.unbind();
-        Ok(Some(region_watcher(method, self.slot.clone())))
+        let mut hooks = Vec::new();
+        watchers(self.spec.bind(py), &self.slot, &mut hooks)?;
+        Ok(match hooks.len() {
+            0 => None,
+            1 => hooks.pop(),
+            _ => Some(Box::new(move |time, x, y, curves| {
+                hooks
+                    .iter_mut()
+                    .try_for_each(|hook| hook(time, x, y, curves))
+            })),
+        })
     }
 
     /// Whether it calls Python, whose lock serialises the curves of a region.
@@ -183,6 +196,36 @@ impl NodeFunctionMaker {
             (true, _) => Box::new(HoleSide::force(function)),
         }
     }
+}
+
+/// Adds the [`curveflow::BeforeStep`] hooks of the forces of the whole region in `spec`
+/// (a force as [`node_function`] reads it) to `hooks`.
+fn watchers(
+    spec: &Bound<'_, PyAny>,
+    slot: &PyForceSlot,
+    hooks: &mut Vec<curveflow::BeforeStep>,
+) -> PyResult<()> {
+    if let Ok(tuple) = spec.cast::<PyTuple>() {
+        let kind: String = tuple.get_item(0)?.extract()?;
+        match kind.as_str() {
+            "chan-vese" => {
+                let force = tuple.get_item(1)?;
+                hooks.push(force.cast::<PyChanVeseForce>()?.get().force().before_step());
+            }
+            "sum" => {
+                for term in tuple.get_item(1)?.try_iter()? {
+                    let (_, f): (f64, Bound<'_, PyAny>) = term?.extract()?;
+                    watchers(&f, slot, hooks)?;
+                }
+            }
+            "wind" => watchers(&tuple.get_item(1)?, slot, hooks)?,
+            _ => {}
+        }
+    } else if spec.is_callable() && spec.hasattr(OBSERVE_REGION)? {
+        let method = spec.getattr(OBSERVE_REGION)?.unbind();
+        hooks.push(region_watcher(method, slot.clone()));
+    }
+    Ok(())
 }
 
 /// Whether a force or weight as [`node_function`] reads it calls a Python function.

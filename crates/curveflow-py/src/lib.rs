@@ -2,6 +2,7 @@
 //! Every function hands off to the core; nothing numerical happens here.
 
 mod callbacks;
+mod chan_vese;
 mod convert;
 mod errors;
 
@@ -592,5 +593,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(topology_names, m)?)?;
     m.add("DEFAULT_CONTACT", TopologyOptions::DEFAULT_CONTACT)?;
     m.add_function(wrap_pyfunction!(surface_diffusion_scheme_names, m)?)?;
+    m.add_class::<chan_vese::PyRegionStatistics>()?;
+    m.add_class::<chan_vese::PyChanVeseForce>()?;
     Ok(())
 }

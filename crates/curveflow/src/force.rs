@@ -126,6 +126,18 @@ impl GridField {
         )
     }
 
+    /// The values, row after row.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// The point of the grid nearest to `(x, y)`: itself inside, moved onto the border
+    /// outside (NaN stays NaN).
+    pub fn clamp(&self, x: f64, y: f64) -> (f64, f64) {
+        let (x_min, x_max, y_min, y_max) = self.extent();
+        (x.clamp(x_min, x_max), y.clamp(y_min, y_max))
+    }
+
     /// Bilinear value at `(x, y)`, or `None` outside the grid.
     pub fn sample(&self, x: f64, y: f64) -> Option<f64> {
         let fx = (x - self.x0) / self.dx;

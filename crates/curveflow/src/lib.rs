@@ -30,6 +30,7 @@
 
 mod anisotropy;
 pub mod banded;
+mod chan_vese;
 mod checkpoint;
 mod curve;
 pub mod diagnostics;
@@ -41,6 +42,7 @@ pub mod geometry;
 mod numeric;
 mod redistribution;
 mod region;
+mod region_statistics;
 mod scheme;
 pub mod shapes;
 mod solution;
@@ -50,6 +52,7 @@ mod wind;
 mod workspace;
 
 pub use anisotropy::{Anisotropy, Mobility};
+pub use chan_vese::{ChanVeseForce, ChanVeseParameters, Polarity};
 pub use checkpoint::Checkpoint;
 pub use curve::Curve;
 pub use error::{Breakdown, Cause, Error, Result};
@@ -70,6 +73,7 @@ pub use redistribution::{
     tangential_velocity, Averages, Redistribution, SegmentData, TangentialVelocity,
 };
 pub use region::{BeforeStep, CurvePart, Lineage, MakeStepper, RegionStepper};
+pub use region_statistics::RegionStatistics;
 pub use scheme::{CrossingPolicy, CurvatureStepper, InitialGuess, Iteration, Scheme};
 pub use solution::{Solution, Stats, StopReason};
 pub use step_size::{Adaptive, AdaptiveState, Rejections};

@@ -11,11 +11,11 @@ use curveflow::flow::surface_diffusion::{
     PentadiagonalSolver, SurfaceDiffusionOptions, SurfaceDiffusionStepper,
 };
 use curveflow::{
-    evolve, shapes, Adaptive, Anisotropy, ConstantForce, CurvatureFlow, CurvatureStepper,
-    CurvatureTerm, Curve, DrivingForce, GridField, InitialGuess, Iteration, LinearForce,
-    MakeStepper, Mobility, NoObserver, Redistribution, RegionStepper, RunOptions, ScalarFieldForce,
-    Scheme, StepControl, Stepper, StructurePreservingStepper, TangentialVelocity, TopologyMode,
-    TopologyOptions, WindSpread,
+    evolve, shapes, Adaptive, Anisotropy, ChanVeseForce, ChanVeseParameters, ConstantForce,
+    CurvatureFlow, CurvatureStepper, CurvatureTerm, Curve, DrivingForce, GridField, HoleSide,
+    InitialGuess, Iteration, LinearForce, MakeStepper, Mobility, NoObserver, Redistribution,
+    RegionStatistics, RegionStepper, RunOptions, ScalarFieldForce, Scheme, StepControl, Stepper,
+    StructurePreservingStepper, TangentialVelocity, TopologyMode, TopologyOptions, WindSpread,
 };
 
 struct Counting;
@@ -292,4 +292,74 @@ fn no_step_of_a_region_allocates() {
         assert_eq!(region.curves().unwrap().len(), 4);
         assert!(region.events().is_empty());
     }
+}
+
+/// The Chan–Vese force of segmentation on a region of two outer curves and an annulus: the
+/// means taken once before every step from all of them (the region's hook) and read by every
+/// curve's force allocate nothing either.
+#[test]
+fn no_step_of_a_chan_vese_region_allocates() {
+    let control = StepControl::counting();
+    // 64 x 80 pixels: bright inside the disk of radius 12 round (40, 32), noise-free.
+    let values: Vec<f64> = (0..64)
+        .flat_map(|j| {
+            (0..80).map(move |i| {
+                let (dx, dy) = (f64::from(i) - 40.0, f64::from(j) - 32.0);
+                f64::from(u8::from(dx * dx + dy * dy < 144.0))
+            })
+        })
+        .collect();
+    let statistics = RegionStatistics::new(64, 80, &values).unwrap();
+    let force = ChanVeseForce::new(statistics, ChanVeseParameters::new(2.0)).unwrap();
+    let at = |curve: Curve, dx: f64, dy: f64| {
+        let x = curve.x().iter().map(|v| v + dx).collect();
+        let y = curve.y().iter().map(|v| v + dy).collect();
+        Curve::new(x, y).unwrap()
+    };
+    let curves = [
+        at(shapes::circle(100, 5.0), 40.0, 32.0),
+        at(shapes::circle(120, 6.0), 15.0, 15.0),
+        at(shapes::circle(150, 10.0), 60.0, 50.0),
+        at(shapes::circle(80, 4.0).reversed(), 60.0, 50.0),
+    ];
+    let shared = force.clone();
+    let make: MakeStepper<CurvatureStepper> = Box::new(move |curve, hole| {
+        let own: Box<dyn DrivingForce> = Box::new(shared.clone());
+        let flow = CurvatureFlow {
+            eps: 1.0,
+            force: if hole {
+                Box::new(HoleSide::force(own))
+            } else {
+                own
+            },
+            term: Default::default(),
+        };
+        let alpha = TangentialVelocity::Redistribution(Redistribution::with_relaxation(1.0));
+        CurvatureStepper::new(
+            curve,
+            flow,
+            alpha,
+            Scheme::SemiImplicit,
+            Iteration::default(),
+        )
+    });
+    let mut region = RegionStepper::new(&curves, make, TopologyOptions::new(TopologyMode::On), 1)
+        .unwrap()
+        .with_before_step(force.before_step());
+    for _ in 0..5 {
+        region.step(0.02, &control).unwrap();
+    }
+    let before = allocations();
+    for _ in 0..50 {
+        region.step(0.02, &control).unwrap();
+    }
+    let during = allocations() - before;
+    assert_eq!(during, 0, "allocated {during} times in 50 steps");
+    assert_eq!(region.curves().unwrap().len(), 4);
+    // The region encloses the bright disk's middle and background: c_in between 0 and 1.
+    let (c_in, c_out) = force.means().unwrap();
+    assert!(
+        c_in > 0.1 && c_in < 0.9 && c_out > 0.0 && c_out < 0.2,
+        "{c_in} {c_out}"
+    );
 }

@@ -1,9 +1,10 @@
-"""Pixels and the plane of the curves: where a pixel is, and reading an image between pixels.
+"""Pixels and the plane of the curves: where a pixel is.
 
 Pixel ``(row, col)`` is the point ``x = col, y = rows − 1 − row`` (as
 :func:`curveflow.io.curve_from_image` puts it), so that a counter-clockwise curve looks
 counter-clockwise on the picture and ``sol.plot()`` shows it the right way up. The image is
-the bilinear interpolant of its pixel values, defined on ``[0, cols − 1] × [0, rows − 1]``.
+the bilinear interpolant of its pixel values, defined on ``[0, cols − 1] × [0, rows − 1]``
+(the core reads it, ``curveflow::GridField``).
 """
 
 from __future__ import annotations
@@ -54,18 +55,8 @@ class PixelFrame:
         """Which points lie outside the image's domain."""
         return (x < 0.0) | (x > self.cols - 1) | (y < 0.0) | (y > self.rows - 1)
 
-    def clamp(self, x: FloatArray, y: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Points moved onto the nearest point of the domain."""
-        return np.clip(x, 0.0, self.cols - 1.0), np.clip(y, 0.0, self.rows - 1.0)
-
 
 IndexArray = npt.NDArray[np.intp]
-
-
-def following(a: FloatArray) -> FloatArray:
-    """Each node's successor round a closed polygon (``np.roll(a, -1)``, without its
-    general-axis overhead, a third of a step's cost at a few hundred nodes)."""
-    return np.concatenate((a[1:], a[:1]))
 
 
 def successors(nodes: npt.ArrayLike) -> IndexArray:
@@ -77,32 +68,3 @@ def successors(nodes: npt.ArrayLike) -> IndexArray:
     index = np.arange(1, int(ends[-1]) + 1, dtype=np.intp)
     index[ends - 1] = ends - counts
     return index
-
-
-class Bilinear:
-    """Reads an upright image (:meth:`PixelFrame.upright`) at points of the domain, all at once.
-
-    The points must lie in the domain (clamp them first); one vectorised pass, no per-point
-    Python work.
-    """
-
-    def __init__(self, upright: FloatArray) -> None:
-        values = np.ascontiguousarray(upright, dtype=np.float64).ravel()
-        self._rows, self._cols = upright.shape
-        # The four corners of the pixel square at flat index k are element k of these views,
-        # so that one index array reads all four (three index additions less a read, a
-        # seventh of its time at a thousand points).
-        cols = self._cols
-        self._corners = (values, values[1:], values[cols:], values[cols + 1 :])
-
-    def __call__(self, x: FloatArray, y: FloatArray) -> FloatArray:
-        cols = self._cols
-        i = np.minimum(x.astype(np.intp), cols - 2)
-        j = np.minimum(y.astype(np.intp), self._rows - 2)
-        tx, ty = x - i, y - j
-        k = j * cols + i
-        low, low_right, up, up_right = (corner.take(k) for corner in self._corners)
-        bottom = low + tx * (low_right - low)
-        top = up + tx * (up_right - up)
-        result: FloatArray = bottom + ty * (top - bottom)
-        return result

@@ -25,7 +25,6 @@ from curveflow.segmentation.geodesic import geodesic_flow
 from curveflow.segmentation.images import contrast_range, grey_image
 from curveflow.segmentation.initial import Grid, Init, initial_contours
 from curveflow.segmentation.masks import Labels, region_labels
-from curveflow.segmentation.region_statistics import RegionStatistics
 from curveflow.segmentation.stopping import StationaryStop
 from curveflow.solution import StepInfo, StopReason
 
@@ -255,7 +254,6 @@ def segment(
                 lambda2=lambda2,
                 polarity=polarity,
                 border=4.0 * speed * dt,
-                statistics=RegionStatistics(frame, upright),
             )
             return CurvatureFlow(eps=eps, force=force), force
     else:
