@@ -50,10 +50,13 @@ fn statistics_of(
     py: Python<'_>,
     upright: &PyReadonlyArray2<'_, f64>,
 ) -> PyResult<RegionStatistics> {
-    let image = upright.as_array();
-    let (rows, cols) = image.dim();
-    let values: Vec<f64> = image.iter().copied().collect();
-    RegionStatistics::new(rows, cols, &values).map_err(|e| to_py(py, e))
+    let (rows, cols) = upright.as_array().dim();
+    // The Python layer hands over C-contiguous images, copied at once.
+    let values = match upright.as_slice() {
+        Ok(values) => values.to_vec(),
+        Err(_) => upright.as_array().iter().copied().collect(),
+    };
+    RegionStatistics::new(rows, cols, values).map_err(|e| to_py(py, e))
 }
 
 /// An upright image's statistics: `RegionStatistics(upright)`.

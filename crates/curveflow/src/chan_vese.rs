@@ -256,9 +256,8 @@ impl DrivingForce for ChanVeseForce {
             })?;
             let region = p.lambda2 * (value - c_out).powi(2) - p.lambda1 * (value - c_in).powi(2);
             let mut f = p.speed * (region / scale).clamp(-1.0, 1.0);
-            let beyond = (x[i] - xc).hypot(y[i] - yc);
-            if beyond > 0.0 {
-                let share = (beyond / p.border).min(1.0);
+            if (xc, yc) != (x[i], y[i]) {
+                let share = ((x[i] - xc).hypot(y[i] - yc) / p.border).min(1.0);
                 f += share * (-p.speed - f);
             }
             out[i] = f;
@@ -277,7 +276,7 @@ mod tests {
         let values: Vec<f64> = (0..20)
             .flat_map(|_| (0..30).map(|i| f64::from(i) / 29.0))
             .collect();
-        RegionStatistics::new(20, 30, &values).unwrap()
+        RegionStatistics::new(20, 30, values).unwrap()
     }
 
     /// The rectangle `[x0, x1] × [y0, y1]`, counter-clockwise.

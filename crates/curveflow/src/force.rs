@@ -133,12 +133,14 @@ impl GridField {
 
     /// The point of the grid nearest to `(x, y)`: itself inside, moved onto the border
     /// outside (NaN stays NaN).
+    #[inline(always)]
     pub fn clamp(&self, x: f64, y: f64) -> (f64, f64) {
         let (x_min, x_max, y_min, y_max) = self.extent();
         (x.clamp(x_min, x_max), y.clamp(y_min, y_max))
     }
 
     /// Bilinear value at `(x, y)`, or `None` outside the grid.
+    #[inline(always)]
     pub fn sample(&self, x: f64, y: f64) -> Option<f64> {
         let fx = (x - self.x0) / self.dx;
         let fy = (y - self.y0) / self.dy;
@@ -146,12 +148,16 @@ impl GridField {
         if !(fx >= 0.0 && fx <= mx && fy >= 0.0 && fy <= my) {
             return None;
         }
-        let i = (fx.floor() as usize).min(self.nx - 2);
-        let j = (fy.floor() as usize).min(self.ny - 2);
+        // Truncation is the floor of these non-negative numbers, without floor's library
+        // call (the baseline x86-64 target has no rounding instruction).
+        let i = (fx as usize).min(self.nx - 2);
+        let j = (fy as usize).min(self.ny - 2);
         let (tx, ty) = (fx - i as f64, fy - j as f64);
-        let at = |ii: usize, jj: usize| self.values[jj * self.nx + ii];
-        let bottom = at(i, j) + tx * (at(i + 1, j) - at(i, j));
-        let top = at(i, j + 1) + tx * (at(i + 1, j + 1) - at(i, j + 1));
+        // The cell's four corners from one slice, so that one bounds check covers them.
+        let nx = self.nx;
+        let cell = &self.values[j * nx + i..j * nx + i + nx + 2];
+        let bottom = cell[0] + tx * (cell[1] - cell[0]);
+        let top = cell[nx] + tx * (cell[nx + 1] - cell[nx]);
         Some(bottom + ty * (top - bottom))
     }
 

@@ -33,8 +33,9 @@ pub struct RegionStatistics {
 impl RegionStatistics {
     /// The statistics of an upright image of `rows × cols` pixels (at least 2 × 2, every
     /// value finite and within ±[`GridField::MAX_VALUE`]).
-    pub fn new(rows: usize, cols: usize, values: &[f64]) -> Result<Self> {
-        let image = pixel_grid(rows, cols, values.to_vec())?;
+    pub fn new(rows: usize, cols: usize, values: Vec<f64>) -> Result<Self> {
+        let image = pixel_grid(rows, cols, values)?;
+        let values = image.values();
         let mut row_integrals = vec![0.0; values.len()];
         for (row, integral) in values
             .chunks_exact(cols)
@@ -154,7 +155,7 @@ mod tests {
     /// The ramp `I = x` on 60 × 80 pixels.
     fn ramp() -> RegionStatistics {
         let values: Vec<f64> = (0..60).flat_map(|_| (0..80).map(f64::from)).collect();
-        RegionStatistics::new(60, 80, &values).unwrap()
+        RegionStatistics::new(60, 80, values).unwrap()
     }
 
     #[test]
@@ -203,9 +204,9 @@ mod tests {
 
     #[test]
     fn refuses_an_image_of_one_row() {
-        let err = RegionStatistics::new(1, 3, &[0.0; 3]).unwrap_err();
+        let err = RegionStatistics::new(1, 3, vec![0.0; 3]).unwrap_err();
         assert!(err.to_string().contains("at least 2 x 2 pixels"), "{err}");
-        let err = RegionStatistics::new(2, 2, &[0.0, 1.0, f64::NAN, 0.0]).unwrap_err();
+        let err = RegionStatistics::new(2, 2, vec![0.0, 1.0, f64::NAN, 0.0]).unwrap_err();
         assert!(err.to_string().contains("row 1, column 0"), "{err}");
     }
 }

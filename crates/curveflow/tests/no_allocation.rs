@@ -309,7 +309,7 @@ fn no_step_of_a_chan_vese_region_allocates() {
             })
         })
         .collect();
-    let statistics = RegionStatistics::new(64, 80, &values).unwrap();
+    let statistics = RegionStatistics::new(64, 80, values).unwrap();
     let force = ChanVeseForce::new(statistics, ChanVeseParameters::new(2.0)).unwrap();
     let at = |curve: Curve, dx: f64, dy: f64| {
         let x = curve.x().iter().map(|v| v + dx).collect();
