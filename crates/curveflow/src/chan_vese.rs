@@ -210,11 +210,6 @@ impl ChanVeseForce {
         &self.0.statistics
     }
 
-    /// The numbers it was made with.
-    pub fn parameters(&self) -> &ChanVeseParameters {
-        &self.0.parameters
-    }
-
     /// The region's hook that observes it before every step, for
     /// [`crate::RegionStepper::with_before_step`].
     pub fn before_step(&self) -> BeforeStep {

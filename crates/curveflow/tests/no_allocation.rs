@@ -7,14 +7,17 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+mod common;
+
+use common::{chan_vese_maker, shifted};
 use curveflow::flow::surface_diffusion::{
     PentadiagonalSolver, SurfaceDiffusionOptions, SurfaceDiffusionStepper,
 };
 use curveflow::{
     evolve, shapes, Adaptive, Anisotropy, ChanVeseForce, ChanVeseParameters, ConstantForce,
-    CurvatureFlow, CurvatureStepper, CurvatureTerm, Curve, DrivingForce, GridField, HoleSide,
-    InitialGuess, Iteration, LinearForce, MakeStepper, Mobility, NoObserver, Redistribution,
-    RegionStatistics, RegionStepper, RunOptions, ScalarFieldForce, Scheme, StepControl, Stepper,
+    CurvatureFlow, CurvatureStepper, CurvatureTerm, Curve, DrivingForce, GridField, InitialGuess,
+    Iteration, LinearForce, MakeStepper, Mobility, NoObserver, Redistribution, RegionStatistics,
+    RegionStepper, RunOptions, ScalarFieldForce, Scheme, StepControl, Stepper,
     StructurePreservingStepper, TangentialVelocity, TopologyMode, TopologyOptions, WindSpread,
 };
 
@@ -311,38 +314,13 @@ fn no_step_of_a_chan_vese_region_allocates() {
         .collect();
     let statistics = RegionStatistics::new(64, 80, values).unwrap();
     let force = ChanVeseForce::new(statistics, ChanVeseParameters::new(2.0)).unwrap();
-    let at = |curve: Curve, dx: f64, dy: f64| {
-        let x = curve.x().iter().map(|v| v + dx).collect();
-        let y = curve.y().iter().map(|v| v + dy).collect();
-        Curve::new(x, y).unwrap()
-    };
     let curves = [
-        at(shapes::circle(100, 5.0), 40.0, 32.0),
-        at(shapes::circle(120, 6.0), 15.0, 15.0),
-        at(shapes::circle(150, 10.0), 60.0, 50.0),
-        at(shapes::circle(80, 4.0).reversed(), 60.0, 50.0),
+        shifted(&shapes::circle(100, 5.0), 40.0, 32.0),
+        shifted(&shapes::circle(120, 6.0), 15.0, 15.0),
+        shifted(&shapes::circle(150, 10.0), 60.0, 50.0),
+        shifted(&shapes::circle(80, 4.0).reversed(), 60.0, 50.0),
     ];
-    let shared = force.clone();
-    let make: MakeStepper<CurvatureStepper> = Box::new(move |curve, hole| {
-        let own: Box<dyn DrivingForce> = Box::new(shared.clone());
-        let flow = CurvatureFlow {
-            eps: 1.0,
-            force: if hole {
-                Box::new(HoleSide::force(own))
-            } else {
-                own
-            },
-            term: Default::default(),
-        };
-        let alpha = TangentialVelocity::Redistribution(Redistribution::with_relaxation(1.0));
-        CurvatureStepper::new(
-            curve,
-            flow,
-            alpha,
-            Scheme::SemiImplicit,
-            Iteration::default(),
-        )
-    });
+    let make = chan_vese_maker(&force, 1.0);
     let mut region = RegionStepper::new(&curves, make, TopologyOptions::new(TopologyMode::On), 1)
         .unwrap()
         .with_before_step(force.before_step());

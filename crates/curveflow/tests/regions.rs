@@ -1,6 +1,9 @@
 //! Regions of several curves: merging, splitting, vanishing, keep-apart, and the one-curve
 //! region that is the curve's own stepper bit for bit.
 
+mod common;
+
+use common::shifted;
 use curveflow::{
     evolve, shapes, ConstantForce, CurvatureFlow, CurvatureStepper, Curve, EventKind, Iteration,
     NoObserver, Redistribution, RegionStepper, RunOptions, Scheme, Stepper, TangentialVelocity,
@@ -17,14 +20,6 @@ fn maker(eps: f64, f: f64, scheme: Scheme) -> curveflow::MakeStepper<CurvatureSt
         let alpha = TangentialVelocity::Redistribution(Redistribution::with_relaxation(10.0));
         CurvatureStepper::new(curve, flow, alpha, scheme, Iteration::default())
     })
-}
-
-fn shifted(c: &Curve, dx: f64, dy: f64) -> Curve {
-    Curve::new(
-        c.x().iter().map(|v| v + dx).collect(),
-        c.y().iter().map(|v| v + dy).collect(),
-    )
-    .unwrap()
 }
 
 #[test]
