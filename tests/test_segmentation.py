@@ -317,6 +317,28 @@ def test_the_core_means_and_force_match_the_numpy_formulas_on_random_images() ->
 POLARITY_CYCLE = ("auto", "bright", "dark")
 
 
+def test_a_chan_vese_force_refuses_bad_parameters_with_typed_errors() -> None:
+    frame, image = PixelFrame(10, 12), np.arange(120.0).reshape(10, 12)
+    for kwargs, message in [
+        ({"speed": 0.0}, "speed = 0 is not allowed: the speed must be positive"),
+        ({"speed": 1.0, "lambda2": -1.0}, "lambda2 = -1 is not allowed"),
+        ({"speed": 1.0, "border": np.inf}, "border = inf is not allowed"),
+        ({"speed": 1.0, "polarity": "light"}, "unknown polarity 'light'"),
+    ]:
+        with pytest.raises(cf.InvalidParameterError, match=message):
+            cf.segmentation.ChanVeseForce(frame, image, **kwargs)
+    with pytest.raises(cf.InvalidParameterError, match=r"shape \(12, 10\) but the frame \(10, 12\)"):
+        cf.segmentation.ChanVeseForce(frame, image.T, speed=1.0)
+    with pytest.raises(cf.FieldError, match="at least 2 x 2 pixels"):
+        RegionStatistics(PixelFrame(1, 12), image[:1])
+    force = cf.segmentation.ChanVeseForce(frame, image, speed=1.0)
+    with pytest.raises(cf.InvalidParameterError, match=r"node counts \[2\] add up to 2 but there are 3"):
+        force.observe_region(0.0, np.zeros(3), np.ones(3), [2])
+    with pytest.raises(cf.InvalidCurveError, match="x has 3 values but y has 2"):
+        RegionStatistics(frame, image).means(np.zeros(3), np.zeros(2))
+    assert force.means is None
+
+
 def test_a_chan_vese_force_in_a_sum_is_shown_the_region_too() -> None:
     # 1·f + 0 is f: the run shows the Chan–Vese term of the sum the region before every step,
     # as it shows the force alone, so the two runs agree to the last bit.

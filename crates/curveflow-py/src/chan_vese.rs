@@ -3,22 +3,30 @@
 //! evaluate clones of the same core force (see [`curveflow::ChanVeseForce`]).
 
 use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use curveflow::{ChanVeseForce, ChanVeseParameters, DrivingForce, Polarity, RegionStatistics};
+use curveflow::{
+    ChanVeseForce, ChanVeseParameters, DrivingForce, Error, Polarity, RegionStatistics,
+};
 
 use crate::errors::to_py;
 
 /// The node ranges of polygons of `nodes[k]` nodes each that follow one another in arrays
 /// of `n` values (one polygon of all of them without `nodes`).
-fn ranges(nodes: Option<Vec<usize>>, n: usize) -> PyResult<Vec<std::ops::Range<usize>>> {
+fn ranges(
+    py: Python<'_>,
+    nodes: Option<Vec<usize>>,
+    n: usize,
+) -> PyResult<Vec<std::ops::Range<usize>>> {
     let counts = nodes.unwrap_or_else(|| vec![n]);
-    if counts.iter().sum::<usize>() != n {
-        return Err(PyValueError::new_err(format!(
-            "the node counts {counts:?} add up to {} but there are {n} nodes",
-            counts.iter().sum::<usize>()
-        )));
+    let total: usize = counts.iter().sum();
+    if total != n {
+        return Err(to_py(
+            py,
+            Error::Unsupported(format!(
+                "the node counts {counts:?} add up to {total} but there are {n} nodes"
+            )),
+        ));
     }
     let mut start = 0;
     Ok(counts
@@ -32,16 +40,19 @@ fn ranges(nodes: Option<Vec<usize>>, n: usize) -> PyResult<Vec<std::ops::Range<u
 
 /// The nodes as two slices of one length.
 fn nodes<'a>(
+    py: Python<'_>,
     x: &'a PyReadonlyArray1<'_, f64>,
     y: &'a PyReadonlyArray1<'_, f64>,
 ) -> PyResult<(&'a [f64], &'a [f64])> {
     let (x, y) = (x.as_slice()?, y.as_slice()?);
     if x.len() != y.len() {
-        return Err(PyValueError::new_err(format!(
-            "{} x but {} y coordinates",
-            x.len(),
-            y.len()
-        )));
+        return Err(to_py(
+            py,
+            Error::LengthMismatch {
+                nx: x.len(),
+                ny: y.len(),
+            },
+        ));
     }
     Ok((x, y))
 }
@@ -74,24 +85,26 @@ impl PyRegionStatistics {
     #[pyo3(signature = (x, y, nodes=None))]
     fn inside(
         &self,
+        py: Python<'_>,
         x: PyReadonlyArray1<'_, f64>,
         y: PyReadonlyArray1<'_, f64>,
         nodes: Option<Vec<usize>>,
     ) -> PyResult<(f64, f64)> {
-        let (x, y) = self::nodes(&x, &y)?;
-        Ok(self.0.inside(x, y, ranges(nodes, x.len())?))
+        let (x, y) = self::nodes(py, &x, &y)?;
+        Ok(self.0.inside(x, y, ranges(py, nodes, x.len())?))
     }
 
     /// `(inside mean, outside mean)` of the polygons `(x, y)` of `nodes[k]` nodes each.
     #[pyo3(signature = (x, y, nodes=None))]
     fn means(
         &self,
+        py: Python<'_>,
         x: PyReadonlyArray1<'_, f64>,
         y: PyReadonlyArray1<'_, f64>,
         nodes: Option<Vec<usize>>,
     ) -> PyResult<(f64, f64)> {
-        let (x, y) = self::nodes(&x, &y)?;
-        Ok(self.0.means(x, y, ranges(nodes, x.len())?))
+        let (x, y) = self::nodes(py, &x, &y)?;
+        Ok(self.0.means(x, y, ranges(py, nodes, x.len())?))
     }
 }
 
@@ -136,12 +149,13 @@ impl PyChanVeseForce {
     /// Takes the means of the region of polygons of `nodes[k]` nodes each; returns them.
     fn observe_region(
         &self,
+        py: Python<'_>,
         x: PyReadonlyArray1<'_, f64>,
         y: PyReadonlyArray1<'_, f64>,
         nodes: Vec<usize>,
     ) -> PyResult<(f64, f64)> {
-        let (x, y) = self::nodes(&x, &y)?;
-        Ok(self.0.observe(x, y, ranges(Some(nodes), x.len())?))
+        let (x, y) = self::nodes(py, &x, &y)?;
+        Ok(self.0.observe(x, y, ranges(py, Some(nodes), x.len())?))
     }
 
     /// `(c_in, c_out)` last observed, or `None`.
@@ -157,13 +171,13 @@ impl PyChanVeseForce {
         x: PyReadonlyArray1<'py, f64>,
         y: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (x, y) = self::nodes(&x, &y)?;
+        let (x, y) = self::nodes(py, &x, &y)?;
         let mut out = vec![0.0; x.len()];
         // The force does not read the normals.
         let normals = vec![0.0; x.len()];
         self.force()
             .evaluate(0.0, x, y, &normals, &normals, &mut out)
-            .map_err(|cause| to_py(py, curveflow::Error::Force(cause.to_string())))?;
+            .map_err(|cause| to_py(py, Error::Force(cause.to_string())))?;
         Ok(PyArray1::from_vec(py, out))
     }
 }
