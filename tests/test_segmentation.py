@@ -339,6 +339,21 @@ def test_a_chan_vese_force_refuses_bad_parameters_with_typed_errors() -> None:
     assert force.means is None
 
 
+def test_a_chan_vese_force_pickles_without_its_means() -> None:
+    import pickle
+
+    image = np.random.default_rng(5).random((20, 30))
+    frame = PixelFrame.of(image)
+    force = cf.segmentation.ChanVeseForce(frame, image, speed=1.5, lambda1=0.5, polarity="dark", border=2.0)
+    x, y = np.array([3.0, 25.0, 25.0, 3.0]), np.array([2.0, 2.0, 15.0, 15.0])
+    force.observe_region(0.0, x, y, [4])
+    copy = pickle.loads(pickle.dumps(force))
+    assert repr(copy) == repr(force) and copy.border == 2.0 and copy.means is None
+    copy.observe_region(0.0, x, y, [4])
+    assert copy.means == force.means
+    np.testing.assert_array_equal(copy(x + 0.3, y - 0.7), force(x + 0.3, y - 0.7))
+
+
 def test_a_chan_vese_force_in_a_sum_is_shown_the_region_too() -> None:
     # 1·f + 0 is f: the run shows the Chan–Vese term of the sum the region before every step,
     # as it shows the force alone, so the two runs agree to the last bit.

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import numpy.typing as npt
 
 from curveflow import _core
+from curveflow._checks import read_only
 from curveflow.errors import InvalidParameterError
 from curveflow.forces import ForceTerm
 from curveflow.segmentation.frame import FloatArray, PixelFrame
@@ -40,7 +43,8 @@ class ChanVeseForce(ForceTerm):
     ``border / (2 speed)``.
 
     Calling it, ``force(x, y)``, gives its values at the nodes of one curve with the means
-    last observed (those of that curve where none were).
+    last observed (those of that curve where none were). It pickles (a sweep's flows go to
+    other processes) without its means, which a run takes before its first step.
     """
 
     def __init__(
@@ -59,8 +63,10 @@ class ChanVeseForce(ForceTerm):
                 f"unknown polarity {polarity!r}: choose one of {', '.join(map(repr, POLARITIES))}"
             )
         self._frame = frame
+        # Kept for pickling, a copy: the caller's array may change after.
+        self._upright = read_only(core_image(frame, upright).copy())
         self._core = _core.ChanVeseForce(
-            core_image(frame, upright),
+            self._upright,
             speed=float(speed),
             lambda1=float(lambda1),
             lambda2=float(lambda2),
@@ -108,8 +114,26 @@ class ChanVeseForce(ForceTerm):
     def _core_spec(self) -> object:
         return ("chan-vese", self._core)
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (_rebuilt, (self._frame, np.asarray(self._upright), *self._parameters))
+
     def __repr__(self) -> str:
         return (
             f"ChanVeseForce(speed={self.speed:g}, lambda1={self.lambda1:g}, lambda2={self.lambda2:g}, "
             f"polarity={self.polarity!r})"
         )
+
+
+def _rebuilt(
+    frame: PixelFrame,
+    upright: FloatArray,
+    speed: float,
+    lambda1: float,
+    lambda2: float,
+    polarity: str,
+    border: float,
+) -> ChanVeseForce:
+    """A pickled :class:`ChanVeseForce` made again."""
+    return ChanVeseForce(
+        frame, upright, speed=speed, lambda1=lambda1, lambda2=lambda2, polarity=polarity, border=border
+    )
