@@ -586,12 +586,21 @@ def test_the_final_pass_weighs_the_length_by_the_noise() -> None:
     # of levels 0 and 1 with noise 0.2 (10⁴ pixels, the variance estimated to √(2/10⁴) = 1.4 %)
     # ε = 3 · 2 · 0.04 = 0.24 within 5 %; the region term is clipped to ±1 and zero at the
     # midpoint.
+    from curveflow.segmentation.frame import PixelFrame
+    from curveflow.segmentation.masks import region_labels
     from curveflow.segmentation.segmenter import _pixel_terms
 
-    truth = np.zeros((100, 100), dtype=bool)
-    truth[:, :50] = True
+    frame = PixelFrame.of(np.zeros((100, 100)))
+    # The left half, columns 0 to 49, as a polygon through the pixels' edges.
+    region = cf.Region(
+        [cf.Curve.from_xy(*frame.xy([-0.5, 99.5, 99.5, -0.5], [-0.5, -0.5, 49.5, 49.5]))]
+    )
+    truth = region_labels(region, frame) > 0
+    assert truth[:, :50].all() and not truth[:, 50:].any()
     image = truth + 0.2 * np.random.default_rng(0).standard_normal(truth.shape)
-    term, eps = _pixel_terms(image, truth, speed=2.0, lambda1=1.0, lambda2=1.0, polarity="auto")
+    term, eps = _pixel_terms(
+        image, region, truth, frame, speed=2.0, lambda1=1.0, lambda2=1.0, polarity="auto"
+    )
     assert eps == pytest.approx(0.24, rel=0.05)
     assert term.max() == 1.0 and term.min() == -1.0
     assert np.all((term > 0) == (image > 0.5 * (image[truth].mean() + image[~truth].mean())))

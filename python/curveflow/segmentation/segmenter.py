@@ -307,7 +307,7 @@ def segment(
                 run, dt=dt * FINAL_DT, t_end=FINAL_STEPS * dt * FINAL_DT, redistribution=FINAL_REDISTRIBUTION
             )
             region_term, final_eps = _pixel_terms(
-                values, inside, speed=speed, lambda1=lambda1, lambda2=lambda2, polarity=polarity
+                values, start, inside, frame, speed=speed, lambda1=lambda1, lambda2=lambda2, polarity=polarity
             )
             if objects == "merge":
                 # Contours that merge change the region's topology freely: holes and islands
@@ -373,7 +373,9 @@ def _initial_region(curves: Sequence[Curve]) -> Region:
 
 def _pixel_terms(
     values: FloatArray,
+    region: Region,
     inside: npt.NDArray[np.bool_],
+    frame: PixelFrame,
     *,
     speed: float,
     lambda1: float,
@@ -381,26 +383,39 @@ def _pixel_terms(
     polarity: str,
 ) -> tuple[FloatArray, float]:
     """The normalised region term of every pixel of the unsmoothed image, and the final pass's
-    ε, from the means and the noise variance about them of the region whose pixels are
-    ``inside`` (neither empty nor the whole image; the means ordered by ``polarity`` as the
-    force orders them).
+    ε, for ``region``, whose pixels are ``inside`` (neither empty nor the whole image).
+
+    The region term is the Chan–Vese force's own (the core's, with ``speed`` 1, read at the
+    pixel centres, where the bilinear image is the pixel's value), with the means it takes of
+    ``region``, so that the seeding decides by what the final pass will see.
 
     Chan–Vese's energy is the negative log-likelihood of an image of two means under Gaussian
     noise of variance ``σn²`` when its region terms are weighted by ``1 / (2 σn²)``: against
     the length term the region term should weigh less the noisier the image. Normalised by
     ``(c_in − c_out)²``, as the force is, that makes ``ε ∝ speed · σn² / (c_in − c_out)²``
     (``FINAL_NOISE``): 0.06 at noise 0.1 on the horse, keeping its one-pixel strands, and 0.97
-    at 0.4, where a smaller one lets the contour chase the noise.
+    at 0.4, where a smaller one lets the contour chase the noise. ``σn²`` is the variance of
+    each side's pixels about that side's own mean.
     """
-    c_in, c_out = float(values[inside].mean()), float(values[~inside].mean())
-    if (polarity == "bright" and c_in < c_out) or (polarity == "dark" and c_in > c_out):
-        c_in, c_out = c_out, c_in
+    force = ChanVeseForce(
+        frame, frame.upright(values), speed=1.0, lambda1=lambda1, lambda2=lambda2, polarity=polarity
+    )
+    curves = region.curves
+    force.observe_region(
+        0.0,
+        np.concatenate([c.x for c in curves]),
+        np.concatenate([c.y for c in curves]),
+        [len(c) for c in curves],
+    )
+    rows, cols = np.indices(values.shape)
+    region_term = force(*frame.xy(rows.ravel(), cols.ravel())).reshape(values.shape)
+    assert force.means is not None
+    c_in, c_out = force.means
     contrast = max(abs(c_in - c_out), 1e-6 * float(values.max() - values.min()))
     variance = (
-        float(np.square(values[inside] - c_in).sum()) + float(np.square(values[~inside] - c_out).sum())
+        float(np.square(values[inside] - values[inside].mean()).sum())
+        + float(np.square(values[~inside] - values[~inside].mean()).sum())
     ) / values.size
-    region_term = lambda2 * (values - c_out) ** 2 - lambda1 * (values - c_in) ** 2
-    region_term = np.clip(region_term / contrast**2, -1.0, 1.0)
     return region_term, FINAL_NOISE * speed * variance / contrast**2
 
 
