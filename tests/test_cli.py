@@ -459,7 +459,15 @@ def test_example_run_files_resolve(path: Path, tmp_path: Path) -> None:
     assert result.files == [tmp_path / f"{path.stem}.csv"]
 
 
-def run_in_terminal(args: list[str], cwd: Path) -> tuple[int, str]:
+# The command with its phases' bars drawn at once instead of after their second of delay: a GIF
+# written in under a second on a quiet machine showed no bar, and the test failed by the clock.
+PHASES_AT_ONCE = (
+    "import functools, sys, curveflow._progress, curveflow.cli as cli; "
+    "cli.Phases = functools.partial(curveflow._progress.Phases, delay=0.0); sys.exit(cli.main())"
+)
+
+
+def run_in_terminal(args: list[str], cwd: Path, *, phases_at_once: bool = False) -> tuple[int, str]:
     """Runs the command with stderr on a pseudo-terminal of 24 x 100 characters; returns status and stderr."""
     pty = pytest.importorskip("pty")
     import fcntl
@@ -469,7 +477,7 @@ def run_in_terminal(args: list[str], cwd: Path) -> tuple[int, str]:
     master, slave = pty.openpty()
     fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))
     with subprocess.Popen(
-        [sys.executable, "-m", "curveflow.cli", *args],
+        [sys.executable, *(["-c", PHASES_AT_ONCE] if phases_at_once else ["-m", "curveflow.cli"]), *args],
         cwd=cwd,
         env=ENV,
         stdout=subprocess.DEVNULL,
@@ -814,11 +822,11 @@ def test_progress_of_the_phases_that_report_nothing_themselves(
     """Writing a GIF (seconds), a table (Table 4.14 --fast: 6 s; in full minutes) and a figure
     showed nothing; now a bar names the phase and its clock ticks, off with --quiet."""
     args = [*args, "--out", str(tmp_path)] if args[0] != "reproduce" else args
-    status, stderr = run_in_terminal(args, tmp_path)
+    status, stderr = run_in_terminal(args, tmp_path, phases_at_once=True)
     assert status == 0, stderr
     assert shown in stderr
     if args[0] == "run":  # the same switch turns every bar off
-        status, stderr = run_in_terminal([*args, "--quiet"], tmp_path)
+        status, stderr = run_in_terminal([*args, "--quiet"], tmp_path, phases_at_once=True)
         assert status == 0, stderr
         assert shown not in stderr
 
