@@ -243,18 +243,21 @@ def horse_reference(force: float) -> cf.Curve:
 
 # The final distance from the reference in units of rtol · R (R = 366 px, rtol = 1e-3: 0.37 px),
 # measured 2026-12-22, and the bound each scheme is held to. Every step's error is bounded
-# (error per step); the final error is what the steps' errors add up to over the run.
-# - fully implicit 0.59: within rtol · R. Its local extrapolation (second order) leaves local errors
-#   a few % of the estimate, and its steps are limited by the iterations' 10 solves (328 steps).
-# - higher-order 1.79: its estimate is its own local error, and 79 steps of errors up to the
-#   tolerance add up to twice it (second order, no extrapolation: it would be unstable, R(∞) -> 5/3).
-# - explicit 4.25: steps at its stability limit (1169); the extrapolated forward Euler damps the modes
-#   at that limit by 1 + z + z²/2 -> 1 as z -> -2, so a zigzag the estimate allows up to the tolerance
-#   (a third of the node spacing here) stays; at rtol 5e-4 it is 0.39, within.
-# - semi-implicit 11.6: its accurate, extrapolated steps (126) each leave about 7 % of the tolerance,
-#   adding up steadily over t = 5..200. Tolerance proportional (11.6, 12.3, 12.5 at rtol 1e-3, 1e-4,
-#   1e-5): asking for rtol / 15 lands within rtol · R (test below).
-HORSE_BOUNDS = {"fully-implicit": 1.0, "higher-order": 2.0, "explicit": 5.0, "semi-implicit": 13.0}
+# (error per step), each node's to a quarter of its shorter segment where that is less than
+# rtol · R (0.37 px is 0.42 of the mean spacing here, so the cap binds); the final error is what the
+# steps' errors add up to over the run.
+# - explicit 0.10 (1787 steps at its stability limit). Before the cap 4.25 (1169 steps): a zigzag
+#   the estimate allowed up to the tolerance stayed at the limit, where the extrapolated forward
+#   Euler damps it by 1 + z + z²/2 -> 1 (z -> -2); at rtol 2e-3 and 3e-3 it folded the polygon.
+# - fully implicit 0.33 (342 steps; 0.59 before the cap).
+# - higher-order 1.10 (84 steps; 1.79 before): its estimate is its own local error, and errors up to
+#   the tolerance add up (∝ rtol^(2/3): 2.36, 3.05, 6.19 at rtol 3e-4, 1e-4, 1e-5).
+# - semi-implicit 5.9 (207 steps; 11.6 before). Its step doubling is outside its asymptotic range at
+#   these steps (the frozen metric: order 1.5 for the estimate, 2.2-2.6 for the extrapolation, fitted
+#   at the accepted steps; orders 2 and 3 only below Δt ≈ 0.03), so each step leaves 10-56 % of the
+#   tolerance. Where the cap does not bind (rtol <= 3e-4) the error is proportional to rtol: 12.4,
+#   12.3, 13.0 at 3e-4, 1e-4, 1e-5, and rtol = 1e-3/15 lands within 1e-3 · R (test below).
+HORSE_BOUNDS = {"fully-implicit": 1.0, "higher-order": 1.5, "explicit": 0.5, "semi-implicit": 7.0}
 
 
 @pytest.mark.slow
@@ -271,21 +274,28 @@ def test_the_horse_runs_with_every_default(scheme: str) -> None:
 
 @pytest.mark.slow
 def test_the_first_order_schemes_reach_the_tolerance_on_the_horse_when_asked_for_it() -> None:
-    # Their final error is proportional to rtol (local extrapolation): the semi-implicit scheme at
-    # rtol = 1e-3/15 lands within 1e-3 · R (measured 0.82, 665 steps), the explicit at 5e-4 within
-    # 5e-4 · R (measured 0.39).
+    # Their final error is proportional to rtol (local extrapolation) where the spacing cap does not
+    # bind: the semi-implicit scheme at rtol = 1e-3/15 lands within 1e-3 · R (measured 0.84, 665
+    # steps), the explicit at 5e-4 within 5e-4 · R (measured 0.16). At rtol 2e-3 and 3e-3 the explicit
+    # scheme folded the polygon before each node's error was held to a quarter of its spacing
+    # (NodesCrossedError at t = 29.4 and 0.15); it now lands at 0.04 and 0.03 rtol · R.
     curve, flow = horse(), cf.CurvatureFlow(eps=1.0)
-    for scheme, rtol, target in (("semi-implicit", 1e-3 / 15, 1e-3), ("explicit", 5e-4, 5e-4)):
+    for scheme, rtol, target in (
+        ("semi-implicit", 1e-3 / 15, 1e-3),
+        ("explicit", 5e-4, 5e-4),
+        ("explicit", 2e-3, 0.1 * 2e-3),
+        ("explicit", 3e-3, 0.1 * 3e-3),
+    ):
         sol = cf.evolve(curve, flow, t_end=200, scheme=scheme, rtol=rtol)
         error = shape_distance(sol.curves[-1], horse_reference(0.0))
-        assert error <= target * size(curve), (scheme, error / (target * size(curve)))
-    # Tolerance proportionality: the error over rtol changes by less than 10 % from 1e-3 to 1e-4.
+        assert error <= target * size(curve), (scheme, rtol, error / (target * size(curve)))
+    # Tolerance proportionality: the error over rtol changes by less than 10 % from 1e-4 to 1e-5.
     errors = [
         shape_distance(
             cf.evolve(curve, flow, t_end=200, scheme="semi-implicit", rtol=r).curves[-1], horse_reference(0.0)
         )
         / r
-        for r in (1e-3, 1e-4)
+        for r in (1e-4, 1e-5)
     ]
     assert errors[1] == pytest.approx(errors[0], rel=0.1), errors
 

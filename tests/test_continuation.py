@@ -240,18 +240,19 @@ def test_an_adaptive_run_continues_bit_for_bit(case: str, stopped_at: int) -> No
 def test_an_adaptive_breakdown_and_collapse_continued_end_as_they_did() -> None:
     """What a user gets who continues an adaptive run that ended early. A breakdown's partial
     solution holds the controller's last proposal, below the run's floor (1e-12 t_end): the
-    continuation tries that step once (here it is accepted, 3.4e-14 long), and the next step breaks
-    down again with the same cause at the same time to 1e-12 t_end, with the partial solution's
-    states before it; a redistribution given to the continuation does not rescue a grid that has
-    already degenerated (the same BreakdownError at once). A collapsed run, continued, is collapsed:
-    the solution it continues, unchanged."""
+    continuation tries that step once (here it is accepted), and the next step breaks down again
+    with the same cause at the same time to 1e-12 t_end, with the partial solution's states before
+    it; a redistribution given to the continuation takes it on to t_end (here, where each node's
+    error was held to a quarter of its spacing up to the breakdown; before that cap the grid had
+    degenerated beyond the redistribution's help, 644 steps in). A collapsed run, continued, is
+    collapsed: the solution it continues, unchanged."""
     curve, flow = cf.shapes.nonconvex(120), cf.CurvatureFlow(force=10.0)
-    run = {"scheme": "semi-implicit", "rtol": 0.3, "redistribution": None, "t_end": 0.05, "save_every": 50}
+    run = {"scheme": "higher-order", "rtol": 0.1, "redistribution": None, "t_end": 0.05, "save_every": 50}
     with pytest.raises(cf.BreakdownError, match="the grid degenerated") as whole:
         cf.evolve(curve, flow, **run)
     partial = whole.value.solution
     assert partial is not None and partial.checkpoint is not None
-    assert (whole.value.step, partial.stats.steps) == (644, 643)  # measured
+    assert (whole.value.step, partial.stats.steps) == (28, 27)  # measured
     numbers = partial.checkpoint["numbers"]
     assert (
         0 < numbers["adaptive_proposed"] < 1e-12 * run["t_end"] and numbers["adaptive_after_rejection"] == 1
@@ -267,9 +268,9 @@ def test_an_adaptive_breakdown_and_collapse_continued_end_as_they_did() -> None:
     assert np.array_equal(continued.times[:-1], partial.times[:-1])
     assert 0 < continued.times[-1] - partial.times[-1] < 1e-12 * run["t_end"]
     assert continued.stats.rejected["degenerate"] == partial.stats.rejected["degenerate"] + 1
-    with pytest.raises(cf.BreakdownError, match="the grid degenerated") as rescued:
-        cf.evolve(curve, flow, resume=partial, **{**run, "redistribution": cf.Redistribution(omega=1.0)})
-    assert rescued.value.step == whole.value.step
+    redistributed = {**run, "redistribution": cf.Redistribution(omega=1.0)}
+    rescued = cf.evolve(curve, flow, resume=partial, **redistributed)
+    assert rescued.stop_reason == "t_end" and rescued.times[-1] == run["t_end"]
     circle = cf.shapes.circle(64)
     collapse = {"scheme": "semi-implicit", "t_end": 1.0}
     collapsed = cf.evolve(circle, cf.CurvatureFlow(eps=1.0), **collapse)

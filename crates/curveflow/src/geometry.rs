@@ -584,6 +584,23 @@ pub fn max_curvature_and_shortest_segment(x: &[f64], y: &[f64]) -> (f64, f64) {
 ///
 /// If the four slices differ in length or have fewer than 4 nodes.
 pub fn shape_distance(x: &[f64], y: &[f64], cx: &[f64], cy: &[f64]) -> f64 {
+    scaled_shape_distance(x, y, cx, cy, |_| 1.0)
+}
+
+/// [`shape_distance`] with each node's distance divided by `scale(i)` first: the largest
+/// of the quotients. An adaptive run measures its error so, node by node against a
+/// tolerance of its own (`step_size`). A NaN anywhere gives NaN.
+///
+/// # Panics
+///
+/// As [`shape_distance`].
+pub fn scaled_shape_distance(
+    x: &[f64],
+    y: &[f64],
+    cx: &[f64],
+    cy: &[f64],
+    scale: impl Fn(usize) -> f64,
+) -> f64 {
     let n = x.len();
     assert!(n >= 4 && y.len() == n && cx.len() == n && cy.len() == n);
     let mut largest = 0.0_f64;
@@ -600,8 +617,9 @@ pub fn shape_distance(x: &[f64], y: &[f64], cx: &[f64], cy: &[f64]) -> f64 {
                 nearest = d;
             }
         }
-        if nearest > largest || nearest.is_nan() {
-            largest = nearest;
+        let scaled = nearest / scale(i);
+        if scaled > largest || scaled.is_nan() {
+            largest = scaled;
         }
     }
     largest

@@ -8,6 +8,9 @@
 //! `atol · R⁰ + rtol · R`, with `R = L/(2π)` the radius of the circle as long as the
 //! current curve and `R⁰` that of the initial one: both tolerances are fractions of the
 //! curve's size, so a curve in pixels and the same curve in metres take the same steps.
+//! A node's tolerance is at most a quarter of its shorter segment
+//! (`AdaptiveRun::SPACING_FRACTION`): a shape distance larger than the node spacing no
+//! longer says whether the polygon is still the curve or a crumpled copy of it.
 
 use crate::checkpoint::Checkpoint;
 use crate::error::{Cause, Error, Result};
@@ -213,6 +216,9 @@ pub struct AdaptiveState {
     pub after_rejection: bool,
     /// Length of the run's initial curve, whose size `R⁰` scales `atol`.
     pub initial_length: f64,
+    /// Whether a region's contact search has limited a step, which caps the growth of
+    /// every later step.
+    pub contact_limited: bool,
 }
 
 impl AdaptiveState {
@@ -221,6 +227,7 @@ impl AdaptiveState {
     const PREVIOUS_ERROR: &'static str = "adaptive_previous_error";
     const AFTER_REJECTION: &'static str = "adaptive_after_rejection";
     const INITIAL_LENGTH: &'static str = "adaptive_initial_length";
+    const CONTACT_LIMITED: &'static str = "adaptive_contact_limited";
 
     /// Adds the state's numbers to a stepper's checkpoint (the steppers' own names never
     /// begin with `adaptive_`).
@@ -234,6 +241,10 @@ impl AdaptiveState {
                 f64::from(u8::from(self.after_rejection)),
             )
             .number(Self::INITIAL_LENGTH, self.initial_length)
+            .number(
+                Self::CONTACT_LIMITED,
+                f64::from(u8::from(self.contact_limited)),
+            )
     }
 
     /// The state [`Self::write`] added to `checkpoint`, `None` for a fixed-step run's.
@@ -247,6 +258,11 @@ impl AdaptiveState {
             previous_error: checkpoint.read_optional(Self::PREVIOUS_ERROR)?,
             after_rejection: checkpoint.read_number(Self::AFTER_REJECTION)? != 0.0,
             initial_length: checkpoint.read_number(Self::INITIAL_LENGTH)?,
+            // A checkpoint written before the flag was kept has none: read as unlimited,
+            // which is what its run's continuation assumed then.
+            contact_limited: checkpoint
+                .read_number(Self::CONTACT_LIMITED)
+                .is_ok_and(|v| v != 0.0),
         }))
     }
 }
@@ -273,6 +289,9 @@ pub(crate) struct AdaptiveRun {
     cx: Vec<f64>,
     cy: Vec<f64>,
     layout: Vec<CurvePart>,
+    /// Each node's tolerance for the step from the current state: the curve's, or
+    /// [`AdaptiveRun::SPACING_FRACTION`] of the node's shorter segment where that is less.
+    node_tolerance: Vec<f64>,
     /// Whether a region's contact search has limited a step: the steps then grow at most
     /// by [`AdaptiveRun::CONTACT_GROWTH`].
     contact_limited: bool,
@@ -289,6 +308,13 @@ impl AdaptiveRun {
     /// cannot go (a sum of n terms rounds to about n · 1.1e-16 of it; 1e-12 holds to
     /// n = 10⁴ and beyond).
     const LENGTH_ROUNDING: f64 = 1e-12;
+    /// A node's error may be at most this fraction of its shorter segment, whatever the
+    /// tolerance. The shape distance cannot tell a crumpled polygon from a smooth one
+    /// when the crumples are smaller than the tolerance, and a tolerance of the curve's
+    /// size can exceed the node spacing (`rtol · n / 2π` spacings: 1.3 for the traced
+    /// horse's 2644 nodes at rtol 3e-3). A node displaced by its spacing folds the
+    /// polygon; an error of a quarter of it turns a segment by at most about 30°.
+    const SPACING_FRACTION: f64 = 0.25;
 
     /// Sizes the first step from the curve: the time in which its fastest node moves by
     /// the tolerance ([`Stepper::time_to_move`]), or a millionth of the run when the
@@ -322,6 +348,7 @@ impl AdaptiveRun {
             cx: workspace::zeros(x.len())?,
             cy: workspace::zeros(x.len())?,
             layout: Vec::new(),
+            node_tolerance: workspace::zeros(x.len())?,
             contact_limited: false,
         })
     }
@@ -334,6 +361,7 @@ impl AdaptiveRun {
             previous_error: self.controller.previous_error,
             after_rejection: self.controller.after_rejection,
             initial_length: self.initial_length,
+            contact_limited: self.contact_limited,
         }
     }
 
@@ -345,6 +373,7 @@ impl AdaptiveRun {
             after_rejection: state.after_rejection,
         };
         self.initial_length = state.initial_length;
+        self.contact_limited = state.contact_limited;
     }
 
     /// Takes one accepted step from `time` towards `limit` (a save time or `t_end`, which
@@ -359,6 +388,7 @@ impl AdaptiveRun {
     ) -> std::result::Result<(f64, StepReport), Failure> {
         let length = total_length(stepper);
         let tolerance = self.tolerances.tolerance(self.initial_length, length);
+        self.set_node_tolerances(stepper, tolerance);
         loop {
             // A proposal too small to move the time (a continued state's: the fuzz driver
             // found steps of 0) is raised to the floor. Only then: the halving that locates a
@@ -399,10 +429,10 @@ impl AdaptiveRun {
             );
             stepper.save_into(&mut self.backup);
             let failure = match self.attempt(stepper, dt, &control) {
-                Ok((report, distance, k)) => {
+                Ok((report, error, k)) => {
                     // Error per step, as SUNDIALS and Hairer–Wanner's codes test it; a step
                     // that changed a region's topology counts as one at the tolerance.
-                    let error = distance.map_or(1.0, |d| d / tolerance);
+                    let error = error.unwrap_or(1.0);
                     let spacing = stepper.spacing_ratio();
                     // A NaN ratio counts as degenerate, but for a region whose curves all
                     // vanished in the step (the run then ends as collapsed).
@@ -463,11 +493,29 @@ impl AdaptiveRun {
         }
     }
 
-    /// One attempt of `dt`: the step, its error estimate and the `k` of the estimate's
-    /// local error `O(Δt^k)`. The step of `dt` is the companion of two steps of `dt/2`:
-    /// Richardson's estimate of their error is their distance over `2^p − 1` for a scheme
-    /// of order `p`, and `k = p + 1`; what the attempt keeps is the two half steps, or
-    /// their local extrapolation ([`AdaptiveRun::extrapolate`]). The distance is `None` where the two
+    /// The tolerance of each node of the current state for the next step: `tolerance`, or
+    /// [`Self::SPACING_FRACTION`] of the node's shorter segment where that is less.
+    fn set_node_tolerances(&mut self, stepper: &dyn Stepper, tolerance: f64) {
+        let (x, y) = (stepper.x(), stepper.y());
+        self.node_tolerance.clear();
+        self.node_tolerance.resize(x.len(), tolerance);
+        match stepper.curves().filter(|p| p.len() > 1) {
+            Some(parts) => {
+                for r in node_ranges(parts) {
+                    cap_by_spacing(&x[r.clone()], &y[r.clone()], &mut self.node_tolerance[r]);
+                }
+            }
+            None => cap_by_spacing(x, y, &mut self.node_tolerance),
+        }
+    }
+
+    /// One attempt of `dt`: the step, its error estimate over the tolerance and the `k` of
+    /// the estimate's local error `O(Δt^k)`. The step of `dt` is the companion of two steps
+    /// of `dt/2`: Richardson's estimate of their error is their distance over `2^p − 1` for
+    /// a scheme of order `p`, node by node over the node's tolerance
+    /// ([`Self::set_node_tolerances`]), and `k = p + 1`; what the attempt keeps is the two
+    /// half steps, or their local extrapolation ([`AdaptiveRun::extrapolate`]). The error
+    /// is `None` where the two
     /// end with different curves (a region's contact reconnected in one and not in the
     /// other): the change of topology is no error of the time discretisation, and the two
     /// half steps, the finer, are kept.
@@ -495,11 +543,14 @@ impl AdaptiveRun {
         let p = stepper.order();
         let richardson = f64::from((1u32 << p) - 1);
         let parts = (!self.layout.is_empty()).then_some(self.layout.as_slice());
-        let distance = largest_distance(stepper, &self.cx, &self.cy, parts) / richardson;
+        let scale = &self.node_tolerance;
+        let error = largest_distance(stepper, &self.cx, &self.cy, parts, |i| {
+            richardson * scale[i]
+        });
         // Whether the extrapolation is taken is the stepper's to say (a region of several
         // curves keeps its half steps: [`Stepper::accept_extrapolation`]).
         self.extrapolate(stepper, richardson)?;
-        Ok((report, Some(distance), f64::from(p + 1)))
+        Ok((report, Some(error), f64::from(p + 1)))
     }
 
     /// Local extrapolation: offers the stepper Richardson's extrapolation of the two half
@@ -535,13 +586,15 @@ impl AdaptiveRun {
     }
 }
 
-/// [`geometry::shape_distance`] of the stepper's curve from the companion's, curve by curve
-/// for a region's `parts` (whose nodes follow one another).
+/// [`geometry::scaled_shape_distance`] of the stepper's curve from the companion's, each
+/// node's distance over `scale` of its index, curve by curve for a region's `parts` (whose
+/// nodes follow one another).
 fn largest_distance(
     stepper: &dyn Stepper,
     cx: &[f64],
     cy: &[f64],
     parts: Option<&[CurvePart]>,
+    scale: impl Fn(usize) -> f64,
 ) -> f64 {
     let (x, y) = (stepper.x(), stepper.y());
     // A region whose last curves vanished in the step has no nodes, and no distance.
@@ -549,17 +602,42 @@ fn largest_distance(
         return 0.0;
     }
     let Some(parts) = parts.filter(|p| p.len() > 1) else {
-        return geometry::shape_distance(x, y, cx, cy);
+        return geometry::scaled_shape_distance(x, y, cx, cy, scale);
     };
     let mut largest = 0.0_f64;
     for r in node_ranges(parts) {
-        let d = geometry::shape_distance(&x[r.clone()], &y[r.clone()], &cx[r.clone()], &cy[r]);
+        let start = r.start;
+        let (rx, ry, rcx, rcy) = (&x[r.clone()], &y[r.clone()], &cx[r.clone()], &cy[r]);
+        let d = geometry::scaled_shape_distance(rx, ry, rcx, rcy, |i| scale(start + i));
         // `max` would drop a NaN.
         if d > largest || d.is_nan() {
             largest = d;
         }
     }
     largest
+}
+
+/// Lowers each node's tolerance in `tolerance` to [`AdaptiveRun::SPACING_FRACTION`] of the
+/// shorter of its two segments on the closed polygon `(x, y)` where that is less.
+fn cap_by_spacing(x: &[f64], y: &[f64], tolerance: &mut [f64]) {
+    let m = x.len();
+    if m == 0 {
+        return;
+    }
+    let segment = |i: usize| {
+        let j = (i + m - 1) % m;
+        (x[i] - x[j]).hypot(y[i] - y[j])
+    };
+    let mut before = segment(0);
+    for (i, t) in tolerance.iter_mut().enumerate() {
+        let after = segment((i + 1) % m);
+        let cap = AdaptiveRun::SPACING_FRACTION * before.min(after);
+        // `min` would drop a NaN, which must reach the estimate.
+        if cap < *t || cap.is_nan() {
+            *t = cap;
+        }
+        before = after;
+    }
 }
 
 /// The length of the stepper's curve, or the sum of a region's.

@@ -469,6 +469,7 @@ fn bad_save_times_and_adaptive_continuations_are_refused() {
         previous_error: Some(0.5),
         after_rejection: false,
         initial_length: 2.0 * PI,
+        contact_limited: false,
     };
     for (state, name) in [
         (
@@ -601,11 +602,12 @@ impl Observer for StopAndCollect {
 fn an_adaptive_run_continued_from_its_checkpoint_takes_the_same_steps_bit_for_bit() {
     // The explicit scheme on the nonconvex curve under a force takes steps up to its stability limit,
     // where the controller's history matters; the time, the proposed step and the error
-    // history travel in the checkpoint.
+    // history travel in the checkpoint. To t = 0.004: without a tangential velocity the grid
+    // degenerates just before t = 0.005 (spacing ratio 1e-4 at 0.00499 in fine fixed runs).
     let curve = shapes::nonconvex(120);
     let options = RunOptions {
         save_every: 3,
-        ..RunOptions::adaptive(Adaptive::default(), 0.005)
+        ..RunOptions::adaptive(Adaptive::default(), 0.004)
     };
     let mut whole_stepper = curvature(&curve, 10.0, Scheme::Explicit);
     let mut all = StopAndCollect {
@@ -682,6 +684,7 @@ fn a_proposed_step_below_the_floor_is_taken_at_the_floor() {
             previous_error: None,
             after_rejection: false,
             initial_length: 2.0 * PI,
+            contact_limited: false,
         }),
         ..RunOptions::adaptive(Adaptive::default(), 0.4)
     };
@@ -693,4 +696,71 @@ fn a_proposed_step_below_the_floor_is_taken_at_the_floor() {
     assert!(sol.stats.step_sizes.iter().all(|&h| h >= floor - ulp));
     // The controller grows the step fivefold a step from there: 0.1 in about 20 steps.
     assert!(sol.stats.steps < 40, "{}", sol.stats.steps);
+}
+
+/// A circle of radius 100 on `n` nodes, each moved out or in by `fraction` of the spacing in
+/// turn: a zigzag at the node scale, the stiff start a traced contour's staircase gives.
+fn zigzag_circle(n: usize, fraction: f64) -> Curve {
+    let h = 2.0 * PI * 100.0 / n as f64;
+    let (x, y) = (0..n)
+        .map(|i| {
+            let t = 2.0 * PI * i as f64 / n as f64;
+            let r = 100.0 + if i % 2 == 0 { fraction } else { -fraction } * h;
+            (r * t.cos(), r * t.sin())
+        })
+        .unzip();
+    Curve::new(x, y).unwrap()
+}
+
+#[test]
+fn an_error_below_the_tolerance_but_above_the_node_spacing_is_refused() {
+    // 800 nodes at spacing h = 0.79 on a zigzag of ±0.35 h: the tolerance rtol · R is 1.2 h at
+    // rtol = 1e-2 and 12 h at 1e-1, and the shape distance alone let the explicit scheme
+    // crumple the polygon within it (measured before each node's error was held to a quarter
+    // of its spacing, 2026-12-22: at 1e-2 the run lost 1.4 % of area more than the area law
+    // allows and ended 1.03 rtol · R off the circle; at 1e-1 it ended in NodesCrossed at
+    // t = 0.13, its accepted states converging on a fold). Now both runs reach t = 100 on the
+    // circle of the area law, dA/dt = −2π (measured: 0.093 and 0.0068 rtol · R off it, the
+    // area to 7e-6 and 8e-6).
+    let curve = zigzag_circle(800, 0.35);
+    let area = geometry::polygon_area(curve.x(), curve.y());
+    let size = geometry::length(curve.x(), curve.y()) / (2.0 * PI);
+    let t_end = 100.0;
+    let expected_area = area - 2.0 * PI * t_end;
+    let radius = (expected_area / PI).sqrt();
+    for rtol in [1e-2, 1e-1] {
+        let flow = CurvatureFlow {
+            eps: 1.0,
+            force: Box::new(ConstantForce(0.0)),
+            term: Default::default(),
+        };
+        // An adaptive run's default redistribution: ω = 1/t_c + ⟨kβ⟩, t_c = R²/ε.
+        let weights = Redistribution {
+            eps1: 1.0,
+            kappa1: 1.0 / (size * size),
+            kappa2: 1.0,
+            eps2: 0.0,
+        };
+        let mut s = CurvatureStepper::new(
+            &curve,
+            flow,
+            TangentialVelocity::Redistribution(weights),
+            Scheme::Explicit,
+            Iteration::default(),
+        )
+        .unwrap();
+        let adaptive = Adaptive {
+            rtol,
+            ..Adaptive::default()
+        };
+        let sol = run_adaptive(&mut s, adaptive, t_end);
+        assert_eq!(sol.stop, Some(StopReason::TEnd), "rtol {rtol}");
+        let off = (0..s.x().len())
+            .map(|i| (s.x()[i].hypot(s.y()[i]) - radius).abs())
+            .fold(0.0, f64::max);
+        let final_size = geometry::length(s.x(), s.y()) / (2.0 * PI);
+        assert!(off <= 0.2 * rtol * final_size, "rtol {rtol}: {off}");
+        let area_error = (geometry::polygon_area(s.x(), s.y()) - expected_area) / area;
+        assert!(area_error.abs() <= 1e-4, "rtol {rtol}: {area_error}");
+    }
 }

@@ -301,6 +301,8 @@ fn any_run_options(rng: &mut Rng) -> RunOptions {
         previous_error: rng.chance(0.5).then(|| rng.awkward(1.0)),
         after_rejection: rng.chance(0.5),
         initial_length: rng.awkward(1.0),
+        // Drawn from no random number, so that the cases of a seed stay those it had.
+        contact_limited: false,
     });
     RunOptions {
         step_size: StepSize::Adaptive(Adaptive {
