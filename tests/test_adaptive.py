@@ -304,8 +304,9 @@ def test_the_first_order_schemes_reach_the_tolerance_on_the_horse_when_asked_for
 def test_the_horse_with_a_force_and_surface_diffusion() -> None:
     # As one curve, forces between -0.05 and 0.02 run to t = 200 (measured: f = -0.1 pinches a leg
     # at t = 44, f = 0.03 makes two legs touch at t = 155; both NodesCrossedError). The default
-    # higher-order scheme: f = -0.05 0.79 rtol · R, f = 0.02 2.26 rtol · R from the reference
-    # (2026-12-22); held to 1 and 2.5 (the higher-order scheme's error per step adds up, above).
+    # higher-order scheme: f = -0.05 0.59 rtol · R, f = 0.02 1.96 rtol · R from the reference
+    # (2026-12-22, with the spacing cap; 0.79 and 2.26 before); held to 1 and 2.5 (the higher-order
+    # scheme's error per step adds up, above).
     curve = horse()
     for force, bound in ((-0.05, 1.0), (0.02, 2.5)):
         forced = cf.evolve(curve, cf.CurvatureFlow(eps=1.0, force=force), t_end=200)
@@ -320,7 +321,7 @@ def test_the_horse_with_a_force_and_surface_diffusion() -> None:
 @pytest.mark.slow
 def test_the_horse_under_an_expanding_force_changes_topology_and_agrees_with_a_fine_run() -> None:
     # f = 0.1 makes the legs touch: as one curve a NodesCrossedError; with topology="on" the contacts
-    # reconnect (two holes made, both vanish) and the run reaches t = 200 (5093 steps, most of them
+    # reconnect (two holes made, both vanish) and the run reaches t = 200 (5091 steps, most of them
     # held by the contact limit of regions). Against 16 000 fixed higher-order steps with the same
     # topology: the same events, and the regions' boundaries 0.004 px apart (Hausdorff, 0.01 rtol · R),
     # symmetric difference 0.8 px² (1.1e-5 of the area), measured 2026-12-22; held to rtol · R and

@@ -560,7 +560,10 @@ impl AdaptiveRun {
     /// advances a second-order solution, so that the final error of a run whose steps meet
     /// the tolerance stays near the tolerance instead of adding up over the steps. The
     /// estimate is unchanged: the error of `r_h`, which bounds that of the extrapolation
-    /// as the step shrinks.
+    /// as the step shrinks, within the step's asymptotic range only: the semi-implicit
+    /// step's, whose frozen metric is not the flow's Jacobian, ends near `h²/4ε` (on the
+    /// traced horse 1/40 of its steps, where the extrapolation keeps 0.4–1.2 of the
+    /// estimate; docs/adaptive-steps.md).
     fn extrapolate(
         &mut self,
         stepper: &mut dyn Stepper,
