@@ -243,21 +243,20 @@ def horse_reference(force: float) -> cf.Curve:
 
 # The final distance from the reference in units of rtol · R (R = 366 px, rtol = 1e-3: 0.37 px),
 # measured 2026-12-22, and the bound each scheme is held to. Every step's error is bounded
-# (error per step), each node's to a quarter of its shorter segment where that is less than
-# rtol · R (0.37 px is 0.42 of the mean spacing here, so the cap binds); the final error is what the
-# steps' errors add up to over the run.
-# - explicit 0.10 (1787 steps at its stability limit). Before the cap 4.25 (1169 steps): a zigzag
-#   the estimate allowed up to the tolerance stayed at the limit, where the extrapolated forward
-#   Euler damps it by 1 + z + z²/2 -> 1 (z -> -2); at rtol 2e-3 and 3e-3 it folded the polygon.
-# - fully implicit 0.33 (342 steps; 0.59 before the cap).
-# - higher-order 1.10 (84 steps; 1.79 before): its estimate is its own local error, and errors up to
-#   the tolerance add up (∝ rtol^(2/3): 2.36, 3.05, 6.19 at rtol 3e-4, 1e-4, 1e-5).
-# - semi-implicit 5.9 (207 steps; 11.6 before). Its step doubling is outside its asymptotic range at
-#   these steps (the frozen metric: order 1.5 for the estimate, 2.2-2.6 for the extrapolation, fitted
-#   at the accepted steps; orders 2 and 3 only below Δt ≈ 0.03), so each step leaves 10-56 % of the
-#   tolerance. Where the cap does not bind (rtol <= 3e-4) the error is proportional to rtol: 12.4,
-#   12.3, 13.0 at 3e-4, 1e-4, 1e-5, and rtol = 1e-3/15 lands within 1e-3 · R (test below).
-HORSE_BOUNDS = {"fully-implicit": 1.0, "higher-order": 1.5, "explicit": 0.5, "semi-implicit": 7.0}
+# (error per step); the final error is what the steps' errors add up to over the run.
+# - explicit 0.10 (1802 steps at its stability limit). Before no segment could change by more than
+#   half its length in a step, 4.25 (1169 steps): a zigzag the estimate allowed up to the tolerance
+#   (a third of the spacing) stayed at the limit, where the extrapolated forward Euler damps it by
+#   1 + z + z²/2 -> 1 (z -> -2); at rtol 2e-3 and 3e-3 it folded the polygon.
+# - fully implicit 0.58 (333 steps).
+# - higher-order 1.78 (77 steps): its estimate is its own local error, and errors up to the
+#   tolerance add up (∝ rtol^(2/3): 2.36, 3.05, 6.19 at rtol 3e-4, 1e-4, 1e-5).
+# - semi-implicit 11.6 (126 steps). Its step doubling is outside its asymptotic range at these steps
+#   (the frozen metric: fitted orders 1.5-1.8 for the estimate, 2.2-2.7 for the extrapolation at the
+#   accepted steps; 2 and 3 only below Δt ≈ 0.03), so each step leaves 10-56 % of the tolerance.
+#   Proportional to rtol (11.6, 12.4, 12.3, 13.0 at 1e-3, 3e-4, 1e-4, 1e-5): rtol = 1e-3/15 lands
+#   within 1e-3 · R (test below).
+HORSE_BOUNDS = {"fully-implicit": 1.0, "higher-order": 2.0, "explicit": 0.5, "semi-implicit": 13.0}
 
 
 @pytest.mark.slow
@@ -274,11 +273,11 @@ def test_the_horse_runs_with_every_default(scheme: str) -> None:
 
 @pytest.mark.slow
 def test_the_first_order_schemes_reach_the_tolerance_on_the_horse_when_asked_for_it() -> None:
-    # Their final error is proportional to rtol (local extrapolation) where the spacing cap does not
-    # bind: the semi-implicit scheme at rtol = 1e-3/15 lands within 1e-3 · R (measured 0.84, 665
-    # steps), the explicit at 5e-4 within 5e-4 · R (measured 0.16). At rtol 2e-3 and 3e-3 the explicit
-    # scheme folded the polygon before each node's error was held to a quarter of its spacing
-    # (NodesCrossedError at t = 29.4 and 0.15); it now lands at 0.04 and 0.03 rtol · R.
+    # Their final error is proportional to rtol (local extrapolation): the semi-implicit scheme at
+    # rtol = 1e-3/15 lands within 1e-3 · R (measured 0.84, 665 steps), the explicit at 5e-4 within
+    # 5e-4 · R (measured 0.16). At rtol 2e-3 and 3e-3 the explicit scheme folded the polygon before no
+    # segment could change by more than half its length in a step (NodesCrossedError at t = 29.4 and
+    # 0.15); it now lands at 0.031 and 0.022 rtol · R.
     curve, flow = horse(), cf.CurvatureFlow(eps=1.0)
     for scheme, rtol, target in (
         ("semi-implicit", 1e-3 / 15, 1e-3),
@@ -289,13 +288,13 @@ def test_the_first_order_schemes_reach_the_tolerance_on_the_horse_when_asked_for
         sol = cf.evolve(curve, flow, t_end=200, scheme=scheme, rtol=rtol)
         error = shape_distance(sol.curves[-1], horse_reference(0.0))
         assert error <= target * size(curve), (scheme, rtol, error / (target * size(curve)))
-    # Tolerance proportionality: the error over rtol changes by less than 10 % from 1e-4 to 1e-5.
+    # Tolerance proportionality: the error over rtol changes by less than 10 % from 1e-3 to 1e-4.
     errors = [
         shape_distance(
             cf.evolve(curve, flow, t_end=200, scheme="semi-implicit", rtol=r).curves[-1], horse_reference(0.0)
         )
         / r
-        for r in (1e-4, 1e-5)
+        for r in (1e-3, 1e-4)
     ]
     assert errors[1] == pytest.approx(errors[0], rel=0.1), errors
 
@@ -304,11 +303,12 @@ def test_the_first_order_schemes_reach_the_tolerance_on_the_horse_when_asked_for
 def test_the_horse_with_a_force_and_surface_diffusion() -> None:
     # As one curve, forces between -0.05 and 0.02 run to t = 200 (measured: f = -0.1 pinches a leg
     # at t = 44, f = 0.03 makes two legs touch at t = 155; both NodesCrossedError). The default
-    # higher-order scheme: f = -0.05 0.59 rtol · R, f = 0.02 1.96 rtol · R from the reference
-    # (2026-12-22, with the spacing cap; 0.79 and 2.26 before); held to 1 and 2.5 (the higher-order
-    # scheme's error per step adds up, above).
+    # higher-order scheme: f = -0.05 0.72 rtol · R, f = 0.02 2.66 rtol · R from the reference
+    # (2026-12-22; 0.79 and 2.26 before a segment's change was limited, which changed the steps a
+    # little: 210 and 140 against 203 and 150); held to 1 and 3 (the higher-order scheme's error per
+    # step adds up, above).
     curve = horse()
-    for force, bound in ((-0.05, 1.0), (0.02, 2.5)):
+    for force, bound in ((-0.05, 1.0), (0.02, 3.0)):
         forced = cf.evolve(curve, cf.CurvatureFlow(eps=1.0, force=force), t_end=200)
         assert forced.stop_reason == "t_end"
         error = shape_distance(forced.curves[-1], horse_reference(force)) / (1e-3 * size(curve))

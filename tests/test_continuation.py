@@ -242,17 +242,18 @@ def test_an_adaptive_breakdown_and_collapse_continued_end_as_they_did() -> None:
     solution holds the controller's last proposal, below the run's floor (1e-12 t_end): the
     continuation tries that step once (here it is accepted), and the next step breaks down again
     with the same cause at the same time to 1e-12 t_end, with the partial solution's states before
-    it; a redistribution given to the continuation takes it on to t_end (here, where each node's
-    error was held to a quarter of its spacing up to the breakdown; before that cap the grid had
-    degenerated beyond the redistribution's help, 644 steps in). A collapsed run, continued, is
-    collapsed: the solution it continues, unchanged."""
+    it; a redistribution given to the continuation takes it on to t_end (here, where no segment
+    could change by more than half its length in a step up to the breakdown, at t = 0.0089; before
+    that limit the grid had degenerated beyond the redistribution's help: the semi-implicit run at
+    rtol 0.3 this test took then broke down at step 644, now at 22, t = 0.022). A collapsed run,
+    continued, is collapsed: the solution it continues, unchanged."""
     curve, flow = cf.shapes.nonconvex(120), cf.CurvatureFlow(force=10.0)
-    run = {"scheme": "higher-order", "rtol": 0.1, "redistribution": None, "t_end": 0.05, "save_every": 50}
+    run = {"scheme": "higher-order", "rtol": 0.02, "redistribution": None, "t_end": 0.05, "save_every": 50}
     with pytest.raises(cf.BreakdownError, match="the grid degenerated") as whole:
         cf.evolve(curve, flow, **run)
     partial = whole.value.solution
     assert partial is not None and partial.checkpoint is not None
-    assert (whole.value.step, partial.stats.steps) == (28, 27)  # measured
+    assert (whole.value.step, partial.stats.steps) == (30, 29)  # measured
     numbers = partial.checkpoint["numbers"]
     assert (
         0 < numbers["adaptive_proposed"] < 1e-12 * run["t_end"] and numbers["adaptive_after_rejection"] == 1

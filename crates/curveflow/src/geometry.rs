@@ -584,23 +584,6 @@ pub fn max_curvature_and_shortest_segment(x: &[f64], y: &[f64]) -> (f64, f64) {
 ///
 /// If the four slices differ in length or have fewer than 4 nodes.
 pub fn shape_distance(x: &[f64], y: &[f64], cx: &[f64], cy: &[f64]) -> f64 {
-    scaled_shape_distance(x, y, cx, cy, |_| 1.0)
-}
-
-/// [`shape_distance`] with each node's distance divided by `scale(i)` first: the largest
-/// of the quotients. An adaptive run measures its error so, node by node against a
-/// tolerance of its own (`step_size`). A NaN anywhere gives NaN.
-///
-/// # Panics
-///
-/// As [`shape_distance`].
-pub fn scaled_shape_distance(
-    x: &[f64],
-    y: &[f64],
-    cx: &[f64],
-    cy: &[f64],
-    scale: impl Fn(usize) -> f64,
-) -> f64 {
     let n = x.len();
     assert!(n >= 4 && y.len() == n && cx.len() == n && cy.len() == n);
     let mut largest = 0.0_f64;
@@ -617,10 +600,37 @@ pub fn scaled_shape_distance(
                 nearest = d;
             }
         }
-        let scaled = nearest / scale(i);
-        if scaled > largest || scaled.is_nan() {
-            largest = scaled;
+        if nearest > largest || nearest.is_nan() {
+            largest = nearest;
         }
+    }
+    largest
+}
+
+/// How much the segments of the polygon `(x, y)` differ from those of `(cx, cy)`, of as
+/// many nodes, each against its own `limit`: the largest `|(r_i − r_{i−1}) − (c_i − c_{i−1})|
+/// / limit_i` over the segments `i` (from node `i − 1` to node `i`, taken cyclically). The
+/// difference of two segments is the difference of their end nodes' displacements, so a
+/// displacement that is the same at both ends (the curve moved as a whole) does not count,
+/// and one that differs by the segment's own length turns it round or shrinks it to
+/// nothing. A NaN anywhere gives NaN.
+///
+/// # Panics
+///
+/// If the five slices differ in length or are empty.
+pub fn largest_segment_change(x: &[f64], y: &[f64], cx: &[f64], cy: &[f64], limit: &[f64]) -> f64 {
+    let n = x.len();
+    assert!(n >= 1 && y.len() == n && cx.len() == n && cy.len() == n && limit.len() == n);
+    let (mut px, mut py) = (x[n - 1] - cx[n - 1], y[n - 1] - cy[n - 1]);
+    let mut largest = 0.0_f64;
+    for i in 0..n {
+        let (ex, ey) = (x[i] - cx[i], y[i] - cy[i]);
+        let change = (ex - px).hypot(ey - py) / limit[i];
+        // `max` would drop a NaN.
+        if change > largest || change.is_nan() {
+            largest = change;
+        }
+        (px, py) = (ex, ey);
     }
     largest
 }
@@ -998,5 +1008,29 @@ mod tests {
         assert!(is_counter_clockwise(reversed.x(), reversed.y()));
         let cw = once.reversed();
         assert!(!is_counter_clockwise(cw.x(), cw.y()));
+    }
+
+    #[test]
+    fn a_segment_change_counts_what_neighbours_do_not_share() {
+        // The unit square; its copy moved as a whole by 10 changes no segment.
+        let (x, y) = ([0.0, 1.0, 1.0, 0.0], [0.0, 0.0, 1.0, 1.0]);
+        let limit = [0.5; 4];
+        let moved = |dx: f64| x.map(|v| v + dx);
+        assert_eq!(
+            largest_segment_change(&moved(10.0), &y, &x, &y, &limit),
+            0.0
+        );
+        // Node 2 moved by 0.25 changes segments 2 and 3 by 0.25: half their limit.
+        let mut bent = x;
+        bent[2] += 0.25;
+        let change = largest_segment_change(&bent, &y, &x, &y, &limit);
+        assert!((change - 0.5).abs() < 1e-15, "{change}");
+        // Segment 0 (from node 3 to node 0) wraps round.
+        let mut first = x;
+        first[0] -= 1.0;
+        assert_eq!(largest_segment_change(&first, &y, &x, &y, &limit), 2.0);
+        let mut nan = x;
+        nan[1] = f64::NAN;
+        assert!(largest_segment_change(&nan, &y, &x, &y, &limit).is_nan());
     }
 }

@@ -8,9 +8,10 @@
 //! `atol · R⁰ + rtol · R`, with `R = L/(2π)` the radius of the circle as long as the
 //! current curve and `R⁰` that of the initial one: both tolerances are fractions of the
 //! curve's size, so a curve in pixels and the same curve in metres take the same steps.
-//! A node's tolerance is at most a quarter of its shorter segment
-//! (`AdaptiveRun::SPACING_FRACTION`): a shape distance larger than the node spacing no
-//! longer says whether the polygon is still the curve or a crumpled copy of it.
+//! Beside it, no segment may change by more than half its length between the two
+//! (`AdaptiveRun::SEGMENT_FRACTION`): a shape distance within a tolerance larger than the
+//! node spacing does not say whether the polygon is still the curve or a crumpled copy of
+//! it.
 
 use crate::checkpoint::Checkpoint;
 use crate::error::{Cause, Error, Result};
@@ -289,9 +290,11 @@ pub(crate) struct AdaptiveRun {
     cx: Vec<f64>,
     cy: Vec<f64>,
     layout: Vec<CurvePart>,
-    /// Each node's tolerance for the step from the current state: the curve's, or
-    /// [`AdaptiveRun::SPACING_FRACTION`] of the node's shorter segment where that is less.
-    node_tolerance: Vec<f64>,
+    /// [`AdaptiveRun::SEGMENT_FRACTION`] of each segment's length in the state the step
+    /// starts from: how far step doubling's two solutions may differ in it.
+    segment_limit: Vec<f64>,
+    /// The curves the limits were made for (a region's; empty for one curve).
+    limit_layout: Vec<CurvePart>,
     /// Whether a region's contact search has limited a step: the steps then grow at most
     /// by [`AdaptiveRun::CONTACT_GROWTH`].
     contact_limited: bool,
@@ -308,13 +311,17 @@ impl AdaptiveRun {
     /// cannot go (a sum of n terms rounds to about n · 1.1e-16 of it; 1e-12 holds to
     /// n = 10⁴ and beyond).
     const LENGTH_ROUNDING: f64 = 1e-12;
-    /// A node's error may be at most this fraction of its shorter segment, whatever the
-    /// tolerance. The shape distance cannot tell a crumpled polygon from a smooth one
-    /// when the crumples are smaller than the tolerance, and a tolerance of the curve's
-    /// size can exceed the node spacing (`rtol · n / 2π` spacings: 1.3 for the traced
-    /// horse's 2644 nodes at rtol 3e-3). A node displaced by its spacing folds the
-    /// polygon; an error of a quarter of it turns a segment by at most about 30°.
-    const SPACING_FRACTION: f64 = 0.25;
+    /// How far the step's two solutions (its half steps and its full step) may differ in a
+    /// segment, as a fraction of the segment's length, whatever the tolerance. The shape
+    /// distance cannot tell a crumpled polygon from the curve when the crumples are smaller
+    /// than the tolerance, and a tolerance of the curve's size can exceed the node spacing
+    /// (`rtol · n / 2π` spacings on an evenly spaced curve: 1.3 for the traced horse's 2644
+    /// nodes at rtol 3e-3, where the explicit scheme folded the polygon within it). The
+    /// change of a segment is what turns or shortens it: at half its length it turns by at
+    /// most 27° a step, and a zigzag at the stability limit, which the estimate sees as
+    /// twice its amplitude, stays below a quarter of the spacing (turns of 53°; the fold
+    /// test is 172°). A displacement shared by neighbouring nodes is not limited.
+    const SEGMENT_FRACTION: f64 = 0.5;
 
     /// Sizes the first step from the curve: the time in which its fastest node moves by
     /// the tolerance ([`Stepper::time_to_move`]), or a millionth of the run when the
@@ -348,7 +355,8 @@ impl AdaptiveRun {
             cx: workspace::zeros(x.len())?,
             cy: workspace::zeros(x.len())?,
             layout: Vec::new(),
-            node_tolerance: workspace::zeros(x.len())?,
+            segment_limit: workspace::zeros(x.len())?,
+            limit_layout: Vec::new(),
             contact_limited: false,
         })
     }
@@ -388,7 +396,6 @@ impl AdaptiveRun {
     ) -> std::result::Result<(f64, StepReport), Failure> {
         let length = total_length(stepper);
         let tolerance = self.tolerances.tolerance(self.initial_length, length);
-        self.set_node_tolerances(stepper, tolerance);
         loop {
             // A proposal too small to move the time (a continued state's: the fuzz driver
             // found steps of 0) is raised to the floor. Only then: the halving that locates a
@@ -428,7 +435,8 @@ impl AdaptiveRun {
                 },
             );
             stepper.save_into(&mut self.backup);
-            let failure = match self.attempt(stepper, dt, &control) {
+            self.set_segment_limits(stepper);
+            let failure = match self.attempt(stepper, dt, tolerance, &control) {
                 Ok((report, error, k)) => {
                     // Error per step, as SUNDIALS and Hairer–Wanner's codes test it; a step
                     // that changed a region's topology counts as one at the tolerance.
@@ -493,29 +501,36 @@ impl AdaptiveRun {
         }
     }
 
-    /// The tolerance of each node of the current state for the next step: `tolerance`, or
-    /// [`Self::SPACING_FRACTION`] of the node's shorter segment where that is less.
-    fn set_node_tolerances(&mut self, stepper: &dyn Stepper, tolerance: f64) {
+    /// [`Self::SEGMENT_FRACTION`] of each segment of the current state, for the next step.
+    fn set_segment_limits(&mut self, stepper: &dyn Stepper) {
         let (x, y) = (stepper.x(), stepper.y());
-        self.node_tolerance.clear();
-        self.node_tolerance.resize(x.len(), tolerance);
-        match stepper.curves().filter(|p| p.len() > 1) {
-            Some(parts) => {
-                for r in node_ranges(parts) {
-                    cap_by_spacing(&x[r.clone()], &y[r.clone()], &mut self.node_tolerance[r]);
-                }
+        self.limit_layout.clear();
+        self.limit_layout
+            .extend_from_slice(stepper.curves().unwrap_or_default());
+        self.segment_limit.clear();
+        self.segment_limit.resize(x.len(), 0.0);
+        let mut limit = |r: std::ops::Range<usize>| {
+            let (x, y) = (&x[r.clone()], &y[r.clone()]);
+            let m = x.len();
+            let mut j = m.wrapping_sub(1);
+            for (i, l) in self.segment_limit[r].iter_mut().enumerate() {
+                *l = Self::SEGMENT_FRACTION * (x[i] - x[j]).hypot(y[i] - y[j]);
+                j = i;
             }
-            None => cap_by_spacing(x, y, &mut self.node_tolerance),
+        };
+        match stepper.curves().filter(|p| p.len() > 1) {
+            Some(parts) => node_ranges(parts).for_each(limit),
+            None => limit(0..x.len()),
         }
     }
 
     /// One attempt of `dt`: the step, its error estimate over the tolerance and the `k` of
     /// the estimate's local error `O(Δt^k)`. The step of `dt` is the companion of two steps
     /// of `dt/2`: Richardson's estimate of their error is their distance over `2^p − 1` for
-    /// a scheme of order `p`, node by node over the node's tolerance
-    /// ([`Self::set_node_tolerances`]), and `k = p + 1`; what the attempt keeps is the two
-    /// half steps, or their local extrapolation ([`AdaptiveRun::extrapolate`]). The error
-    /// is `None` where the two
+    /// a scheme of order `p`, over `tolerance`, or the largest change of a segment between
+    /// them, over `2^p − 1` and the segment's limit ([`Self::SEGMENT_FRACTION`]), where that
+    /// is larger; and `k = p + 1`. What the attempt keeps is the two half steps, or their
+    /// local extrapolation ([`AdaptiveRun::extrapolate`]). The error is `None` where the two
     /// end with different curves (a region's contact reconnected in one and not in the
     /// other): the change of topology is no error of the time discretisation, and the two
     /// half steps, the finer, are kept.
@@ -523,6 +538,7 @@ impl AdaptiveRun {
         &mut self,
         stepper: &mut dyn Stepper,
         dt: f64,
+        tolerance: f64,
         control: &StepControl,
     ) -> std::result::Result<(StepReport, Option<f64>, f64), Cause> {
         let mut report = stepper.step(dt, control)?;
@@ -542,11 +558,20 @@ impl AdaptiveRun {
         }
         let p = stepper.order();
         let richardson = f64::from((1u32 << p) - 1);
+        // A region's step that changed its curves alike in both solutions is measured by the
+        // segments of the half steps' curves, the only ones it has.
+        if self.limit_layout != self.layout {
+            self.set_segment_limits(stepper);
+        }
         let parts = (!self.layout.is_empty()).then_some(self.layout.as_slice());
-        let scale = &self.node_tolerance;
-        let error = largest_distance(stepper, &self.cx, &self.cy, parts, |i| {
-            richardson * scale[i]
-        });
+        let distance = largest_distance(stepper, &self.cx, &self.cy, parts) / tolerance;
+        let change = largest_change(stepper, &self.cx, &self.cy, parts, &self.segment_limit);
+        // `max` would drop a NaN.
+        let error = if change > distance || change.is_nan() {
+            change
+        } else {
+            distance
+        } / richardson;
         // Whether the extrapolation is taken is the stepper's to say (a region of several
         // curves keeps its half steps: [`Stepper::accept_extrapolation`]).
         self.extrapolate(stepper, richardson)?;
@@ -589,15 +614,13 @@ impl AdaptiveRun {
     }
 }
 
-/// [`geometry::scaled_shape_distance`] of the stepper's curve from the companion's, each
-/// node's distance over `scale` of its index, curve by curve for a region's `parts` (whose
-/// nodes follow one another).
+/// [`geometry::shape_distance`] of the stepper's curve from the companion's, curve by curve
+/// for a region's `parts` (whose nodes follow one another).
 fn largest_distance(
     stepper: &dyn Stepper,
     cx: &[f64],
     cy: &[f64],
     parts: Option<&[CurvePart]>,
-    scale: impl Fn(usize) -> f64,
 ) -> f64 {
     let (x, y) = (stepper.x(), stepper.y());
     // A region whose last curves vanished in the step has no nodes, and no distance.
@@ -605,13 +628,11 @@ fn largest_distance(
         return 0.0;
     }
     let Some(parts) = parts.filter(|p| p.len() > 1) else {
-        return geometry::scaled_shape_distance(x, y, cx, cy, scale);
+        return geometry::shape_distance(x, y, cx, cy);
     };
     let mut largest = 0.0_f64;
     for r in node_ranges(parts) {
-        let start = r.start;
-        let (rx, ry, rcx, rcy) = (&x[r.clone()], &y[r.clone()], &cx[r.clone()], &cy[r]);
-        let d = geometry::scaled_shape_distance(rx, ry, rcx, rcy, |i| scale(start + i));
+        let d = geometry::shape_distance(&x[r.clone()], &y[r.clone()], &cx[r.clone()], &cy[r]);
         // `max` would drop a NaN.
         if d > largest || d.is_nan() {
             largest = d;
@@ -620,27 +641,35 @@ fn largest_distance(
     largest
 }
 
-/// Lowers each node's tolerance in `tolerance` to [`AdaptiveRun::SPACING_FRACTION`] of the
-/// shorter of its two segments on the closed polygon `(x, y)` where that is less.
-fn cap_by_spacing(x: &[f64], y: &[f64], tolerance: &mut [f64]) {
-    let m = x.len();
-    if m == 0 {
-        return;
+/// [`geometry::largest_segment_change`] between the stepper's curve and the companion's,
+/// against `limit`, curve by curve for a region's `parts`.
+fn largest_change(
+    stepper: &dyn Stepper,
+    cx: &[f64],
+    cy: &[f64],
+    parts: Option<&[CurvePart]>,
+    limit: &[f64],
+) -> f64 {
+    let (x, y) = (stepper.x(), stepper.y());
+    if x.is_empty() {
+        return 0.0;
     }
-    let segment = |i: usize| {
-        let j = (i + m - 1) % m;
-        (x[i] - x[j]).hypot(y[i] - y[j])
+    let Some(parts) = parts.filter(|p| p.len() > 1) else {
+        return geometry::largest_segment_change(x, y, cx, cy, limit);
     };
-    let mut before = segment(0);
-    for (i, t) in tolerance.iter_mut().enumerate() {
-        let after = segment((i + 1) % m);
-        let cap = AdaptiveRun::SPACING_FRACTION * before.min(after);
-        // `min` would drop a NaN, which must reach the estimate.
-        if cap < *t || cap.is_nan() {
-            *t = cap;
+    let mut largest = 0.0_f64;
+    for r in node_ranges(parts) {
+        let (a, b) = (
+            (&x[r.clone()], &y[r.clone()]),
+            (&cx[r.clone()], &cy[r.clone()]),
+        );
+        let d = geometry::largest_segment_change(a.0, a.1, b.0, b.1, &limit[r]);
+        // `max` would drop a NaN.
+        if d > largest || d.is_nan() {
+            largest = d;
         }
-        before = after;
     }
+    largest
 }
 
 /// The length of the stepper's curve, or the sum of a region's.

@@ -713,15 +713,15 @@ fn zigzag_circle(n: usize, fraction: f64) -> Curve {
 }
 
 #[test]
-fn an_error_below_the_tolerance_but_above_the_node_spacing_is_refused() {
+fn a_step_that_changes_a_segment_by_half_its_length_is_refused() {
     // 800 nodes at spacing h = 0.79 on a zigzag of ±0.35 h: the tolerance rtol · R is 1.2 h at
     // rtol = 1e-2 and 12 h at 1e-1, and the shape distance alone let the explicit scheme
-    // crumple the polygon within it (measured before each node's error was held to a quarter
-    // of its spacing, 2026-12-22: at 1e-2 the run lost 1.4 % of area more than the area law
+    // crumple the polygon within it (measured before a segment's change was limited to half
+    // its length, 2026-12-22: at 1e-2 the run lost 1.4 % of area more than the area law
     // allows and ended 1.03 rtol · R off the circle; at 1e-1 it ended in NodesCrossed at
     // t = 0.13, its accepted states converging on a fold). Now both runs reach t = 100 on the
-    // circle of the area law, dA/dt = −2π (measured: 0.093 and 0.0068 rtol · R off it, the
-    // area to 7e-6 and 8e-6).
+    // circle of the area law, dA/dt = −2π (measured: 0.11 and 0.0064 rtol · R off it, the
+    // area to 7e-6 and 9e-6).
     let curve = zigzag_circle(800, 0.35);
     let area = geometry::polygon_area(curve.x(), curve.y());
     let size = geometry::length(curve.x(), curve.y()) / (2.0 * PI);
