@@ -714,6 +714,32 @@ mod tests {
     }
 
     #[test]
+    fn the_adaptive_state_comes_back_from_its_checkpoint_with_the_contact_limit() {
+        let state = AdaptiveState {
+            time: 0.25,
+            proposed: 1e-3,
+            previous_error: Some(0.5),
+            after_rejection: false,
+            initial_length: 7.0,
+            contact_limited: true,
+        };
+        let checkpoint = state.write(Checkpoint::new("higher-order"));
+        assert_eq!(AdaptiveState::read(&checkpoint).unwrap(), Some(state));
+        // A checkpoint written before the flag was kept reads as not limited.
+        let mut old = checkpoint.clone();
+        old.numbers
+            .retain(|(name, _)| name != AdaptiveState::CONTACT_LIMITED);
+        let read = AdaptiveState::read(&old).unwrap().unwrap();
+        assert_eq!(
+            read,
+            AdaptiveState {
+                contact_limited: false,
+                ..state
+            }
+        );
+    }
+
+    #[test]
     fn bad_tolerances_are_refused_with_their_name() {
         for (rtol, atol, first_dt, name) in [
             (0.0, 1e-6, None, "rtol"),
