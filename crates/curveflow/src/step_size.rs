@@ -82,7 +82,8 @@ impl Adaptive {
 /// How many step attempts an adaptive run rejected, by reason.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Rejections {
-    /// The error estimate was above the tolerance.
+    /// The error estimate was above the tolerance, or a segment changed by more than half
+    /// its length between the step's two solutions (part of the estimate).
     pub error: usize,
     /// The iterations (semi-implicit, Newton or Gauss–Seidel) did not converge.
     pub convergence: usize,
