@@ -8,6 +8,10 @@
 //! `atol · R⁰ + rtol · R`, with `R = L/(2π)` the radius of the circle as long as the
 //! current curve and `R⁰` that of the initial one: both tolerances are fractions of the
 //! curve's size, so a curve in pixels and the same curve in metres take the same steps.
+//! Beside it, no segment may change by more than half its length between the two
+//! (`AdaptiveRun::SEGMENT_FRACTION`): a shape distance within a tolerance larger than the
+//! node spacing does not say whether the polygon is still the curve or a crumpled copy of
+//! it.
 
 use crate::checkpoint::Checkpoint;
 use crate::error::{Cause, Error, Result};
@@ -78,7 +82,8 @@ impl Adaptive {
 /// How many step attempts an adaptive run rejected, by reason.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Rejections {
-    /// The error estimate was above the tolerance.
+    /// The error estimate was above the tolerance, or a segment changed by more than half
+    /// its length between the step's two solutions (part of the estimate).
     pub error: usize,
     /// The iterations (semi-implicit, Newton or Gauss–Seidel) did not converge.
     pub convergence: usize,
@@ -213,6 +218,9 @@ pub struct AdaptiveState {
     pub after_rejection: bool,
     /// Length of the run's initial curve, whose size `R⁰` scales `atol`.
     pub initial_length: f64,
+    /// Whether a region's contact search has limited a step, which caps the growth of
+    /// every later step.
+    pub contact_limited: bool,
 }
 
 impl AdaptiveState {
@@ -221,6 +229,7 @@ impl AdaptiveState {
     const PREVIOUS_ERROR: &'static str = "adaptive_previous_error";
     const AFTER_REJECTION: &'static str = "adaptive_after_rejection";
     const INITIAL_LENGTH: &'static str = "adaptive_initial_length";
+    const CONTACT_LIMITED: &'static str = "adaptive_contact_limited";
 
     /// Adds the state's numbers to a stepper's checkpoint (the steppers' own names never
     /// begin with `adaptive_`).
@@ -234,6 +243,10 @@ impl AdaptiveState {
                 f64::from(u8::from(self.after_rejection)),
             )
             .number(Self::INITIAL_LENGTH, self.initial_length)
+            .number(
+                Self::CONTACT_LIMITED,
+                f64::from(u8::from(self.contact_limited)),
+            )
     }
 
     /// The state [`Self::write`] added to `checkpoint`, `None` for a fixed-step run's.
@@ -247,6 +260,11 @@ impl AdaptiveState {
             previous_error: checkpoint.read_optional(Self::PREVIOUS_ERROR)?,
             after_rejection: checkpoint.read_number(Self::AFTER_REJECTION)? != 0.0,
             initial_length: checkpoint.read_number(Self::INITIAL_LENGTH)?,
+            // A checkpoint written before the flag was kept has none: read as unlimited,
+            // which is what its run's continuation assumed then.
+            contact_limited: checkpoint
+                .read_number(Self::CONTACT_LIMITED)
+                .is_ok_and(|v| v != 0.0),
         }))
     }
 }
@@ -273,6 +291,11 @@ pub(crate) struct AdaptiveRun {
     cx: Vec<f64>,
     cy: Vec<f64>,
     layout: Vec<CurvePart>,
+    /// [`AdaptiveRun::SEGMENT_FRACTION`] of each segment's length in the state the step
+    /// starts from: how far step doubling's two solutions may differ in it.
+    segment_limit: Vec<f64>,
+    /// The curves the limits were made for (a region's; empty for one curve).
+    limit_layout: Vec<CurvePart>,
     /// Whether a region's contact search has limited a step: the steps then grow at most
     /// by [`AdaptiveRun::CONTACT_GROWTH`].
     contact_limited: bool,
@@ -289,6 +312,17 @@ impl AdaptiveRun {
     /// cannot go (a sum of n terms rounds to about n · 1.1e-16 of it; 1e-12 holds to
     /// n = 10⁴ and beyond).
     const LENGTH_ROUNDING: f64 = 1e-12;
+    /// How far the step's two solutions (its half steps and its full step) may differ in a
+    /// segment, as a fraction of the segment's length, whatever the tolerance. The shape
+    /// distance cannot tell a crumpled polygon from the curve when the crumples are smaller
+    /// than the tolerance, and a tolerance of the curve's size can exceed the node spacing
+    /// (`rtol · n / 2π` spacings on an evenly spaced curve: 1.3 for the traced horse's 2644
+    /// nodes at rtol 3e-3, where the explicit scheme folded the polygon within it). The
+    /// change of a segment is what turns or shortens it: at half its length it turns by at
+    /// most 27° a step, and a zigzag at the stability limit, which the estimate sees as
+    /// twice its amplitude, stays below a quarter of the spacing (turns of 53°; the fold
+    /// test is 172°). A displacement shared by neighbouring nodes is not limited.
+    const SEGMENT_FRACTION: f64 = 0.5;
 
     /// Sizes the first step from the curve: the time in which its fastest node moves by
     /// the tolerance ([`Stepper::time_to_move`]), or a millionth of the run when the
@@ -322,6 +356,8 @@ impl AdaptiveRun {
             cx: workspace::zeros(x.len())?,
             cy: workspace::zeros(x.len())?,
             layout: Vec::new(),
+            segment_limit: workspace::zeros(x.len())?,
+            limit_layout: Vec::new(),
             contact_limited: false,
         })
     }
@@ -334,6 +370,7 @@ impl AdaptiveRun {
             previous_error: self.controller.previous_error,
             after_rejection: self.controller.after_rejection,
             initial_length: self.initial_length,
+            contact_limited: self.contact_limited,
         }
     }
 
@@ -345,6 +382,7 @@ impl AdaptiveRun {
             after_rejection: state.after_rejection,
         };
         self.initial_length = state.initial_length;
+        self.contact_limited = state.contact_limited;
     }
 
     /// Takes one accepted step from `time` towards `limit` (a save time or `t_end`, which
@@ -398,11 +436,12 @@ impl AdaptiveRun {
                 },
             );
             stepper.save_into(&mut self.backup);
-            let failure = match self.attempt(stepper, dt, &control) {
-                Ok((report, distance, k)) => {
+            self.set_segment_limits(stepper);
+            let failure = match self.attempt(stepper, dt, tolerance, &control) {
+                Ok((report, error, k)) => {
                     // Error per step, as SUNDIALS and Hairer–Wanner's codes test it; a step
                     // that changed a region's topology counts as one at the tolerance.
-                    let error = distance.map_or(1.0, |d| d / tolerance);
+                    let error = error.unwrap_or(1.0);
                     let spacing = stepper.spacing_ratio();
                     // A NaN ratio counts as degenerate, but for a region whose curves all
                     // vanished in the step (the run then ends as collapsed).
@@ -463,11 +502,36 @@ impl AdaptiveRun {
         }
     }
 
-    /// One attempt of `dt`: the step, its error estimate and the `k` of the estimate's
-    /// local error `O(Δt^k)`. The step of `dt` is the companion of two steps of `dt/2`:
-    /// Richardson's estimate of their error is their distance over `2^p − 1` for a scheme
-    /// of order `p`, and `k = p + 1`; what the attempt keeps is the two half steps, or
-    /// their local extrapolation ([`AdaptiveRun::extrapolate`]). The distance is `None` where the two
+    /// [`Self::SEGMENT_FRACTION`] of each segment of the current state, for the next step.
+    fn set_segment_limits(&mut self, stepper: &dyn Stepper) {
+        let (x, y) = (stepper.x(), stepper.y());
+        self.limit_layout.clear();
+        self.limit_layout
+            .extend_from_slice(stepper.curves().unwrap_or_default());
+        self.segment_limit.clear();
+        self.segment_limit.resize(x.len(), 0.0);
+        let mut limit = |r: std::ops::Range<usize>| {
+            let (x, y) = (&x[r.clone()], &y[r.clone()]);
+            let m = x.len();
+            let mut j = m.wrapping_sub(1);
+            for (i, l) in self.segment_limit[r].iter_mut().enumerate() {
+                *l = Self::SEGMENT_FRACTION * (x[i] - x[j]).hypot(y[i] - y[j]);
+                j = i;
+            }
+        };
+        match stepper.curves().filter(|p| p.len() > 1) {
+            Some(parts) => node_ranges(parts).for_each(limit),
+            None => limit(0..x.len()),
+        }
+    }
+
+    /// One attempt of `dt`: the step, its error estimate over the tolerance and the `k` of
+    /// the estimate's local error `O(Δt^k)`. The step of `dt` is the companion of two steps
+    /// of `dt/2`: Richardson's estimate of their error is their distance over `2^p − 1` for
+    /// a scheme of order `p`, over `tolerance`, or the largest change of a segment between
+    /// them, over `2^p − 1` and the segment's limit ([`Self::SEGMENT_FRACTION`]), where that
+    /// is larger; and `k = p + 1`. What the attempt keeps is the two half steps, or their
+    /// local extrapolation ([`AdaptiveRun::extrapolate`]). The error is `None` where the two
     /// end with different curves (a region's contact reconnected in one and not in the
     /// other): the change of topology is no error of the time discretisation, and the two
     /// half steps, the finer, are kept.
@@ -475,6 +539,7 @@ impl AdaptiveRun {
         &mut self,
         stepper: &mut dyn Stepper,
         dt: f64,
+        tolerance: f64,
         control: &StepControl,
     ) -> std::result::Result<(StepReport, Option<f64>, f64), Cause> {
         let mut report = stepper.step(dt, control)?;
@@ -494,12 +559,24 @@ impl AdaptiveRun {
         }
         let p = stepper.order();
         let richardson = f64::from((1u32 << p) - 1);
+        // A region's step that changed its curves alike in both solutions is measured by the
+        // segments of the half steps' curves, the only ones it has.
+        if self.limit_layout != self.layout {
+            self.set_segment_limits(stepper);
+        }
         let parts = (!self.layout.is_empty()).then_some(self.layout.as_slice());
-        let distance = largest_distance(stepper, &self.cx, &self.cy, parts) / richardson;
+        let distance = largest_distance(stepper, &self.cx, &self.cy, parts) / tolerance;
+        let change = largest_change(stepper, &self.cx, &self.cy, parts, &self.segment_limit);
+        // `max` would drop a NaN.
+        let error = if change > distance || change.is_nan() {
+            change
+        } else {
+            distance
+        } / richardson;
         // Whether the extrapolation is taken is the stepper's to say (a region of several
         // curves keeps its half steps: [`Stepper::accept_extrapolation`]).
         self.extrapolate(stepper, richardson)?;
-        Ok((report, Some(distance), f64::from(p + 1)))
+        Ok((report, Some(error), f64::from(p + 1)))
     }
 
     /// Local extrapolation: offers the stepper Richardson's extrapolation of the two half
@@ -509,7 +586,10 @@ impl AdaptiveRun {
     /// advances a second-order solution, so that the final error of a run whose steps meet
     /// the tolerance stays near the tolerance instead of adding up over the steps. The
     /// estimate is unchanged: the error of `r_h`, which bounds that of the extrapolation
-    /// as the step shrinks.
+    /// as the step shrinks, within the step's asymptotic range only: the semi-implicit
+    /// step's, whose frozen metric is not the flow's Jacobian, ends near `h²/4ε` (on the
+    /// traced horse 1/40 of its steps, where the extrapolation keeps 0.4–1.2 of the
+    /// estimate; docs/adaptive-steps.md).
     fn extrapolate(
         &mut self,
         stepper: &mut dyn Stepper,
@@ -562,6 +642,37 @@ fn largest_distance(
     largest
 }
 
+/// [`geometry::largest_segment_change`] between the stepper's curve and the companion's,
+/// against `limit`, curve by curve for a region's `parts`.
+fn largest_change(
+    stepper: &dyn Stepper,
+    cx: &[f64],
+    cy: &[f64],
+    parts: Option<&[CurvePart]>,
+    limit: &[f64],
+) -> f64 {
+    let (x, y) = (stepper.x(), stepper.y());
+    if x.is_empty() {
+        return 0.0;
+    }
+    let Some(parts) = parts.filter(|p| p.len() > 1) else {
+        return geometry::largest_segment_change(x, y, cx, cy, limit);
+    };
+    let mut largest = 0.0_f64;
+    for r in node_ranges(parts) {
+        let (a, b) = (
+            (&x[r.clone()], &y[r.clone()]),
+            (&cx[r.clone()], &cy[r.clone()]),
+        );
+        let d = geometry::largest_segment_change(a.0, a.1, b.0, b.1, &limit[r]);
+        // `max` would drop a NaN.
+        if d > largest || d.is_nan() {
+            largest = d;
+        }
+    }
+    largest
+}
+
 /// The length of the stepper's curve, or the sum of a region's.
 fn total_length(stepper: &dyn Stepper) -> f64 {
     let (x, y) = (stepper.x(), stepper.y());
@@ -601,6 +712,32 @@ mod tests {
         assert!((tol - (1e-6 + 0.5e-3)).abs() < 1e-18, "{tol}");
         // A curve scaled by 100 has a tolerance 100 times larger.
         assert!((a.tolerance(100.0 * two_pi, 50.0 * two_pi) - 100.0 * tol).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_adaptive_state_comes_back_from_its_checkpoint_with_the_contact_limit() {
+        let state = AdaptiveState {
+            time: 0.25,
+            proposed: 1e-3,
+            previous_error: Some(0.5),
+            after_rejection: false,
+            initial_length: 7.0,
+            contact_limited: true,
+        };
+        let checkpoint = state.write(Checkpoint::new("higher-order"));
+        assert_eq!(AdaptiveState::read(&checkpoint).unwrap(), Some(state));
+        // A checkpoint written before the flag was kept reads as not limited.
+        let mut old = checkpoint.clone();
+        old.numbers
+            .retain(|(name, _)| name != AdaptiveState::CONTACT_LIMITED);
+        let read = AdaptiveState::read(&old).unwrap().unwrap();
+        assert_eq!(
+            read,
+            AdaptiveState {
+                contact_limited: false,
+                ..state
+            }
+        );
     }
 
     #[test]
