@@ -22,6 +22,7 @@ __all__ = [
     "first_crossing",
     "is_counter_clockwise",
     "isoperimetric_ratio",
+    "label_polygons",
     "measures",
     "nodal_error_norm",
     "scalar_error_norm",
@@ -84,6 +85,9 @@ def first_crossing(
     curves: list[tuple[_FloatArray, _FloatArray]],
 ) -> tuple[int, int, int, int, float, float] | None: ...
 def winding_numbers(x: _FloatArray, y: _FloatArray, px: _FloatArray, py_: _FloatArray) -> list[int]: ...
+def label_polygons(
+    shape: tuple[int, int], row: _FloatArray, col: _FloatArray, nodes: list[int], rings: list[int]
+) -> npt.NDArray[np.int32]: ...
 def surface_diffusion_scheme_names() -> list[str]: ...
 def evolve_curvature(
     curves: list[tuple[_FloatArray, _FloatArray]],

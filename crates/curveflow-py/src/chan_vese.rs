@@ -13,7 +13,7 @@ use crate::errors::to_py;
 
 /// The node ranges of polygons of `nodes[k]` nodes each that follow one another in arrays
 /// of `n` values (one polygon of all of them without `nodes`).
-fn ranges(
+pub(crate) fn ranges(
     py: Python<'_>,
     nodes: Option<Vec<usize>>,
     n: usize,
@@ -39,7 +39,7 @@ fn ranges(
 }
 
 /// The nodes as two slices of one length.
-fn nodes<'a>(
+pub(crate) fn nodes<'a>(
     py: Python<'_>,
     x: &'a PyReadonlyArray1<'_, f64>,
     y: &'a PyReadonlyArray1<'_, f64>,

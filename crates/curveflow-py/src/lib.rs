@@ -6,18 +6,19 @@ mod chan_vese;
 mod convert;
 mod errors;
 
-use numpy::{PyArray1, PyReadonlyArray1};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use curveflow::diagnostics::{self, NodalErrorNorm, ScalarErrorNorm};
 use curveflow::{
-    evolve, geometry, shapes, topology, Adaptive, AdaptiveState, Anisotropy, ConditionPolicy,
-    ConstantForce, CrossingPolicy, CurvatureFlow, CurvatureStepper, CurvatureTerm, Error,
-    InitialGuess, Iteration, MakeStepper, PentadiagonalSolver, Redistribution, RegionStepper,
-    RunOptions, Scheme, Stationary, StepSize, Stepper, StructurePreservingStepper,
-    SurfaceDiffusionOptions, SurfaceDiffusionScheme, SurfaceDiffusionStepper, TangentialVelocity,
-    TopologyMode, TopologyOptions, WindSpread,
+    evolve, geometry, label_polygons as label_polygons_in, shapes, topology, Adaptive,
+    AdaptiveState, Anisotropy, ConditionPolicy, ConstantForce, CrossingPolicy, CurvatureFlow,
+    CurvatureStepper, CurvatureTerm, Error, InitialGuess, Iteration, MakeStepper,
+    PentadiagonalSolver, PolygonRings, Redistribution, RegionStepper, RunOptions, Scheme,
+    Stationary, StepSize, Stepper, StructurePreservingStepper, SurfaceDiffusionOptions,
+    SurfaceDiffusionScheme, SurfaceDiffusionStepper, TangentialVelocity, TopologyMode,
+    TopologyOptions, WindSpread,
 };
 
 use callbacks::{PyForceSlot, PyObserver, Role};
@@ -553,6 +554,47 @@ fn winding_numbers(
         .collect())
 }
 
+/// The label image of polygons with holes, `rows × cols` `int32`: polygon `k` is
+/// `rings[k]` rings, its outer ring then its holes, of `nodes[i]` nodes each in order through
+/// the `(row, col)` positions.
+#[pyfunction]
+fn label_polygons<'py>(
+    py: Python<'py>,
+    shape: (usize, usize),
+    row: PyReadonlyArray1<'_, f64>,
+    col: PyReadonlyArray1<'_, f64>,
+    nodes: Vec<usize>,
+    rings: Vec<usize>,
+) -> PyResult<Bound<'py, PyArray2<i32>>> {
+    let (row, col) = chan_vese::nodes(py, &row, &col)?;
+    let ranges = chan_vese::ranges(py, Some(nodes), row.len())?;
+    let total: usize = rings.iter().sum();
+    if total != ranges.len() || rings.contains(&0) {
+        return Err(to_py(
+            py,
+            Error::Unsupported(format!(
+                "polygons of {rings:?} rings need {total} rings, each polygon one or more,                  but {} are given",
+                ranges.len()
+            )),
+        ));
+    }
+    let mut given = ranges.into_iter();
+    let polygons: Vec<PolygonRings> = rings
+        .iter()
+        .map(|&n| {
+            let mut polygon = given.by_ref().take(n);
+            let outer = polygon.next().unwrap_or(0..0);
+            PolygonRings {
+                outer,
+                holes: polygon.collect(),
+            }
+        })
+        .collect();
+    let labels =
+        label_polygons_in(shape.0, shape.1, row, col, &polygons).map_err(|e| to_py(py, e))?;
+    PyArray1::from_vec(py, labels).reshape([shape.0, shape.1])
+}
+
 /// The names of the topology options, in the order the docs give them.
 #[pyfunction]
 fn topology_names() -> Vec<&'static str> {
@@ -599,6 +641,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scheme_names, m)?)?;
     m.add_function(wrap_pyfunction!(first_crossing, m)?)?;
     m.add_function(wrap_pyfunction!(winding_numbers, m)?)?;
+    m.add_function(wrap_pyfunction!(label_polygons, m)?)?;
     m.add_function(wrap_pyfunction!(topology_names, m)?)?;
     m.add("DEFAULT_CONTACT", TopologyOptions::DEFAULT_CONTACT)?;
     m.add_function(wrap_pyfunction!(surface_diffusion_scheme_names, m)?)?;

@@ -40,6 +40,7 @@ pub mod flow;
 mod force;
 pub mod geometry;
 mod numeric;
+mod raster;
 mod redistribution;
 mod region;
 mod region_statistics;
@@ -70,6 +71,7 @@ pub use force::{
     ConstantForce, DrivingForce, GridField, HoleSide, LinearForce, ScalarFieldForce,
     VectorFieldForce,
 };
+pub use raster::{label_polygons, PolygonRings};
 pub use redistribution::{
     tangential_velocity, Averages, Redistribution, SegmentData, TangentialVelocity,
 };

@@ -7,6 +7,7 @@ from collections.abc import Sequence
 import numpy as np
 import numpy.typing as npt
 
+from curveflow import _core
 from curveflow._optional import require
 from curveflow.curve import Curve
 from curveflow.region import Region
@@ -18,53 +19,43 @@ Labels = npt.NDArray[np.int32]
 def label_mask(curves: Sequence[Curve], frame: PixelFrame) -> Labels:
     """An image of ``frame``'s shape: 0 outside every contour, ``k + 1`` at the pixels whose
     centre lies inside contour ``k`` (a later contour wins where two overlap)."""
-    labels = np.zeros(frame.shape, dtype=np.int32)
-    for k, curve in enumerate(curves):
-        labels[_pixels(curve, frame)] = k + 1
-    return labels
+    return _labels([[c] for c in curves], frame)
 
 
 def region_labels(region: Region, frame: PixelFrame) -> Labels:
     """An image of ``frame``'s shape: ``k + 1`` at the pixels whose centre lies inside outer
     curve ``k`` of ``region`` and in none of the holes it encloses, 0 elsewhere."""
-    labels = np.zeros(frame.shape, dtype=np.int32)
-    for k, (outer, holes) in enumerate(region._polygons()):
-        inside = _pixels(outer, frame)
-        for hole in holes:
-            inside &= ~_pixels(hole, frame)
-        labels[inside] = k + 1
+    return _labels([[outer, *holes] for outer, holes in region._polygons()], frame)
+
+
+def _labels(polygons: Sequence[Sequence[Curve]], frame: PixelFrame) -> Labels:
+    """The label image of polygons, each an outer curve and its holes: one scan by the core."""
+    rings = [c for polygon in polygons for c in polygon]
+    if not rings:
+        return np.zeros(frame.shape, dtype=np.int32)
+    xy = np.concatenate([c.xy for c in rings])
+    points = frame.row_col(xy[:, 0], xy[:, 1])
+    return _polygon_labels(points, frame.shape, [c.n for c in rings], [len(p) for p in polygons])
+
+
+def _polygon_labels(
+    points: npt.NDArray[np.float64], shape: tuple[int, int], nodes: list[int], rings: list[int]
+) -> Labels:
+    """The core's label image of the rings of ``nodes[i]`` ``(row, col)`` points each, in
+    polygons of ``rings[k]`` rings (the outer one first)."""
+    row, col = np.ascontiguousarray(points[:, 0]), np.ascontiguousarray(points[:, 1])
+    labels: Labels = _core.label_polygons(shape, row, col, nodes, rings)
     return labels
-
-
-def _pixels(curve: Curve, frame: PixelFrame) -> npt.NDArray[np.bool_]:
-    return polygon_pixels(frame.row_col(curve.x, curve.y), frame.shape)
 
 
 def polygon_pixels(points: npt.NDArray[np.float64], shape: tuple[int, int]) -> npt.NDArray[np.bool_]:
     """The pixels of an image of ``shape`` whose centre lies inside the polygon of ``(row, col)``
-    ``points`` (even–odd rule), by scan lines: every edge's crossings with the pixel rows it
-    spans, sorted along each row, fill the columns between pairs. The cost is that of the
-    crossings and one pass over the image, where ``skimage.draw.polygon`` tests every pixel of
-    the bounding box against every edge (0.41 s for a contour of 728 nodes round the horse,
-    against about a millisecond here)."""
-    rows, cols = shape
-    r0, c0 = points[:, 0], points[:, 1]
-    r1, c1 = np.roll(r0, -1), np.roll(c0, -1)
-    low, high = np.minimum(r0, r1), np.maximum(r0, r1)
-    first = np.clip(np.ceil(low), 0, rows).astype(np.intp)
-    stop = np.clip(np.ceil(high), 0, rows).astype(np.intp)  # rows first..stop-1: low <= row < high
-    spans = stop - first
-    edge = np.repeat(np.arange(len(points)), spans)
-    row = np.arange(int(spans.sum())) - np.repeat(np.cumsum(spans) - spans, spans) + first[edge]
-    col = c0[edge] + (row - r0[edge]) * (c1[edge] - c0[edge]) / (r1[edge] - r0[edge])
-    order = np.lexsort((col, row))
-    row, col = row[order], col[order]
-    start = np.clip(np.ceil(col[0::2]), 0, cols).astype(np.intp)
-    end = np.clip(np.floor(col[1::2]) + 1, 0, cols).astype(np.intp)
-    marks = np.zeros((rows, cols + 1), dtype=np.int32)
-    np.add.at(marks, (row[0::2], start), 1)
-    np.add.at(marks, (row[0::2], end), -1)
-    inside: npt.NDArray[np.bool_] = np.cumsum(marks, axis=1)[:, :cols] > 0
+    ``points`` (even–odd rule; a centre on an edge is inside, ``curveflow::label_polygons``),
+    by scan lines in the core: the cost is that of the edges' crossings with the pixel rows
+    and of the pixels covered, where ``skimage.draw.polygon`` tests every pixel of the
+    bounding box against every edge (0.41 s for a contour of 728 nodes round the horse)."""
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    inside: npt.NDArray[np.bool_] = _polygon_labels(points, shape, [len(points)], [1]) > 0
     return inside
 
 
