@@ -296,6 +296,26 @@ def test_an_annulus_vanishes_when_its_two_curves_meet():
     assert {e.kind for e in sol.events} == {"vanished"}
 
 
+def test_the_states_are_built_when_read_and_are_the_regions_of_the_core_s_arrays():
+    ring = cf.Region(disk(1.0, spacing=0.05), holes=disk(0.3, spacing=0.05))
+    sol = cf.evolve(ring, cf.CurvatureFlow(eps=0.0, force=1.0), dt=1e-2, t_end=0.5, save_every=5, **PURE)
+    regions = sol.regions
+    assert len(regions) == len(sol.times) == 11 and not any(regions._built)
+    last = regions[-1]
+    assert regions[-1] is last and sum(r is not None for r in regions._built) == 1
+    # Each state is its region: the hole (radius 0.3 − t) and the outer curve (1 + t) while
+    # the hole lasts, their signed areas the polygon areas the core saved.
+    assert [len(r.holes) for r in regions] == [1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0] == list(sol.n_curves - 1)
+    for k, region in enumerate(regions):
+        assert region.polygon_area == pytest.approx(sol.polygon_area[k], rel=1e-12)
+        assert region.outer[0].is_counter_clockwise and all(not h.is_counter_clockwise for h in region.holes)
+        assert len(sol.ids[k]) == region.n_curves
+    assert regions[2:4] == [regions[2], regions[3]] and list(regions)[::-1] == list(reversed(regions))
+    assert last.outer[0].polygon_area == pytest.approx(np.pi * 1.5**2, rel=1e-3)
+    again = pickle.loads(pickle.dumps(sol))
+    assert again == sol and again.regions[-1] == last
+
+
 def test_an_annulus_growing_closes_its_hole():
     ring = cf.Region(disk(1.0), holes=disk(0.3))
     f = 1.0

@@ -62,6 +62,16 @@ class Curve:
         return cls(np.column_stack([xs, ys]))
 
     @classmethod
+    def _from_core(cls, x: FloatArray, y: FloatArray) -> Curve:
+        """A curve of nodes the core returned (float arrays of one length): checked by the core
+        alone, without the conversions that user input needs."""
+        xy = np.column_stack([x, y])
+        _core.validate_curve(np.ascontiguousarray(x), np.ascontiguousarray(y))
+        curve = cls.__new__(cls)
+        curve._xy = read_only(xy)
+        return curve
+
+    @classmethod
     def from_shapely(cls, geometry: Any) -> Curve:
         """A shapely Polygon, LinearRing or closed LineString as a curve (see ``curveflow.io``)."""
         from curveflow.io import curve_from_shapely

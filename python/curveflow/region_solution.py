@@ -5,7 +5,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -34,6 +34,48 @@ class RegionEvent:
     """Ids of the curves after (none for ``"vanished"``)."""
 
 
+def _outer_first(holes: Sequence[bool]) -> list[int]:
+    """The curves of a saved state in a region's order: the outer curves, then the holes."""
+    return [k for k, hole in enumerate(holes) if not hole] + [k for k, hole in enumerate(holes) if hole]
+
+
+_Parts = tuple[Any, Sequence[int], Sequence[bool]]
+"""A saved state's curves as the core lists them: their ids, node counts and hole flags."""
+
+
+class _States(Sequence[Region]):
+    """The regions of a run's saved states, each built from the core's arrays when first read
+    and kept: ``(x, y, (ids, nodes, holes))`` per state, its curves' nodes one after another."""
+
+    __slots__ = ("_built", "_states")
+
+    def __init__(self, states: list[tuple[FloatArray, FloatArray, _Parts]]) -> None:
+        self._states = states
+        self._built: list[Region | None] = [None] * len(states)
+
+    def __len__(self) -> int:
+        return len(self._states)
+
+    @overload
+    def __getitem__(self, k: int) -> Region: ...
+    @overload
+    def __getitem__(self, k: slice) -> list[Region]: ...
+    def __getitem__(self, k: int | slice) -> Region | list[Region]:
+        if isinstance(k, slice):
+            return [self[i] for i in range(*k.indices(len(self)))]
+        region = self._built[k]
+        if region is None:
+            x, y, (_, nodes, holes) = self._states[k]
+            cuts = np.cumsum([0, *nodes])
+            curves = [Curve._from_core(x[a:b], y[a:b]) for a, b in itertools.pairwise(cuts)]
+            ordered = [curves[i] for i in _outer_first(holes)]
+            region = self._built[k] = Region._oriented(ordered) if curves else Region._empty()
+        return region
+
+    def __repr__(self) -> str:
+        return f"[{', '.join(map(repr, self))}]"
+
+
 class RegionSolution:
     """Saved states of a region run and their diagnostics.
 
@@ -50,19 +92,13 @@ class RegionSolution:
 
     def __init__(self, raw: dict[str, Any], *, flow: object = None, scheme: str = "") -> None:
         self.times: FloatArray = read_only(np.asarray(raw["times"]))
-        regions, ids = [], []
-        offset_states = zip(raw["x"], raw["y"], raw["curves"], strict=True)
-        for x, y, (state_ids, nodes, holes) in offset_states:
-            cuts = np.cumsum([0, *nodes])
-            curves = [Curve.from_xy(x[a:b], y[a:b]) for a, b in itertools.pairwise(cuts)]
-            order = [k for k in range(len(curves)) if not holes[k]] + [
-                k for k in range(len(curves)) if holes[k]
-            ]
-            regions.append(Region._oriented([curves[k] for k in order]) if curves else Region._empty())
-            ids.append(tuple(int(state_ids[k]) for k in order))
-        self.regions: Sequence[Region] = regions
-        """The region of each saved state."""
-        self.ids: Sequence[tuple[int, ...]] = ids
+        states = list(zip(raw["x"], raw["y"], raw["curves"], strict=True))
+        self.regions: Sequence[Region] = _States(states)
+        """The region of each saved state (each built from the core's nodes when first read:
+        a run saves many states, and most callers read the last)."""
+        self.ids: Sequence[tuple[int, ...]] = [
+            tuple(int(state_ids[k]) for k in _outer_first(holes)) for _, _, (state_ids, _, holes) in states
+        ]
         """The id of each curve of each state, in the order of ``regions[k].curves``."""
         self.area: FloatArray = read_only(np.asarray(raw["area"]))
         """Fourth-order area (4.7), holes subtracted."""
@@ -101,7 +137,7 @@ class RegionSolution:
     @property
     def n_curves(self) -> npt.NDArray[np.int64]:
         """Number of curves of each saved state."""
-        return read_only(np.array([r.n_curves for r in self.regions], dtype=np.int64))
+        return read_only(np.array([len(ids) for ids in self.ids], dtype=np.int64))
 
     def __len__(self) -> int:
         return len(self.times)
