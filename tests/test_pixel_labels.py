@@ -93,3 +93,12 @@ def test_bad_rings_are_refused_with_a_message() -> None:
         _core.label_polygons((4, 4), zero, zero, [4], [2])
     with pytest.raises(InvalidParameterError, match="must be finite"):
         _core.label_polygons((4, 4), np.array([0.0, np.nan, 1.0, 1.0]), zero, [4], [1])
+
+
+def test_the_pixel_centres_run_row_after_row_from_the_top_row_at_y_rows_minus_one() -> None:
+    frame = PixelFrame(3, 4)
+    x, y = frame.centres()
+    assert x.tolist() == [0.0, 1.0, 2.0, 3.0] * 3
+    assert y.tolist() == [2.0] * 4 + [1.0] * 4 + [0.0] * 4
+    rows, cols = np.indices(frame.shape)
+    np.testing.assert_array_equal(frame.row_col(x, y), np.column_stack([rows.ravel(), cols.ravel()]))

@@ -592,9 +592,7 @@ def test_the_final_pass_weighs_the_length_by_the_noise() -> None:
 
     frame = PixelFrame.of(np.zeros((100, 100)))
     # The left half, columns 0 to 49, as a polygon through the pixels' edges.
-    region = cf.Region(
-        [cf.Curve.from_xy(*frame.xy([-0.5, 99.5, 99.5, -0.5], [-0.5, -0.5, 49.5, 49.5]))]
-    )
+    region = cf.Region([cf.Curve.from_xy(*frame.xy([-0.5, 99.5, 99.5, -0.5], [-0.5, -0.5, 49.5, 49.5]))])
     truth = region_labels(region, frame) > 0
     assert truth[:, :50].all() and not truth[:, 50:].any()
     image = truth + 0.2 * np.random.default_rng(0).standard_normal(truth.shape)

@@ -62,9 +62,10 @@ class Curve:
         return cls(np.column_stack([xs, ys]))
 
     @classmethod
-    def _from_core(cls, x: FloatArray, y: FloatArray) -> Curve:
-        """A curve of nodes the core returned (float arrays of one length): checked by the core
-        alone, without the conversions that user input needs."""
+    def _made(cls, x: FloatArray, y: FloatArray) -> Curve:
+        """A curve of nodes that curveflow made (float64 arrays of one length: the core's
+        states, a resampling): checked by the core alone, without the conversions that user
+        input needs."""
         xy = np.column_stack([x, y])
         _core.validate_curve(np.ascontiguousarray(x), np.ascontiguousarray(y))
         curve = cls.__new__(cls)
@@ -175,12 +176,12 @@ class Curve:
             n = max(4, round(self.length / spacing))
         assert n is not None
         n = nodes("n", n)
-        closed = np.vstack([self._xy, self._xy[:1]])
-        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(closed, axis=0).T))])
-        targets = np.linspace(0.0, arc[-1], n, endpoint=False)
-        return Curve(
-            np.column_stack([np.interp(targets, arc, closed[:, 0]), np.interp(targets, arc, closed[:, 1])])
-        )
+        closed = np.concatenate([self._xy, self._xy[:1]])
+        step = closed[1:] - closed[:-1]
+        arc = np.zeros(len(closed))
+        np.cumsum(np.hypot(step[:, 0], step[:, 1]), out=arc[1:])
+        targets = np.arange(n, dtype=np.float64) * (arc[-1] / n)  # as linspace, less its checks
+        return Curve._made(np.interp(targets, arc, closed[:, 0]), np.interp(targets, arc, closed[:, 1]))
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Curve) and np.array_equal(self._xy, other._xy)

@@ -67,7 +67,7 @@ class _States(Sequence[Region]):
         if region is None:
             x, y, (_, nodes, holes) = self._states[k]
             cuts = np.cumsum([0, *nodes])
-            curves = [Curve._from_core(x[a:b], y[a:b]) for a, b in itertools.pairwise(cuts)]
+            curves = [Curve._made(x[a:b], y[a:b]) for a, b in itertools.pairwise(cuts)]
             ordered = [curves[i] for i in _outer_first(holes)]
             region = self._built[k] = Region._oriented(ordered) if curves else Region._empty()
         return region

@@ -41,6 +41,11 @@ class PixelFrame:
         """Plane coordinates of image positions (sub-pixel positions allowed)."""
         return np.asarray(col, dtype=np.float64), (self.rows - 1) - np.asarray(row, dtype=np.float64)
 
+    def centres(self) -> tuple[FloatArray, FloatArray]:
+        """Plane coordinates of every pixel centre, row after row (as ``image.ravel()``)."""
+        x = np.tile(np.arange(self.cols, dtype=np.float64), self.rows)
+        return x, np.repeat((self.rows - 1) - np.arange(self.rows, dtype=np.float64), self.cols)
+
     def row_col(self, x: npt.ArrayLike, y: npt.ArrayLike) -> FloatArray:
         """Image positions ``(n, 2)`` of ``(row, col)``, as ``skimage.measure.find_contours`` gives."""
         return np.column_stack(

@@ -206,19 +206,23 @@ def _mask_outlines(mask: npt.NDArray[np.bool_], frame: PixelFrame) -> list[Curve
             "the init mask has no region wider than two pixels: outline at least one region of 3 × 3 pixels"
         )
     padded = np.pad(opened.astype(np.float64), 1)
+    bounds = np.array([frame.rows - 1.0, frame.cols - 1.0])
     curves = []
     for contour in measure.find_contours(padded, 0.5):
         if len(contour) < 5:
             continue
-        rows = np.clip(contour[:-1, 0] - 1.0, 0.0, frame.rows - 1.0)
-        cols = np.clip(contour[:-1, 1] - 1.0, 0.0, frame.cols - 1.0)
-        keep = (np.diff(rows, append=rows[0]) != 0) | (np.diff(cols, append=cols[0]) != 0)
+        points = np.clip(contour[:-1] - 1.0, 0.0, bounds)
+        keep = np.empty(len(points), dtype=bool)
+        keep[:-1] = np.any(points[1:] != points[:-1], axis=1)
+        keep[-1] = np.any(points[0] != points[-1])
         if keep.sum() < 4:
             continue
         # In this frame find_contours runs round an outer outline clockwise and round a hole
-        # counter-clockwise: reversed, each is as a region has it (outer counter-clockwise,
-        # holes clockwise).
-        curves.append(Curve(np.column_stack(frame.xy(rows[keep], cols[keep]))).reversed())
+        # counter-clockwise: reversed (node 0 kept), each is as a region has it (outer
+        # counter-clockwise, holes clockwise).
+        kept = points[keep]
+        reversed_ = np.concatenate([kept[:1], kept[:0:-1]])
+        curves.append(Curve._made(*frame.xy(reversed_[:, 0], reversed_[:, 1])))
     if not any(c.is_counter_clockwise for c in curves):
         raise ImageError("the init mask has no region of at least a few pixels to outline")
     return curves

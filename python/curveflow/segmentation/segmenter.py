@@ -407,8 +407,7 @@ def _pixel_terms(
         np.concatenate([c.y for c in curves]),
         [len(c) for c in curves],
     )
-    rows, cols = np.indices(values.shape)
-    region_term = force(*frame.xy(rows.ravel(), cols.ravel())).reshape(values.shape)
+    region_term = force(*frame.centres()).reshape(values.shape)
     assert force.means is not None
     c_in, c_out = force.means
     contrast = max(abs(c_in - c_out), 1e-6 * float(values.max() - values.min()))
