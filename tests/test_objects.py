@@ -21,6 +21,14 @@ def test_a_curve_names_its_size_length_polygon_area_and_turn() -> None:
     assert "cw," in repr(square.reversed()) and "ccw" not in repr(square.reversed())
 
 
+def test_a_reversed_curve_keeps_node_0_and_is_a_read_only_value() -> None:
+    square = cf.Curve([[0, 0], [1, 0], [1, 1], [0, 1]])
+    back = square.reversed()
+    assert back.xy.tolist() == [[0, 0], [0, 1], [1, 1], [1, 0]]
+    assert back.polygon_area == -1.0 and not back.xy.flags.writeable
+    assert back.reversed() == square and hash(back.reversed()) == hash(square)
+
+
 def test_a_large_run_is_summarised_not_listed() -> None:
     sol = cf.evolve(cf.shapes.circle(1000), cf.CurvatureFlow(), dt=1e-3, t_end=0.01)
     text = repr(sol)

@@ -152,7 +152,9 @@ class Curve:
 
     def reversed(self) -> Curve:
         """The same polygon traversed the other way, node 0 kept in place."""
-        return Curve(np.roll(self._xy[::-1], 1, axis=0))
+        curve = Curve.__new__(Curve)
+        curve._xy = read_only(np.concatenate([self._xy[:1], self._xy[:0:-1]]))  # this one's nodes
+        return curve
 
     def resample(self, n: int | None = None, *, spacing: float | None = None) -> Curve:
         """``n`` nodes equally spaced in arc length along this polygon, starting at node 0; or,

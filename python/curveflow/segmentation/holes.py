@@ -65,7 +65,8 @@ def seeded_region(
         kept = np.zeros(count + 1, dtype=np.intp)
         kept[hopeful + 1] = np.arange(1, hopeful.size + 1)
         for k, box in zip(hopeful, ndimage.find_objects(kept[labels]), strict=True):
-            patch = np.pad(labels[box] == k + 1, 1).astype(np.float64)
+            patch = np.zeros((box[0].stop - box[0].start + 2, box[1].stop - box[1].start + 2))
+            patch[1:-1, 1:-1] = labels[box] == k + 1
             outlines = []
             for contour in measure.find_contours(patch, 0.5):
                 rows = contour[:-1, 0] + (box[0].start - 1)
@@ -73,7 +74,7 @@ def seeded_region(
                 # find_contours runs round the patch's outline clockwise in this frame and round
                 # a hole of its own counter-clockwise: reversed, the patch is as an object of a
                 # region has it, its outline counter-clockwise.
-                outlines.append(Curve.from_xy(*frame.xy(rows, cols)).reversed())
+                outlines.append(Curve._made(*frame.xy(rows, cols)).reversed())
             area = sum(c.polygon_area for c in outlines)
             if speed * mean[k] * area <= eps * sum(c.length for c in outlines):
                 continue

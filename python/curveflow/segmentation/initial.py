@@ -218,11 +218,10 @@ def _mask_outlines(mask: npt.NDArray[np.bool_], frame: PixelFrame) -> list[Curve
         if keep.sum() < 4:
             continue
         # In this frame find_contours runs round an outer outline clockwise and round a hole
-        # counter-clockwise: reversed (node 0 kept), each is as a region has it (outer
-        # counter-clockwise, holes clockwise).
+        # counter-clockwise: reversed, each is as a region has it (outer counter-clockwise,
+        # holes clockwise).
         kept = points[keep]
-        reversed_ = np.concatenate([kept[:1], kept[:0:-1]])
-        curves.append(Curve._made(*frame.xy(reversed_[:, 0], reversed_[:, 1])))
+        curves.append(Curve._made(*frame.xy(kept[:, 0], kept[:, 1])).reversed())
     if not any(c.is_counter_clockwise for c in curves):
         raise ImageError("the init mask has no region of at least a few pixels to outline")
     return curves
