@@ -596,9 +596,10 @@ def test_the_final_pass_weighs_the_length_by_the_noise() -> None:
     truth = region_labels(region, frame) > 0
     assert truth[:, :50].all() and not truth[:, 50:].any()
     image = truth + 0.2 * np.random.default_rng(0).standard_normal(truth.shape)
-    term, eps = _pixel_terms(
+    terms, eps = _pixel_terms(
         image, region, truth, frame, speed=2.0, lambda1=1.0, lambda2=1.0, polarity="auto"
     )
+    term = terms(*frame.centres()).reshape(image.shape)
     assert eps == pytest.approx(0.24, rel=0.05)
     assert term.max() == 1.0 and term.min() == -1.0
     assert np.all((term > 0) == (image > 0.5 * (image[truth].mean() + image[~truth].mean())))

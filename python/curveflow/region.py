@@ -99,8 +99,9 @@ class Region:
     def _oriented(cls, curves: Sequence[Curve]) -> Region:
         """A region of curves the core made: oriented, disjoint and nested as they must be."""
         region = cls.__new__(cls)
-        outer = [c for c in curves if c.is_counter_clockwise]
-        region._curves = (*outer, *(c for c in curves if not c.is_counter_clockwise))
+        turns = [c.is_counter_clockwise for c in curves]
+        outer = [c for c, ccw in zip(curves, turns, strict=True) if ccw]
+        region._curves = (*outer, *(c for c, ccw in zip(curves, turns, strict=True) if not ccw))
         region._n_outer = len(outer)
         region._reoriented = ()
         return region

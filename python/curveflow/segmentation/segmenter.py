@@ -306,17 +306,18 @@ def segment(
             final = dataclasses.replace(
                 run, dt=dt * FINAL_DT, t_end=FINAL_STEPS * dt * FINAL_DT, redistribution=FINAL_REDISTRIBUTION
             )
-            region_term, final_eps = _pixel_terms(
+            terms, final_eps = _pixel_terms(
                 values, start, inside, frame, speed=speed, lambda1=lambda1, lambda2=lambda2, polarity=polarity
             )
             if objects == "merge":
                 # Contours that merge change the region's topology freely: holes and islands
-                # that no contour passes are seeded too. Kept apart, each object keeps its own.
+                # that no contour passes are seeded too. Kept apart, each object keeps its own
+                # (and the region term of every pixel is not needed).
                 start = seeded_region(
                     start,
                     inside,
                     frame,
-                    region_term=region_term,
+                    region_term=terms(*frame.centres()).reshape(values.shape),
                     eps=final_eps,
                     speed=speed,
                     spacing=spacing * FINAL_SPACING,
@@ -381,13 +382,13 @@ def _pixel_terms(
     lambda1: float,
     lambda2: float,
     polarity: str,
-) -> tuple[FloatArray, float]:
-    """The normalised region term of every pixel of the unsmoothed image, and the final pass's
-    ε, for ``region``, whose pixels are ``inside`` (neither empty nor the whole image).
+) -> tuple[ChanVeseForce, float]:
+    """The normalised region term on the unsmoothed image, and the final pass's ε, for
+    ``region``, whose pixels are ``inside`` (neither empty nor the whole image).
 
-    The region term is the Chan–Vese force's own (the core's, with ``speed`` 1, read at the
-    pixel centres, where the bilinear image is the pixel's value), with the means it takes of
-    ``region``, so that the seeding decides by what the final pass will see.
+    The region term is the Chan–Vese force's own (the core's, with ``speed`` 1), with the
+    means it takes of ``region``: read at the pixel centres, where the bilinear image is the
+    pixel's value, it is what the seeding decides by, as the final pass will see it.
 
     Chan–Vese's energy is the negative log-likelihood of an image of two means under Gaussian
     noise of variance ``σn²`` when its region terms are weighted by ``1 / (2 σn²)``: against
@@ -407,7 +408,6 @@ def _pixel_terms(
         np.concatenate([c.y for c in curves]),
         [len(c) for c in curves],
     )
-    region_term = force(*frame.centres()).reshape(values.shape)
     assert force.means is not None
     c_in, c_out = force.means
     contrast = max(abs(c_in - c_out), 1e-6 * float(values.max() - values.min()))
@@ -415,7 +415,7 @@ def _pixel_terms(
         float(np.square(values[inside] - values[inside].mean()).sum())
         + float(np.square(values[~inside] - values[~inside].mean()).sum())
     ) / values.size
-    return region_term, FINAL_NOISE * speed * variance / contrast**2
+    return force, FINAL_NOISE * speed * variance / contrast**2
 
 
 def _smoothed(values: FloatArray, sigma: float) -> FloatArray:
