@@ -934,3 +934,16 @@ def test_an_init_mask_loses_its_one_pixel_spurs() -> None:
     assert intersection_over_union(result.mask, truth) == 1.0
     with pytest.raises(cf.ImageError, match="no region wider than two pixels"):
         cf.segment(truth.astype(float), np.eye(60, 80, dtype=bool))
+    # The outlines are those of the opened mask: the spur gone, and a 3 × 3 square in the
+    # image's corner kept (the border counts as outside, and a corner of 3 × 3 survives it), its
+    # outline on the border lines and through the midpoints of its inner sides: 2.5 × 2.5, less
+    # the eighth of a pixel its inner corner cuts.
+    from curveflow.segmentation.initial import _mask_outlines
+
+    spur[:3, :3] = True
+    outlines = _mask_outlines(spur, PixelFrame(*shape))
+    assert len(outlines) == 2 and all(c.is_counter_clockwise for c in outlines)
+    square = min(outlines, key=lambda c: c.polygon_area)
+    assert square.polygon_area == 2.5**2 - 0.125 and square.xy.min(axis=0).tolist() == [0.0, 56.5]
+    (full,) = _mask_outlines(truth, PixelFrame(*shape))
+    assert max(outlines, key=lambda c: c.polygon_area) == full

@@ -200,7 +200,10 @@ def _mask_outlines(mask: npt.NDArray[np.bool_], frame: PixelFrame) -> list[Curve
     """
     measure = require("skimage.measure", extra="segmentation", purpose="tracing an init mask")
     ndimage = require("scipy.ndimage", extra="segmentation", purpose="cleaning an init mask")
-    opened = ndimage.binary_opening(mask, structure=np.ones((3, 3), dtype=bool))
+    # The opening as a minimum then a maximum filter, outside the image False (binary_opening's
+    # border): the same pixels in half the time, the filters being separable.
+    square = {"size": 3, "mode": "constant", "cval": False}
+    opened = ndimage.maximum_filter(ndimage.minimum_filter(mask, **square), **square)
     if not opened.any():
         raise ImageError(
             "the init mask has no region wider than two pixels: outline at least one region of 3 × 3 pixels"
