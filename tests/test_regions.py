@@ -311,6 +311,7 @@ def test_the_states_are_built_when_read_and_are_the_regions_of_the_core_s_arrays
         assert region.outer[0].is_counter_clockwise and all(not h.is_counter_clockwise for h in region.holes)
         assert len(sol.ids[k]) == region.n_curves
     assert regions[2:4] == [regions[2], regions[3]] and list(regions)[::-1] == list(reversed(regions))
+    assert regions == list(regions) and regions != list(regions)[1:] and regions != tuple(regions)
     assert last.outer[0].polygon_area == pytest.approx(np.pi * 1.5**2, rel=1e-3)
     again = pickle.loads(pickle.dumps(sol))
     assert again == sol and again.regions[-1] == last

@@ -72,6 +72,14 @@ class _States(Sequence[Region]):
             region = self._built[k] = Region._oriented(ordered) if curves else Region._empty()
         return region
 
+    def __eq__(self, other: object) -> bool:
+        # As the list of regions it was before it was built lazily.
+        if isinstance(other, (list, _States)):
+            return list(self) == list(other)
+        return NotImplemented
+
+    __hash__ = None  # type: ignore[assignment]
+
     def __repr__(self) -> str:
         return f"[{', '.join(map(repr, self))}]"
 
