@@ -152,8 +152,9 @@ class Curve:
 
     def reversed(self) -> Curve:
         """The same polygon traversed the other way, node 0 kept in place."""
+        # The nodes of a curve the other way round are a curve: nothing to check again.
         curve = Curve.__new__(Curve)
-        curve._xy = read_only(np.concatenate([self._xy[:1], self._xy[:0:-1]]))  # this one's nodes
+        curve._xy = read_only(np.concatenate([self._xy[:1], self._xy[:0:-1]]))
         return curve
 
     def resample(self, n: int | None = None, *, spacing: float | None = None) -> Curve:
