@@ -592,15 +592,14 @@ def test_the_final_pass_weighs_the_length_by_the_noise() -> None:
 
     frame = PixelFrame.of(np.zeros((100, 100)))
     # The left half, columns 0 to 49, as a polygon through the pixels' edges.
-    region = cf.Region(
-        [cf.Curve.from_xy(*frame.xy([-0.5, 99.5, 99.5, -0.5], [-0.5, -0.5, 49.5, 49.5]))]
-    )
+    region = cf.Region([cf.Curve.from_xy(*frame.xy([-0.5, 99.5, 99.5, -0.5], [-0.5, -0.5, 49.5, 49.5]))])
     truth = region_labels(region, frame) > 0
     assert truth[:, :50].all() and not truth[:, 50:].any()
     image = truth + 0.2 * np.random.default_rng(0).standard_normal(truth.shape)
-    term, eps = _pixel_terms(
+    terms, eps = _pixel_terms(
         image, region, truth, frame, speed=2.0, lambda1=1.0, lambda2=1.0, polarity="auto"
     )
+    term = terms(*frame.centres()).reshape(image.shape)
     assert eps == pytest.approx(0.24, rel=0.05)
     assert term.max() == 1.0 and term.min() == -1.0
     assert np.all((term > 0) == (image > 0.5 * (image[truth].mean() + image[~truth].mean())))
@@ -935,3 +934,16 @@ def test_an_init_mask_loses_its_one_pixel_spurs() -> None:
     assert intersection_over_union(result.mask, truth) == 1.0
     with pytest.raises(cf.ImageError, match="no region wider than two pixels"):
         cf.segment(truth.astype(float), np.eye(60, 80, dtype=bool))
+    # The outlines are those of the opened mask: the spur gone, and a 3 × 3 square in the
+    # image's corner kept (the border counts as outside, and a corner of 3 × 3 survives it), its
+    # outline on the border lines and through the midpoints of its inner sides: 2.5 × 2.5, less
+    # the eighth of a pixel its inner corner cuts.
+    from curveflow.segmentation.initial import _mask_outlines
+
+    spur[:3, :3] = True
+    outlines = _mask_outlines(spur, PixelFrame(*shape))
+    assert len(outlines) == 2 and all(c.is_counter_clockwise for c in outlines)
+    square = min(outlines, key=lambda c: c.polygon_area)
+    assert square.polygon_area == 2.5**2 - 0.125 and square.xy.min(axis=0).tolist() == [0.0, 56.5]
+    (full,) = _mask_outlines(truth, PixelFrame(*shape))
+    assert max(outlines, key=lambda c: c.polygon_area) == full

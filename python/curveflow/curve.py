@@ -62,6 +62,17 @@ class Curve:
         return cls(np.column_stack([xs, ys]))
 
     @classmethod
+    def _made(cls, x: FloatArray, y: FloatArray) -> Curve:
+        """A curve of nodes that curveflow made (float64 arrays of one length: the core's
+        states, a resampling): checked by the core alone, without the conversions that user
+        input needs."""
+        xy = np.column_stack([x, y])
+        _core.validate_curve(np.ascontiguousarray(x), np.ascontiguousarray(y))
+        curve = cls.__new__(cls)
+        curve._xy = read_only(xy)
+        return curve
+
+    @classmethod
     def from_shapely(cls, geometry: Any) -> Curve:
         """A shapely Polygon, LinearRing or closed LineString as a curve (see ``curveflow.io``)."""
         from curveflow.io import curve_from_shapely
@@ -141,7 +152,10 @@ class Curve:
 
     def reversed(self) -> Curve:
         """The same polygon traversed the other way, node 0 kept in place."""
-        return Curve(np.roll(self._xy[::-1], 1, axis=0))
+        # The nodes of a curve the other way round are a curve: nothing to check again.
+        curve = Curve.__new__(Curve)
+        curve._xy = read_only(np.concatenate([self._xy[:1], self._xy[:0:-1]]))
+        return curve
 
     def resample(self, n: int | None = None, *, spacing: float | None = None) -> Curve:
         """``n`` nodes equally spaced in arc length along this polygon, starting at node 0; or,
@@ -165,12 +179,12 @@ class Curve:
             n = max(4, round(self.length / spacing))
         assert n is not None
         n = nodes("n", n)
-        closed = np.vstack([self._xy, self._xy[:1]])
-        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(closed, axis=0).T))])
-        targets = np.linspace(0.0, arc[-1], n, endpoint=False)
-        return Curve(
-            np.column_stack([np.interp(targets, arc, closed[:, 0]), np.interp(targets, arc, closed[:, 1])])
-        )
+        closed = np.concatenate([self._xy, self._xy[:1]])
+        step = closed[1:] - closed[:-1]
+        arc = np.zeros(len(closed))
+        np.cumsum(np.hypot(step[:, 0], step[:, 1]), out=arc[1:])
+        targets = np.arange(n, dtype=np.float64) * (arc[-1] / n)  # as linspace, less its checks
+        return Curve._made(np.interp(targets, arc, closed[:, 0]), np.interp(targets, arc, closed[:, 1]))
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Curve) and np.array_equal(self._xy, other._xy)

@@ -200,25 +200,31 @@ def _mask_outlines(mask: npt.NDArray[np.bool_], frame: PixelFrame) -> list[Curve
     """
     measure = require("skimage.measure", extra="segmentation", purpose="tracing an init mask")
     ndimage = require("scipy.ndimage", extra="segmentation", purpose="cleaning an init mask")
-    opened = ndimage.binary_opening(mask, structure=np.ones((3, 3), dtype=bool))
+    # The opening as a minimum then a maximum filter, outside the image False (binary_opening's
+    # border): the same pixels in half the time, the filters being separable.
+    square = {"size": 3, "mode": "constant", "cval": False}
+    opened = ndimage.maximum_filter(ndimage.minimum_filter(mask, **square), **square)
     if not opened.any():
         raise ImageError(
             "the init mask has no region wider than two pixels: outline at least one region of 3 × 3 pixels"
         )
     padded = np.pad(opened.astype(np.float64), 1)
+    bounds = np.array([frame.rows - 1.0, frame.cols - 1.0])
     curves = []
     for contour in measure.find_contours(padded, 0.5):
         if len(contour) < 5:
             continue
-        rows = np.clip(contour[:-1, 0] - 1.0, 0.0, frame.rows - 1.0)
-        cols = np.clip(contour[:-1, 1] - 1.0, 0.0, frame.cols - 1.0)
-        keep = (np.diff(rows, append=rows[0]) != 0) | (np.diff(cols, append=cols[0]) != 0)
+        points = np.clip(contour[:-1] - 1.0, 0.0, bounds)
+        keep = np.empty(len(points), dtype=bool)
+        keep[:-1] = np.any(points[1:] != points[:-1], axis=1)
+        keep[-1] = np.any(points[0] != points[-1])
         if keep.sum() < 4:
             continue
         # In this frame find_contours runs round an outer outline clockwise and round a hole
         # counter-clockwise: reversed, each is as a region has it (outer counter-clockwise,
         # holes clockwise).
-        curves.append(Curve(np.column_stack(frame.xy(rows[keep], cols[keep]))).reversed())
+        kept = points[keep]
+        curves.append(Curve._made(*frame.xy(kept[:, 0], kept[:, 1])).reversed())
     if not any(c.is_counter_clockwise for c in curves):
         raise ImageError("the init mask has no region of at least a few pixels to outline")
     return curves
