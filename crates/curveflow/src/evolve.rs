@@ -335,9 +335,9 @@ pub struct RunOptions {
     /// every step. Off, it keeps only the counters, and the states reach the observer's
     /// [`Observer::saved`] alone: a run of any length then holds one state in memory.
     pub keep_states: bool,
-    /// Stop with [`StopReason::Stationary`] once the curves have stopped moving
-    /// ([`crate::stationary`]); evaluated after every accepted step, before the observer,
-    /// which still sees that step.
+    /// Stop with [`StopReason::Stationary`] once the curves have stopped moving (as
+    /// [`Stationary`] says); evaluated after every accepted step, before the observer, which
+    /// still sees that step.
     pub stationary: Option<Stationary>,
 }
 

@@ -1,30 +1,32 @@
-//! The stopping rule "the region has stopped moving": a property of the run, evaluated by the
-//! time loop after every accepted step, for one curve and for a region alike.
-//!
-//! Time is cut into blocks of `window / 2` (and an even number of steps); at the end of
-//! every block each node's position is averaged over the block's steps, and the measure, in
-//! lengths per unit time, is the largest normal move between the last two blocks' averages:
-//! `max_i |(r̄_i,new − r̄_i,old) · N_i| / (t̄_new − t̄_old)`, `N_i` the unit normal of the
-//! newest polygon at node `i` (from its two neighbours), `t̄` the blocks' mean times. The run
-//! stops once the measure is below `tol`, which takes at least `window` time units.
-//!
-//! - The normal part only: the redistribution slides nodes along the curve, which does not
-//!   move the region.
-//! - The averages over an even number of steps: an explicit force makes a node on a steep
-//!   image edge step to and fro every other step, which then cancels, so a boundary that
-//!   only flickers about its place counts as still.
-//! - The largest value: a finger growing into a narrow gap while the rest is still moves the
-//!   region, where its area or centroid would hardly change.
-//!
-//! A block averages the nodes of one layout (the node counts of the region's curves, which
-//! tell its curves apart): when the layout changes (a merge, a split, a curve vanishing or
-//! gaining nodes) the blocks start afresh. A continued run (`first_step > 0`) starts them
-//! afresh too: a checkpoint carries the stepper's state, not the rule's.
+//! The stopping rule "the region has stopped moving" ([`Stationary`]).
 
 use crate::error::{Error, Result};
 use crate::region::{node_ranges, CurvePart};
 
-/// The rule's settings: stop once the measure over the last `window` time units is below `tol`.
+/// The stopping rule "the region has stopped moving": a property of the run, evaluated by the
+/// time loop after every accepted step, for one curve and for a region alike.
+///
+/// Time is cut into blocks of `window / 2` (and an even number of steps); at the end of
+/// every block each node's position is averaged over the block's steps, and the measure, in
+/// lengths per unit time, is the largest normal move between the last two blocks' averages:
+/// `max_i |(r̄_i,new − r̄_i,old) · N_i| / (t̄_new − t̄_old)`, `N_i` the unit normal of the
+/// newest polygon at node `i` (from its two neighbours), `t̄` the blocks' mean times. The run
+/// stops once the measure is below `tol`, which takes at least `window` time units.
+///
+/// - The normal part only: the redistribution slides nodes along the curve, which does not
+///   move the region.
+/// - The averages over an even number of steps: an explicit force makes a node on a steep
+///   image edge step to and fro every other step, which then cancels, so a boundary that
+///   only flickers about its place counts as still.
+/// - The largest value: a finger growing into a narrow gap while the rest is still moves the
+///   region, where its area or centroid would hardly change.
+///
+/// A block averages the nodes of one layout (the node counts of the region's curves, which
+/// tell its curves apart): when the layout changes (a merge, a split, a curve vanishing or
+/// gaining nodes) the blocks start afresh. A continued run (`first_step > 0`) starts them
+/// afresh too: a checkpoint carries the stepper's state, not the rule's.
+///
+/// The settings: stop once the measure over the last `window` time units is below `tol`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Stationary {
     /// Time the measure looks back over: two blocks of `window / 2`.
