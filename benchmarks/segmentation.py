@@ -265,7 +265,7 @@ def main() -> None:
         for name, mask, seconds in rows:
             iou = intersection_over_union(mask, case.truth)
             print(
-                f"| {name} | {iou:.4f} | {hausdorff_distance(mask, case.truth):.1f} | {seconds:.3f} |",
+                f"| {name} | {iou:.5f} | {hausdorff_distance(mask, case.truth):.1f} | {seconds:.3f} |",
                 flush=True,
             )
 

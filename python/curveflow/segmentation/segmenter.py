@@ -219,7 +219,7 @@ def segment(
         / 8, ε from the noise left about the means, holes and islands seeded where flipping a
         patch of pixels lowers the energy), which keeps one-pixel strands and gaps and decides
         each boundary pixel by its own value (on the noisy horse at σ = 0.25: IoU 0.9901 after
-        the first run, 0.9971 after the refining run, 0.9988 after the final pass;
+        the first run, 0.9971 after the refining run, 0.9987 after the final pass;
         docs/segmentation.md).
     callback
         Called after every step of every run with its :class:`~curveflow.StepInfo` (the step
