@@ -123,6 +123,24 @@ def test_files_that_are_not_stores_are_refused(tmp_path: Path) -> None:
         open_store(other)
 
 
+def test_a_store_read_while_it_is_made_is_refused_as_incomplete(tmp_path: Path) -> None:
+    """A reader that opens a store between its header and its variables (a run that polls its own
+    store, a kill while the store is made) gets a StoreError, not netCDF's IndexError."""
+    netcdf = pytest.importorskip("netCDF4")
+    path = tmp_path / "half.nc"
+    cf.evolve(cf.shapes.circle(32), cf.CurvatureFlow(), dt=1e-3, t_end=0.01, store=path)
+    assert len(open_store(path)) == 11
+    with (
+        netcdf.Dataset(path) as whole,
+        netcdf.Dataset(tmp_path / "part.nc", "w", format="NETCDF3_64BIT_OFFSET") as part,
+    ):
+        part.setncatts(whole.__dict__)
+        part.createDimension("state", None)
+        part.createVariable("time", "f8", ("state",))
+    with pytest.raises(StoreError, match=r"an incomplete store, without 'solves'.*run again"):
+        open_store(tmp_path / "part.nc")
+
+
 def test_a_breakdown_and_a_stop_are_in_the_store(tmp_path: Path) -> None:
     # Table 4.1's unstable explicit row breaks down; the store keeps the states up to it.
     path = tmp_path / "crash.nc"

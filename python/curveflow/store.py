@@ -328,6 +328,17 @@ def open_store(path: str | os.PathLike[str]) -> Solution:
                 f"{file_path}: not a curveflow store (format {attrs.get('curveflow_store')!r}, "
                 f"this curveflow reads {FORMAT})"
             )
+        # A store is made in steps (its header, then its variables, then the checkpoint's at the
+        # first state), and a reader that opens it meanwhile, or after a kill then, sees part of it.
+        missing = [
+            name for name in ("time", "solves", "step", "x", "y", *_DIAGNOSTICS) if name not in file.variables
+        ]
+        if "state" not in file.dimensions or missing:
+            raise StoreError(
+                f"{file_path}: an incomplete store, without {missing[0] if missing else 'states'!r}: "
+                "its run is still making it, or was killed while making it; read it again later, "
+                "or run again"
+            )
         count = len(file.dimensions["state"])
         # A record counted by the header but cut off by a kill within an append has no time
         # (it is written last): only the fill value.
