@@ -825,3 +825,15 @@ def test_a_region_run_that_breaks_down_keeps_a_last_state_of_whole_curves():
     assert result.stop_reason is None  # the breakdown's last good state, kept
     last = result.solution.regions[-1]
     assert last.n_curves == len(result.solution.ids[-1]) and all(c.n >= 3 for c in last.curves)
+
+
+def test_a_hole_that_no_outer_curve_encloses_is_a_typed_error() -> None:
+    """A run's region is taken as the core made it, unchecked; with topology="off" its curves may
+    cross, and a hole can end outside every outer curve. Asking for its polygons then says so
+    instead of failing with an IndexError."""
+    outer = cf.shapes.circle(32, 1.0)
+    small = cf.shapes.circle(16, 0.2)
+    hole = cf.Curve.from_xy(small.x + 3.0, small.y).reversed()
+    region = cf.Region._oriented([outer, hole])
+    with pytest.raises(cf.InvalidRegionError, match=r"hole 0 lies in no outer curve.*topology='on'"):
+        region.to_shapely()

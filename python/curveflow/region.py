@@ -222,6 +222,13 @@ class Region:
                 for i, o in enumerate(outer)
                 if _core.winding_numbers(o.x, o.y, px, py)[0] != 0 and depths[i] == depths[len(outer) + k] - 1
             ]
+            if not around:
+                # Only curves that cross leave a hole without an owner (a run with
+                # topology="off" lets them; a Region made by its constructor is checked).
+                raise InvalidRegionError(
+                    f"hole {k} lies in no outer curve one level up: the region's curves cross; "
+                    "evolve with topology='on' or 'keep apart' to keep them apart"
+                )
             owner[around[0]].append(hole)
         yield from zip(outer, owner, strict=True)
 
