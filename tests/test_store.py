@@ -3,17 +3,19 @@ a breakdown, a stop, a killed process and a full disk leave in the file."""
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import textwrap
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 
 import curveflow as cf
-from curveflow.store import StoreError, open_store
+from curveflow.store import StoreError, StoreWriter, open_store
 
 SERIES = ("times", "area", "polygon_area", "length", "spacing_ratio", "iterations", "isoperimetric_ratio")
 
@@ -121,6 +123,26 @@ def test_files_that_are_not_stores_are_refused(tmp_path: Path) -> None:
     cf.evolve(cf.shapes.circle(32), cf.CurvatureFlow(), dt=1e-3, t_end=0.01).write(other)
     with pytest.raises(StoreError, match="not a curveflow store"):
         open_store(other)
+
+
+def test_a_new_store_appears_at_its_path_only_once_its_first_state_is_written(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Until then it is made under a hidden name beside it, so that a reader never opens a
+    header without its variables; afterwards it is the only file there."""
+    path = tmp_path / "run.nc"
+    seen: list[tuple[bool, str]] = []
+    append = StoreWriter.append
+
+    def watched(self: StoreWriter, *args: Any) -> None:
+        if not seen:
+            seen.append((self.target.exists(), self.path.name))
+        append(self, *args)
+
+    monkeypatch.setattr(StoreWriter, "append", watched)
+    cf.evolve(cf.shapes.circle(32), cf.CurvatureFlow(), dt=1e-3, t_end=0.01, store=path)
+    assert seen == [(False, f".run.nc.{os.getpid()}.part.nc")]
+    assert len(open_store(path)) == 11 and [p.name for p in tmp_path.iterdir()] == ["run.nc"]
 
 
 def test_a_store_read_while_it_is_made_is_refused_as_incomplete(tmp_path: Path) -> None:

@@ -78,6 +78,8 @@ class StoreWriter:
         netcdf = require("netCDF4", extra="io", purpose="streaming a run to a store")
         self.netcdf = netcdf
         self.path = Path(os.path.expanduser(os.fspath(path)))
+        self.target = self.path
+        """Where the store is to be; ``path`` is where it is being written until its first state."""
         self.broken = False
         self.skip_first = continued is not None
         self.counter_offset: tuple[int, ...] = (0,) * len(_COUNTERS)
@@ -103,6 +105,11 @@ class StoreWriter:
             )
         if not self.path.parent.is_dir():
             raise StoreError(f"the folder of the store {self.path} does not exist: create it first")
+        self.path.unlink(missing_ok=True)
+        # Made under a hidden name beside it and renamed onto its path once its first state is
+        # written (:meth:`_publish`): netCDF writes a header in pieces as variables are defined,
+        # and a reader that opened it meanwhile saw a store without its variables.
+        self.path = self.target.with_name(f".{self.target.name}.{os.getpid()}.part{self.target.suffix}")
         self.path.unlink(missing_ok=True)
         self.file = netcdf.Dataset(self.path, "w", format="NETCDF3_64BIT_OFFSET")
         self.file.createDimension("state", None)
@@ -168,8 +175,19 @@ class StoreWriter:
             self.file.sync()
         except RuntimeError as err:  # netCDF's own failures (a full disk) are failures of the file
             self.broken = True
-            raise OSError(f"cannot write to the store {self.path}: {err}") from err
+            raise OSError(f"cannot write to the store {self.target}: {err}") from err
         self.count += 1
+        if self.path != self.target:
+            self._publish()
+
+    def _publish(self) -> None:
+        """Moves the store from its hidden name onto its path (closed, so that the rename also
+        works where open files cannot be renamed) and goes on writing it there."""
+        self.file.close()
+        os.replace(self.path, self.target)
+        self.path = self.target
+        self.file = self.netcdf.Dataset(self.path, "a")
+        self.file.set_auto_mask(False)
 
     def _widen(self, needed: int) -> None:
         """Rows of step sizes at least ``needed`` wide (and at least twice as wide as before, so
@@ -238,6 +256,8 @@ class StoreWriter:
             # handle is then freed twice at exit): let go of it, as its finaliser does
             # without checking. The records synced before the failure stay readable.
             del self.file
+            if self.path != self.target:  # none were: the failure came before the first state
+                self.path.unlink(missing_ok=True)
             return
         if raw is not None:
             counts = [raw[name] for name in _COUNTERS[:5]] + [raw["rejected"][r] for r in REJECTION_REASONS]
@@ -257,6 +277,8 @@ class StoreWriter:
             )
         if failed:
             self.file.setncatts({"failed": failed})
+        if self.path != self.target:
+            self._publish()
         self.file.close()
 
     def abandon(self) -> None:
