@@ -567,12 +567,7 @@ impl AdaptiveRun {
         let parts = (!self.layout.is_empty()).then_some(self.layout.as_slice());
         let distance = largest_distance(stepper, &self.cx, &self.cy, parts) / tolerance;
         let change = largest_change(stepper, &self.cx, &self.cy, parts, &self.segment_limit);
-        // `max` would drop a NaN.
-        let error = if change > distance || change.is_nan() {
-            change
-        } else {
-            distance
-        } / richardson;
+        let error = nan_max(distance, change) / richardson;
         // Whether the extrapolation is taken is the stepper's to say (a region of several
         // curves keeps its half steps: [`Stepper::accept_extrapolation`]).
         self.extrapolate(stepper, richardson)?;
@@ -624,22 +619,9 @@ fn largest_distance(
     parts: Option<&[CurvePart]>,
 ) -> f64 {
     let (x, y) = (stepper.x(), stepper.y());
-    // A region whose last curves vanished in the step has no nodes, and no distance.
-    if x.is_empty() {
-        return 0.0;
-    }
-    let Some(parts) = parts.filter(|p| p.len() > 1) else {
-        return geometry::shape_distance(x, y, cx, cy);
-    };
-    let mut largest = 0.0_f64;
-    for r in node_ranges(parts) {
-        let d = geometry::shape_distance(&x[r.clone()], &y[r.clone()], &cx[r.clone()], &cy[r]);
-        // `max` would drop a NaN.
-        if d > largest || d.is_nan() {
-            largest = d;
-        }
-    }
-    largest
+    largest_per_curve(x.len(), parts, |r| {
+        geometry::shape_distance(&x[r.clone()], &y[r.clone()], &cx[r.clone()], &cy[r])
+    })
 }
 
 /// [`geometry::largest_segment_change`] between the stepper's curve and the companion's,
@@ -652,25 +634,40 @@ fn largest_change(
     limit: &[f64],
 ) -> f64 {
     let (x, y) = (stepper.x(), stepper.y());
-    if x.is_empty() {
+    largest_per_curve(x.len(), parts, |r| {
+        geometry::largest_segment_change(
+            &x[r.clone()],
+            &y[r.clone()],
+            &cx[r.clone()],
+            &cy[r.clone()],
+            &limit[r],
+        )
+    })
+}
+
+/// The largest of `measure` over the node ranges of a region's `parts`, or of the one curve
+/// of `n` nodes; 0 for no nodes (a region whose last curves vanished in the step).
+fn largest_per_curve(
+    n: usize,
+    parts: Option<&[CurvePart]>,
+    measure: impl Fn(std::ops::Range<usize>) -> f64,
+) -> f64 {
+    if n == 0 {
         return 0.0;
     }
-    let Some(parts) = parts.filter(|p| p.len() > 1) else {
-        return geometry::largest_segment_change(x, y, cx, cy, limit);
-    };
-    let mut largest = 0.0_f64;
-    for r in node_ranges(parts) {
-        let (a, b) = (
-            (&x[r.clone()], &y[r.clone()]),
-            (&cx[r.clone()], &cy[r.clone()]),
-        );
-        let d = geometry::largest_segment_change(a.0, a.1, b.0, b.1, &limit[r]);
-        // `max` would drop a NaN.
-        if d > largest || d.is_nan() {
-            largest = d;
-        }
+    match parts.filter(|p| p.len() > 1) {
+        Some(parts) => node_ranges(parts).map(measure).fold(0.0, nan_max),
+        None => measure(0..n),
     }
-    largest
+}
+
+/// The larger of the two, or NaN where either is (`f64::max` would drop a NaN).
+fn nan_max(a: f64, b: f64) -> f64 {
+    if b > a || b.is_nan() {
+        b
+    } else {
+        a
+    }
 }
 
 /// The length of the stepper's curve, or the sum of a region's.
