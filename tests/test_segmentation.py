@@ -556,29 +556,79 @@ def test_a_hole_that_no_contour_passes_is_seeded() -> None:
     assert intersection_over_union(boxed.mask, ring) >= bound
 
 
-def test_a_patch_is_seeded_where_flipping_it_lowers_the_energy() -> None:
+def test_a_patch_is_flipped_where_that_lowers_the_energy() -> None:
     # One pixel of region term −r inside a square region: its outline is the diamond through
-    # its edges' midpoints (A = 1/2, L = 2√2), seeded as a hole where speed · r · A > ε L, that
-    # is r > 4√2 ε / speed = 0.283 with ε = 0.1, speed 2; and the same for a pixel outside the
-    # region preferring the inside, seeded as an island (counter-clockwise).
-    from curveflow.segmentation.holes import seeded_region
+    # its edges' midpoints (A = 1/2, L = 2√2), flipped to make a hole where speed · r · A > ε L,
+    # that is r > 4√2 ε / speed = 0.283 with ε = 0.1, speed 2; and the same for a pixel
+    # outside the region preferring the inside, flipped to make an island.
+    from curveflow.segmentation.flips import flipped_labels
 
-    frame = PixelFrame(40, 40)
-    rows, cols = np.array([25.0, 25.0, 5.0, 5.0]), np.array([5.0, 25.0, 25.0, 5.0])
-    square = cf.Curve(np.column_stack(frame.xy(rows, cols)))
-    assert square.is_counter_clockwise
-    region = cf.Region([square], [])
-    inside = cf.segmentation.masks.region_labels(region, frame) > 0
-    for r, seeded in ((0.27, False), (0.30, True)):
+    inside = np.zeros((40, 40), dtype=bool)
+    inside[5:26, 5:26] = True
+    for r, flipped in ((0.27, False), (0.30, True)):
         term = np.where(inside, 0.5, -0.5)
         term[15, 15] = -r
         term[33, 33] = r
-        result = seeded_region(region, inside, frame, region_term=term, eps=0.1, speed=2.0, spacing=0.5)
-        assert (len(result.outer), len(result.holes)) == ((2, 1) if seeded else (1, 0))
-        if seeded:
-            (hole,) = result.holes
-            assert not hole.is_counter_clockwise and abs(hole.polygon_area) == pytest.approx(0.5, rel=0.05)
-            assert result.outer[1].is_counter_clockwise
+        result = flipped_labels(inside, term, eps=0.1, speed=2.0)
+        changed = np.argwhere(result != inside)
+        assert [tuple(p) for p in changed] == ([(15, 15), (33, 33)] if flipped else [])
+
+
+def test_a_flip_that_meets_another_is_weighed_after_it() -> None:
+    # A straight edge (the region's columns 5–14), the pixel just outside it at (15, 15)
+    # preferring the inside (r = 0.6) and the one inside diagonal to it, (14, 14), preferring
+    # the outside weakly (−0.2); ε = 0.1, speed 2. Flipping (15, 15) alone makes a bump: the
+    # outline in its four cells goes from 2 to 4 · √½ (ε ΔL = 0.083) and it gains speed ·
+    # (0.6 · 3/4 − 1 · 1/4) = 0.4 (its own quarters in, and an eighth of each of the two
+    # outside pixels beside it): ΔE = −0.317. Flipping (14, 14) alone raises E (+0.283), but
+    # after the bump it lowers it (both: −0.476). The flips are a descent: the first, then the
+    # other weighed again.
+    from curveflow.segmentation.flips import _cell_energy, _cell_tables, flipped_labels
+
+    def energy(mask: np.ndarray, term: np.ndarray) -> float:
+        padded, t = np.pad(mask, 1).astype(np.intp), np.pad(term, 1)
+        code = padded[:-1, :-1] + 2 * padded[:-1, 1:] + 4 * padded[1:, :-1] + 8 * padded[1:, 1:]
+        corners = np.stack([t[:-1, :-1], t[:-1, 1:], t[1:, :-1], t[1:, 1:]], axis=-1)
+        return float(_cell_energy(code, corners, 0.1, 2.0).sum())
+
+    length, area = _cell_tables()
+    # Marching squares of a mask, pixels inside joined through edges only: a cut corner, a
+    # straight line, two cut corners where two diagonal pixels are in; the areas inside.
+    assert length[[0b0001, 0b0011, 0b0111, 0b1001]] == pytest.approx([0.5**0.5, 1.0, 0.5**0.5, 2.0**0.5])
+    assert area.sum(axis=1)[[0, 1, 3, 7, 9, 15]] == pytest.approx([0.0, 0.125, 0.5, 0.875, 0.25, 1.0])
+    inside = np.zeros((30, 30), dtype=bool)
+    inside[5:25, 5:15] = True
+    term = np.where(inside, 1.0, -1.0)
+    term[15, 15], term[14, 14] = 0.6, -0.2
+
+    def flipped(*pixels: tuple[int, int]) -> np.ndarray:
+        mask = inside.copy()
+        for pixel in pixels:
+            mask[pixel] = not mask[pixel]
+        return mask
+
+    before = energy(inside, term)
+    assert energy(flipped((15, 15)), term) - before == pytest.approx(-0.317, abs=1e-3)
+    assert energy(flipped((14, 14)), term) - before == pytest.approx(0.283, abs=1e-3)
+    assert energy(flipped((15, 15), (14, 14)), term) - before == pytest.approx(-0.476, abs=1e-3)
+    result = flipped_labels(inside, term, eps=0.1, speed=2.0)
+    assert np.array_equal(result, flipped((15, 15), (14, 14)))
+
+
+def test_the_final_pass_opens_a_one_pixel_slit_the_smoothing_closed() -> None:
+    # A background slit one pixel wide cut L pixels into a disk from its edge, as between the
+    # horse's tail strands. The refining run's smoothing closes it (a 1-px line at σ = 0.75
+    # peaks under the midpoint), and a contour growing back into a 1-px slit on the unsmoothed
+    # image moves at 0.15–0.5 pixel per unit time (the bilinear read at its tip is diluted by
+    # the walls): within the final pass's 5 time units it opened L = 3, 8, 12 only in part (1,
+    # 5–6 and 9 pixels short). Flipped on the pixels before the pass, the mask is exact.
+    for length in (3, 8, 12):
+        truth = disk((70, 70), (35, 35), 20)
+        truth[55 - length : 60, 35] = False
+        for noise in (0.0, 0.1):
+            image = truth + noise * np.random.default_rng(0).standard_normal(truth.shape)
+            result = cf.segment(image, Seeds([(35, 25)], radius=4.0))
+            assert intersection_over_union(result.mask, truth) == 1.0
 
 
 def test_the_final_pass_weighs_the_length_by_the_noise() -> None:

@@ -15,6 +15,7 @@ from curveflow.curve import Curve
 from curveflow.errors import ImageError, InvalidCurveError, InvalidParameterError
 from curveflow.segmentation.frame import PixelFrame
 from curveflow.segmentation.images import pixel_mask
+from curveflow.segmentation.masks import mask_outlines
 
 
 @dataclass(frozen=True)
@@ -189,16 +190,12 @@ def _grid(grid: Grid, frame: PixelFrame) -> list[Curve]:
 
 
 def _mask_outlines(mask: npt.NDArray[np.bool_], frame: PixelFrame) -> list[Curve]:
-    """The outlines of ``mask``'s regions and of their holes (clockwise), through the pixel
-    edges' midpoints (the 0.5 level of the mask; pixels on the border are outlined on the
-    border line).
-
-    The mask is first opened by a 3 × 3 square: a line or spur one pixel wide is outlined by two
+    """The outlines of ``mask``'s regions and of their holes (:func:`mask_outlines`), the mask
+    first opened by a 3 × 3 square: a line or spur one pixel wide is outlined by two
     sides a pixel apart, which cross each other (not as neighbours: no fold is seen) as soon as
     they move, and turned a disk with a 20-pixel spur inside out within 5 steps (its area
     −50 px²). Regions of one or two pixels' width go with them; they are specks of an init.
     """
-    measure = require("skimage.measure", extra="segmentation", purpose="tracing an init mask")
     ndimage = require("scipy.ndimage", extra="segmentation", purpose="cleaning an init mask")
     # The opening as a minimum then a maximum filter, outside the image False (binary_opening's
     # border): the same pixels in half the time, the filters being separable.
@@ -208,23 +205,7 @@ def _mask_outlines(mask: npt.NDArray[np.bool_], frame: PixelFrame) -> list[Curve
         raise ImageError(
             "the init mask has no region wider than two pixels: outline at least one region of 3 × 3 pixels"
         )
-    padded = np.pad(opened.astype(np.float64), 1)
-    bounds = np.array([frame.rows - 1.0, frame.cols - 1.0])
-    curves = []
-    for contour in measure.find_contours(padded, 0.5):
-        if len(contour) < 5:
-            continue
-        points = np.clip(contour[:-1] - 1.0, 0.0, bounds)
-        keep = np.empty(len(points), dtype=bool)
-        keep[:-1] = np.any(points[1:] != points[:-1], axis=1)
-        keep[-1] = np.any(points[0] != points[-1])
-        if keep.sum() < 4:
-            continue
-        # In this frame find_contours runs round an outer outline clockwise and round a hole
-        # counter-clockwise: reversed, each is as a region has it (outer counter-clockwise,
-        # holes clockwise).
-        kept = points[keep]
-        curves.append(Curve._made(*frame.xy(kept[:, 0], kept[:, 1])).reversed())
+    curves = mask_outlines(opened, frame)
     if not any(c.is_counter_clockwise for c in curves):
         raise ImageError("the init mask has no region of at least a few pixels to outline")
     return curves

@@ -16,6 +16,32 @@ from curveflow.segmentation.frame import PixelFrame
 Labels = npt.NDArray[np.int32]
 
 
+def mask_outlines(mask: npt.NDArray[np.bool_], frame: PixelFrame) -> list[Curve]:
+    """The outlines of ``mask``'s regions (counter-clockwise) and of their holes (clockwise),
+    through the pixel edges' midpoints (the 0.5 level of the mask, its pixels joined through
+    edges only; pixels on the border are outlined on the border line): :func:`region_labels`
+    of them gives ``mask`` back but on the border, whose centres lie on the outline."""
+    measure = require("skimage.measure", extra="segmentation", purpose="tracing a mask")
+    padded = np.pad(mask.astype(np.float64), 1)
+    bounds = np.array([frame.rows - 1.0, frame.cols - 1.0])
+    curves = []
+    for contour in measure.find_contours(padded, 0.5):
+        if len(contour) < 5:
+            continue
+        points = np.clip(contour[:-1] - 1.0, 0.0, bounds)
+        keep = np.empty(len(points), dtype=bool)
+        keep[:-1] = np.any(points[1:] != points[:-1], axis=1)
+        keep[-1] = np.any(points[0] != points[-1])
+        if keep.sum() < 4:
+            continue
+        # In this frame find_contours runs round an outer outline clockwise and round a hole
+        # counter-clockwise: reversed, each is as a region has it (outer counter-clockwise,
+        # holes clockwise).
+        kept = points[keep]
+        curves.append(Curve._made(*frame.xy(kept[:, 0], kept[:, 1])).reversed())
+    return curves
+
+
 def label_mask(curves: Sequence[Curve], frame: PixelFrame) -> Labels:
     """An image of ``frame``'s shape: 0 outside every contour, ``k + 1`` at the pixels whose
     centre lies inside contour ``k`` (a later contour wins where two overlap)."""

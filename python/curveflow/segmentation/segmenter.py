@@ -20,12 +20,12 @@ from curveflow.region import Region
 from curveflow.region_solution import RegionSolution
 from curveflow.segmentation.chan_vese import POLARITIES, ChanVeseForce
 from curveflow.segmentation.edges import edge_indicator, inverse_gaussian_gradient, smoothing_sigma
+from curveflow.segmentation.flips import flipped_labels
 from curveflow.segmentation.frame import FloatArray, PixelFrame
 from curveflow.segmentation.geodesic import geodesic_flow
-from curveflow.segmentation.holes import seeded_region
 from curveflow.segmentation.images import contrast_range, grey_image
 from curveflow.segmentation.initial import Grid, Init, initial_contours
-from curveflow.segmentation.masks import Labels, region_labels
+from curveflow.segmentation.masks import Labels, mask_outlines, region_labels
 from curveflow.solution import StepInfo, StopReason
 from curveflow.stopping import StationaryStop
 
@@ -216,11 +216,12 @@ def segment(
         (smaller, they fold into swallowtails); once the contour sits on the boundary nothing
         travels far, and the finer run sharpens corners and narrow parts. The Chan–Vese model
         then makes a final pass of 40 steps on the unsmoothed image (node spacing / 4, step
-        / 8, ε from the noise left about the means, holes and islands seeded where flipping a
-        patch of pixels lowers the energy), which keeps one-pixel strands and gaps and decides
-        each boundary pixel by its own value (on the noisy horse at σ = 0.25: IoU 0.9901 after
-        the first run, 0.9971 after the refining run, 0.9987 after the final pass;
-        docs/segmentation.md).
+        / 8, ε from the noise left about the means; with ``objects="merge"`` from the outlines
+        of the refined labels with the patches of pixels flipped whose flip lowers the
+        energy: strands, gaps and holes the smoothing lost), which keeps one-pixel strands and
+        gaps and decides each boundary pixel by its own value (on the noisy horse at σ = 0.25:
+        IoU 0.9901 after the first run, 0.9971 after the refining run, 0.9989 after the final
+        pass; at 0.1 the exact mask; docs/segmentation.md).
     callback
         Called after every step of every run with its :class:`~curveflow.StepInfo` (the step
         the stopping rule stops at included); a truthy return value stops that run
@@ -310,18 +311,16 @@ def segment(
                 values, start, inside, frame, speed=speed, lambda1=lambda1, lambda2=lambda2, polarity=polarity
             )
             if objects == "merge":
-                # Contours that merge change the region's topology freely: holes and islands
-                # that no contour passes are seeded too. Kept apart, each object keeps its own
-                # (and the region term of every pixel is not needed).
-                start = seeded_region(
-                    start,
-                    inside,
-                    frame,
-                    region_term=terms(*frame.centres()).reshape(values.shape),
-                    eps=final_eps,
-                    speed=speed,
-                    spacing=spacing * FINAL_SPACING,
+                # Contours that merge change the region's topology freely: the pass starts from
+                # the outlines of the refined labels with the patches flipped that ask for it
+                # (strands and gaps the smoothing lost, holes and islands no contour passes).
+                # Kept apart, each object keeps its own (and the region term of every pixel is
+                # not needed).
+                flipped = flipped_labels(
+                    inside, terms(*frame.centres()).reshape(values.shape), eps=final_eps, speed=speed
                 )
+                outlined = _outlined(flipped, frame, spacing * FINAL_SPACING)
+                start = start if outlined is None else outlined
             passed, force = _evolve_region(start, flows(final_eps, 0.0, final.dt), final)
             runs.append(passed)
     stopped = runs[-2] if len(runs) == 3 else runs[-1]
@@ -356,6 +355,20 @@ def _resampled(region: Region, spacing: float) -> Region:
         )
     except InvalidRegionError:
         return region
+
+
+def _outlined(mask: npt.NDArray[np.bool_], frame: PixelFrame, spacing: float) -> Region | None:
+    """The region of ``mask``'s outlines with nodes about ``spacing`` apart, or ``None`` where
+    it has no region (every pixel flipped to one side)."""
+    if not mask.any() or mask.all():
+        return None
+    curves = [c.resample(max(8, round(c.length / spacing))) for c in mask_outlines(mask, frame)]
+    try:
+        return Region(
+            [c for c in curves if c.is_counter_clockwise], [c for c in curves if not c.is_counter_clockwise]
+        )
+    except InvalidRegionError:
+        return None
 
 
 def _initial_region(curves: Sequence[Curve]) -> Region:
