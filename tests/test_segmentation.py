@@ -531,13 +531,13 @@ def test_the_final_pass_keeps_a_one_pixel_strand() -> None:
         assert result.mask[30, 41:55].all() and intersection_over_union(result.mask, truth) == 1.0
 
 
-def test_a_hole_that_no_contour_passes_is_seeded() -> None:
+def test_a_hole_that_no_contour_passes_is_flipped_open() -> None:
     # A line of background one pixel wide and 6 long inside a disk, as in the horse's tail: the
     # contour grown from a seed sweeps past it, and no topological change can open a hole where
-    # no contour goes. The final pass seeds one round it (flipping the line lowers the energy:
+    # no contour goes. The final pass starts with the line flipped (it lowers the energy:
     # speed · |r̄| · A = 2 · 1 · 5.5 against ε L ≈ 0.06 · 12.8 at noise 0.1) and the mask is
-    # exact. A box shrinking onto a ring round an island has the same gap: the seeded hole
-    # round the annulus brings the island with it (0.70, no hole, before).
+    # exact. A box shrinking onto a ring round an island has the same gap: the annulus flipped
+    # brings the island with it (0.70, no hole, without).
     truth = disk((60, 60), (30, 30), 20)
     truth[27:33, 30] = False
     for noise in (0.0, 0.1):
@@ -620,8 +620,9 @@ def test_the_final_pass_opens_a_one_pixel_slit_the_smoothing_closed() -> None:
     # horse's tail strands. The refining run's smoothing closes it (a 1-px line at σ = 0.75
     # peaks under the midpoint), and a contour growing back into a 1-px slit on the unsmoothed
     # image moves at 0.15–0.5 pixel per unit time (the bilinear read at its tip is diluted by
-    # the walls): within the final pass's 5 time units it opened L = 3, 8, 12 only in part (1,
-    # 5–6 and 9 pixels short). Flipped on the pixels before the pass, the mask is exact.
+    # the walls): within the final pass's 5 time units, started from the refined contour, it
+    # was 1 pixel short at L = 3 (noise 0 and 0.1), 5 at L = 8 (noise 0.1) and 9 at L = 12
+    # (noise 0). Flipped on the pixels before the pass, the mask is exact.
     for length in (3, 8, 12):
         truth = disk((70, 70), (35, 35), 20)
         truth[55 - length : 60, 35] = False

@@ -75,28 +75,42 @@ def flipped_labels(
     term = np.pad(region_term, 1)
     # Every weighed patch of either side, numbered from 1 across both (0: none).
     patch = np.zeros(mask.shape, dtype=np.intp)
+    count = 0
     for side, sign in ((mask, -1.0), (~mask, 1.0)):
         pixels = side & (sign * term > 0.0)
-        labels, count = ndimage.label(pixels)
-        if not count:
+        labels, found = ndimage.label(pixels)
+        if not found:
             continue
         flat = labels.ravel()
         near = ndimage.maximum_filter(~side, size=3, mode="constant", cval=False)
-        weighed = np.zeros(count + 1, dtype=bool)
+        weighed = np.zeros(found + 1, dtype=bool)
         weighed[flat[(near & pixels).ravel()]] = True
-        sizes = np.bincount(flat, minlength=count + 1)
-        pull = sign * np.bincount(flat, weights=term.ravel(), minlength=count + 1)
+        sizes = np.bincount(flat, minlength=found + 1)
+        pull = sign * np.bincount(flat, weights=term.ravel(), minlength=found + 1)
         weighed |= speed * pull > eps * np.sqrt(2.0 * np.pi * sizes)
         weighed[0] = False
-        patch = np.where(weighed[labels], labels + patch.max(), patch)
+        number = np.where(weighed, np.cumsum(weighed) + count, 0)
+        patch += number[labels]
+        count += int(weighed.sum())
+    if not count:
+        return inside.copy()
+    # The cells (by their top-left pixel) with a corner in a patch, and each corner's term and
+    # patch; the patches' pixels.
+    offsets = ((0, 0), (0, 1), (1, 0), (1, 1))
+    rows, cols = np.nonzero((patch[:-1, :-1] | patch[:-1, 1:] | patch[1:, :-1] | patch[1:, 1:]) > 0)
+    corner_term = np.stack([term[rows + a, cols + b] for a, b in offsets], axis=-1)
+    corner_patch = np.stack([patch[rows + a, cols + b] for a, b in offsets], axis=-1)
+    pixel_rows, pixel_cols = np.nonzero(patch)
+    pixel_patch = patch[pixel_rows, pixel_cols]
     # Greedy descent: every round flips each patch whose flip lowers E most among the patches
     # sharing a cell with it that would lower it too (so no two flips of a round meet, and each
     # change is exact), then weighs again those next to a flip and those that waited.
-    count = int(patch.max())
     pending = np.ones(count + 1, dtype=bool)
     pending[0] = False
-    while pending.any():
-        change, pairs = _changes(mask, term, patch, pending, eps, speed)
+    while True:
+        at = pending[corner_patch].any(axis=1)
+        corner_mask = np.stack([mask[rows[at] + a, cols[at] + b] for a, b in offsets], axis=-1)
+        change, pairs = _changes(corner_mask, corner_term[at], corner_patch[at], pending, eps, speed)
         lowers = change < 0.0
         rivals = pairs[lowers[pairs[:, 0]] & lowers[pairs[:, 1]]]
         # Each lowering patch's rival: the lowest change among its lowering neighbours (ties to
@@ -108,35 +122,31 @@ def flipped_labels(
         chosen = lowers & (rank < rival)
         if not chosen.any():
             break
-        mask ^= chosen[patch]
+        flip = chosen[pixel_patch]
+        mask[pixel_rows[flip], pixel_cols[flip]] ^= True
         # Next: the lowering patches that waited and the others sharing a cell with a flip.
         pending = lowers & ~chosen
         pending[pairs[chosen[pairs[:, 0]], 1]] = True
         pending[pairs[chosen[pairs[:, 1]], 0]] = True
-        patch[chosen[patch]] = 0
         pending[chosen] = False
+        corner_patch[chosen[corner_patch]] = 0
+        if not pending.any():
+            break
     flipped: npt.NDArray[np.bool_] = mask[1:-1, 1:-1]
     return flipped
 
 
 def _changes(
-    mask: npt.NDArray[np.bool_],
-    term: FloatArray,
-    patch: npt.NDArray[np.intp],
+    corner_mask: npt.NDArray[np.bool_],
+    corner_term: FloatArray,
+    corner_patch: npt.NDArray[np.intp],
     pending: npt.NDArray[np.bool_],
     eps: float,
     speed: float,
 ) -> tuple[FloatArray, npt.NDArray[np.intp]]:
-    """The change of ``E`` that flipping each ``pending`` patch of ``patch`` (numbered from 1,
-    0 none) alone makes (0 for the others), and the pairs of patches that share a cell with a
-    pending one."""
-    offsets = ((0, 0), (0, 1), (1, 0), (1, 1))
-    weighed = pending[patch]
-    # The cells (by their top-left pixel) with a corner in a pending patch.
-    rows, cols = np.nonzero(weighed[:-1, :-1] | weighed[:-1, 1:] | weighed[1:, :-1] | weighed[1:, 1:])
-    corner_mask = np.stack([mask[rows + a, cols + b] for a, b in offsets], axis=-1)
-    corner_term = np.stack([term[rows + a, cols + b] for a, b in offsets], axis=-1)
-    corner_patch = np.stack([patch[rows + a, cols + b] for a, b in offsets], axis=-1)
+    """The change of ``E`` that flipping each ``pending`` patch alone makes (0 for the others),
+    from the cells with a corner in one (each row a cell: its corners' mask, term and patch,
+    0 none), and the pairs of patches that share one of those cells."""
     code = (corner_mask.astype(np.intp) << np.arange(4)).sum(axis=-1)
     before = _cell_energy(code, corner_term, eps, speed)
     change = np.zeros(pending.size)
