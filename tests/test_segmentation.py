@@ -615,6 +615,30 @@ def test_a_flip_that_meets_another_is_weighed_after_it() -> None:
     assert np.array_equal(result, flipped((15, 15), (14, 14)))
 
 
+def test_a_mask_s_outlines_give_the_mask_back() -> None:
+    # The outlines through the pixel edges' midpoints enclose every pixel centre of the mask and
+    # no other: on 50 random masks (half the pixels in, so with lone pixels, diagonal pairs and
+    # holes in holes) the labels of their region are the mask, exactly unclipped; clipped to
+    # the image, the border's centres lie on the outline and only they may differ.
+    from curveflow.segmentation.masks import mask_outlines, region_labels
+
+    rng = np.random.default_rng(0)
+    frame = PixelFrame(20, 24)
+    inner = np.zeros(frame.shape, dtype=bool)
+    inner[1:-1, 1:-1] = True
+    for _ in range(50):
+        mask = rng.random(frame.shape) < 0.5
+        for clip in (False, True):
+            curves = mask_outlines(mask, frame, clip=clip)
+            region = cf.Region(
+                [c for c in curves if c.is_counter_clockwise],
+                [c for c in curves if not c.is_counter_clockwise],
+            )
+            labels = region_labels(region, frame) > 0
+            assert np.array_equal(labels[inner], mask[inner])
+            assert np.array_equal(labels, mask) or clip
+
+
 def test_the_final_pass_opens_a_one_pixel_slit_the_smoothing_closed() -> None:
     # A background slit one pixel wide cut L pixels into a disk from its edge, as between the
     # horse's tail strands. The refining run's smoothing closes it (a 1-px line at σ = 0.75

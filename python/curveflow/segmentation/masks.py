@@ -16,11 +16,13 @@ from curveflow.segmentation.frame import PixelFrame
 Labels = npt.NDArray[np.int32]
 
 
-def mask_outlines(mask: npt.NDArray[np.bool_], frame: PixelFrame) -> list[Curve]:
+def mask_outlines(mask: npt.NDArray[np.bool_], frame: PixelFrame, *, clip: bool = True) -> list[Curve]:
     """The outlines of ``mask``'s regions (counter-clockwise) and of their holes (clockwise),
     through the pixel edges' midpoints (the 0.5 level of the mask, its pixels joined through
-    edges only; pixels on the border are outlined on the border line): :func:`region_labels`
-    of them gives ``mask`` back but on the border, whose centres lie on the outline."""
+    edges only). With ``clip`` pixels on the border are outlined on the border line, so that
+    the outlines lie in the image and :func:`region_labels` of them gives ``mask`` back but on
+    the border, whose centres lie on the outline; without, half a pixel beyond it, and it
+    gives ``mask`` back everywhere."""
     measure = require("skimage.measure", extra="segmentation", purpose="tracing a mask")
     padded = np.pad(mask.astype(np.float64), 1)
     bounds = np.array([frame.rows - 1.0, frame.cols - 1.0])
@@ -28,7 +30,7 @@ def mask_outlines(mask: npt.NDArray[np.bool_], frame: PixelFrame) -> list[Curve]
     for contour in measure.find_contours(padded, 0.5):
         if len(contour) < 5:
             continue
-        points = np.clip(contour[:-1] - 1.0, 0.0, bounds)
+        points = np.clip(contour[:-1] - 1.0, 0.0, bounds) if clip else contour[:-1] - 1.0
         keep = np.empty(len(points), dtype=bool)
         keep[:-1] = np.any(points[1:] != points[:-1], axis=1)
         keep[-1] = np.any(points[0] != points[-1])

@@ -362,7 +362,10 @@ def _outlined(mask: npt.NDArray[np.bool_], frame: PixelFrame, spacing: float) ->
     it has no region (every pixel flipped to one side)."""
     if not mask.any() or mask.all():
         return None
-    curves = [c.resample(max(8, round(c.length / spacing))) for c in mask_outlines(mask, frame)]
+    # Not clipped to the image: a border pixel's centre would lie on the outline (the pass's
+    # force has its ramp outside the image, where a contour pressed against the border settles).
+    outlines = mask_outlines(mask, frame, clip=False)
+    curves = [c.resample(max(8, round(c.length / spacing))) for c in outlines]
     try:
         return Region(
             [c for c in curves if c.is_counter_clockwise], [c for c in curves if not c.is_counter_clockwise]
