@@ -404,7 +404,7 @@ def _pixel_terms(
 
     The region term is the Chan–Vese force's own (the core's, with ``speed`` 1), with the
     means it takes of ``region``: read at the pixel centres, where the bilinear image is the
-    pixel's value, it is what the seeding decides by, as the final pass will see it.
+    pixel's value, it is what the flips decide by, as the final pass will see it.
 
     Chan–Vese's energy is the negative log-likelihood of an image of two means under Gaussian
     noise of variance ``σn²`` when its region terms are weighted by ``1 / (2 σn²)``: against
