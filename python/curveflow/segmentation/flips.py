@@ -73,6 +73,13 @@ def flipped_labels(
     ndimage = require("scipy.ndimage", extra="segmentation", purpose="finding the patches")
     mask = np.pad(inside, 1)
     term = np.pad(region_term, 1)
+    # The pixels with a pixel of the other side among their 8 neighbours: the corners of the
+    # cells of both sides.
+    cells = mask[:-1, :-1].astype(np.int8) + mask[:-1, 1:] + mask[1:, :-1] + mask[1:, 1:]
+    mixed = (cells > 0) & (cells < 4)
+    near = np.zeros_like(mask)
+    for a, b in ((0, 0), (0, 1), (1, 0), (1, 1)):
+        near[a : a + mixed.shape[0], b : b + mixed.shape[1]] |= mixed
     # Every weighed patch of either side, numbered from 1 across both (0: none).
     patch = np.zeros(mask.shape, dtype=np.intp)
     count = 0
@@ -81,12 +88,12 @@ def flipped_labels(
         labels, found = ndimage.label(pixels)
         if not found:
             continue
-        flat = labels.ravel()
-        near = ndimage.maximum_filter(~side, size=3, mode="constant", cval=False)
+        at = np.flatnonzero(pixels)
+        of = labels.ravel()[at]
         weighed = np.zeros(found + 1, dtype=bool)
-        weighed[flat[(near & pixels).ravel()]] = True
-        sizes = np.bincount(flat, minlength=found + 1)
-        pull = sign * np.bincount(flat, weights=term.ravel(), minlength=found + 1)
+        weighed[of[near.ravel()[at]]] = True
+        sizes = np.bincount(of, minlength=found + 1)
+        pull = sign * np.bincount(of, weights=term.ravel()[at], minlength=found + 1)
         weighed |= speed * pull > eps * np.sqrt(2.0 * np.pi * sizes)
         weighed[0] = False
         number = np.where(weighed, np.cumsum(weighed) + count, 0)
