@@ -88,12 +88,12 @@ def flipped_labels(
         labels, found = ndimage.label(pixels)
         if not found:
             continue
-        at = np.flatnonzero(pixels)
-        of = labels.ravel()[at]
+        candidates = np.flatnonzero(pixels)
+        of = labels.ravel()[candidates]
         weighed = np.zeros(found + 1, dtype=bool)
-        weighed[of[near.ravel()[at]]] = True
+        weighed[of[near.ravel()[candidates]]] = True
         sizes = np.bincount(of, minlength=found + 1)
-        pull = sign * np.bincount(of, weights=term.ravel()[at], minlength=found + 1)
+        pull = sign * np.bincount(of, weights=term.ravel()[candidates], minlength=found + 1)
         weighed |= speed * pull > eps * np.sqrt(2.0 * np.pi * sizes)
         weighed[0] = False
         number = np.where(weighed, np.cumsum(weighed) + count, 0)
@@ -115,9 +115,9 @@ def flipped_labels(
     pending = np.ones(count + 1, dtype=bool)
     pending[0] = False
     while True:
-        at = pending[corner_patch].any(axis=1)
-        corner_mask = np.stack([mask[rows[at] + a, cols[at] + b] for a, b in offsets], axis=-1)
-        change, pairs = _changes(corner_mask, corner_term[at], corner_patch[at], pending, eps, speed)
+        live = pending[corner_patch].any(axis=1)
+        corner_mask = np.stack([mask[rows[live] + a, cols[live] + b] for a, b in offsets], axis=-1)
+        change, pairs = _changes(corner_mask, corner_term[live], corner_patch[live], pending, eps, speed)
         lowers = change < 0.0
         rivals = pairs[lowers[pairs[:, 0]] & lowers[pairs[:, 1]]]
         # Each lowering patch's rival: the lowest change among its lowering neighbours (ties to
