@@ -68,7 +68,14 @@ def figure_5_2() -> None:
     for rtol in (1e-3, 1e-4, 1e-5):
         wall_a, sol = timed(
             lambda rtol=rtol: cf.evolve(
-                curve, flow, redistribution=au, t_end=0.17, rtol=rtol, save_every=10**9, save_at=times
+                curve,
+                flow,
+                scheme="semi-implicit",
+                redistribution=au,
+                t_end=0.17,
+                rtol=rtol,
+                save_every=10**9,
+                save_at=times,
             )
         )
         print(

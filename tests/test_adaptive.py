@@ -88,10 +88,12 @@ def test_a_circle_under_the_force_law_lands_within_the_tolerance() -> None:
     # dr/dt = -1/r + f on the unit circle, f = 0.5, to t = 0.5: r = 0.65043 (closed form). The 64-node
     # polygon's own solution (4000 fixed higher-order steps, 5e-10 from 20 000) lies 4.66e-4 inside it,
     # a spatial error of order 2 (1.17e-4 at 128 nodes: 4.0 times less), which no step size removes;
-    # the time error is measured against it. Measured 2026-12-22, max over the nodes / (rtol · R) at
-    # rtol 1e-3 and 1e-5: explicit 0.48, 0.72; semi-implicit 1.18, 1.53; fully implicit 0.46, 0.65;
-    # higher-order 0.14, 3.08 (its 20 steps' errors per step add up; not extrapolated). Held to 2 and,
-    # for the higher-order scheme at 1e-5, 3.5.
+    # the time error is measured against it. Measured 2026-12-22 with error per unit step, max over
+    # the nodes / (rtol · R) at rtol 1e-3 and 1e-5: explicit 0.059, 0.65; semi-implicit 0.76, 1.12;
+    # fully implicit 0.37, 1.02; higher-order 0.13, 0.86 (with error per step 0.48, 0.72; 1.18, 1.53;
+    # 0.46, 0.65; 0.14, 3.08). Above 1 because a shrinking circle amplifies a radial error (two
+    # concentric circles keep r1² - r2², so r1 - r2 grows as they shrink): the steps' errors add up
+    # to the tolerance and the flow enlarges them. Held to 1.5.
     force, t_end = 0.5, 0.5
     exact = circle_radius_under_the_force_law(force, t_end)
     assert exact == pytest.approx(0.6504342460073396, rel=1e-12)
@@ -106,8 +108,7 @@ def test_a_circle_under_the_force_law_lands_within_the_tolerance() -> None:
             sol = cf.evolve(cf.shapes.circle(64), flow, t_end=t_end, scheme=scheme, rtol=rtol)
             r = np.hypot(*sol.curves[-1].xy.T)
             error = float(np.abs(r - polygon[64]).max()) / (rtol * exact)
-            bound = 3.5 if (scheme, rtol) == ("higher-order", 1e-5) else 2.0
-            assert error <= bound, (scheme, rtol, error)
+            assert error <= 1.5, (scheme, rtol, error)
 
 
 def test_a_driving_force_and_surface_diffusion_run_adaptively() -> None:
@@ -242,21 +243,14 @@ def horse_reference(force: float) -> cf.Curve:
 
 
 # The final distance from the reference in units of rtol · R (R = 366 px, rtol = 1e-3: 0.37 px),
-# measured 2026-12-22, and the bound each scheme is held to. Every step's error is bounded
-# (error per step); the final error is what the steps' errors add up to over the run.
-# - explicit 0.10 (1802 steps at its stability limit). Before no segment could change by more than
-#   half its length in a step, 4.25 (1169 steps): a zigzag the estimate allowed up to the tolerance
-#   (a third of the spacing) stayed at the limit, where the extrapolated forward Euler damps it by
-#   1 + z + z²/2 -> 1 (z -> -2); at rtol 2e-3 and 3e-3 it folded the polygon.
-# - fully implicit 0.58 (333 steps).
-# - higher-order 1.78 (77 steps): its estimate is its own local error, and errors up to the
-#   tolerance add up (∝ rtol^(2/3): 2.36, 3.05, 6.19 at rtol 3e-4, 1e-4, 1e-5).
-# - semi-implicit 11.6 (126 steps). Its step doubling is outside its asymptotic range at these steps
-#   (the frozen metric: fitted orders 1.5-1.8 for the estimate, 2.2-2.7 for the extrapolation at the
-#   accepted steps; 2 and 3 only below Δt ≈ 0.03), so each step leaves 10-56 % of the tolerance.
-#   Proportional to rtol (11.6, 12.4, 12.3, 13.0 at 1e-3, 3e-4, 1e-4, 1e-5): rtol = 1e-3/15 lands
-#   within 1e-3 · R (test below).
-HORSE_BOUNDS = {"fully-implicit": 1.0, "higher-order": 2.0, "explicit": 0.5, "semi-implicit": 13.0}
+# measured 2026-12-22, and the bound each scheme is held to (about twice the measured). A step may
+# leave its share dt / t_end of the tolerance (error per unit step), estimated for the solution the
+# run propagates (the higher-order scheme's half steps; the first-order schemes' extrapolation of
+# their steps of dt, dt/2 and dt/4), so the steps' errors add up to at most the tolerance over the
+# run: explicit 0.008 (1131 steps), fully implicit 0.052 (754), higher-order 0.054 (549),
+# semi-implicit 0.151 (1280). With error per step they were 0.10, 0.58, 1.78 and 11.6 (1802, 333,
+# 77 and 126 steps): the steps' errors added up over the run (docs/adaptive-steps.md).
+HORSE_BOUNDS = {"fully-implicit": 0.1, "higher-order": 0.1, "explicit": 0.02, "semi-implicit": 0.3}
 
 
 @pytest.mark.slow
@@ -272,43 +266,32 @@ def test_the_horse_runs_with_every_default(scheme: str) -> None:
 
 
 @pytest.mark.slow
-def test_the_first_order_schemes_reach_the_tolerance_on_the_horse_when_asked_for_it() -> None:
-    # Their final error is proportional to rtol (local extrapolation): the semi-implicit scheme at
-    # rtol = 1e-3/15 lands within 1e-3 · R (measured 0.84, 665 steps), the explicit at 5e-4 within
-    # 5e-4 · R (measured 0.16). At rtol 2e-3 and 3e-3 the explicit scheme folded the polygon before no
-    # segment could change by more than half its length in a step (NodesCrossedError at t = 29.4 and
-    # 0.15); it now lands at 0.031 and 0.022 rtol · R.
+def test_the_final_error_on_the_horse_is_proportional_to_rtol() -> None:
+    # At rtol 1e-4 every scheme lands within the tolerance too (measured 0.067, 0.121, 0.059, 0.049
+    # rtol · R: higher-order, semi-implicit, fully implicit, explicit), and the explicit scheme at
+    # 2e-3 and 3e-3, where it folded the polygon before no segment could change by more than half
+    # its length in a step, at 0.007 of each.
     curve, flow = horse(), cf.CurvatureFlow(eps=1.0)
-    for scheme, rtol, target in (
-        ("semi-implicit", 1e-3 / 15, 1e-3),
-        ("explicit", 5e-4, 5e-4),
-        ("explicit", 2e-3, 0.1 * 2e-3),
-        ("explicit", 3e-3, 0.1 * 3e-3),
+    for scheme, rtol, bound in (
+        ("higher-order", 1e-4, 0.15),
+        ("semi-implicit", 1e-4, 0.25),
+        ("explicit", 2e-3, 0.02),
+        ("explicit", 3e-3, 0.02),
     ):
         sol = cf.evolve(curve, flow, t_end=200, scheme=scheme, rtol=rtol)
-        error = shape_distance(sol.curves[-1], horse_reference(0.0))
-        assert error <= target * size(curve), (scheme, rtol, error / (target * size(curve)))
-    # Tolerance proportionality: the error over rtol changes by less than 10 % from 1e-3 to 1e-4.
-    errors = [
-        shape_distance(
-            cf.evolve(curve, flow, t_end=200, scheme="semi-implicit", rtol=r).curves[-1], horse_reference(0.0)
-        )
-        / r
-        for r in (1e-3, 1e-4)
-    ]
-    assert errors[1] == pytest.approx(errors[0], rel=0.1), errors
+        error = shape_distance(sol.curves[-1], horse_reference(0.0)) / (rtol * size(curve))
+        assert error <= bound, (scheme, rtol, error)
 
 
 @pytest.mark.slow
 def test_the_horse_with_a_force_and_surface_diffusion() -> None:
     # As one curve, forces between -0.05 and 0.02 run to t = 200 (measured: f = -0.1 pinches a leg
     # at t = 44, f = 0.03 makes two legs touch at t = 155; both NodesCrossedError). The default
-    # higher-order scheme: f = -0.05 0.72 rtol · R, f = 0.02 2.66 rtol · R from the reference
-    # (2026-12-22; 0.79 and 2.26 before a segment's change was limited, which changed the steps a
-    # little: 210 and 140 against 203 and 150); held to 1 and 3 (the higher-order scheme's error per
-    # step adds up, above).
+    # higher-order scheme with error per unit step: f = -0.05 0.050 rtol · R (1053 steps),
+    # f = 0.02 0.171 (649) from the reference (2026-12-22; with error per step 0.72 and 2.66,
+    # 210 and 140 steps); held to about twice that.
     curve = horse()
-    for force, bound in ((-0.05, 1.0), (0.02, 3.0)):
+    for force, bound in ((-0.05, 0.1), (0.02, 0.35)):
         forced = cf.evolve(curve, cf.CurvatureFlow(eps=1.0, force=force), t_end=200)
         assert forced.stop_reason == "t_end"
         error = shape_distance(forced.curves[-1], horse_reference(force)) / (1e-3 * size(curve))
@@ -316,6 +299,21 @@ def test_the_horse_with_a_force_and_surface_diffusion() -> None:
     round_ = cf.evolve(curve, cf.SurfaceDiffusion(), t_end=2e9)
     assert round_.isoperimetric_ratio[-1] < 1.001
     assert round_.polygon_area[-1] == pytest.approx(curve.polygon_area, rel=1e-12)
+    # Against fixed steps of the same (structure-preserving) scheme, 2000 in each of the spans
+    # 0-1e2, 1e2-1e4, 1e4-1e6, 1e6-1e8, 1e8-2e9 (each started from the last span's curve; the
+    # scheme is one-step): at t = 2e9 0.019 rtol · R (191 steps, error per step: surface diffusion
+    # propagates a first-order solution; docs/adaptive-steps.md), the reference 0.004 rtol · R from
+    # 4000 a span (measured 2026-12-22).
+    fine = curve
+    for start, end in ((0.0, 1e2), (1e2, 1e4), (1e4, 1e6), (1e6, 1e8), (1e8, 2e9)):
+        fine = cf.evolve(
+            fine,
+            cf.SurfaceDiffusion(),
+            scheme="structure-preserving",
+            dt=(end - start) / 2000,
+            t_end=end - start,
+        ).curves[-1]
+    assert shape_distance(round_.curves[-1], fine) <= 0.1 * 1e-3 * size(curve)
 
 
 @pytest.mark.slow

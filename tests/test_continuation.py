@@ -243,7 +243,7 @@ def test_an_adaptive_breakdown_and_collapse_continued_end_as_they_did() -> None:
     continuation tries that step once (here it is accepted), and the next step breaks down again
     with the same cause at the same time to 1e-12 t_end, with the partial solution's states before
     it; a redistribution given to the continuation takes it on to t_end (here, where no segment
-    could change by more than half its length in a step up to the breakdown, at t = 0.0089; before
+    could change by more than half its length in a step up to the breakdown, at t = 0.0083; before
     that limit the grid had degenerated beyond the redistribution's help: the semi-implicit run at
     rtol 0.3 this test took then broke down at step 644, now at 22, t = 0.022). A collapsed run,
     continued, is collapsed: the solution it continues, unchanged."""
@@ -253,7 +253,7 @@ def test_an_adaptive_breakdown_and_collapse_continued_end_as_they_did() -> None:
         cf.evolve(curve, flow, **run)
     partial = whole.value.solution
     assert partial is not None and partial.checkpoint is not None
-    assert (whole.value.step, partial.stats.steps) == (30, 29)  # measured
+    assert (whole.value.step, partial.stats.steps) == (23, 22)  # measured
     numbers = partial.checkpoint["numbers"]
     assert (
         0 < numbers["adaptive_proposed"] < 1e-12 * run["t_end"] and numbers["adaptive_after_rejection"] == 1
@@ -283,7 +283,7 @@ def test_an_interrupted_adaptive_run_and_its_store_continue_bit_for_bit(tmp_path
     curve, flow, options, t_end = ADAPTIVE["explicit, rejections"]
     run = {**options, "t_end": t_end, "save_every": 4}
     whole = cf.evolve(curve, flow, **run)
-    assert whole.stats.rejected["error"] == 1
+    assert whole.stats.rejected["error"] == 60  # measured (1 with error per step)
 
     def interrupt(info: cf.StepInfo) -> None:
         if info.step == 30:
@@ -306,10 +306,12 @@ def test_an_interrupted_adaptive_run_and_its_store_continue_bit_for_bit(tmp_path
 
 def test_an_adaptive_run_continued_to_a_later_t_end_stays_within_its_tolerance() -> None:
     """Not bit for bit: the run to T/2 shortened its last step to land on T/2, and the run's
-    span T sets the iterations' tolerance (a tenth of the step's share dt/T of the position
-    tolerance). The continuation is an adaptive run from T/2 with the controller's state, and
-    its end lies within the tolerance of the run to T (measured on the nonconvex curve at rtol
-    1e-4: 2.3e-5 of the size R, 0.23 rtol, in 31 steps against 30)."""
+    span sets each step's share dt/T of the tolerance (error per unit step) and the iterations'
+    (a tenth of it): the run to T/2 gave each step twice the share the run to T gives it, so it
+    took fewer steps, and the continuation's errors add up to at most 1.5 tolerances (the run to
+    T/2's one, the second half's half). The continuation is an adaptive run from T/2 with the
+    controller's state, and its end lies within the tolerance of the run to T (measured on the
+    nonconvex curve at rtol 1e-4: 1.3e-5 of the size R, 0.13 rtol, in 63 steps against 80)."""
     curve, flow = cf.shapes.nonconvex(120), cf.CurvatureFlow(force=10.0)
     whole = cf.evolve(curve, flow, t_end=0.02, rtol=1e-4)
     half = cf.evolve(curve, flow, t_end=0.01, rtol=1e-4)
@@ -318,7 +320,7 @@ def test_an_adaptive_run_continued_to_a_later_t_end_stays_within_its_tolerance()
     size = whole.length[-1] / (2 * np.pi)
     off = np.max(np.hypot(*(rest.curves[-1].xy - whole.curves[-1].xy).T)) / size
     assert 0.0 < off < 1e-4
-    assert abs(rest.stats.steps - whole.stats.steps) <= 3
+    assert rest.stats.steps < whole.stats.steps
 
 
 def test_what_an_adaptive_continuation_refuses() -> None:

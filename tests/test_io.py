@@ -439,8 +439,8 @@ def test_solution_npz_round_trip(tmp_path: Path, solution: cf.Solution) -> None:
 
 def _adaptive_run() -> cf.Solution:
     """The explicit scheme on a circle with 2 % radial noise, adaptively to 0.2 with a save at
-    0.05: 520 steps, 1 attempt rejected on its error estimate (measured; 254 and 13 before the
-    explicit scheme propagated its local extrapolation)."""
+    0.05: 306 steps, 59 attempts rejected on their error estimate (measured; 520 and 1 with error
+    per step, 254 and 13 before the explicit scheme propagated its local extrapolation)."""
     radius = 1.0 + 0.02 * np.random.default_rng(1).standard_normal((200, 1))
     curve = cf.Curve(cf.shapes.circle(200).xy * radius)
     return cf.evolve(
@@ -455,7 +455,7 @@ def _adaptive_run() -> cf.Solution:
 
 def test_an_adaptive_solution_keeps_its_step_sizes_rejections_and_settings_in_files(tmp_path: Path) -> None:
     sol = _adaptive_run()
-    assert sol.stats.rejected == {"error": 1} and len(sol.stats.step_sizes) == sol.stats.steps == 520
+    assert sol.stats.rejected == {"error": 59} and len(sol.stats.step_sizes) == sol.stats.steps == 306
     assert sol.settings == {
         "flow": "CurvatureFlow(eps=1.0, force=0.5)",
         "scheme": "explicit",
@@ -469,14 +469,14 @@ def test_an_adaptive_solution_keeps_its_step_sizes_rejections_and_settings_in_fi
     back = read_solution(sol.write(tmp_path / "run.npz"))
     assert back == sol  # Stats compare step sizes and rejections too
     assert np.array_equal(back.stats.step_sizes, sol.stats.step_sizes)
-    assert back.stats.rejected == {"error": 1}
+    assert back.stats.rejected == {"error": 59}
     assert back.settings == sol.settings
     assert np.sum(back.stats.step_sizes) == pytest.approx(0.2, rel=1e-14)
     xr = pytest.importorskip("xarray")
     pytest.importorskip("netCDF4")
     with xr.open_dataset(sol.write(tmp_path / "run.nc")) as ds:
         assert np.array_equal(ds["step_sizes"].values, sol.stats.step_sizes)
-        assert json.loads(ds.attrs["rejected"]) == {"error": 1}
+        assert json.loads(ds.attrs["rejected"]) == {"error": 59}
         assert json.loads(ds.attrs["settings"]) == sol.settings
     # A fixed-step run has no step sizes and no rejections, and its file says dt.
     fixed = read_solution(
@@ -488,8 +488,8 @@ def test_an_adaptive_solution_keeps_its_step_sizes_rejections_and_settings_in_fi
 @pytest.mark.parametrize(
     ("member", "value", "message"),
     [
-        ("step_sizes", np.ones(3), r"member 'step_sizes' has 3 entries .* but 'steps' is 520"),
-        ("step_sizes", -np.ones(520), r"smallest -1.* one step size > 0 per step"),
+        ("step_sizes", np.ones(3), r"member 'step_sizes' has 3 entries .* but 'steps' is 306"),
+        ("step_sizes", -np.ones(306), r"smallest -1.* one step size > 0 per step"),
         ("rejected", json.dumps({"tired": 2}), r"member 'rejected' is \{'tired': 2\}: expected counts >= 0"),
         ("rejected", json.dumps({"error": -1}), "expected counts >= 0 of the reasons error, convergence"),
         ("settings", "not json", "member 'settings' is not JSON"),

@@ -349,7 +349,7 @@ def test_more_steps_between_saves_than_a_row_holds_widen_the_rows_and_lose_none(
     a state with more steps since the one before widens them, by rewriting the store into a wider
     file renamed onto it: every step size reads back, equal to the run's kept in memory."""
     monkeypatch.setattr(cf.store, "INITIAL_STEPS_BETWEEN", 4)
-    # Stretches of 1 to about 400 steps between the saves: the rows widen 4 -> 8 -> ... as needed.
+    # Stretches of 8 to about 90 steps between the saves: the rows widen 4 -> 8 -> ... as needed.
     options = {
         "scheme": "explicit",
         "t_end": 0.2,
@@ -360,9 +360,9 @@ def test_more_steps_between_saves_than_a_row_holds_widen_the_rows_and_lose_none(
     kept = cf.evolve(_noisy_circle(), flow, **options)
     path = tmp_path / "run.nc"
     streamed = cf.evolve(_noisy_circle(), flow, store=path, **options)
-    assert streamed.stats.steps == kept.stats.steps == 523
+    assert streamed.stats.steps == kept.stats.steps == 301
     assert np.array_equal(streamed.stats.step_sizes, kept.stats.step_sizes)
-    assert streamed.stats.rejected == kept.stats.rejected == {"error": 1}
+    assert streamed.stats.rejected == kept.stats.rejected == {"error": 54}
     assert np.array_equal(streamed.times, kept.times) and streamed.curves[-1] == kept.curves[-1]
     stretches = np.diff(np.searchsorted(np.cumsum(kept.stats.step_sizes), kept.times, side="right"))
     netcdf = pytest.importorskip("netCDF4")

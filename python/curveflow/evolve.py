@@ -233,9 +233,11 @@ def evolve(
     dt, t_end
         Time step and final time; the last step is shortened to land on ``t_end``. Without
         ``dt`` the run is adaptive (see docs/adaptive-steps.md): each step's error is estimated
-        and kept below ``atol · R⁰ + rtol · R`` (``R = L/2π`` of the current curve, ``R⁰`` of the
-        initial one), steps that fail are retried smaller, and ``sol.stats`` counts the rejected
-        ones and keeps the step sizes. The papers' reproductions give ``dt`` and are unchanged.
+        and kept below its share ``dt / t_end`` of ``atol · R⁰ + rtol · R`` (``R = L/2π`` of the
+        current curve, ``R⁰`` of the initial one), so that a curvature-flow run ends within that
+        tolerance (surface diffusion: each step below the whole of it), steps that fail are
+        retried smaller, and ``sol.stats`` counts the rejected ones and keeps the step sizes. The
+        papers' reproductions give ``dt`` and are unchanged.
     rtol, atol
         Tolerances of an adaptive run, fractions of the curve's size (so a curve in pixels and the
         same one in metres take the same steps): defaults 1e-3 and 1e-6. Refused with ``dt``.

@@ -160,15 +160,18 @@ pub trait Stepper {
     fn order(&self) -> u32 {
         1
     }
-    /// Takes `(x, y)` as the nodes of the state the last steps made, where this stepper
-    /// propagates an adaptive run's local extrapolation; `Ok(false)`, the state left as it
-    /// is, where it does not (the default). Step doubling ends with two half steps and the
-    /// one full step they are compared with; `(x, y)` is their Richardson extrapolation
-    /// (see [`crate::step_size`]), one order higher than the scheme. A stepper accepts it
-    /// only where that is stable for its scheme and checks the nodes as it checks a step's
-    /// (an `Err` rejects the attempt).
-    fn accept_extrapolation(&mut self, _x: &[f64], _y: &[f64]) -> std::result::Result<bool, Cause> {
-        Ok(false)
+    /// Whether an adaptive run propagates the extrapolation of this stepper's steps
+    /// ([`Stepper::accept_extrapolation`]) instead of its steps: where that is stable for its
+    /// scheme. Such a run takes steps of Δt, Δt/2 and Δt/4 and goes on from the second-order
+    /// `T₃₂` of their extrapolation tableau ([`crate::step_size`]).
+    fn extrapolates(&self) -> bool {
+        false
+    }
+    /// Takes `(x, y)` as the nodes of the state the last steps made (called only where
+    /// [`Stepper::extrapolates`]), checking them as it checks a step's (an `Err` rejects the
+    /// attempt).
+    fn accept_extrapolation(&mut self, _x: &[f64], _y: &[f64]) -> std::result::Result<(), Cause> {
+        Ok(())
     }
     /// About how long the flow takes to move the fastest node by `distance`, from the
     /// current state: the first step of an adaptive run. `None`: unknown (the run then

@@ -1147,12 +1147,22 @@ impl<S: Stepper + Send> Stepper for RegionStepper<S> {
     /// A region of one outer curve is that curve's stepper (its nodes are the stepper's);
     /// a region of several curves keeps its half steps, and so does one whose contacts are
     /// held apart (the extrapolation of two held positions need not keep them apart).
-    fn accept_extrapolation(&mut self, x: &[f64], y: &[f64]) -> std::result::Result<bool, Cause> {
-        match self.parts.as_mut_slice() {
-            [part] if !part.hole && self.topology.mode != TopologyMode::KeepApart => {
-                part.stepper.accept_extrapolation(x, y)
+    fn extrapolates(&self) -> bool {
+        match self.parts.as_slice() {
+            [part] => {
+                !part.hole
+                    && self.topology.mode != TopologyMode::KeepApart
+                    && part.stepper.extrapolates()
             }
-            _ => Ok(false),
+            _ => false,
+        }
+    }
+
+    fn accept_extrapolation(&mut self, x: &[f64], y: &[f64]) -> std::result::Result<(), Cause> {
+        debug_assert!(self.extrapolates());
+        match self.parts.as_mut_slice() {
+            [part] => part.stepper.accept_extrapolation(x, y),
+            _ => Ok(()),
         }
     }
 

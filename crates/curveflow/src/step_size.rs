@@ -3,11 +3,15 @@
 //!
 //! The loop of [`crate::evolve()`] drives both kinds of run; this file only decides sizes.
 //! A step's error estimate is step doubling's: the distance between two half steps and
-//! one full step (the shape distance, [`geometry::shape_distance`]) over `2^p − 1`,
-//! divided by the tolerance
-//! `atol · R⁰ + rtol · R`, with `R = L/(2π)` the radius of the circle as long as the
-//! current curve and `R⁰` that of the initial one: both tolerances are fractions of the
-//! curve's size, so a curve in pixels and the same curve in metres take the same steps.
+//! one full step (the shape distance, [`geometry::shape_distance`]) over `2^p − 1`, or, for
+//! a first-order scheme whose extrapolation the run propagates, the distance between the
+//! extrapolations of the half and the quarter steps over 3 (the extrapolation tableau),
+//! divided by the tolerance `atol · R⁰ + rtol · R`, with `R = L/(2π)` the radius of the
+//! circle as long as the current curve and `R⁰` that of the initial one: both tolerances
+//! are fractions of the curve's size, so a curve in pixels and the same curve in metres
+//! take the same steps. Where the run propagates a second-order solution, a step may
+//! leave only its share `Δt/t_end` of the tolerance (error per unit step), so that the
+//! steps' errors add up to at most the tolerance under a flow that does not amplify them.
 //! Beside it, no segment may change by more than half its length between the two
 //! (`AdaptiveRun::SEGMENT_FRACTION`): a shape distance within a tolerance larger than the
 //! node spacing does not say whether the polygon is still the curve or a crumpled copy of
@@ -26,8 +30,9 @@ use crate::workspace;
 /// Error-controlled time steps.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Adaptive {
-    /// Largest error per step of a node position, as a fraction of the current curve's
-    /// size `R = L/(2π)`.
+    /// Largest error of a node position, as a fraction of the current curve's size
+    /// `R = L/(2π)`: over the run where a step may leave its share `Δt/t_end` of it (a
+    /// second-order solution propagated), of each step otherwise.
     pub rtol: f64,
     /// The same as a fraction of the initial curve's size: the floor of the tolerance as a
     /// shrinking curve's own size goes to zero.
@@ -279,7 +284,8 @@ pub(crate) struct AdaptiveRun {
     proposed: f64,
     /// Below this a step is not tried: the run breaks down (or, near extinction, collapses).
     floor: f64,
-    /// The run's span `T`, over which the iterations' tolerance is shared out.
+    /// The run's span `T`, over which the tolerance is shared out (error per unit step, and
+    /// the iterations').
     span: f64,
     initial_length: f64,
     /// Spacing ratio of the current state.
@@ -299,6 +305,10 @@ pub(crate) struct AdaptiveRun {
     /// Whether a region's contact search has limited a step: the steps then grow at most
     /// by [`AdaptiveRun::CONTACT_GROWTH`].
     contact_limited: bool,
+    /// The half steps, then the extrapolation of the quarter steps
+    /// ([`AdaptiveRun::attempt`]).
+    hx: Vec<f64>,
+    hy: Vec<f64>,
 }
 
 impl AdaptiveRun {
@@ -359,6 +369,8 @@ impl AdaptiveRun {
             segment_limit: workspace::zeros(x.len())?,
             limit_layout: Vec::new(),
             contact_limited: false,
+            hx: workspace::zeros(x.len())?,
+            hy: workspace::zeros(x.len())?,
         })
     }
 
@@ -424,24 +436,31 @@ impl AdaptiveRun {
                 self.proposed = 0.5 * dt;
                 continue;
             }
-            // The iterations stop at a tenth of the step's share dt/T of the tolerance (the
-            // iterations' errors of all steps then add up to a tenth of it), and not below
-            // what the round-off of a length sum allows.
+            // Error per unit step where the run propagates a second-order solution whose error
+            // the estimate is (`Self::per_unit_step`): a step may leave its share dt/T of the
+            // tolerance, so that the steps' errors add up to at most the tolerance over the run
+            // of a flow that does not amplify them. Not below what the iterations deliver:
+            // they stop at a tenth of the step's tolerance, and not below the round-off of a
+            // length sum.
+            let share = (tolerance * dt / self.span)
+                .max(Self::LENGTH_ROUNDING / Self::ITERATION_FRACTION * length);
+            let per_unit_step = Self::per_unit_step(stepper);
             let control = StepControl::adaptive(
                 self.policy,
                 AdaptiveIteration {
-                    tol: (Self::ITERATION_FRACTION * tolerance * dt / self.span)
-                        .max(Self::LENGTH_ROUNDING * length),
+                    tol: Self::ITERATION_FRACTION * share,
                     max_solves: Self::MAX_SOLVES,
                 },
             );
             stepper.save_into(&mut self.backup);
             self.set_segment_limits(stepper);
-            let failure = match self.attempt(stepper, dt, tolerance, &control) {
+            let step_tolerance = if per_unit_step { share } else { tolerance };
+            let failure = match self.attempt(stepper, dt, step_tolerance, &control) {
                 Ok((report, error, k)) => {
-                    // Error per step, as SUNDIALS and Hairer–Wanner's codes test it; a step
-                    // that changed a region's topology counts as one at the tolerance.
+                    // A step that changed a region's topology counts as one at the tolerance.
                     let error = error.unwrap_or(1.0);
+                    // The error over the share falls one order slower than the error.
+                    let k = if per_unit_step { k - 1.0 } else { k };
                     let spacing = stepper.spacing_ratio();
                     // A NaN ratio counts as degenerate, but for a region whose curves all
                     // vanished in the step (the run then ends as collapsed).
@@ -525,16 +544,33 @@ impl AdaptiveRun {
         }
     }
 
-    /// One attempt of `dt`: the step, its error estimate over the tolerance and the `k` of
+    /// Whether a step's error is tested per unit step: where the run propagates a
+    /// second-order solution and the estimate is that solution's error, the higher-order
+    /// scheme's half steps or a first-order scheme's extrapolation ([`Self::attempt`]). A
+    /// first-order solution's estimate is `O(Δt²)`: a share `Δt/T` of the tolerance makes
+    /// `Δt ∝ rtol` and the steps of a run `∝ 1/rtol` (surface diffusion of Figure 5.2 at
+    /// rtol 1e-3: 89 888 steps against 110, measured), and a run over many time scales
+    /// cannot start (the traced horse under surface diffusion to t = 2e9: the error 1e6
+    /// times the share at the floor `1e-12 · t_end`). Those runs (surface diffusion, a
+    /// region of several curves of a first-order scheme) test error per step.
+    fn per_unit_step(stepper: &dyn Stepper) -> bool {
+        stepper.order() >= 2 || stepper.extrapolates()
+    }
+
+    /// One attempt of `dt`: the step, its error estimate over `tolerance` and the `k` of
     /// the estimate's local error `O(Δt^k)`. The step of `dt` is the companion of two steps
     /// of `dt/2`: Richardson's estimate of their error is their distance over `2^p − 1` for
-    /// a scheme of order `p`, over `tolerance`, or the largest change of a segment between
-    /// them, over `2^p − 1` and the segment's limit ([`Self::SEGMENT_FRACTION`]), where that
-    /// is larger; and `k = p + 1`. What the attempt keeps is the two half steps, or their
-    /// local extrapolation ([`AdaptiveRun::extrapolate`]). The error is `None` where the two
-    /// end with different curves (a region's contact reconnected in one and not in the
-    /// other): the change of topology is no error of the time discretisation, and the two
-    /// half steps, the finer, are kept.
+    /// a scheme of order `p`, and `k = p + 1`. A stepper that propagates a first-order
+    /// scheme's extrapolation ([`Stepper::extrapolates`]) takes four steps of `dt/4` as
+    /// well, the third row of the extrapolation tableau: `T₂₂ = 2 r_{dt/2} − r_{dt}` and
+    /// `T₃₂ = 2 r_{dt/4} − r_{dt/2}` are second order, the run goes on from `T₃₂`, and its
+    /// error is estimated as `|T₃₂ − T₂₂| / 3` with `k = 3`. The estimate of the half steps
+    /// alone would be that of the first-order solution, not of the one propagated.
+    /// Beside the distance, the largest change of a segment between the half steps and the
+    /// full step over `2^p − 1` and the segment's limit ([`Self::SEGMENT_FRACTION`]), where
+    /// that is larger. The error is `None` where the two end with different curves (a
+    /// region's contact reconnected in one and not in the other): the change of topology is
+    /// no error of the time discretisation, and the half steps, the finer, are kept.
     fn attempt(
         &mut self,
         stepper: &mut dyn Stepper,
@@ -565,39 +601,44 @@ impl AdaptiveRun {
             self.set_segment_limits(stepper);
         }
         let parts = (!self.layout.is_empty()).then_some(self.layout.as_slice());
-        let distance = largest_distance(stepper, &self.cx, &self.cy, parts) / tolerance;
-        let change = largest_change(stepper, &self.cx, &self.cy, parts, &self.segment_limit);
-        let error = nan_max(distance, change) / richardson;
-        // Whether the extrapolation is taken is the stepper's to say (a region of several
-        // curves keeps its half steps: [`Stepper::accept_extrapolation`]).
-        self.extrapolate(stepper, richardson)?;
-        Ok((report, Some(error), f64::from(p + 1)))
-    }
-
-    /// Local extrapolation: offers the stepper Richardson's extrapolation of the two half
-    /// steps `r_h` and the full step `r_f` (in `cx`, `cy`, overwritten),
-    /// `r_h + (r_h − r_f)/(2^p − 1)`, whose local error is one order higher than the
-    /// scheme's. A first-order scheme that propagates it ([`Stepper::accept_extrapolation`])
-    /// advances a second-order solution, so that the final error of a run whose steps meet
-    /// the tolerance stays near the tolerance instead of adding up over the steps. The
-    /// estimate is unchanged: the error of `r_h`, which bounds that of the extrapolation
-    /// as the step shrinks, within the step's asymptotic range only: the semi-implicit
-    /// step's, whose frozen metric is not the flow's Jacobian, ends near `h²/4ε` (on the
-    /// traced horse 1/40 of its steps, where the extrapolation keeps 0.4–1.2 of the
-    /// estimate; docs/adaptive-steps.md).
-    fn extrapolate(
-        &mut self,
-        stepper: &mut dyn Stepper,
-        richardson: f64,
-    ) -> std::result::Result<(), Cause> {
+        let change =
+            largest_change(stepper, &self.cx, &self.cy, parts, &self.segment_limit) / richardson;
+        if !stepper.extrapolates() {
+            let distance = largest_distance(stepper, &self.cx, &self.cy, parts) / tolerance;
+            return Ok((
+                report,
+                Some(nan_max(distance / richardson, change)),
+                f64::from(p + 1),
+            ));
+        }
+        // One curve (a region extrapolates only one): T₂₂ into c, the half steps into h.
         for (c, &h) in self.cx.iter_mut().zip(stepper.x()) {
-            *c = h + (h - *c) / richardson;
+            *c = h + (h - *c);
         }
         for (c, &h) in self.cy.iter_mut().zip(stepper.y()) {
-            *c = h + (h - *c) / richardson;
+            *c = h + (h - *c);
         }
-        stepper.accept_extrapolation(&self.cx, &self.cy)?;
-        Ok(())
+        self.hx.clear();
+        self.hx.extend_from_slice(stepper.x());
+        self.hy.clear();
+        self.hy.extend_from_slice(stepper.y());
+        self.put_back(stepper).map_err(|_| Cause::NonFinite)?;
+        for _ in 0..4 {
+            report.absorb(stepper.step(0.25 * dt, control)?);
+        }
+        if stepper.curves().unwrap_or_default() != self.layout.as_slice() {
+            return Ok((report, None, 2.0));
+        }
+        // T₃₂ into h.
+        for (h, &q) in self.hx.iter_mut().zip(stepper.x()) {
+            *h = q + (q - *h);
+        }
+        for (h, &q) in self.hy.iter_mut().zip(stepper.y()) {
+            *h = q + (q - *h);
+        }
+        let distance = geometry::shape_distance(&self.hx, &self.hy, &self.cx, &self.cy) / tolerance;
+        stepper.accept_extrapolation(&self.hx, &self.hy)?;
+        Ok((report, Some(nan_max(distance / 3.0, change)), 3.0))
     }
 
     /// Returns the stepper to the state before the attempt.

@@ -193,14 +193,30 @@ fn the_estimates_track_the_true_error_of_a_step_with_their_order() {
 
 #[test]
 fn the_extrapolated_step_is_one_order_higher_and_is_what_a_run_propagates() {
-    // Local extrapolation of a first-order scheme's step doubling, 2 r_{Δt/2,Δt/2} − r_Δt:
-    // its local error is O(Δt³) (fitted order 2.9–3.1 on the ellipse under the force law,
-    // against the same truth as the estimates' test) and far below the estimate the
-    // controller holds to the tolerance, which is the error of the half steps: measured
-    // 0.4–3.5 % of it, growing as Δt/τ with τ ≈ 0.09 the flow's own time scale here. An
-    // adaptive run's one step (rtol = 0.1) ends exactly there.
+    // The extrapolation tableau of a first-order scheme's steps of Δt, Δt/2 and Δt/4:
+    // T₂₂ = 2 r_{Δt/2} − r_{Δt} and T₃₂ = 2 r_{Δt/4} − r_{Δt/2} are second order (local
+    // error O(Δt³)), and |T₃₂ − T₂₂|/3 estimates T₃₂'s error, which an adaptive run
+    // propagates; on the ellipse under the force law, against the same truth as the
+    // estimates' test: fitted orders 2.93–2.97, estimate over true error 0.94–1.07
+    // (measured 2026-12-22; T₃₂'s error is 0.1–0.8 % of the half steps'). An adaptive run's one step (rtol = 0.1) ends exactly at T₃₂.
     let curve = shapes::ellipse(64, 1.2, 1.0);
     let dts = [4e-4, 8e-4, 1.6e-3, 3.2e-3];
+    let control = StepControl::adaptive(
+        ConditionPolicy::Count,
+        AdaptiveIteration {
+            tol: 1e-14,
+            max_solves: 100,
+        },
+    );
+    let steps = |s: &mut CurvatureStepper, start: &Checkpoint, dt: f64, n: usize| {
+        s.restore(start).unwrap();
+        for _ in 0..n {
+            s.step(dt / n as f64, &control).unwrap();
+        }
+        (s.x().to_vec(), s.y().to_vec())
+    };
+    let extrapolate =
+        |h: &[f64], f: &[f64]| -> Vec<f64> { h.iter().zip(f).map(|(h, f)| h + (h - f)).collect() };
     for scheme in [
         Scheme::Explicit,
         Scheme::SemiImplicit,
@@ -211,41 +227,25 @@ fn the_extrapolated_step_is_one_order_higher_and_is_what_a_run_propagates() {
         let (start, reference_start) = (s.checkpoint(), reference.checkpoint());
         let (mut estimates, mut errors) = (vec![], vec![]);
         for &dt in &dts {
-            let control = StepControl::adaptive(
-                ConditionPolicy::Count,
-                AdaptiveIteration {
-                    tol: 1e-14,
-                    max_solves: 100,
-                },
-            );
-            s.restore(&start).unwrap();
-            s.step(dt, &control).unwrap();
-            let (fx, fy) = (s.x().to_vec(), s.y().to_vec());
-            s.restore(&start).unwrap();
-            s.step(0.5 * dt, &control).unwrap();
-            s.step(0.5 * dt, &control).unwrap();
-            estimates.push(largest_distance(&s, &fx, &fy));
-            let extrapolate = |h: &[f64], f: &[f64]| -> Vec<f64> {
-                h.iter().zip(f).map(|(h, f)| h + (h - f)).collect()
-            };
-            let (ex, ey) = (extrapolate(s.x(), &fx), extrapolate(s.y(), &fy));
+            let (fx, fy) = steps(&mut s, &start, dt, 1);
+            let (hx, hy) = steps(&mut s, &start, dt, 2);
+            let (qx, qy) = steps(&mut s, &start, dt, 4);
+            let (t22x, t22y) = (extrapolate(&hx, &fx), extrapolate(&hy, &fy));
+            let (t32x, t32y) = (extrapolate(&qx, &hx), extrapolate(&qy, &hy));
+            estimates.push(geometry::shape_distance(&t32x, &t32y, &t22x, &t22y) / 3.0);
             reference_step(&mut reference, &reference_start, dt, 2000);
-            errors.push(geometry::shape_distance(
-                &ex,
-                &ey,
-                reference.x(),
-                reference.y(),
-            ));
+            let (rx, ry) = (reference.x(), reference.y());
+            errors.push(geometry::shape_distance(&t32x, &t32y, rx, ry));
         }
         let order = slope(&dts, &errors);
+        let ratios: Vec<f64> = estimates.iter().zip(&errors).map(|(e, t)| e / t).collect();
         assert!((2.8..=3.2).contains(&order), "{scheme:?}: order {order}");
-        let fractions: Vec<f64> = errors.iter().zip(&estimates).map(|(e, s)| e / s).collect();
         assert!(
-            fractions.iter().all(|&f| f < 0.05),
-            "{scheme:?}: {fractions:?}"
+            ratios.iter().all(|r| (0.9..=1.1).contains(r)),
+            "{scheme:?}: {ratios:?}"
         );
-        // The run's one step of dt (the first proposal, accepted at rtol 0.1) is that
-        // extrapolation to round-off.
+        // The run's one step of dt (the first proposal, accepted at rtol 0.1) is T₃₂ to
+        // round-off.
         let dt = dts[1];
         let mut run = curvature(&curve, 0.5, scheme);
         let adaptive = Adaptive {
@@ -256,29 +256,19 @@ fn the_extrapolated_step_is_one_order_higher_and_is_what_a_run_propagates() {
         let sol = run_adaptive(&mut run, adaptive, dt);
         assert_eq!(sol.stats.steps, 1, "{scheme:?}");
         let mut by_hand = curvature(&curve, 0.5, scheme);
-        let control = StepControl::adaptive(
-            ConditionPolicy::Count,
-            AdaptiveIteration {
-                tol: 1e-14,
-                max_solves: 100,
-            },
-        );
-        by_hand.step(dt, &control).unwrap();
-        let (fx, fy) = (by_hand.x().to_vec(), by_hand.y().to_vec());
-        let mut by_hand = curvature(&curve, 0.5, scheme);
-        by_hand.step(0.5 * dt, &control).unwrap();
-        by_hand.step(0.5 * dt, &control).unwrap();
+        let start = by_hand.checkpoint();
+        let (hx, hy) = steps(&mut by_hand, &start, dt, 2);
+        let (qx, qy) = steps(&mut by_hand, &start, dt, 4);
+        let (tx, ty) = (extrapolate(&qx, &hx), extrapolate(&qy, &hy));
         let gap = run
             .x()
             .iter()
             .zip(run.y())
-            .zip(by_hand.x().iter().zip(by_hand.y()).zip(fx.iter().zip(&fy)))
-            .map(|((x, y), ((hx, hy), (fx, fy)))| {
-                (x - (2.0 * hx - fx)).abs().max((y - (2.0 * hy - fy)).abs())
-            })
+            .zip(tx.iter().zip(&ty))
+            .map(|((x, y), (tx, ty))| (x - tx).abs().max((y - ty).abs()))
             .fold(0.0_f64, f64::max);
         // Bit for bit for the schemes without iterations; the fully implicit run iterates to
-        // its own tolerance, not to 1e-14 (measured 3.9e-9 apart).
+        // its own tolerance, not to 1e-14.
         let bound = if scheme == Scheme::FullyImplicit {
             1e-6
         } else {
@@ -370,9 +360,10 @@ fn adaptive_runs_meet_the_tolerance_at_t_end() {
 fn a_shrinking_circle_collapses_at_its_extinction_time_to_the_tolerance() {
     // Grayson: the unit circle under ε = 1 vanishes at t = 1/2. The run ends once the curve
     // would vanish within rtol · t, so the higher-order scheme, exact on a circle, stops
-    // within rtol/2 of it (measured 0.43 and 0.50 rtol at 1e-3 and 1e-5). The first-order
+    // within rtol/2 of it (measured 0.44 and 0.50 rtol at 1e-3 and 1e-5). The first-order
     // schemes add their global time error, which with local extrapolation falls with rtol
-    // (measured 0.15–0.47 rtol; without it 0.13–0.33 √rtol).
+    // (measured 0.36–0.48 rtol with the tableau and error per unit step, 0.15–0.47 with
+    // error per step; without extrapolation 0.13–0.33 √rtol).
     for scheme in Scheme::ALL {
         for rtol in [1e-3, 1e-5] {
             let mut s = curvature(&shapes::circle(64, 1.0), 0.0, scheme);

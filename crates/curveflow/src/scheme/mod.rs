@@ -1032,21 +1032,23 @@ impl Stepper for CurvatureStepper {
         self.scheme.order()
     }
 
-    /// The three first-order schemes take it. Their extrapolation
-    /// `2 r_{Δt/2,Δt/2} − r_Δt` is second order and, on the linear modes `r' = λr` (λ ≤ 0)
-    /// the flow damps, stable: forward Euler's becomes `1 + z + z²/2` (`z = λΔt`), bounded
-    /// by 1 on the same interval `−2 ≤ z ≤ 0` as forward Euler, and that of the
-    /// semi-implicit and the fully implicit step (backward Euler on such a mode),
-    /// `2/(1 − z/2)² − 1/(1 − z)`, lies between −0.037 and 1 for every `z ≤ 0` and tends
-    /// to 0 as `z → −∞`, so the stiff staircase modes of a traced contour stay damped.
-    /// The higher-order scheme does not: its amplification tends to −1 as `z → −∞`, and
-    /// its extrapolation `(4R(z/2)² − R(z))/3` to 5/3, which would amplify those modes.
+    /// The three first-order schemes. Their extrapolation `T₃₂ = 2 r_{Δt/4 ×4} − r_{Δt/2 ×2}`
+    /// is second order and, on the linear modes `r' = λr` (λ ≤ 0) the flow damps, stable:
+    /// forward Euler's becomes `2(1 + z/4)⁴ − (1 + z/2)²` (`z = λΔt`), bounded by 1 for
+    /// `−4 ≤ z ≤ 0`, and that of the semi-implicit and the fully implicit step (backward
+    /// Euler on such a mode), `2/(1 − z/4)⁴ − 1/(1 − z/2)²`, lies between −0.016 and 1 for
+    /// every `z ≤ 0` and tends to 0 as `z → −∞`, so the stiff staircase modes of a traced
+    /// contour stay damped. The higher-order scheme does not extrapolate: its amplification
+    /// tends to −1 as `z → −∞`, and its extrapolation `(4R(z/2)² − R(z))/3` to 5/3, which
+    /// would amplify those modes.
+    fn extrapolates(&self) -> bool {
+        self.scheme.order() == 1
+    }
+
     /// The nodes are checked as a step's are (finite, no fold, no merged nodes); the time
-    /// and the history of accepted steps stay those of the second half step.
-    fn accept_extrapolation(&mut self, x: &[f64], y: &[f64]) -> std::result::Result<bool, Cause> {
-        if self.scheme.order() != 1 {
-            return Ok(false);
-        }
+    /// and the history of accepted steps stay those of the last quarter step.
+    fn accept_extrapolation(&mut self, x: &[f64], y: &[f64]) -> std::result::Result<(), Cause> {
+        debug_assert!(self.extrapolates());
         self.ix.copy_from_slice(x);
         self.iy.copy_from_slice(y);
         self.check_iterate()?;
@@ -1056,7 +1058,7 @@ impl Stepper for CurvatureStepper {
         std::mem::swap(&mut self.y, &mut self.iy);
         self.old_valid = false;
         self.prepare_collapse_test();
-        Ok(true)
+        Ok(())
     }
 
     /// The fastest normal velocity is about `ε max|k| + |f|` (a varying force counts as 0
