@@ -174,6 +174,19 @@ def horse() -> None:
         f"rejected, {wall_s:.2f} s, isoperimetric ratio {sd.isoperimetric_ratio[0]:.3f} -> "
         f"{sd.isoperimetric_ratio[-1]:.4f}, area {sd.polygon_area[0]:.1f} -> {sd.polygon_area[-1]:.1f}"
     )
+    # Fixed steps of the same scheme, 4000 in each span (each from the last span's curve: the
+    # scheme is one-step), as the reference at t = 2e9.
+    fine = curve
+    for start, end in ((0.0, 1e2), (1e2, 1e4), (1e4, 1e6), (1e6, 1e8), (1e8, 2e9)):
+        fine = cf.evolve(
+            fine,
+            cf.SurfaceDiffusion(),
+            scheme="structure-preserving",
+            dt=(end - start) / 4000,
+            t_end=end - start,
+        ).curves[-1]
+    d = shape_distance(sd.curves[-1], fine)
+    print(f"    distance at t = 2e9 from 5 x 4000 fixed steps: {d:.4f} px = {d / (1e-3 * size):.3f} rtol R")
 
 
 if __name__ == "__main__":

@@ -319,11 +319,11 @@ def test_the_horse_with_a_force_and_surface_diffusion() -> None:
 @pytest.mark.slow
 def test_the_horse_under_an_expanding_force_changes_topology_and_agrees_with_a_fine_run() -> None:
     # f = 0.1 makes the legs touch: as one curve a NodesCrossedError; with topology="on" the contacts
-    # reconnect (two holes made, both vanish) and the run reaches t = 200 (5091 steps, most of them
+    # reconnect (two holes made, both vanish) and the run reaches t = 200 (5130 steps, most of them
     # held by the contact limit of regions). Against 16 000 fixed higher-order steps with the same
-    # topology: the same events, and the regions' boundaries 0.004 px apart (Hausdorff, 0.01 rtol · R),
-    # symmetric difference 0.8 px² (1.1e-5 of the area), measured 2026-12-22; held to rtol · R and
-    # 1e-4 of the area.
+    # topology: the same events, and the regions' boundaries 0.018 px apart (Hausdorff, 0.05 rtol · R),
+    # symmetric difference 1.25 px² (1.7e-5 of the area), measured 2026-12-22 (with error per step
+    # 5091 steps, 0.004 px, 0.8 px²); held to rtol · R and 1e-4 of the area.
     shapely = pytest.importorskip("shapely")
     curve = horse()
     flow = cf.CurvatureFlow(eps=1.0, force=0.1)
