@@ -349,7 +349,12 @@ fn adaptive_runs_meet_the_tolerance_at_t_end() {
             let covered: f64 = sol.stats.step_sizes.iter().sum();
             assert!((covered - t_end).abs() < 1e-12, "{covered}");
             let error = largest_distance(&s, reference.x(), reference.y());
-            assert!(error <= rtol, "{scheme:?} rtol {rtol:e}: error {error:e}");
+            // Error per unit step: measured 0.009–0.34 rtol (2026-12-22; 0.007–0.54 with
+            // error per step, held to rtol then).
+            assert!(
+                error <= 0.5 * rtol,
+                "{scheme:?} rtol {rtol:e}: error {error:e}"
+            );
             assert!(error < previous, "{scheme:?}: {error:e} after {previous:e}");
             previous = error;
         }
