@@ -349,8 +349,8 @@ fn adaptive_runs_meet_the_tolerance_at_t_end() {
             let covered: f64 = sol.stats.step_sizes.iter().sum();
             assert!((covered - t_end).abs() < 1e-12, "{covered}");
             let error = largest_distance(&s, reference.x(), reference.y());
-            // Error per unit step: measured 0.009–0.34 rtol (2026-12-22; 0.007–0.54 with
-            // error per step, held to rtol then).
+            // Error per unit step: measured 0.009–0.34 rtol (2026-12-22; held to rtol with
+            // error per step).
             assert!(
                 error <= 0.5 * rtol,
                 "{scheme:?} rtol {rtol:e}: error {error:e}"
