@@ -116,7 +116,8 @@ def test_a_driving_force_and_surface_diffusion_run_adaptively() -> None:
     flow = cf.CurvatureFlow(eps=1.0, force=0.2)
     sol = cf.evolve(curve, flow, t_end=40.0)
     error = shape_distance(sol.curves[-1], reference(curve, flow, 40.0, 20_000))
-    assert error <= 1e-3 * size(curve), error
+    # Measured 0.055 rtol · R (47 steps, 2026-12-22; 0.05 with error per step).
+    assert error <= 0.1 * 1e-3 * size(curve), error / (1e-3 * size(curve))
     # Surface diffusion to a near-circle: its time scale is R⁴ (8.6e5 pixel⁴); by t = 3e5 the bar
     # has been absorbed. An adaptive run takes the structure-preserving scheme: the area is kept to
     # round-off (the paper's scheme, with the adaptive run's large steps, gained 0.32 % here and
