@@ -621,8 +621,11 @@ impl<S: Stepper + Send> RegionStepper<S> {
     }
 
     /// Keep-apart: nodes of segments that meet another curve go back to where the step
-    /// found them, so the two fronts stop where they meet.
-    fn hold_apart(&mut self, guarded: bool, skip: &[bool]) {
+    /// found them, so the two fronts stop where they meet. Returns whether any node went
+    /// back: where none did, the finder's last search (at the watch's widened distance,
+    /// which holds every pair within the contact distance) is the search of the nodes as
+    /// they are, which [`Self::reconnect`] then takes instead of searching again.
+    fn hold_apart(&mut self, guarded: bool, skip: &[bool]) -> bool {
         let (x, y) = self.fill_view(skip);
         let layout = Layout {
             x: &x,
@@ -632,7 +635,10 @@ impl<S: Stepper + Send> RegionStepper<S> {
         };
         let theta = self.topology.contact;
         let mut held: Vec<(usize, usize)> = Vec::new();
-        for c in self.finder.find_any_order(&layout, theta, NEIGHBOURS) {
+        let found = self
+            .finder
+            .find_any_order(&layout, theta + WATCH_MARGIN, NEIGHBOURS);
+        for c in found {
             if c.curves.0 == c.curves.1 || !c.within(theta) {
                 continue;
             }
@@ -644,13 +650,13 @@ impl<S: Stepper + Send> RegionStepper<S> {
         }
         self.x = x;
         self.y = y;
-        if held.is_empty() {
-            return;
+        if held.is_empty() || !guarded {
+            return false;
         }
         held.sort_unstable();
         held.dedup();
         for k in 0..self.parts.len() {
-            if !guarded || skip[k] {
+            if skip[k] {
                 continue;
             }
             let mine: Vec<usize> = held.iter().filter(|h| h.0 == k).map(|h| h.1).collect();
@@ -672,11 +678,17 @@ impl<S: Stepper + Send> RegionStepper<S> {
             }
             let _ = part.stepper.restore(&now);
         }
+        true
     }
 
     /// Reconnects the contacts of the current nodes: `Ok(None)` when there are none, an
-    /// error where a crossing is left that no reconnection resolves.
-    fn reconnect(&mut self, skip: &[bool]) -> std::result::Result<Option<Changes>, Cause> {
+    /// error where a crossing is left that no reconnection resolves. `searched`: the
+    /// finder's last search is of the current nodes, at the watch's widened distance.
+    fn reconnect(
+        &mut self,
+        skip: &[bool],
+        searched: bool,
+    ) -> std::result::Result<Option<Changes>, Cause> {
         let (x, y) = self.fill_view(skip);
         let theta = self.topology.contact;
         let layout = Layout {
@@ -685,9 +697,12 @@ impl<S: Stepper + Send> RegionStepper<S> {
             start: &self.start,
             len: &self.len,
         };
-        let found = self
-            .finder
-            .find_any_order(&layout, theta + WATCH_MARGIN, NEIGHBOURS);
+        let found = if searched {
+            self.finder.last()
+        } else {
+            self.finder
+                .find_any_order(&layout, theta + WATCH_MARGIN, NEIGHBOURS)
+        };
         if !found.iter().any(|c| c.within(theta)) {
             // How much nearer than the contact distance the closest pair within the widened
             // distance is (none: the widened distance bounds every pair).
@@ -852,10 +867,9 @@ impl<S: Stepper + Send> RegionStepper<S> {
             _ if !due => None,
             TopologyMode::Off => None,
             TopologyMode::On | TopologyMode::KeepApart => {
-                if self.topology.mode == TopologyMode::KeepApart {
-                    self.hold_apart(guarded, vanishing);
-                }
-                match self.reconnect(vanishing) {
+                let searched = self.topology.mode == TopologyMode::KeepApart
+                    && !self.hold_apart(guarded, vanishing);
+                match self.reconnect(vanishing, searched) {
                     Ok(changes) => changes,
                     Err(cause) => {
                         self.time -= dt;

@@ -187,3 +187,55 @@ fn a_force_of_the_whole_region_reads_what_the_before_step_hook_is_shown() {
         .all(|&(_, curves, nodes)| curves == 2 && nodes == 2 * n));
     assert_eq!(log[0].0, 0.0);
 }
+
+#[test]
+fn kept_apart_two_growing_circles_are_the_merging_run_bit_for_bit_until_they_meet_and_stop_there() {
+    // Under keep apart the hold and the reconnection share one search of the nodes where the
+    // hold puts none back: until the fronts come within the contact distance that search
+    // finds what the merging run's own finds, so the two runs agree to the last bit; then
+    // one merges and the other holds its two fronts where they met.
+    let (r, d, f, n) = (1.0, 2.4, 1.0, 400);
+    let circles = [
+        shifted(&shapes::circle(n, r), -d / 2.0, 0.0),
+        shifted(&shapes::circle(n, r), d / 2.0, 0.0),
+    ];
+    let mut options = RunOptions::new(1e-3, 0.4);
+    options.save_every = 1;
+    let run = |mode| {
+        let mut region = RegionStepper::new(
+            &circles,
+            maker(0.0, f, Scheme::SemiImplicit),
+            TopologyOptions::new(mode),
+            1,
+        )
+        .unwrap();
+        let sol = evolve(&mut region, &options, &mut NoObserver).unwrap();
+        (sol, region.events().to_vec())
+    };
+    let (merged, merges) = run(TopologyMode::On);
+    let (apart, held) = run(TopologyMode::KeepApart);
+    assert!(held.is_empty(), "{held:?}");
+    let met = merges
+        .iter()
+        .find(|e| e.kind == EventKind::Merge)
+        .expect("the merging run merges")
+        .time;
+    let before = merged.times.iter().take_while(|&&t| t < met).count();
+    assert!(before > 100 && before < merged.times.len());
+    assert_eq!(merged.times[..before], apart.times[..before]);
+    assert_eq!(merged.x[..before], apart.x[..before]);
+    assert_eq!(merged.y[..before], apart.y[..before]);
+    // Kept apart: still two curves at the end, which come no closer than the contact
+    // distance at the node spacing where they meet at x = 0, and grew elsewhere.
+    let last = apart.curves.last().unwrap();
+    assert_eq!(last.len(), 2);
+    let (x, y) = (apart.x.last().unwrap(), apart.y.last().unwrap());
+    let left = &x[..last[0].nodes];
+    let right = &x[last[0].nodes..];
+    let gap = right.iter().copied().fold(f64::INFINITY, f64::min)
+        - left.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let h = 2.0 * std::f64::consts::PI * r / n as f64;
+    assert!(gap > 0.0 && gap < 2.0 * h, "gap {gap}, spacing {h}");
+    let top = y.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    assert!((top - (r + f * 0.4)).abs() < 0.01, "top {top}");
+}

@@ -234,6 +234,11 @@ impl ContactFinder {
         &self.contacts
     }
 
+    /// The contacts the last search found, as it gave them.
+    pub fn last(&self) -> &[Contact] {
+        &self.contacts
+    }
+
     /// The shortest segment of the last search's layout.
     pub fn shortest(&self) -> f64 {
         self.shortest
