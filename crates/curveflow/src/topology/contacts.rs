@@ -1,8 +1,9 @@
 //! Where two parts of a region's boundary touch: pairs of segments that cross, or come
 //! closer than a threshold tied to their own lengths, found with a spatial hash.
 //!
-//! Every segment is entered into the cells (of a widened segment's size) that its bounding
-//! box, widened by half its threshold, covers; two segments are compared only in the one
+//! Every segment is entered into the cells (of a widened segment's size, or two for a search
+//! whose contacts may come in any order) that its bounding box, widened by half its
+//! threshold, covers; two segments are compared only in the one
 //! cell that holds the lower-left corner of the overlap of their widened boxes, so each pair
 //! is tested once. The entries are sorted by cell, so the grid needs no memory for the empty
 //! space of the domain; a cell holds a few segments for the near-uniform spacing that
@@ -57,6 +58,9 @@ impl Contact {
     }
 }
 
+/// The cells of [`ContactFinder::find_any_order`], in widened segments.
+const ANY_ORDER_CELL: f64 = 2.0;
+
 /// One segment in one cell. Its size (24 bytes) is part of `find`'s order: the standard
 /// library's unstable sort takes another small sort for elements of 16 bytes or less.
 #[derive(Debug, Clone, Copy, Default)]
@@ -68,6 +72,56 @@ struct Entry {
 }
 
 const _: () = assert!(std::mem::size_of::<Entry>() == 24);
+
+/// One segment in one cell of [`ContactFinder::find_any_order`]: the cell as its packed
+/// offset, which the radix sort reads as it is stored.
+#[derive(Debug, Clone, Copy, Default)]
+struct Slot {
+    cell: u64,
+    segment: u32,
+    curve: u32,
+}
+
+/// Calls `enter(segment, curve, cx, cy)` for every cell that a segment's widened box covers,
+/// segment after segment along the layout.
+fn covered_cells(
+    layout: &Layout<'_>,
+    segments: &[Segment],
+    mut enter: impl FnMut(u32, u32, i64, i64),
+) {
+    for c in 0..layout.start.len() {
+        for a in layout.start[c]..layout.start[c] + layout.len[c] {
+            let [i0, j0, i1, j1] = segments[a].cells;
+            for cx in i0..=i1 {
+                for cy in j0..=j1 {
+                    enter(a as u32, c as u32, cx, cy);
+                }
+            }
+        }
+    }
+}
+
+/// Calls `test` on every pair of `items` (sorted by `cell`) in one cell, in their order there.
+fn in_cells<T: Copy, K: PartialEq>(
+    items: &[T],
+    cell: impl Fn(&T) -> K,
+    mut test: impl FnMut(T, T),
+) {
+    let mut first = 0;
+    while first < items.len() {
+        let here = cell(&items[first]);
+        let mut end = first + 1;
+        while end < items.len() && cell(&items[end]) == here {
+            end += 1;
+        }
+        for i in first..end {
+            for j in i + 1..end {
+                test(items[i], items[j]);
+            }
+        }
+        first = end;
+    }
+}
 
 /// What the search reads of a segment more than once: its length, its widened bounding box
 /// and the range of cells that box covers (`[i0, j0, i1, j1]`).
@@ -83,8 +137,9 @@ struct Segment {
 pub struct ContactFinder {
     segments: Vec<Segment>,
     entries: Vec<Entry>,
+    slots: Vec<Slot>,
     /// The radix sort's second buffer and its counts of each digit.
-    scratch: Vec<Entry>,
+    slot_scratch: Vec<Slot>,
     counts: Vec<usize>,
     contacts: Vec<Contact>,
     shortest: f64,
@@ -119,9 +174,9 @@ impl ContactFinder {
 
     /// The contacts [`ContactFinder::find`] finds, in an order of its own, for a caller that
     /// looks at them as a set (the nearest, whether one is within a distance): a radix sort
-    /// of the cells, which makes the search about twice as fast as the comparison sort that
-    /// gives `find`'s order (BENCHMARKS.md). Within a cell the segments come in their order
-    /// along the layout.
+    /// of larger cells, which makes the search two to three times as fast as the comparison
+    /// sort that gives `find`'s order (BENCHMARKS.md). Within a cell the segments come in
+    /// their order along the layout.
     pub fn find_any_order(
         &mut self,
         layout: &Layout<'_>,
@@ -155,8 +210,16 @@ impl ContactFinder {
                 self.shortest = self.shortest.min(h);
             }
         }
-        // Cells of a widened segment's size, so that most segments fall in one to four.
-        let inv = 1.0 / ((1.0 + theta) * total / n as f64);
+        // Cells of a widened segment's size, so that most segments fall in one to four; of
+        // two for a search in any order, whose cells' order is free: half the entries a
+        // segment and a quarter of the cells, so that the radix sort takes one pass where it
+        // took two, while the pairs that cost (those near enough for the distance test) are
+        // the same whatever the cells (BENCHMARKS.md: 1.3-1.7 times as fast).
+        let widths = match order {
+            Order::Reconnection => 1.0,
+            Order::Any => ANY_ORDER_CELL,
+        };
+        let inv = 1.0 / (widths * (1.0 + theta) * total / n as f64);
         let mut range = [i64::MAX, i64::MAX, i64::MIN, i64::MIN];
         for c in 0..layout.start.len() {
             for a in layout.start[c]..layout.start[c] + layout.len[c] {
@@ -170,27 +233,13 @@ impl ContactFinder {
                 range[3] = range[3].max(segment.cells[3]);
             }
         }
-        self.entries.clear();
-        for c in 0..layout.start.len() {
-            for a in layout.start[c]..layout.start[c] + layout.len[c] {
-                let [i0, j0, i1, j1] = self.segments[a].cells;
-                for cx in i0..=i1 {
-                    for cy in j0..=j1 {
-                        self.entries.push(Entry {
-                            segment: a as u32,
-                            curve: c as u32,
-                            cx,
-                            cy,
-                        });
-                    }
-                }
-            }
-        }
         // Entries of one cell next to each other, sorted by their offset from the lowest cell
         // column after column where the range of cells allows (anything short of some 10^9
         // segment lengths of extent in both directions at once), else by the pair `(cx, cy)`.
         // The two compare alike, so the comparison sort leaves the cells' segments in the
-        // same order either way; the one number is what the radix sort needs. Sorting reads
+        // same order either way; the one number is what the radix sort needs, stored with
+        // each segment of a search in any order (a slot, two thirds of an entry's bytes, which
+        // is what the radix sort moves) and computed again of an entry's cell. Sorting reads
         // and writes memory in order, where a hashed table was read at random (five times
         // slower at 10^6 nodes).
         let [x0, y0, x1, y1] = range;
@@ -198,38 +247,64 @@ impl ContactFinder {
             x1.abs_diff(x0).checked_add(1),
             y1.abs_diff(y0).checked_add(1),
         );
-        match (width, height) {
-            (Some(w), Some(h)) if w.checked_mul(h).is_some() => {
-                let offset = |e: &Entry| e.cx.abs_diff(x0) * h + e.cy.abs_diff(y0);
-                match order {
-                    Order::Reconnection => self.entries.sort_unstable_by_key(offset),
-                    Order::Any => {
-                        let sort = RadixSort {
-                            scratch: &mut self.scratch,
-                            counts: &mut self.counts,
-                        };
-                        sort.run(&mut self.entries, offset, w * h - 1);
-                    }
+        let packed = match (width, height) {
+            (Some(w), Some(h)) => w.checked_mul(h).map(|cells| (h, cells)),
+            _ => None,
+        };
+        let segments = &self.segments;
+        let contacts = &mut self.contacts;
+        match (order, packed) {
+            (Order::Any, Some((h, cells))) => {
+                let offset = |cx: i64, cy: i64| cx.abs_diff(x0) * h + cy.abs_diff(y0);
+                self.slots.clear();
+                covered_cells(layout, segments, |segment, curve, cx, cy| {
+                    self.slots.push(Slot {
+                        cell: offset(cx, cy),
+                        segment,
+                        curve,
+                    });
+                });
+                let sort = RadixSort {
+                    scratch: &mut self.slot_scratch,
+                    counts: &mut self.counts,
+                };
+                sort.run(&mut self.slots, cells - 1);
+                in_cells(
+                    &self.slots,
+                    |s| s.cell,
+                    |e, f| {
+                        let at = |corner: (i64, i64)| offset(corner.0, corner.1) == e.cell;
+                        let pair = ((e.segment, e.curve), (f.segment, f.curve));
+                        contacts.extend(test_pair(layout, segments, pair, at, theta, exclude));
+                    },
+                );
+            }
+            _ => {
+                self.entries.clear();
+                covered_cells(layout, segments, |segment, curve, cx, cy| {
+                    self.entries.push(Entry {
+                        segment,
+                        curve,
+                        cx,
+                        cy,
+                    });
+                });
+                match packed {
+                    Some((h, _)) => self
+                        .entries
+                        .sort_unstable_by_key(|e| e.cx.abs_diff(x0) * h + e.cy.abs_diff(y0)),
+                    None => self.entries.sort_unstable_by_key(|e| (e.cx, e.cy)),
                 }
+                in_cells(
+                    &self.entries,
+                    |e| (e.cx, e.cy),
+                    |e, f| {
+                        let at = |corner: (i64, i64)| corner == (e.cx, e.cy);
+                        let pair = ((e.segment, e.curve), (f.segment, f.curve));
+                        contacts.extend(test_pair(layout, segments, pair, at, theta, exclude));
+                    },
+                );
             }
-            _ => self.entries.sort_unstable_by_key(|e| (e.cx, e.cy)),
-        }
-        let mut first = 0;
-        while first < self.entries.len() {
-            let cell = (self.entries[first].cx, self.entries[first].cy);
-            let mut end = first + 1;
-            while end < self.entries.len() && (self.entries[end].cx, self.entries[end].cy) == cell {
-                end += 1;
-            }
-            for i in first..end {
-                for j in i + 1..end {
-                    let (e, f) = (self.entries[i], self.entries[j]);
-                    if let Some(contact) = test_pair(layout, &self.segments, e, f, theta, exclude) {
-                        self.contacts.push(contact);
-                    }
-                }
-            }
-            first = end;
         }
         &self.contacts
     }
@@ -258,13 +333,14 @@ enum Order {
 /// digits of about log2(entries) bits (8 to 16): a pass's counts cost no more than its
 /// entries, and the few hundred cells of a small region take one pass.
 struct RadixSort<'a> {
-    scratch: &'a mut Vec<Entry>,
+    scratch: &'a mut Vec<Slot>,
     counts: &'a mut Vec<usize>,
 }
 
 impl RadixSort<'_> {
-    /// Sorts `entries` by `key`, whose values are at most `largest`.
-    fn run(self, entries: &mut Vec<Entry>, key: impl Fn(&Entry) -> u64, largest: u64) {
+    /// Sorts `entries` by their cells, which are at most `largest`.
+    fn run(self, entries: &mut Vec<Slot>, largest: u64) {
+        let key = |e: &Slot| e.cell;
         let bits = u64::BITS - largest.leading_zeros();
         let widest = (usize::BITS - entries.len().leading_zeros()).clamp(8, 16);
         let passes = bits.div_ceil(widest) as usize;
@@ -274,7 +350,7 @@ impl RadixSort<'_> {
         let digit_bits = bits.div_ceil(passes as u32);
         let (buckets, mask) = (1 << digit_bits, (1u64 << digit_bits) - 1);
         let digit =
-            |e: &Entry, pass: usize| ((key(e) >> (pass as u32 * digit_bits)) & mask) as usize;
+            |e: &Slot, pass: usize| ((key(e) >> (pass as u32 * digit_bits)) & mask) as usize;
         // Every pass's counts in one reading of the entries. The buffers are sized for any
         // key of as many entries (the cells' range changes from step to step), and the two
         // entry buffers alike, as they trade places: a step allocates nothing.
@@ -290,7 +366,7 @@ impl RadixSort<'_> {
         }
         let scratch = self.scratch;
         scratch.reserve(entries.capacity().saturating_sub(scratch.len()));
-        scratch.resize(entries.len(), Entry::default());
+        scratch.resize(entries.len(), Slot::default());
         for (pass, counts) in counts.chunks_exact_mut(buckets).enumerate() {
             if counts.contains(&entries.len()) {
                 continue;
@@ -335,17 +411,17 @@ pub fn has_fold(x: &[f64], y: &[f64]) -> bool {
         || crosses(n - 1, 0, 1, 2)
 }
 
-/// The contact of the segments of entries `e` and `f` of one cell, if they are in contact and
-/// their cell is where the pair is tested.
+/// The contact of the segments `(a, curve of a)` and `(b, curve of b)` of one cell, if they
+/// are in contact and their cell is where the pair is tested (`at` the corner cell).
 fn test_pair(
     layout: &Layout<'_>,
     segments: &[Segment],
-    e: Entry,
-    f: Entry,
+    ((a, ca), (b, cb)): ((u32, u32), (u32, u32)),
+    at: impl Fn((i64, i64)) -> bool,
     theta: f64,
     exclude: usize,
 ) -> Option<Contact> {
-    let (a, b) = (e.segment as usize, f.segment as usize);
+    let (a, b) = (a as usize, b as usize);
     let (sa, sb) = (&segments[a], &segments[b]);
     let (ra, rb) = (sa.bounds, sb.bounds);
     if ra[0] > rb[2] || rb[0] > ra[2] || ra[1] > rb[3] || rb[1] > ra[3] {
@@ -354,11 +430,10 @@ fn test_pair(
     // Compared only in the cell of the overlap's lower-left corner: the cell of the
     // larger of two coordinates is the larger of their cells (rounding and floor are
     // monotone).
-    let corner = (sa.cells[0].max(sb.cells[0]), sa.cells[1].max(sb.cells[1]));
-    if corner != (e.cx, e.cy) {
+    if !at((sa.cells[0].max(sb.cells[0]), sa.cells[1].max(sb.cells[1]))) {
         return None;
     }
-    let (ca, cb) = (e.curve as usize, f.curve as usize);
+    let (ca, cb) = (ca as usize, cb as usize);
     let mut neighbours = false;
     if ca == cb {
         let (p, q) = (a - layout.start[ca], b - layout.start[ca]);
