@@ -947,3 +947,44 @@ def test_an_init_mask_loses_its_one_pixel_spurs() -> None:
     assert square.polygon_area == 2.5**2 - 0.125 and square.xy.min(axis=0).tolist() == [0.0, 56.5]
     (full,) = _mask_outlines(truth, PixelFrame(*shape))
     assert max(outlines, key=lambda c: c.polygon_area) == full
+
+
+def test_the_outlines_of_an_init_mask_are_its_contours_traced_one_by_one() -> None:
+    # The outlines are made of all contours at once; the oracle takes them one by one: the
+    # opened mask's 0.5 contours (padded, so that the border is outside), less one pixel of
+    # the padding, clipped onto the image, the repeated last point and every point equal to
+    # the next dropped, contours of fewer than 4 points left out, each reversed. Random masks
+    # of blobs with holes, specks, regions cut by the border and one-pixel steps.
+    from scipy import ndimage
+    from skimage import measure
+
+    from curveflow.segmentation.initial import _mask_outlines
+
+    rng = np.random.default_rng(5)
+    checked = 0
+    for _ in range(40):
+        shape = (int(rng.integers(20, 70)), int(rng.integers(20, 70)))
+        mask = ndimage.gaussian_filter(rng.standard_normal(shape), float(rng.uniform(1.0, 3.0))) > 0.05
+        square = {"size": 3, "mode": "constant", "cval": False}
+        opened = ndimage.maximum_filter(ndimage.minimum_filter(mask, **square), **square)
+        if not opened.any():
+            continue
+        frame = PixelFrame(*shape)
+        bounds = np.array([shape[0] - 1.0, shape[1] - 1.0])
+        expected = []
+        for contour in measure.find_contours(np.pad(opened.astype(float), 1), 0.5):
+            if len(contour) < 5:
+                continue
+            points = np.clip(contour[:-1] - 1.0, 0.0, bounds)
+            keep = np.any(points != np.roll(points, -1, axis=0), axis=1)
+            if keep.sum() >= 4:
+                x, y = frame.xy(points[keep, 0], points[keep, 1])
+                expected.append(np.column_stack([x, y])[np.r_[0, len(x) - 1 : 0 : -1]])
+        if not any(cf.Curve(e).is_counter_clockwise for e in expected):
+            continue
+        got = _mask_outlines(mask, frame)
+        checked += 1
+        assert len(got) == len(expected)
+        for curve, xy in zip(got, expected, strict=True):
+            assert np.array_equal(curve.xy, xy)
+    assert checked >= 30

@@ -210,21 +210,29 @@ def _mask_outlines(mask: npt.NDArray[np.bool_], frame: PixelFrame) -> list[Curve
         )
     padded = np.pad(opened.astype(np.float64), 1)
     bounds = np.array([frame.rows - 1.0, frame.cols - 1.0])
+    # Every contour's points at once (the element-wise steps of one contour, on all of them
+    # end to end: the Python of a contour cost more than its arithmetic): each closed
+    # contour without its repeated last point, a point kept where it differs from the next
+    # one round its contour.
+    contours = [c[:-1] for c in measure.find_contours(padded, 0.5) if len(c) >= 5]
+    if not contours:
+        raise ImageError("the init mask has no region of at least a few pixels to outline")
+    ends = np.cumsum([len(c) for c in contours])
+    starts = ends - np.array([len(c) for c in contours])
+    points = np.clip(np.concatenate(contours) - 1.0, 0.0, bounds)
+    following = np.arange(1, len(points) + 1)
+    following[ends - 1] = starts
+    keep = np.any(points[following] != points, axis=1)
+    kept = np.add.reduceat(keep, starts)
+    x, y = frame.xy(points[:, 0], points[:, 1])
     curves = []
-    for contour in measure.find_contours(padded, 0.5):
-        if len(contour) < 5:
-            continue
-        points = np.clip(contour[:-1] - 1.0, 0.0, bounds)
-        keep = np.empty(len(points), dtype=bool)
-        keep[:-1] = np.any(points[1:] != points[:-1], axis=1)
-        keep[-1] = np.any(points[0] != points[-1])
-        if keep.sum() < 4:
-            continue
+    for k in np.flatnonzero(kept >= 4):
+        mine = slice(starts[k], ends[k])
+        here = keep[mine]
         # In this frame find_contours runs round an outer outline clockwise and round a hole
         # counter-clockwise: reversed, each is as a region has it (outer counter-clockwise,
         # holes clockwise).
-        kept = points[keep]
-        curves.append(Curve._made(*frame.xy(kept[:, 0], kept[:, 1])).reversed())
+        curves.append(Curve._made(x[mine][here], y[mine][here]).reversed())
     if not any(c.is_counter_clockwise for c in curves):
         raise ImageError("the init mask has no region of at least a few pixels to outline")
     return curves
