@@ -147,6 +147,10 @@ pub type Crossing = (usize, usize, usize, usize, f64, f64);
 /// The first place where the curves cross or touch each other or themselves (two segments
 /// that are not neighbours along one curve): `(curve, segment, other curve, other segment,
 /// x, y)`, segments named by their first node; `None` for a region of disjoint simple curves.
+///
+/// Which crossing is first follows [`contacts::ContactFinder::find`]'s order; the faster
+/// search in any order, which finds the same pairs, answers the common case, a region
+/// without any.
 pub fn first_crossing(
     curves: &[(&[f64], &[f64])],
 ) -> Option<(usize, usize, usize, usize, f64, f64)> {
@@ -166,6 +170,9 @@ pub fn first_crossing(
         len: &len,
     };
     let mut finder = contacts::ContactFinder::default();
+    if finder.find_any_order(&layout, 0.0, 1).is_empty() {
+        return None;
+    }
     let found = finder.find(&layout, 0.0, 1);
     let first = found.iter().min_by_key(|c| (c.curves, c.a.min(c.b)))?;
     let (ca, cb) = first.curves;
@@ -181,4 +188,41 @@ pub fn first_crossing(
     };
     let (a, b) = (first.a - start[ca], first.b - start[cb]);
     Some((ca, a, cb, b, x[first.a] + s * px, y[first.a] + s * py))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shapes;
+
+    fn shifted(curve: &crate::Curve, dx: f64) -> (Vec<f64>, Vec<f64>) {
+        (
+            curve.x().iter().map(|x| x + dx).collect(),
+            curve.y().to_vec(),
+        )
+    }
+
+    #[test]
+    fn disjoint_curves_have_no_first_crossing_and_crossing_ones_name_the_place() {
+        let circle = shapes::circle(200, 1.0);
+        let (ax, ay) = shifted(&circle, -1.05);
+        let (bx, by) = shifted(&circle, 1.05);
+        assert_eq!(first_crossing(&[(&ax, &ay), (&bx, &by)]), None);
+        // Unit circles 1 apart cross at (0, ±√3/2); the first crossing is of curves 0 and 1,
+        // on both polygons' chords (within their sagitta, 1 − cos(π/200) < 1.3e-4).
+        let (ax, ay) = shifted(&circle, -0.5);
+        let (bx, by) = shifted(&circle, 0.5);
+        let (ca, a, cb, b, x, y) = first_crossing(&[(&ax, &ay), (&bx, &by)]).unwrap();
+        assert_eq!((ca, cb), (0, 1));
+        assert!(a < 200 && b < 200);
+        assert!(
+            x.abs() < 1e-3 && (y.abs() - 0.75_f64.sqrt()).abs() < 1e-3,
+            "{x} {y}"
+        );
+        // A figure-eight crosses itself once, at the origin.
+        let eight = shapes::figure_eight(101, 1.35);
+        let (c, _, d, _, x, y) = first_crossing(&[(eight.x(), eight.y())]).unwrap();
+        assert_eq!((c, d), (0, 0));
+        assert!(x.hypot(y) < 0.05, "{x} {y}");
+    }
 }
