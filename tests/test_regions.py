@@ -837,3 +837,15 @@ def test_a_hole_that_no_outer_curve_encloses_is_a_typed_error() -> None:
     region = cf.Region._oriented([outer, hole])
     with pytest.raises(cf.InvalidRegionError, match=r"hole 0 lies in no outer curve.*topology='on'"):
         region.to_shapely()
+
+
+def test_the_core_counts_the_curves_around_each_curve_as_the_region_check_reads_them() -> None:
+    from curveflow import _core
+
+    ring = cf.Region(cf.shapes.circle(64, 2.0), holes=cf.shapes.circle(32, 1.0))
+    island = cf.shapes.circle(16, 0.5)
+    beside = cf.shapes.circle(16, 0.5).xy + np.array([5.0, 0.0])
+    curves = [*ring.curves, island, cf.Curve(beside)]
+    assert _core.nesting_depths([(c.x, c.y) for c in curves]) == [0, 1, 2, 0]
+    with pytest.raises(ValueError, match="at least one node, x and y of one length"):
+        _core.nesting_depths([(np.zeros(3), np.zeros(2))])

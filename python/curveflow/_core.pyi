@@ -24,6 +24,7 @@ __all__ = [
     "isoperimetric_ratio",
     "label_polygons",
     "measures",
+    "nesting_depths",
     "nodal_error_norm",
     "scalar_error_norm",
     "scheme_names",
@@ -84,6 +85,7 @@ def topology_names() -> list[str]: ...
 def first_crossing(
     curves: list[tuple[_FloatArray, _FloatArray]],
 ) -> tuple[int, int, int, int, float, float] | None: ...
+def nesting_depths(curves: list[tuple[_FloatArray, _FloatArray]]) -> list[int]: ...
 def winding_numbers(x: _FloatArray, y: _FloatArray, px: _FloatArray, py_: _FloatArray) -> list[int]: ...
 def label_polygons(
     shape: tuple[int, int], row: _FloatArray, col: _FloatArray, nodes: list[int], rings: list[int]

@@ -35,15 +35,7 @@ def _curve_list(items: Curve | npt.ArrayLike | Sequence[Curve | npt.ArrayLike]) 
 
 def _depths(curves: Sequence[Curve]) -> list[int]:
     """How many of the other curves enclose each curve's first node."""
-    firsts = np.array([c.xy[0] for c in curves])
-    px, py = np.ascontiguousarray(firsts[:, 0]), np.ascontiguousarray(firsts[:, 1])
-    depth = [0] * len(curves)
-    for j, other in enumerate(curves):
-        winding = _core.winding_numbers(other.x, other.y, px, py)
-        for i, w in enumerate(winding):
-            if i != j and w != 0:
-                depth[i] += 1
-    return depth
+    return _core.nesting_depths([(c.x, c.y) for c in curves])
 
 
 class Region:

@@ -537,6 +537,24 @@ fn first_crossing(
     Ok(topology::first_crossing(&slices))
 }
 
+/// How many of the other curves wind around each curve's first node.
+#[pyfunction]
+fn nesting_depths(
+    curves: Vec<(PyReadonlyArray1<'_, f64>, PyReadonlyArray1<'_, f64>)>,
+) -> PyResult<Vec<usize>> {
+    let mut slices = Vec::with_capacity(curves.len());
+    for (x, y) in &curves {
+        let (x, y) = (x.as_slice()?, y.as_slice()?);
+        if x.is_empty() || x.len() != y.len() {
+            return Err(pyo3::exceptions::PyValueError::new_err(
+                "nesting_depths takes curves of at least one node, x and y of one length",
+            ));
+        }
+        slices.push((x, y));
+    }
+    Ok(topology::nesting_depths(&slices))
+}
+
 /// Winding number of the closed polygon `(x, y)` around each point `(px, py)`.
 #[pyfunction]
 fn winding_numbers(
@@ -640,6 +658,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evolve_surface_diffusion, m)?)?;
     m.add_function(wrap_pyfunction!(scheme_names, m)?)?;
     m.add_function(wrap_pyfunction!(first_crossing, m)?)?;
+    m.add_function(wrap_pyfunction!(nesting_depths, m)?)?;
     m.add_function(wrap_pyfunction!(winding_numbers, m)?)?;
     m.add_function(wrap_pyfunction!(label_polygons, m)?)?;
     m.add_function(wrap_pyfunction!(topology_names, m)?)?;

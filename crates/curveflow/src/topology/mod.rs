@@ -190,10 +190,100 @@ pub fn first_crossing(
     Some((ca, a, cb, b, x[first.a] + s * px, y[first.a] + s * py))
 }
 
+/// How many of the other curves wind around each curve's first node (a nonzero winding
+/// number): the nesting depth that tells a region's holes from its outer curves, in one
+/// call for all curves of a region.
+///
+/// A point below a curve's lowest node, or at or above its highest, is passed by none of its
+/// edges in [`reconnect::winding_number`]'s crossing rule, whose comparisons alone then give
+/// 0: such pairs are not read (most of them, for objects side by side).
+pub fn nesting_depths(curves: &[(&[f64], &[f64])]) -> Vec<usize> {
+    let mut depths = vec![0; curves.len()];
+    for (j, (x, y)) in curves.iter().enumerate() {
+        let (low, high) = y
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+                (l.min(v), h.max(v))
+            });
+        for (i, (px, py)) in curves.iter().enumerate() {
+            let p = (px[0], py[0]);
+            if i != j && p.1 >= low && p.1 < high && reconnect::winding_number(x, y, p) != 0 {
+                depths[i] += 1;
+            }
+        }
+    }
+    depths
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::shapes;
+
+    #[test]
+    fn nesting_depths_count_the_curves_around_each_first_node() {
+        // Rings of radii 3, 2 and 1 about the origin (the inner two clockwise, as holes and
+        // islands run the other way: a winding number of −1 counts too), and a circle beside
+        // them.
+        let ring = |r: f64, clockwise: bool| {
+            let c = shapes::circle(64, r);
+            let c = if clockwise { c.reversed() } else { c };
+            (c.x().to_vec(), c.y().to_vec())
+        };
+        let (a, b, c) = (ring(3.0, false), ring(2.0, true), ring(1.0, false));
+        let (dx, dy) = shifted(&shapes::circle(32, 0.5), 5.0);
+        let curves = [
+            (&a.0[..], &a.1[..]),
+            (&b.0[..], &b.1[..]),
+            (&c.0[..], &c.1[..]),
+            (&dx[..], &dy[..]),
+        ];
+        assert_eq!(nesting_depths(&curves), [0, 1, 2, 0]);
+        assert!(nesting_depths(&[]).is_empty());
+        // Points on a curve's lowest and highest level (the squares share their rows), and
+        // rotated stars of every size about nearby centres: the counts of every pair read.
+        let square =
+            |x0: f64, y0: f64, s: f64| (vec![x0, x0 + s, x0 + s, x0], vec![y0, y0, y0 + s, y0 + s]);
+        let (p, q, r) = (
+            square(0.0, 0.0, 4.0),
+            square(1.0, 0.0, 1.0),
+            square(1.0, 3.0, 1.0),
+        );
+        let mut state = 7_u64;
+        let mut stars: Vec<(Vec<f64>, Vec<f64>)> = vec![p, q, r];
+        for k in 0..12 {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let (cx, cy) = (
+                (state >> 40) as f64 / 2e7,
+                (state >> 20 & 0xfffff) as f64 / 2e5,
+            );
+            let n = 5 + k;
+            stars.push(
+                (0..2 * n)
+                    .map(|i| {
+                        let t = std::f64::consts::PI * i as f64 / n as f64 + k as f64;
+                        let r = (1.0 + k as f64 / 3.0) * if i % 2 == 0 { 1.0 } else { 0.4 };
+                        (cx + r * t.cos(), cy + r * t.sin())
+                    })
+                    .unzip(),
+            );
+        }
+        let curves: Vec<(&[f64], &[f64])> = stars.iter().map(|(x, y)| (&x[..], &y[..])).collect();
+        let every: Vec<usize> = (0..curves.len())
+            .map(|i| {
+                let p = (curves[i].0[0], curves[i].1[0]);
+                (0..curves.len())
+                    .filter(|&j| {
+                        j != i && reconnect::winding_number(curves[j].0, curves[j].1, p) != 0
+                    })
+                    .count()
+            })
+            .collect();
+        assert_eq!(nesting_depths(&curves), every);
+        assert!(every.iter().filter(|&&d| d > 0).count() >= 4, "{every:?}");
+    }
 
     fn shifted(curve: &crate::Curve, dx: f64) -> (Vec<f64>, Vec<f64>) {
         (
