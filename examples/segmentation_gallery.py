@@ -51,7 +51,7 @@ def horse(out: Path) -> Path:
                 color=plt.cm.autumn(t / first.times[-1]),
                 linewidth=0.8,
             )
-    _show(right, image, f"after the refining run: IoU {iou:.4f}")
+    _show(right, image, f"the result (after the final pass): IoU {iou:.4f}")
     _draw(right, result.contours, color="red", linewidth=0.8)
     path = out / "segmentation-horse.png"
     fig.tight_layout()
