@@ -1063,3 +1063,37 @@ def test_the_outlines_of_an_init_mask_are_its_contours_traced_one_by_one() -> No
         for curve, xy in zip(got, expected, strict=True):
             assert np.array_equal(curve.xy, xy)
     assert checked >= 30
+
+
+def test_the_noise_is_estimated_from_the_image_alone() -> None:
+    # Gaussian noise of σ 0.02–0.4 on a constant and on a ramp: the estimate within 1.5 % of σ
+    # (the median of 300 · 398 responses; measured within 0.8 %). On the horse's mask (contrast
+    # 1) its slanted edges and corners answer the mask too, and lift the median by up to 3.4 %
+    # at σ ≤ 0.05 (measured): within 4 %. 0 without noise, where only those answer; 0 for an
+    # image too narrow for the mask.
+    from curveflow.segmentation.images import noise_deviation
+
+    horse = skimage_data.horse().astype(np.float64)
+    rows, cols = np.mgrid[0 : horse.shape[0], 0 : horse.shape[1]]
+    ramp = 0.01 * rows + 0.003 * cols
+    rng = np.random.default_rng(0)
+    for sigma in (0.02, 0.05, 0.1, 0.2, 0.4):
+        for clean, rel in ((horse, 0.04), (ramp, 0.015), (np.full(horse.shape, 0.5), 0.015)):
+            noisy = clean + sigma * rng.standard_normal(horse.shape)
+            assert noise_deviation(noisy) == pytest.approx(sigma, rel=rel)
+    assert noise_deviation(horse) == 0.0
+    assert noise_deviation(ramp) == pytest.approx(0.0, abs=1e-12)
+    assert noise_deviation(np.ones((2, 40))) == 0.0
+
+
+def test_small_blobs_at_low_noise_are_found_exactly() -> None:
+    # binary_blobs(128, 0.15, 0.35) of rng 11 and 13 at noise 0.1, from the default box: the
+    # label mask is the truth, pixel for pixel (as chan_vese's with μ = 0.05). With the final
+    # pass's ε from the noise left about the refined contour's two sides, which counted its
+    # wrong pixels as noise (σn / (c_in − c_out) 0.19 and 0.47 here, against the image's own
+    # 0.12 and 0.15), one pixel was wrong in each.
+    for rng in (11, 13):
+        truth = skimage_data.binary_blobs(length=128, blob_size_fraction=0.15, volume_fraction=0.35, rng=rng)
+        image = truth + 0.1 * np.random.default_rng(rng - 10).standard_normal(truth.shape)
+        result = cf.segment(image, "box", polarity="bright")
+        assert int((result.mask != truth).sum()) == 0

@@ -64,6 +64,25 @@ def contrast_range(values: FloatImage) -> float:
     return high - low
 
 
+def noise_deviation(values: FloatImage) -> float:
+    """The standard deviation of the image's pixel noise, from the image alone.
+
+    The median absolute value of the mixed second difference ``[1, −2, 1] ⊗ [1, −2, 1]``
+    (Immerkær's mask, whose response to white noise of variance ``σ²`` has variance ``36 σ²``),
+    over ``6 / 1.4826`` (a Gaussian's median absolute value over its deviation). The mask is
+    zero on any ``f(row) + g(col)``: on ramps and on edges along the pixel axes, so that of a
+    piecewise-constant image only the corners and slanted edges answer, and the median does not
+    hear those. An estimate from a segmentation's two sides counts every pixel it has wrong as
+    noise (on ``binary_blobs(128, 0.15, 0.35)`` three to four times the noise, measured). An
+    image narrower than the mask (3 pixels) has none to tell: 0.
+    """
+    if min(values.shape) < 3:
+        return 0.0
+    rows = values[:-2] - 2.0 * values[1:-1] + values[2:]
+    mixed = rows[:, :-2] - 2.0 * rows[:, 1:-1] + rows[:, 2:]
+    return float(np.median(np.abs(mixed))) * 1.4826 / 6.0
+
+
 def pixel_mask(name: str, mask: Any, shape: tuple[int, ...]) -> npt.NDArray[np.bool_]:
     """A boolean mask of the image's shape with at least one pixel set."""
     array = np.asarray(mask)

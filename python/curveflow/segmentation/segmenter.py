@@ -23,7 +23,7 @@ from curveflow.segmentation.edges import edge_indicator, inverse_gaussian_gradie
 from curveflow.segmentation.flips import flipped_labels
 from curveflow.segmentation.frame import FloatArray, PixelFrame
 from curveflow.segmentation.geodesic import geodesic_flow
-from curveflow.segmentation.images import contrast_range, grey_image
+from curveflow.segmentation.images import contrast_range, grey_image, noise_deviation
 from curveflow.segmentation.initial import Grid, Init, initial_contours
 from curveflow.segmentation.masks import Labels, mask_outlines, region_labels
 from curveflow.solution import StepInfo, StopReason
@@ -308,7 +308,7 @@ def segment(
                 run, dt=dt * FINAL_DT, t_end=FINAL_STEPS * dt * FINAL_DT, redistribution=FINAL_REDISTRIBUTION
             )
             terms, final_eps = _pixel_terms(
-                values, start, inside, frame, speed=speed, lambda1=lambda1, lambda2=lambda2, polarity=polarity
+                values, start, frame, speed=speed, lambda1=lambda1, lambda2=lambda2, polarity=polarity
             )
             if objects == "merge":
                 # Contours that merge change the region's topology freely: the pass starts from
@@ -391,7 +391,6 @@ def _initial_region(curves: Sequence[Curve]) -> Region:
 def _pixel_terms(
     values: FloatArray,
     region: Region,
-    inside: npt.NDArray[np.bool_],
     frame: PixelFrame,
     *,
     speed: float,
@@ -400,7 +399,7 @@ def _pixel_terms(
     polarity: str,
 ) -> tuple[ChanVeseForce, float]:
     """The normalised region term on the unsmoothed image, and the final pass's ε, for
-    ``region``, whose pixels are ``inside`` (neither empty nor the whole image).
+    ``region``.
 
     The region term is the Chan–Vese force's own (the core's, with ``speed`` 1), with the
     means it takes of ``region``: read at the pixel centres, where the bilinear image is the
@@ -411,8 +410,9 @@ def _pixel_terms(
     the length term the region term should weigh less the noisier the image. Normalised by
     ``(c_in − c_out)²``, as the force is, that makes ``ε ∝ speed · σn² / (c_in − c_out)²``
     (``FINAL_NOISE``): 0.06 at noise 0.1 on the horse, keeping its one-pixel strands, and 0.97
-    at 0.4, where a smaller one lets the contour chase the noise. ``σn²`` is the variance of
-    each side's pixels about that side's own mean.
+    at 0.4, where a smaller one lets the contour chase the noise. ``σn`` is the image's own
+    (:func:`noise_deviation`), not that of the region's two sides about their means, which
+    would count the pixels the refined contour has wrong.
     """
     force = ChanVeseForce(
         frame, frame.upright(values), speed=1.0, lambda1=lambda1, lambda2=lambda2, polarity=polarity
@@ -427,11 +427,7 @@ def _pixel_terms(
     assert force.means is not None
     c_in, c_out = force.means
     contrast = max(abs(c_in - c_out), 1e-6 * float(values.max() - values.min()))
-    variance = (
-        float(np.square(values[inside] - values[inside].mean()).sum())
-        + float(np.square(values[~inside] - values[~inside].mean()).sum())
-    ) / values.size
-    return force, FINAL_NOISE * speed * variance / contrast**2
+    return force, FINAL_NOISE * speed * noise_deviation(values) ** 2 / contrast**2
 
 
 def _smoothed(values: FloatArray, sigma: float) -> FloatArray:
