@@ -185,6 +185,19 @@ def test_negative_eps_and_omega_are_rejected() -> None:
         cf.Redistribution(kappa2=float("nan"))
     with pytest.raises(cf.InvalidParameterError, match="not both"):
         cf.Redistribution(omega=1.0, kappa1=1.0)
+    with pytest.raises(cf.InvalidParameterError, match=r"max_speed = 0\.0 .* > 0"):
+        cf.Redistribution(omega=1.0, max_speed=0.0)
+
+
+def test_a_bounded_tangential_velocity_is_refused_by_surface_diffusion() -> None:
+    with pytest.raises(cf.InvalidParameterError, match="SurfaceDiffusion's length equation"):
+        cf.evolve(
+            cf.shapes.circle(32),
+            cf.SurfaceDiffusion(),
+            dt=1e-3,
+            t_end=1e-3,
+            redistribution=cf.Redistribution(omega=1.0, max_speed=1.0),
+        )
 
 
 def test_a_prescribed_velocity_of_the_wrong_length_is_rejected() -> None:

@@ -41,6 +41,10 @@ def test_flows_and_velocities_show_their_parameters() -> None:
     assert repr(cf.CurvatureFlow(eps=1.0, force=10.0)) == "CurvatureFlow(eps=1.0, force=10.0)"
     assert repr(cf.SurfaceDiffusion()) == "SurfaceDiffusion(solver='direct', tol=1e-10, max_sweeps=100000)"
     assert repr(cf.Redistribution(omega=1.0)) == "Redistribution(eps1=1.0, kappa1=1.0, kappa2=0.0, eps2=0.0)"
+    assert (
+        repr(cf.Redistribution(omega=1.0, max_speed=2.0))
+        == "Redistribution(eps1=1.0, kappa1=1.0, kappa2=0.0, eps2=0.0, max_speed=2.0)"
+    )
     assert repr(cf.TangentialVelocity(1.0)) == "TangentialVelocity(alpha=1.0)"
     field = cf.ScalarField(np.zeros((300, 400)), np.arange(400.0), np.arange(300.0))
     assert repr(field) == "ScalarField(300x400 grid)"

@@ -743,6 +743,26 @@ def test_a_grid_of_circles_finds_every_object() -> None:
         cf.segment(image, "grid")
 
 
+def test_the_box_finds_every_object_of_noisy_blobs() -> None:
+    # Thirteen blobs (128², noise σ = 0.4, the class's hardest level) from the default box:
+    # the one contour shrinks onto all of them, growing to about 700 pixels with many turns.
+    # Without the bound on the tangential velocity its running sum reached 15–30 pixels per
+    # unit time, the scheme's implicit tangential term damped lobes the force pushed out, and
+    # eleven of the thirteen objects were dropped by the first run (3926 wrong pixels, IoU
+    # 0.32, with no split or vanished event). Each object must be found (at least 90 % of its
+    # pixels inside; measured 2026-12-22: 97.5–100 %), and the IoU must reach the per-pixel
+    # bound, 0.956 (measured 0.9770; scikit-image's chan_vese with μ 0.05, 0.9788).
+    measure = pytest.importorskip("skimage.measure")
+    blobs = skimage_data.binary_blobs(length=128, blob_size_fraction=0.15, volume_fraction=0.35, rng=11)
+    image = blobs + 0.4 * np.random.default_rng(1).standard_normal(blobs.shape)
+    result = cf.segment(image)
+    objects = measure.label(blobs)
+    assert objects.max() == 13
+    for k in range(1, objects.max() + 1):
+        assert result.mask[objects == k].mean() >= 0.9
+    assert intersection_over_union(result.mask, blobs) >= per_pixel_bound(blobs, 0.4)
+
+
 def test_circles_on_one_object_merge_into_its_contour() -> None:
     # The grid circles inside a disk of radius 30 (those on the background vanish) meet as they
     # grow: with objects="merge" they become one contour, the gaps they

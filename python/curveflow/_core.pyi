@@ -122,6 +122,7 @@ def evolve_curvature(
     | None = None,
     power: float = 1.0,
     stationary: tuple[float, float] | None = None,
+    max_speed: float | None = None,
 ) -> dict[str, Any]: ...
 def evolve_surface_diffusion(
     curves: list[tuple[_FloatArray, _FloatArray]],

@@ -434,7 +434,7 @@ def evolve(
         )
     tol = positive("tol", _TOL if tol is None else tol)
     max_iter = count("max_iter", _MAX_ITER if max_iter is None else max_iter, minimum=2)
-    alpha = weights = None
+    alpha = weights = max_speed = None
     if isinstance(redistribution, TangentialVelocity):
         if region:
             raise InvalidParameterError(
@@ -443,7 +443,7 @@ def evolve(
             )
         alpha = redistribution.values(curves[0].n)
     elif isinstance(redistribution, Redistribution):
-        weights = redistribution.weights
+        weights, max_speed = redistribution.weights, redistribution.max_speed
     elif redistribution is not None:
         raise InvalidParameterError(
             "redistribution must be None, a Redistribution or a TangentialVelocity, "
@@ -466,6 +466,7 @@ def evolve(
             force=flow._core_force(),
             alpha=alpha,
             weights=weights,
+            max_speed=max_speed,
             scheme=scheme,
             **steps.core_arguments(),
             tol=tol,
@@ -778,6 +779,11 @@ def _evolve_surface_diffusion(
     if redistribution is not None and not isinstance(redistribution, Redistribution):
         raise InvalidParameterError(
             f"redistribution must be None or a Redistribution, got {type(redistribution).__name__}"
+        )
+    if redistribution is not None and redistribution.max_speed is not None:
+        raise InvalidParameterError(
+            "a Redistribution's max_speed bounds the tangential velocity of CurvatureFlow's "
+            "schemes; SurfaceDiffusion's length equation needs α unbounded: leave max_speed unset"
         )
     weights = redistribution.weights if redistribution is not None else None
 

@@ -24,6 +24,16 @@ class Redistribution:
     ``eps1 = 1, kappa1 = w`` (``w = 0`` preserves relative local length, ``w > 0`` makes the
     spacing asymptotically uniform).
 
+    ``max_speed`` (lengths per unit time; default none) bounds ``|α|``: the constant that makes
+    its largest value least is taken off (a constant α slides every node alike, leaving the
+    polygon as it is), then what still exceeds ``max_speed`` is clipped. The schemes take the
+    tangential term implicitly, and nodes that slide many segments in a step are damped as by
+    a curvature term of weight about ``α² Δt / 2``: along a long winding contour driven by a
+    force of either sign the running sum of ``∂s α`` reaches 15–30 lengths per unit time, and
+    that damping shrinks parts the force pushes out (docs/segmentation.md, "The tangential
+    velocity's bound"). About one node spacing per step, ``spacing / dt``, keeps it of the
+    order of the curvature term. For :class:`~curveflow.CurvatureFlow` runs only.
+
     >>> Redistribution(omega=10.0)
     Redistribution(eps1=1.0, kappa1=10.0, kappa2=0.0, eps2=0.0)
     >>> Redistribution(eps1=0.0, eps2=1.0).kappa1
@@ -34,6 +44,7 @@ class Redistribution:
     kappa1: float
     kappa2: float
     eps2: float
+    max_speed: float | None
 
     def __init__(
         self,
@@ -43,6 +54,7 @@ class Redistribution:
         kappa1: float | None = None,
         kappa2: float = 0.0,
         eps2: float = 0.0,
+        max_speed: float | None = None,
     ) -> None:
         if omega is not None and kappa1 is not None:
             raise InvalidParameterError("give either omega or kappa1 (they are the same weight), not both")
@@ -51,6 +63,14 @@ class Redistribution:
         for name, value in values.items():
             label = "omega" if name == "kappa1" and omega is not None else name
             object.__setattr__(self, name, positive(label, value, allow_zero=True))
+        object.__setattr__(self, "max_speed", None if max_speed is None else positive("max_speed", max_speed))
+
+    def __repr__(self) -> str:
+        bound = "" if self.max_speed is None else f", max_speed={self.max_speed!r}"
+        return (
+            f"Redistribution(eps1={self.eps1!r}, kappa1={self.kappa1!r}, kappa2={self.kappa2!r}, "
+            f"eps2={self.eps2!r}{bound})"
+        )
 
     @property
     def weights(self) -> tuple[float, float, float, float]:

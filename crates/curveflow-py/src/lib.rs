@@ -215,7 +215,7 @@ fn topology_from(py: Python<'_>, topology: (&str, f64)) -> PyResult<TopologyOpti
 #[pyo3(signature = (curves, *, region, topology, threads, eps, force, alpha, weights, scheme,
                     dt, rtol, atol, t_end, save_every, save_at, tol, max_iter, initial_guess,
                     condition, crossing, callback, saved, resume, weight=None, anisotropy=None,
-                    anisotropy_function=None, power=1.0, stationary=None))]
+                    anisotropy_function=None, power=1.0, stationary=None, max_speed=None))]
 #[allow(clippy::too_many_arguments)]
 fn evolve_curvature<'py>(
     py: Python<'py>,
@@ -247,6 +247,7 @@ fn evolve_curvature<'py>(
     anisotropy_function: Option<Bound<'py, PyAny>>,
     power: f64,
     stationary: Option<(f64, f64)>,
+    max_speed: Option<f64>,
 ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
     let scheme = Scheme::from_name(scheme).map_err(|e| to_py(py, e))?;
     let crossing = CrossingPolicy::from_name(crossing).map_err(|e| to_py(py, e))?;
@@ -257,12 +258,16 @@ fn evolve_curvature<'py>(
     let tangential = match (alpha, weights) {
         (Some(values), _) => TangentialVelocity::Prescribed(values.as_slice()?.to_vec()),
         (None, Some((eps1, kappa1, kappa2, eps2))) => {
-            TangentialVelocity::Redistribution(Redistribution {
+            let weights = Redistribution {
                 eps1,
                 kappa1,
                 kappa2,
                 eps2,
-            })
+            };
+            match max_speed {
+                Some(limit) => TangentialVelocity::Bounded(weights, limit),
+                None => TangentialVelocity::Redistribution(weights),
+            }
         }
         (None, None) => TangentialVelocity::None,
     };

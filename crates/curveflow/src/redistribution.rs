@@ -70,6 +70,9 @@ pub enum TangentialVelocity {
     Prescribed(Vec<f64>),
     /// Computed every evaluation from the curve (Mikula–Ševčovič).
     Redistribution(Redistribution),
+    /// The Mikula–Ševčovič velocity with its largest speed bounded (see [`bound_speed`]):
+    /// `(weights, limit)`, `limit > 0` in lengths per unit time.
+    Bounded(Redistribution, f64),
 }
 
 impl TangentialVelocity {
@@ -95,6 +98,17 @@ impl TangentialVelocity {
                 }
             }
             Self::Redistribution(w) => w.validate(),
+            Self::Bounded(w, limit) => {
+                w.validate()?;
+                if limit.is_nan() || *limit <= 0.0 {
+                    return Err(Error::InvalidParameter {
+                        name: "max_speed",
+                        value: *limit,
+                        allowed: "the bound of a tangential velocity must be > 0",
+                    });
+                }
+                Ok(())
+            }
         }
     }
 }
@@ -218,6 +232,29 @@ pub fn tangential_velocity(
     }
 }
 
+/// Bounds `|α|` by `limit`: first the constant that makes the largest `|α|` least is taken
+/// off (a constant α slides every node alike, which leaves the polygon as it is), then what
+/// still exceeds `limit` is clamped.
+///
+/// Why: the schemes take `α ∂s r` implicitly, and backward Euler on an advection whose nodes
+/// travel many segments per step damps the curve like a curvature term of weight about
+/// `α² Δt / 2`. The running sum of (4.1) grows with the curve's total turning and length (a
+/// region force of either sign along a long winding contour gives 15–30 lengths per unit
+/// time where the normal speed is 2), and that damping then shrinks lobes the force is
+/// pushing out. Bounded by about one node spacing per step, the damping stays of the order
+/// of the curvature term, and the nodes still slide the way (4.1) asks, only slower there.
+pub fn bound_speed(alpha: &mut [f64], limit: f64) {
+    let (lo, hi) = alpha
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &a| {
+            (lo.min(a), hi.max(a))
+        });
+    let mid = 0.5 * (lo + hi);
+    for a in alpha.iter_mut() {
+        *a = (*a - mid).clamp(-limit, limit);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -296,6 +333,27 @@ mod tests {
         let w = Redistribution::with_relaxation(1.0);
         tangential_velocity(&w, &s, &Averages::of(&w, &s), &mut alpha);
         assert_eq!(alpha, [0.0, -1.5, -1.0, -0.5]);
+    }
+
+    #[test]
+    fn a_bound_takes_off_the_midrange_then_clamps() {
+        // α from 0 to 30: the midrange 15 is a rigid slide, taken off; of what is left,
+        // ±15 exceed the bound 12 and are clamped, ±5 are kept.
+        let mut alpha = [0.0, 10.0, 30.0, 20.0];
+        bound_speed(&mut alpha, 12.0);
+        assert_eq!(alpha, [-12.0, -5.0, 12.0, 5.0]);
+        let mut within = [1.0, 3.0];
+        bound_speed(&mut within, 12.0);
+        assert_eq!(within, [-1.0, 1.0]);
+        let weights = Redistribution::with_relaxation(1.0);
+        for limit in [0.0, -1.0, f64::NAN] {
+            assert!(TangentialVelocity::Bounded(weights, limit)
+                .validate(4)
+                .is_err());
+        }
+        assert!(TangentialVelocity::Bounded(weights, 2.0)
+            .validate(4)
+            .is_ok());
     }
 
     #[test]

@@ -44,7 +44,8 @@ REFINE_EPS, REFINE_SPACING, REFINE_DT, REFINE_SIGMA = 0.125, 0.5, 0.5, 0.75
 best that stops at every noise level, docs/segmentation.md)."""
 REDISTRIBUTION = Redistribution(omega=1.0)
 """Asymptotically uniform spacing, relaxed within about one unit of time: a contour growing
-into a leg or shrinking round it keeps its nodes evenly spread."""
+into a leg or shrinking round it keeps its nodes evenly spread (each run bounds its speed to
+a node spacing a step, :func:`_bounded`)."""
 FINAL_SPACING, FINAL_DT, FINAL_STEPS = 0.25, 0.125, 40
 """The Chan–Vese model's final pass, on the unsmoothed image: its node spacing and time step
 as shares of the first run's (a step moves a node at most ``speed · dt`` = 0.25 pixel with the
@@ -200,8 +201,9 @@ def segment(
         The node spacing in pixels (a contour starts with enough nodes for a length of the
         image's border at this spacing).
     dt, t_end
-        The time step (a step moves a contour at most ``speed · dt`` pixels) and the longest
-        run.
+        The time step (a step moves a contour at most ``speed · dt`` pixels, and its nodes slide
+        along it at most ``spacing`` pixels: the tangential velocity is bounded by
+        ``spacing / dt``, docs/segmentation.md) and the longest run.
     window, tol
         The stopping rule (:class:`~curveflow.StationaryStop`, evaluated by the core): stop
         with ``stop_reason`` ``"stationary"`` once no part of the boundary has moved more than
@@ -292,11 +294,17 @@ def segment(
         def flows(eps: float, sigma: float, dt: float) -> tuple[CurvatureFlow, ChanVeseForce | None]:
             return geodesic_flow(g, frame, eps=eps, balloon=balloon, attraction=attraction), None
 
-    run = _RunSettings(TOPOLOGY[objects], dt, t_end, window, tol, save_every, callback, REDISTRIBUTION)
+    run = _RunSettings(
+        TOPOLOGY[objects], dt, t_end, window, tol, save_every, callback, _bounded(REDISTRIBUTION, spacing, dt)
+    )
     first, force = _evolve_region(_initial_region(curves), flows(eps, sigma, dt), run)
     runs = [first]
     if refine and _final(first).n_curves:
-        fine = dataclasses.replace(run, dt=dt * REFINE_DT)
+        fine = dataclasses.replace(
+            run,
+            dt=dt * REFINE_DT,
+            redistribution=_bounded(REDISTRIBUTION, spacing * REFINE_SPACING, dt * REFINE_DT),
+        )
         start = _resampled(_final(first), spacing * REFINE_SPACING)
         refined, force = _evolve_region(start, flows(eps * REFINE_EPS, sigma * REFINE_SIGMA, fine.dt), fine)
         runs.append(refined)
@@ -336,6 +344,17 @@ def segment(
         tuple(runs),
         stopped.stop_reason,
     )
+
+
+def _bounded(redistribution: Redistribution, spacing: float, dt: float) -> Redistribution:
+    """``redistribution`` with its nodes sliding at most about one node spacing a step.
+
+    The running sum of the tangential velocity grows with a contour's length and winding:
+    shrinking from the box onto a dozen noisy blobs it reached 15–30 pixels per unit time
+    against the force's 2, and the scheme's implicit tangential term then damped lobes the
+    force was pushing out until whole objects were dropped without any topological event
+    (docs/segmentation.md, "The tangential velocity's bound")."""
+    return dataclasses.replace(redistribution, max_speed=spacing / dt)
 
 
 def _final(solution: RegionSolution) -> Region:

@@ -26,7 +26,9 @@ use crate::error::{Cause, Error, Result, Shown};
 use crate::force::DrivingForce;
 use crate::geometry;
 use crate::numeric;
-use crate::redistribution::{tangential_velocity, Averages, SegmentData, TangentialVelocity};
+use crate::redistribution::{
+    bound_speed, tangential_velocity, Averages, SegmentData, TangentialVelocity,
+};
 use crate::workspace;
 
 /// β = −ε(x, ν)φ(k) + F with ε ≥ 0, the curvature term's options and a driving force.
@@ -242,7 +244,10 @@ impl Frame {
         let n = x.len();
         let constant = flow.force.constant();
         let uniform = flow.uniform_coefficient();
-        let redistributed = matches!(tangential, TangentialVelocity::Redistribution(_));
+        let redistributed = matches!(
+            tangential,
+            TangentialVelocity::Redistribution(_) | TangentialVelocity::Bounded(..)
+        );
         let needs_normals = constant.is_none() || flow.varying_weight().is_some();
         // A constant force needs no normals here: the force term takes them from the
         // nodes where it is used, which saves writing two arrays and reading them back.
@@ -294,7 +299,8 @@ impl Frame {
         match tangential {
             TangentialVelocity::None => self.alpha.fill(0.0),
             TangentialVelocity::Prescribed(values) => self.alpha.copy_from_slice(values),
-            TangentialVelocity::Redistribution(weights) => {
+            TangentialVelocity::Redistribution(weights)
+            | TangentialVelocity::Bounded(weights, _) => {
                 // A force that is not constant is known only now, at the nodes: β at a
                 // segment takes the mean of its ends.
                 let (turn, inv) = (&mut self.rkb[..n], &self.inv_h[..n]);
@@ -340,6 +346,9 @@ impl Frame {
                 };
                 let averages = Averages::from_sums(weights, n, length, rkb_sum);
                 tangential_velocity(weights, &segments, &averages, &mut self.alpha);
+                if let TangentialVelocity::Bounded(_, limit) = tangential {
+                    bound_speed(&mut self.alpha[..n], *limit);
+                }
             }
         }
         Ok(())
