@@ -657,10 +657,10 @@ def test_the_final_pass_opens_a_one_pixel_slit_the_smoothing_closed() -> None:
 
 
 def test_the_final_pass_weighs_the_length_by_the_noise() -> None:
-    # ε = 3 · speed · σn² / (c_in − c_out)², σn² the variance about the two means: on two halves
-    # of levels 0 and 1 with noise 0.2 (10⁴ pixels, the variance estimated to √(2/10⁴) = 1.4 %)
-    # ε = 3 · 2 · 0.04 = 0.24 within 5 %; the region term is clipped to ±1 and zero at the
-    # midpoint.
+    # ε = 3 · speed · σn² / (c_in − c_out)², σn the image's noise: on two halves of levels 0 and
+    # 1 with noise 0.2 (the edge along the pixel columns, where the noise's mask is zero; σn the
+    # median of 98² responses, to about 1.2 %, σn² to 2.4 %) ε = 3 · 2 · 0.04 = 0.24 within 5 %;
+    # the region term is clipped to ±1 and zero at the midpoint.
     from curveflow.segmentation.frame import PixelFrame
     from curveflow.segmentation.masks import region_labels
     from curveflow.segmentation.segmenter import _pixel_terms
@@ -671,9 +671,7 @@ def test_the_final_pass_weighs_the_length_by_the_noise() -> None:
     truth = region_labels(region, frame) > 0
     assert truth[:, :50].all() and not truth[:, 50:].any()
     image = truth + 0.2 * np.random.default_rng(0).standard_normal(truth.shape)
-    terms, eps = _pixel_terms(
-        image, region, truth, frame, speed=2.0, lambda1=1.0, lambda2=1.0, polarity="auto"
-    )
+    terms, eps = _pixel_terms(image, region, frame, speed=2.0, lambda1=1.0, lambda2=1.0, polarity="auto")
     term = terms(*frame.centres()).reshape(image.shape)
     assert eps == pytest.approx(0.24, rel=0.05)
     assert term.max() == 1.0 and term.min() == -1.0
