@@ -369,16 +369,38 @@ SURFACE_DIFFUSION = RUN_TEXT.replace("eps = 1.0\nforce = 0.5", 'kind = "surface-
             "run.toml:6, --set redistribution.alpha: [flow], [redistribution]: SurfaceDiffusion",
         ),
         (
+            ["redistribution.omega=1", "redistribution.max_speed=2"],
+            "run.toml:6, --set redistribution.max_speed: [flow], [redistribution]: a Redistribution's "
+            "max_speed bounds the tangential velocity of CurvatureFlow's schemes",
+        ),
+        (
             ["solver.scheme=structure-preserving", "redistribution.omega=1"],
             "--set solver.scheme, --set redistribution.omega: [solver], [redistribution]: the "
             "structure-preserving scheme takes no redistribution",
         ),
     ],
-    ids=["scheme", "alpha", "structure-preserving-with-redistribution"],
+    ids=["scheme", "alpha", "max_speed", "structure-preserving-with-redistribution"],
 )
 def test_what_surface_diffusion_does_not_take_names_its_kind_too(overrides: list[str], location: str) -> None:
     with pytest.raises(RunFileError, match="^" + re.escape(location)):
         runfile.loads(SURFACE_DIFFUSION, overrides, source="run.toml")
+
+
+def test_a_run_file_bounds_the_tangential_velocity() -> None:
+    # [redistribution] max_speed is Redistribution(max_speed=): the same run as in Python, bit
+    # for bit, and printed back; a bound that is not > 0 is refused at its key.
+    from curveflow import Redistribution
+
+    spec = resolve(redistribution={"omega": 1.0, "max_speed": 0.5}, flow={"force": 0.5})
+    assert spec.redistribution == Redistribution(omega=1.0, max_speed=0.5)
+    assert "max_speed = 0.5" in spec.to_toml()
+    sol = evolve(spec.curve, spec.flow, redistribution=spec.redistribution, **spec.evolve_options)
+    same = evolve(
+        spec.curve, spec.flow, redistribution=Redistribution(omega=1.0, max_speed=0.5), **spec.evolve_options
+    )
+    assert np.array_equal(sol.curves[-1].xy, same.curves[-1].xy)
+    with pytest.raises(RunFileError, match=r"\[redistribution\] max_speed"):
+        resolve(redistribution={"omega": 1.0, "max_speed": 0.0})
 
 
 def test_a_run_file_selects_the_structure_preserving_scheme() -> None:

@@ -176,7 +176,7 @@ _DEFAULT_FORMATS = ("png", "csv", "npz")
 _OWNERS: dict[str, str] = {
     **dict.fromkeys(("shape", "file", "format", "n", "resample", "index", "level"), "curve"),
     **dict.fromkeys(("eps", "force"), "flow"),
-    **dict.fromkeys(("omega", "alpha", *_WEIGHTS), "redistribution"),
+    **dict.fromkeys(("omega", "alpha", "max_speed", *_WEIGHTS), "redistribution"),
     **dict.fromkeys(
         ("dt", "t_end", *(set(_EVOLVE_DEFAULTS) - {"redistribution", "callback"})),
         "solver",
@@ -978,6 +978,8 @@ def resolve(data: Mapping[str, Any], *, origin: _Origin | None = None, name: str
                 solver.refuse(err, kind, (solver, "scheme"))
             if isinstance(redistribution, TangentialVelocity):
                 solver.refuse(err, kind, (tables["redistribution"], "alpha"))
+            if "max_speed" in str(err):
+                solver.refuse(err, kind, (tables["redistribution"], "max_speed"))
             if "takes no redistribution" in str(err):
                 # A scheme that moves its nodes by itself (structure-preserving): the scheme and the
                 # redistribution given together.
@@ -1300,12 +1302,15 @@ def _resolve_redistribution(
         omega = table.get("omega", _number(0.0), None)
         given = {w: table.get(w, _number(0.0), None) for w in _WEIGHTS}
         weights = {k: v for k, v in given.items() if v is not None}
+        max_speed = table.get("max_speed", _number(0.0, strict=True), None)
         try:
-            redistribution = Redistribution(omega, **weights)
+            redistribution = Redistribution(omega, max_speed=max_speed, **weights)
         except InputError as err:
             # Each weight is checked above: what Redistribution refuses is omega given with kappa1.
             table.refuse(err, (table, "omega"), (table, "kappa1"))
         out |= dict(zip(_WEIGHTS, redistribution.weights, strict=True))
+        if max_speed is not None:
+            out["max_speed"] = max_speed
     elif kind == "prescribed":
         alpha = table.get("alpha", _number_or_expression())
         out["alpha"] = alpha
