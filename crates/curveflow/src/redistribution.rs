@@ -70,8 +70,9 @@ pub enum TangentialVelocity {
     Prescribed(Vec<f64>),
     /// Computed every evaluation from the curve (Mikula–Ševčovič).
     Redistribution(Redistribution),
-    /// The Mikula–Ševčovič velocity with its largest speed bounded (see [`bound_speed`]):
-    /// `(weights, limit)`, `limit > 0` in lengths per unit time.
+    /// The Mikula–Ševčovič velocity with its largest speed bounded (the constant that makes
+    /// the largest `|α|` least taken off, the rest clamped): `(weights, limit)`, `limit > 0`
+    /// in lengths per unit time.
     Bounded(Redistribution, f64),
 }
 
