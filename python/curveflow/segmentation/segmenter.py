@@ -44,8 +44,8 @@ REFINE_EPS, REFINE_SPACING, REFINE_DT, REFINE_SIGMA = 0.125, 0.5, 0.5, 0.75
 best that stops at every noise level, docs/segmentation.md)."""
 REDISTRIBUTION = Redistribution(omega=1.0)
 """Asymptotically uniform spacing, relaxed within about one unit of time: a contour growing
-into a leg or shrinking round it keeps its nodes evenly spread (each run bounds its speed to
-a node spacing a step, :func:`_bounded`)."""
+into a leg or shrinking round it keeps its nodes evenly spread (the first and the refining
+run bound its speed to a node spacing a step, :func:`_bounded`)."""
 FINAL_SPACING, FINAL_DT, FINAL_STEPS = 0.25, 0.125, 40
 """The Chan–Vese model's final pass, on the unsmoothed image: its node spacing and time step
 as shares of the first run's (a step moves a node at most ``speed · dt`` = 0.25 pixel with the
@@ -201,9 +201,10 @@ def segment(
         The node spacing in pixels (a contour starts with enough nodes for a length of the
         image's border at this spacing).
     dt, t_end
-        The time step (a step moves a contour at most ``speed · dt`` pixels, and its nodes slide
-        along it at most ``spacing`` pixels: the tangential velocity is bounded by
-        ``spacing / dt``, docs/segmentation.md) and the longest run.
+        The time step (a step moves a contour at most ``speed · dt`` pixels, and in the first
+        and the refining run its nodes slide along it at most about a node spacing: the
+        tangential velocity is bounded by the run's spacing over its step, docs/segmentation.md)
+        and the longest run.
     window, tol
         The stopping rule (:class:`~curveflow.StationaryStop`, evaluated by the core): stop
         with ``stop_reason`` ``"stationary"`` once no part of the boundary has moved more than
